@@ -1,0 +1,229 @@
+//! Spline space: Cartesian (x, y) <-> (p, s, n) on the baseline (supplement
+//! Alg. 1, "Iterative closest point search on spline").
+//!
+//! The sampled argmin of Alg. 1 (line 4) is exact over the precomputed
+//! samples but avoids visiting most of them: samples are grouped in chunks
+//! with bounding circles, and only chunks whose lower bound can beat the
+//! best upper bound are scanned, in index order, so the result (ties to the
+//! lowest progress) equals a brute-force scan. Then a fixed number of
+//! circle-approximation steps (lines 5-9) refine p.
+
+use crate::config::{L2C_MAX_PROJECTION_SAMPLES, L2C_MAX_SAMPLES_PER_UNIT};
+use crate::spline::Baseline;
+use crate::Real;
+
+/// Projection samples per chunk of the sampled argmin.
+pub const L2C_PROJECTION_CHUNK: usize = 16;
+/// Maximum number of sample chunks on a baseline.
+pub const L2C_MAX_PROJECTION_CHUNKS: usize =
+    (L2C_MAX_PROJECTION_SAMPLES + L2C_PROJECTION_CHUNK - 1) / L2C_PROJECTION_CHUNK;
+
+/// Where a projected point fell relative to the valid domain.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DomainFlag {
+    /// The closest point lies inside the valid domain.
+    Inside = 0,
+    /// The point lies behind the start: p was clamped to p_min.
+    BeforeStart = 1,
+    /// The point lies beyond the end: p was clamped to p_max.
+    AfterEnd = 2,
+}
+
+/// A point in spline space, as returned by `l2c_spline_project`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrenetPoint {
+    /// Progress p of the closest baseline point.
+    pub p: Real,
+    /// Arc length s of the closest baseline point [m].
+    pub s: Real,
+    /// Signed lateral offset n [m], > 0 left of the baseline.
+    pub n: Real,
+    /// A `DomainFlag` value: 0 inside, 1 clamped at the start, 2 clamped at the end.
+    pub domain: u32,
+}
+
+/// Largest step of one circle-approximation update, in sample spacings
+/// (keeps a far point near the osculating centre from jumping across the baseline).
+const MAX_STEP_SAMPLES: Real = 2.0;
+
+impl Baseline {
+    /// Fills the projection samples and chunk bounding circles.
+    pub(crate) fn build_projection_samples(&mut self, per_unit: u32) {
+        let per_unit = (per_unit as usize).clamp(1, L2C_MAX_SAMPLES_PER_UNIT);
+        let units = self.n().saturating_sub(4);
+        let count = (units * per_unit + 1).min(L2C_MAX_PROJECTION_SAMPLES);
+        let step = 1.0 / per_unit as Real;
+        self.sample_step = step;
+        for k in 0..count {
+            let p = if k + 1 == count {
+                self.p_max
+            } else {
+                self.p_min + k as Real * step
+            };
+            let (x, y) = self.position(p);
+            self.sample_x[k] = x;
+            self.sample_y[k] = y;
+        }
+        self.n_samples = count as u32;
+        let n_chunks = count.div_ceil(L2C_PROJECTION_CHUNK);
+        for c in 0..n_chunks.min(L2C_MAX_PROJECTION_CHUNKS) {
+            let lo = c * L2C_PROJECTION_CHUNK;
+            let hi = (lo + L2C_PROJECTION_CHUNK).min(count);
+            let xs = &self.sample_x[lo..hi];
+            let ys = &self.sample_y[lo..hi];
+            let (mut x0, mut x1, mut y0, mut y1) = (xs[0], xs[0], ys[0], ys[0]);
+            for (&x, &y) in xs.iter().zip(ys) {
+                x0 = x0.min(x);
+                x1 = x1.max(x);
+                y0 = y0.min(y);
+                y1 = y1.max(y);
+            }
+            let cx = 0.5 * (x0 + x1);
+            let cy = 0.5 * (y0 + y1);
+            let mut r2: Real = 0.0;
+            for (&x, &y) in xs.iter().zip(ys) {
+                r2 = r2.max((x - cx) * (x - cx) + (y - cy) * (y - cy));
+            }
+            self.chunk_x[c] = cx;
+            self.chunk_y[c] = cy;
+            // Inflated so rounding can never make a bound optimistic.
+            self.chunk_r[c] = libm::sqrt(r2) * (1.0 + 1e-12) + 1e-12;
+        }
+        self.n_chunks = n_chunks as u32;
+    }
+
+    /// Index of the sample closest to (qx, qy); ties resolve to the lowest index.
+    pub fn nearest_sample(&self, qx: Real, qy: Real) -> usize {
+        let count = (self.n_samples as usize).min(L2C_MAX_PROJECTION_SAMPLES);
+        let n_chunks = (self.n_chunks as usize).min(crate::frenet::L2C_MAX_PROJECTION_CHUNKS);
+        // Pass 1: the best upper bound over chunks.
+        let mut best_ub = Real::INFINITY;
+        for c in 0..n_chunks {
+            let dx = qx - self.chunk_x[c];
+            let dy = qy - self.chunk_y[c];
+            let ub = libm::sqrt(dx * dx + dy * dy) + self.chunk_r[c];
+            if ub < best_ub {
+                best_ub = ub;
+            }
+        }
+        // Pass 2: scan, in index order, the chunks that may hold the minimum.
+        let mut best = 0usize;
+        let mut best_d2 = Real::INFINITY;
+        for c in 0..n_chunks {
+            let dx = qx - self.chunk_x[c];
+            let dy = qy - self.chunk_y[c];
+            let lb = libm::sqrt(dx * dx + dy * dy) - self.chunk_r[c];
+            if lb > best_ub {
+                continue;
+            }
+            let lo = c * L2C_PROJECTION_CHUNK;
+            let hi = (lo + L2C_PROJECTION_CHUNK).min(count);
+            for k in lo..hi {
+                let ex = qx - self.sample_x[k];
+                let ey = qy - self.sample_y[k];
+                let d2 = ex * ex + ey * ey;
+                if d2 < best_d2 {
+                    best_d2 = d2;
+                    best = k;
+                }
+            }
+        }
+        best
+    }
+
+    /// Progress of sample `k`.
+    pub(crate) fn sample_p(&self, k: usize) -> Real {
+        if k + 1 >= self.n_samples as usize {
+            self.p_max
+        } else {
+            self.p_min + k as Real * self.sample_step
+        }
+    }
+
+    /// Closest point on the baseline to (qx, qy): Alg. 1 from the sampled
+    /// argmin. Non-finite queries give p_min with n = NaN; callers validate.
+    pub fn project(&self, qx: Real, qy: Real, iterations: u32) -> FrenetPoint {
+        let k = self.nearest_sample(qx, qy);
+        self.refine(qx, qy, self.sample_p(k), iterations)
+    }
+
+    /// Alg. 1 lines 5-9 from a given starting progress (a warm start): each
+    /// step replaces the baseline near p by its osculating circle and moves
+    /// p to the circle point closest to q.
+    ///
+    /// In the local frame at C(p) (tangent t, left normal m), with
+    /// a = (q - C)·t, b = (q - C)·m and curvature kappa, the circle's centre
+    /// is at (0, 1/kappa) and the closest circle point is the arc
+    /// delta_s = atan2(kappa a, 1 - kappa b) / kappa away (delta_s = a on a
+    /// straight line); delta_p = delta_s / |C'(p)|.
+    pub fn refine(&self, qx: Real, qy: Real, p_start: Real, iterations: u32) -> FrenetPoint {
+        let max_step = MAX_STEP_SAMPLES * self.sample_step;
+        let mut p = self.clamp_p(p_start);
+        let iterations = iterations.min(crate::config::L2C_MAX_PROJECTION_ITERATIONS);
+        for _ in 0..iterations {
+            let d = self.derivatives(p);
+            let speed = d.speed();
+            if !(speed > 0.0) {
+                break;
+            }
+            let tx = d.dx / speed;
+            let ty = d.dy / speed;
+            let ex = qx - d.x;
+            let ey = qy - d.y;
+            let a = ex * tx + ey * ty;
+            let b = -ex * ty + ey * tx;
+            let kappa = d.curvature();
+            let ds = if kappa == 0.0 {
+                a
+            } else {
+                libm::atan2(kappa * a, 1.0 - kappa * b) / kappa
+            };
+            let mut dp = ds / speed;
+            if dp > max_step {
+                dp = max_step;
+            } else if dp < -max_step {
+                dp = -max_step;
+            }
+            p = self.clamp_p(p + dp);
+        }
+        let d = self.derivatives(p);
+        let speed = d.speed();
+        let (tx, ty) = if speed > 0.0 {
+            (d.dx / speed, d.dy / speed)
+        } else {
+            (1.0, 0.0)
+        };
+        let ex = qx - d.x;
+        let ey = qy - d.y;
+        let along = ex * tx + ey * ty;
+        let domain = if p <= self.p_min && along < 0.0 {
+            DomainFlag::BeforeStart
+        } else if p >= self.p_max && along > 0.0 {
+            DomainFlag::AfterEnd
+        } else {
+            DomainFlag::Inside
+        };
+        FrenetPoint {
+            p,
+            s: self.s_of_p(p),
+            n: -ex * ty + ey * tx,
+            domain: domain as u32,
+        }
+    }
+
+    /// Spline space to Cartesian: the point at arc length s [m] (clamped to
+    /// [0, length]) offset by n [m] along the left normal.
+    pub fn to_cartesian(&self, s: Real, n: Real) -> (Real, Real) {
+        let p = self.p_of_s(s);
+        let d = self.derivatives(p);
+        let speed = d.speed();
+        let (tx, ty) = if speed > 0.0 {
+            (d.dx / speed, d.dy / speed)
+        } else {
+            (1.0, 0.0)
+        };
+        (d.x - n * ty, d.y + n * tx)
+    }
+}
