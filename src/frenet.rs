@@ -44,6 +44,10 @@ pub struct FrenetPoint {
     pub domain: u32,
 }
 
+/// Distance past an end of the valid domain [m] below which a point still
+/// counts as inside (its closest point is the end point itself).
+pub const DOMAIN_TOLERANCE: Real = 1e-9;
+
 /// Largest step of one circle-approximation update, in sample spacings
 /// (keeps a far point near the osculating centre from jumping across the baseline).
 const MAX_STEP_SAMPLES: Real = 2.0;
@@ -198,9 +202,10 @@ impl Baseline {
         let ex = qx - d.x;
         let ey = qy - d.y;
         let along = ex * tx + ey * ty;
-        let domain = if p <= self.p_min && along < 0.0 {
+        // A point counts as beyond an end only when it is measurably so.
+        let domain = if p <= self.p_min && along < -DOMAIN_TOLERANCE {
             DomainFlag::BeforeStart
-        } else if p >= self.p_max && along > 0.0 {
+        } else if p >= self.p_max && along > DOMAIN_TOLERANCE {
             DomainFlag::AfterEnd
         } else {
             DomainFlag::Inside

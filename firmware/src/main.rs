@@ -1,19 +1,25 @@
 //! lab2car test firmware for QEMU `mps2-an500` (Cortex-M7, FPv5-D16 FPU).
 //!
-//! Prints f64 results as bit patterns (to compare against the host bit for
-//! bit), `FIRMWARE OK`, and `STACK_PEAK_BYTES <n>`, then exits QEMU via
-//! semihosting: exit code 0 on success, 1 on panic / mismatch.
+//! Prints f64 results as bit patterns: `F64 ...` self-checks of the FPU/libm
+//! against known host values, then `BITS <label> <hex>` lines of the shared
+//! reference scenario (src/scenario.rs; host/ prints the same lines on the
+//! build machine and `.ci/firmware-run.sh` diffs them), `STACK fit_baseline
+//! <n>` / `STACK project <n>` (peak stack of one call), `FIRMWARE OK`, and
+//! `STACK_PEAK_BYTES <n>`, then exits QEMU via semihosting: exit code 0 on
+//! success, 1 on panic / mismatch.
 //!
 //! Run: `cargo run --release` (from firmware/) or `.ci/firmware-run.sh`.
 #![no_std]
 #![no_main]
 
+mod scenario;
 mod stack;
 
 use core::hint::black_box;
 use core::panic::PanicInfo;
 
 use cortex_m_rt::entry;
+use lab2car::{fit_baseline, Baseline, Params, Status};
 use cortex_m_semihosting::debug::{self, EXIT_FAILURE, EXIT_SUCCESS};
 use cortex_m_semihosting::{hio, hprintln};
 
@@ -81,18 +87,61 @@ fn main() -> ! {
     hprintln!("STACK_CALL libm::sin {} (result {:016x})", used, v.to_bits());
 
     // ===================================================================
-    // lab2car library calls go here.
-    //
-    // Once `lab2car = { path = ".." }` is added to firmware/Cargo.toml,
-    // call the library and print results as bit patterns, e.g.:
-    //
-    //     let (out, used) = stack::measure(|| lab2car::some_fn(black_box(x)));
-    //     hprintln!("F64 some_fn {:016x}", out.to_bits());
-    //     hprintln!("STACK_CALL some_fn {}", used);
-    //
-    // `stack::measure` gives the peak stack of that one call; the final
-    // STACK_PEAK_BYTES line covers the whole run.
+    // lab2car: the reference scenario shared with the host program
+    // (src/scenario.rs; host/ prints the same BITS lines on x86_64).
     // ===================================================================
+    // The ~40 KiB baseline lives in .bss/.uninit (MaybeUninit static), not on
+    // the stack; `singleton!` hands out the one &'static mut to it.
+    let baseline: &'static mut Baseline = match cortex_m::singleton!(: Baseline = Baseline::zeroed()) {
+        Some(b) => b,
+        None => panic!("baseline singleton taken twice"),
+    };
+    let outcome = scenario::run(baseline, &mut |label, bits| {
+        hprintln!("BITS {} {:016x}", label, bits);
+    });
+    hprintln!(
+        "SCENARIO digest {:016x} emitted {} failures {}",
+        outcome.digest,
+        outcome.emitted,
+        outcome.failures
+    );
+    if outcome.failures != 0 {
+        hprintln!("  scenario reported failures");
+        ok = false;
+    }
+
+    // Peak stack of one fit (largest over the cases) and of one projection
+    // (largest over every case's queries).
+    let params = Params::default();
+    let mut fit_peak = 0usize;
+    let mut project_peak = 0usize;
+    let mut index = 0;
+    while let Some(case) = scenario::case(index) {
+        let (status, used) = stack::measure(|| {
+            fit_baseline(
+                black_box(&mut *baseline),
+                black_box(&params),
+                black_box(&case.sketch),
+                black_box(case.ego_heading),
+            )
+        });
+        if status != Status::Ok {
+            hprintln!("  {}: fit_baseline returned {:?}", case.name, status);
+            ok = false;
+        }
+        fit_peak = fit_peak.max(used);
+        for &(qx, qy) in scenario::queries(index, &case).iter() {
+            let b: &Baseline = baseline;
+            let (fp, used) = stack::measure(|| {
+                black_box(b).project(black_box(qx), black_box(qy), b.projection_iterations)
+            });
+            black_box(fp);
+            project_peak = project_peak.max(used);
+        }
+        index += 1;
+    }
+    hprintln!("STACK fit_baseline {}", fit_peak);
+    hprintln!("STACK project {}", project_peak);
 
     if !ok {
         panic!("self-checks failed (see MISMATCH / self-test lines above)");

@@ -124,9 +124,11 @@ impl Baseline {
         } else {
             p_lo
         };
+        // Below this residual s(p) is as exact as its rounding allows.
+        let f_tol = 8.0 * Real::EPSILON * (1.0 + s);
         for _ in 0..P_OF_S_MAX_ITERATIONS {
             let f = s_a + self.arc_between(a, p) - s;
-            if f == 0.0 {
+            if f.abs() <= f_tol {
                 break;
             }
             if f > 0.0 {
@@ -135,14 +137,16 @@ impl Baseline {
                 p_lo = p;
             }
             let speed = self.derivatives(p).speed();
-            let mut next = if speed > 0.0 { p - f / speed } else { p };
-            if !(next > p_lo && next < p_hi) {
-                next = 0.5 * (p_lo + p_hi);
-            }
-            let step = next - p;
-            p = next;
-            if step.abs() <= 1e-15 * (1.0 + p.abs()) {
-                break;
+            let next = if speed > 0.0 { p - f / speed } else { p };
+            if next > p_lo && next < p_hi {
+                let step = next - p;
+                p = next;
+                if step.abs() <= 4.0 * Real::EPSILON * (1.0 + p.abs()) {
+                    break;
+                }
+            } else {
+                // Newton left the bracket: bisect it instead.
+                p = 0.5 * (p_lo + p_hi);
             }
         }
         self.clamp_p(p)

@@ -179,14 +179,18 @@ fn fit_validated(
     for row in band.iter_mut() {
         *row = [0.0; ACTIVE];
     }
+    // The fit runs in coordinates relative to the first waypoint, so its
+    // rounding scales with the sketch's extent, not with the map frame's
+    // (UTM coordinates are ~1e6 m).
+    let (ox, oy) = (first.x, first.y);
     let mut rhs_x = [0.0; L2C_MAX_CONTROL_POINTS];
     let mut rhs_y = [0.0; L2C_MAX_CONTROL_POINTS];
     for k in 0..n_fit {
         let (first_ctrl, b) = eval_values(sp[k], n_ctrl);
         for r in 0..ACTIVE {
             let i = first_ctrl + r;
-            rhs_x[i] += b[r] * fx[k];
-            rhs_y[i] += b[r] * fy[k];
+            rhs_x[i] += b[r] * (fx[k] - ox);
+            rhs_y[i] += b[r] * (fy[k] - oy);
             for c in 0..=r {
                 band[i][r - c] += b[r] * b[c];
             }
@@ -218,8 +222,10 @@ fn fit_validated(
     out.n_ctrl = n_ctrl as u32;
     out.ctrl_x = [0.0; L2C_MAX_CONTROL_POINTS];
     out.ctrl_y = [0.0; L2C_MAX_CONTROL_POINTS];
-    out.ctrl_x[..n_ctrl].copy_from_slice(&rhs_x[..n_ctrl]);
-    out.ctrl_y[..n_ctrl].copy_from_slice(&rhs_y[..n_ctrl]);
+    for i in 0..n_ctrl {
+        out.ctrl_x[i] = rhs_x[i] + ox;
+        out.ctrl_y[i] = rhs_y[i] + oy;
+    }
     out.p_min = P_MIN;
     out.p_max = p_max;
     out.sketch = *sketch;

@@ -1,0 +1,355 @@
+//! Reference scenario shared, as this ONE source file, by the Cortex-M7
+//! firmware (`src/main.rs`, `mod scenario;`) and the x86_64 host program
+//! (`host/src/main.rs`, `#[path = "../../src/scenario.rs"] mod scenario;`).
+//!
+//! It fits four sketches with the default parameters and an ego heading,
+//! projects 20 pseudo-random query points per sketch, and emits every result
+//! as a labelled IEEE-754 bit pattern. Both programs print each emission as
+//! `BITS <label> <16 hex digits>`; `.ci/firmware-run.sh` diffs the two lists,
+//! so any difference in f64 arithmetic (FPU, libm, codegen) between the MCU and
+//! the host shows up with the label of the first value that differs.
+//!
+//! Rules for this file: `core` only (no `std`, no `alloc`, no `core::fmt`, no
+//! panicking helpers), and nothing target dependent. Inputs are computed with
+//! exact arithmetic where possible and otherwise with the same `libm` crate
+//! the library uses (both lock files must resolve the same `libm` version; the
+//! CI script checks that).
+
+use lab2car::{fit_baseline, Baseline, Params, Sketch, Status, Waypoint};
+
+/// Query points projected per sketch.
+pub const QUERIES_PER_CASE: usize = 20;
+/// Extra margin around a sketch's bounding box for the query points [m]
+/// (so that some queries lie before the start / after the end).
+const QUERY_MARGIN: f64 = 8.0;
+
+/// One fitting scenario.
+pub struct Case {
+    /// Label prefix (ASCII, no spaces).
+    pub name: &'static str,
+    /// The sketch.
+    pub sketch: Sketch,
+    /// Ego heading passed to the fit [rad].
+    pub ego_heading: Option<f64>,
+}
+
+/// Waypoints of a case, written into a fixed buffer (no allocation).
+struct Points {
+    buf: [Waypoint; lab2car::config::L2C_MAX_WAYPOINTS],
+    len: usize,
+}
+
+impl Points {
+    fn new() -> Self {
+        Points {
+            buf: [Waypoint::default(); lab2car::config::L2C_MAX_WAYPOINTS],
+            len: 0,
+        }
+    }
+
+    fn push(&mut self, x: f64, y: f64, t: f64) {
+        if let Some(w) = self.buf.get_mut(self.len) {
+            *w = Waypoint { x, y, t };
+            self.len += 1;
+        }
+    }
+
+    fn sketch(&self, timed: bool) -> Sketch {
+        let pts = self.buf.get(..self.len).unwrap_or(&[]);
+        Sketch::from_points(pts, timed).unwrap_or_default()
+    }
+}
+
+/// The `index`-th scenario (0..CASE_COUNT), `None` past the end.
+pub fn case(index: usize) -> Option<Case> {
+    let mut pts = Points::new();
+    match index {
+        // A straight path at heading atan2(0.6, 0.8), 2.5 m spacing (exact
+        // coordinates), ego heading slightly off the path direction.
+        0 => {
+            for k in 0..12 {
+                let k = k as f64;
+                pts.push(3.0 + 2.0 * k, -1.5 + 1.5 * k, 0.0);
+            }
+            Some(Case {
+                name: "straight",
+                sketch: pts.sketch(false),
+                ego_heading: Some(libm::atan2(0.6, 0.8) + 0.02),
+            })
+        }
+        // A left-turning 30 m radius arc over 1.2 rad (36 m), a trajectory
+        // with timestamps every 0.25 s.
+        1 => {
+            let r = 30.0;
+            for k in 0..25 {
+                let th = 1.2 * k as f64 / 24.0;
+                pts.push(r * libm::sin(th), r - r * libm::cos(th), 0.25 * k as f64);
+            }
+            Some(Case {
+                name: "arc30",
+                sketch: pts.sketch(true),
+                ego_heading: Some(0.05),
+            })
+        }
+        // An S-curve: one full sine period of amplitude 4 m over 60 m.
+        2 => {
+            let w = 2.0 * core::f64::consts::PI / 60.0;
+            for k in 0..31 {
+                let x = 2.0 * k as f64;
+                pts.push(x - 10.0, 5.0 + 4.0 * libm::sin(w * x), 0.0);
+            }
+            Some(Case {
+                name: "scurve",
+                sketch: pts.sketch(false),
+                ego_heading: Some(libm::atan(4.0 * w)),
+            })
+        }
+        // A U-turn: 10 m straight along +x, a left half circle of radius 6 m,
+        // 10 m straight back; one waypoint is repeated (exercises merging).
+        3 => {
+            for k in 0..=5 {
+                pts.push(2.0 * k as f64, 0.0, 0.0);
+            }
+            pts.push(10.0, 0.0, 0.0); // duplicate of the last straight point
+            let r = 6.0;
+            for k in 1..=12 {
+                let th = core::f64::consts::PI * k as f64 / 12.0;
+                pts.push(10.0 + r * libm::sin(th), r - r * libm::cos(th), 0.0);
+            }
+            for k in 1..=5 {
+                pts.push(10.0 - 2.0 * k as f64, 2.0 * r, 0.0);
+            }
+            Some(Case {
+                name: "uturn",
+                sketch: pts.sketch(false),
+                ego_heading: Some(-0.03),
+            })
+        }
+        _ => None,
+    }
+}
+
+/// 64-bit LCG (Knuth's MMIX constants), deterministic on every target.
+pub struct Lcg(u64);
+
+impl Lcg {
+    /// A generator from a seed.
+    pub fn new(seed: u64) -> Self {
+        Lcg(seed)
+    }
+
+    /// Uniform in [0, 1): the top 53 bits, converted exactly.
+    pub fn next_unit(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (self.0 >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
+    }
+}
+
+/// The query points of a case: uniform in the sketch's bounding box grown by
+/// `QUERY_MARGIN`, from an LCG seeded by the case index.
+pub fn queries(index: usize, case: &Case) -> [(f64, f64); QUERIES_PER_CASE] {
+    let pts = case.sketch.valid_points();
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, -f64::INFINITY, f64::INFINITY, -f64::INFINITY);
+    for w in pts {
+        x0 = x0.min(w.x);
+        x1 = x1.max(w.x);
+        y0 = y0.min(w.y);
+        y1 = y1.max(w.y);
+    }
+    x0 -= QUERY_MARGIN;
+    x1 += QUERY_MARGIN;
+    y0 -= QUERY_MARGIN;
+    y1 += QUERY_MARGIN;
+    let mut rng = Lcg::new(0x1ab2_ca70_0000_0000 ^ index as u64);
+    let mut out = [(0.0, 0.0); QUERIES_PER_CASE];
+    for q in out.iter_mut() {
+        let u = rng.next_unit();
+        let v = rng.next_unit();
+        *q = (x0 + u * (x1 - x0), y0 + v * (y1 - y0));
+    }
+    out
+}
+
+/// FNV-1a, 64 bit.
+#[derive(Clone, Copy)]
+pub struct Fnv1a(u64);
+
+impl Fnv1a {
+    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+
+    /// Empty hash.
+    pub fn new() -> Self {
+        Fnv1a(Self::OFFSET)
+    }
+
+    /// Hashes bytes.
+    pub fn bytes(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(Self::PRIME);
+        }
+    }
+
+    /// Hashes a u64 as 8 little-endian bytes.
+    pub fn word(&mut self, w: u64) {
+        self.bytes(&w.to_le_bytes());
+    }
+
+    /// The digest.
+    pub fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+impl Default for Fnv1a {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// A short ASCII label built in a fixed buffer (no allocation, no fmt).
+struct Label {
+    buf: [u8; 48],
+    len: usize,
+}
+
+impl Label {
+    fn new(prefix: &str) -> Self {
+        let mut l = Label { buf: [0; 48], len: 0 };
+        l.push(prefix);
+        l
+    }
+
+    fn push(&mut self, s: &str) {
+        for &b in s.as_bytes() {
+            if let Some(slot) = self.buf.get_mut(self.len) {
+                *slot = b;
+                self.len += 1;
+            }
+        }
+    }
+
+    /// Appends `n` as two decimal digits (n < 100).
+    fn push_2digits(&mut self, n: usize) {
+        let d = [b'0' + (n / 10 % 10) as u8, b'0' + (n % 10) as u8];
+        for b in d {
+            if let Some(slot) = self.buf.get_mut(self.len) {
+                *slot = b;
+                self.len += 1;
+            }
+        }
+    }
+
+    fn as_str(&self) -> &str {
+        core::str::from_utf8(self.buf.get(..self.len).unwrap_or(&[])).unwrap_or("?")
+    }
+}
+
+/// What `run` found.
+pub struct Outcome {
+    /// FNV-1a 64 over every emission (label bytes, a 0xff separator, the 8
+    /// little-endian bytes of the value), in emission order; also emitted
+    /// last, as label `digest`.
+    pub digest: u64,
+    /// Number of emissions, including the final `digest`.
+    pub emitted: u32,
+    /// Number of failed checks (a fit that did not return `Ok`, a non-finite
+    /// result, an evaluation that returned `None`). 0 on success.
+    pub failures: u32,
+}
+
+/// Runs every case on `baseline` and calls `emit(label, bits)` for each
+/// result, in a fixed order, ending with `emit("digest", digest)`.
+pub fn run(baseline: &mut Baseline, emit: &mut dyn FnMut(&str, u64)) -> Outcome {
+    let mut h = Fnv1a::new();
+    let mut emitted = 0u32;
+    let mut failures = 0u32;
+    let mut out = |label: &str, bits: u64| {
+        h.bytes(label.as_bytes());
+        h.bytes(&[0xff]);
+        h.word(bits);
+        emitted += 1;
+        emit(label, bits);
+    };
+    let params = Params::default();
+    let iterations = params.baseline.projection_iterations;
+
+    let mut index = 0;
+    while let Some(c) = case(index) {
+        let f = |item: &str, v: f64, out: &mut dyn FnMut(&str, u64)| {
+            let mut l = Label::new(c.name);
+            l.push("/");
+            l.push(item);
+            out(l.as_str(), v.to_bits());
+            u32::from(!v.is_finite())
+        };
+
+        let status = fit_baseline(baseline, &params, &c.sketch, c.ego_heading);
+        failures += u32::from(status != Status::Ok);
+        let mut l = Label::new(c.name);
+        l.push("/status");
+        out(l.as_str(), status as u32 as u64);
+        let mut l = Label::new(c.name);
+        l.push("/n_ctrl");
+        out(l.as_str(), baseline.n_ctrl as u64);
+
+        // Digest of the control points (x0, y0, x1, y1, ...).
+        let n = (baseline.n_ctrl as usize).min(baseline.ctrl_x.len());
+        let mut ch = Fnv1a::new();
+        for (x, y) in baseline.ctrl_x.iter().zip(baseline.ctrl_y.iter()).take(n) {
+            ch.word(x.to_bits());
+            ch.word(y.to_bits());
+        }
+        let mut l = Label::new(c.name);
+        l.push("/ctrl_fnv");
+        out(l.as_str(), ch.finish());
+
+        failures += f("length", baseline.length, &mut out);
+        failures += f("first_wp_s", baseline.report.first_waypoint_s, &mut out);
+        failures += f("max_residual", baseline.report.max_residual, &mut out);
+
+        // Geometry at mid length (p(s) inversion, derivatives, curvature).
+        match baseline.point_at_s(0.5 * baseline.length) {
+            Some(pt) => {
+                failures += f("mid/x", pt.x, &mut out);
+                failures += f("mid/y", pt.y, &mut out);
+                failures += f("mid/heading", pt.heading, &mut out);
+                failures += f("mid/curvature", pt.curvature, &mut out);
+            }
+            None => failures += 1,
+        }
+
+        for (k, &(qx, qy)) in queries(index, &c).iter().enumerate() {
+            let fp = baseline.project(qx, qy, iterations);
+            let (cx, cy) = baseline.to_cartesian(fp.s, fp.n);
+            let items: [(&str, f64); 5] = [("/p", fp.p), ("/s", fp.s), ("/n", fp.n), ("/cx", cx), ("/cy", cy)];
+            for (item, v) in items {
+                let mut l = Label::new(c.name);
+                l.push("/q");
+                l.push_2digits(k);
+                l.push(item);
+                out(l.as_str(), v.to_bits());
+                failures += u32::from(!v.is_finite());
+            }
+            let mut l = Label::new(c.name);
+            l.push("/q");
+            l.push_2digits(k);
+            l.push("/domain");
+            out(l.as_str(), fp.domain as u64);
+        }
+        index += 1;
+    }
+    drop(out);
+    let digest = h.finish();
+    emitted += 1;
+    emit("digest", digest);
+    Outcome {
+        digest,
+        emitted,
+        failures,
+    }
+}
