@@ -131,6 +131,7 @@ impl RefCurve {
                 let a = ps[k.saturating_sub(1)];
                 let b = ps[(k + 1).min(ps.len() - 1)];
                 let p = self.golden(a, b, qx, qy);
+                let p = self.polish(p, a, b, qx, qy);
                 out.push((p, self.dist2(p, qx, qy).sqrt()));
             }
         }
@@ -153,6 +154,36 @@ impl RefCurve {
         }
         0.5 * (a + b)
     }
+    /// Golden section compares distances, which are flat at a minimum (it
+    /// resolves p only to ~sqrt(eps)). Polish by bisection on the
+    /// orthogonality condition g(p) = (C(p) - q) . C'(p) = 0, which is
+    /// resolved to rounding, within a small bracket around the golden result.
+    fn polish(&self, p: f64, a: f64, b: f64, qx: f64, qy: f64) -> f64 {
+        let g = |p: f64| {
+            let (x, y) = self.eval(p, 0);
+            let (dx, dy) = self.eval(p, 1);
+            (x - qx) * dx + (y - qy) * dy
+        };
+        let mut lo = (p - 1e-4).max(a);
+        let mut hi = (p + 1e-4).min(b);
+        let (glo, ghi) = (g(lo), g(hi));
+        if !(glo < 0.0 && ghi > 0.0) {
+            return p; // no sign change: keep the golden-section answer
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if g(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
     /// Signed lateral offset of q from the curve point at p (left positive).
     pub fn lateral(&self, p: f64, qx: f64, qy: f64) -> f64 {
         let (x, y) = self.eval(p, 0);
