@@ -3,17 +3,18 @@
 //!
 //! The sampled argmin of Alg. 1 (line 4) is exact over the precomputed
 //! samples but avoids visiting most of them: samples are grouped in chunks
-//! with bounding circles, and only chunks whose lower bound can beat the
-//! best upper bound are scanned, in index order, so the result (ties to the
-//! lowest progress) equals a brute-force scan. Then a fixed number of
+//! with bounding circles, and only chunks that may hold a sample as close
+//! as the best found so far are scanned, so the result (ties to the lowest
+//! progress) equals a brute-force scan. Then a fixed number of
 //! circle-approximation steps (lines 5-9) refine p.
 
-use crate::config::{L2C_MAX_PROJECTION_SAMPLES, L2C_MAX_SAMPLES_PER_UNIT};
+use crate::config::{L2C_MAX_PROJECTION_SAMPLES, L2C_MAX_SAMPLES_PER_UNIT, L2C_MAX_SPLINE_UNITS};
+use crate::spline::segments::{value, value_slope_curve};
 use crate::spline::Baseline;
 use crate::Real;
 
 /// Projection samples per chunk of the sampled argmin.
-pub const L2C_PROJECTION_CHUNK: usize = 16;
+pub const L2C_PROJECTION_CHUNK: usize = 8;
 /// Maximum number of sample chunks on a baseline.
 pub const L2C_MAX_PROJECTION_CHUNKS: usize =
     (L2C_MAX_PROJECTION_SAMPLES + L2C_PROJECTION_CHUNK - 1) / L2C_PROJECTION_CHUNK;
@@ -53,26 +54,35 @@ pub const DOMAIN_TOLERANCE: Real = 1e-9;
 const MAX_STEP_SAMPLES: Real = 2.0;
 
 impl Baseline {
-    /// Fills the projection samples and chunk bounding circles.
+    /// Fills the projection samples (`per_unit` per segment, evaluated in
+    /// each segment's local u, plus the end point) and the chunk bounding circles.
     pub(crate) fn build_projection_samples(&mut self, per_unit: u32) {
         let per_unit = (per_unit as usize).clamp(1, L2C_MAX_SAMPLES_PER_UNIT);
-        let units = self.n().saturating_sub(4);
+        let units = self.n().saturating_sub(4).min(L2C_MAX_SPLINE_UNITS);
         let count = (units * per_unit + 1).min(L2C_MAX_PROJECTION_SAMPLES);
         let step = 1.0 / per_unit as Real;
         self.sample_step = step;
-        for k in 0..count {
-            let p = if k + 1 == count {
-                self.p_max
-            } else {
-                self.p_min + k as Real * step
-            };
-            let (x, y) = self.position(p);
-            self.sample_x[k] = x;
-            self.sample_y[k] = y;
+        let mut k = 0usize;
+        for j in 0..units {
+            let (cx, cy) = (self.seg_x[j], self.seg_y[j]);
+            for m in 0..per_unit {
+                let u = m as Real * step;
+                if k < count {
+                    self.sample_x[k] = value(&cx, u);
+                    self.sample_y[k] = value(&cy, u);
+                }
+                k += 1;
+            }
+        }
+        if let (Some(j), Some(last)) = (units.checked_sub(1), count.checked_sub(1)) {
+            self.sample_x[last] = value(&self.seg_x[j], 1.0);
+            self.sample_y[last] = value(&self.seg_y[j], 1.0);
         }
         self.n_samples = count as u32;
-        let n_chunks = count.div_ceil(L2C_PROJECTION_CHUNK);
-        for c in 0..n_chunks.min(L2C_MAX_PROJECTION_CHUNKS) {
+        let n_chunks = count
+            .div_ceil(L2C_PROJECTION_CHUNK)
+            .min(L2C_MAX_PROJECTION_CHUNKS);
+        for c in 0..n_chunks {
             let lo = c * L2C_PROJECTION_CHUNK;
             let hi = (lo + L2C_PROJECTION_CHUNK).min(count);
             let xs = &self.sample_x[lo..hi];
@@ -93,48 +103,76 @@ impl Baseline {
             self.chunk_x[c] = cx;
             self.chunk_y[c] = cy;
             // Inflated so rounding can never make a bound optimistic.
-            self.chunk_r[c] = libm::sqrt(r2) * (1.0 + 1e-12) + 1e-12;
+            self.chunk_r[c] = libm::sqrt(r2) * (1.0 + 1e-12) + 1e-9;
         }
         self.n_chunks = n_chunks as u32;
     }
 
-    /// Index of the sample closest to (qx, qy); ties resolve to the lowest index.
+    /// Index of the sample closest to (qx, qy); ties resolve to the lowest
+    /// index, exactly as a brute-force scan in index order would.
+    ///
+    /// Pass 1 finds the chunk whose centre is nearest and scans it, which
+    /// gives a tight bound d on the distance. Pass 2 visits the other chunks
+    /// and skips every chunk with |q - centre| > d + radius (squared, so no
+    /// square root per chunk); a chunk that may hold an equally close sample
+    /// is scanned, and equal distances keep the lower index.
     pub fn nearest_sample(&self, qx: Real, qy: Real) -> usize {
         let count = (self.n_samples as usize).min(L2C_MAX_PROJECTION_SAMPLES);
-        let n_chunks = (self.n_chunks as usize).min(crate::frenet::L2C_MAX_PROJECTION_CHUNKS);
-        // Pass 1: the best upper bound over chunks.
-        let mut best_ub = Real::INFINITY;
+        let n_chunks = (self.n_chunks as usize)
+            .min(L2C_MAX_PROJECTION_CHUNKS)
+            .min(count.div_ceil(L2C_PROJECTION_CHUNK));
+        let mut centre_d2 = [0.0; L2C_MAX_PROJECTION_CHUNKS];
+        let mut first = 0usize;
+        let mut first_d2 = Real::INFINITY;
         for c in 0..n_chunks {
             let dx = qx - self.chunk_x[c];
             let dy = qy - self.chunk_y[c];
-            let ub = libm::sqrt(dx * dx + dy * dy) + self.chunk_r[c];
-            if ub < best_ub {
-                best_ub = ub;
+            let d2 = dx * dx + dy * dy;
+            centre_d2[c] = d2;
+            if d2 < first_d2 {
+                first_d2 = d2;
+                first = c;
             }
         }
-        // Pass 2: scan, in index order, the chunks that may hold the minimum.
-        let mut best = 0usize;
+        let mut best = usize::MAX;
         let mut best_d2 = Real::INFINITY;
-        for c in 0..n_chunks {
-            let dx = qx - self.chunk_x[c];
-            let dy = qy - self.chunk_y[c];
-            let lb = libm::sqrt(dx * dx + dy * dy) - self.chunk_r[c];
-            if lb > best_ub {
-                continue;
-            }
+        let scan = |c: usize, best: &mut usize, best_d2: &mut Real| {
             let lo = c * L2C_PROJECTION_CHUNK;
             let hi = (lo + L2C_PROJECTION_CHUNK).min(count);
             for k in lo..hi {
                 let ex = qx - self.sample_x[k];
                 let ey = qy - self.sample_y[k];
                 let d2 = ex * ex + ey * ey;
-                if d2 < best_d2 {
-                    best_d2 = d2;
-                    best = k;
+                if d2 < *best_d2 || (d2 == *best_d2 && k < *best) {
+                    *best_d2 = d2;
+                    *best = k;
                 }
             }
+        };
+        if n_chunks == 0 {
+            return 0;
         }
-        best
+        scan(first, &mut best, &mut best_d2);
+        let mut best_d = libm::sqrt(best_d2);
+        for c in 0..n_chunks {
+            if c == first {
+                continue;
+            }
+            let reach = best_d + self.chunk_r[c];
+            if centre_d2[c] > reach * reach {
+                continue;
+            }
+            let before = best_d2;
+            scan(c, &mut best, &mut best_d2);
+            if best_d2 < before {
+                best_d = libm::sqrt(best_d2);
+            }
+        }
+        if best == usize::MAX {
+            0
+        } else {
+            best
+        }
     }
 
     /// Progress of sample `k`.
@@ -167,18 +205,19 @@ impl Baseline {
         let mut p = self.clamp_p(p_start);
         let iterations = iterations.min(crate::config::L2C_MAX_PROJECTION_ITERATIONS);
         for _ in 0..iterations {
-            let d = self.derivatives(p);
-            let speed = d.speed();
-            if !(speed > 0.0) {
+            let (sx, sy, u) = self.segment_at(p);
+            let (x, dx, ddx) = value_slope_curve(sx, u);
+            let (y, dy, ddy) = value_slope_curve(sy, u);
+            let speed2 = dx * dx + dy * dy;
+            if !(speed2 > 0.0) {
                 break;
             }
-            let tx = d.dx / speed;
-            let ty = d.dy / speed;
-            let ex = qx - d.x;
-            let ey = qy - d.y;
-            let a = ex * tx + ey * ty;
-            let b = -ex * ty + ey * tx;
-            let kappa = d.curvature();
+            let speed = libm::sqrt(speed2);
+            let (ex, ey) = (qx - x, qy - y);
+            // a, b: q - C in the local (tangent, left normal) frame [m].
+            let a = (ex * dx + ey * dy) / speed;
+            let b = (ey * dx - ex * dy) / speed;
+            let kappa = (dx * ddy - dy * ddx) / (speed2 * speed);
             let ds = if kappa == 0.0 {
                 a
             } else {

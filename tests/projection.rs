@@ -55,7 +55,9 @@ fn projection_matches_golden_section_reference() {
             compared += 1;
         }
     }
-    println!("compared {compared}, skipped {skipped}; worst |ds| {worst_s:e} m, |dn| {worst_n:e} m");
+    println!(
+        "compared {compared}, skipped {skipped}; worst |ds| {worst_s:e} m, |dn| {worst_n:e} m"
+    );
     assert!(compared > 900);
 }
 
@@ -64,7 +66,12 @@ fn points_beyond_the_ends_are_clamped_and_flagged() {
     let xy: Vec<(f64, f64)> = (0..10).map(|k| (2.0 * k as f64, 0.0)).collect();
     let mut b = new_baseline();
     assert_eq!(
-        fit_baseline(&mut b, &Params::default(), &sketch_from_xy(&xy, false), Some(0.0)),
+        fit_baseline(
+            &mut b,
+            &Params::default(),
+            &sketch_from_xy(&xy, false),
+            Some(0.0)
+        ),
         Status::Ok
     );
     let ext = Params::default().baseline.extension_behind;
@@ -98,7 +105,12 @@ fn equidistant_points_resolve_to_the_lowest_progress_deterministically() {
         })
         .collect();
     let mut b = new_baseline();
-    fit_baseline(&mut b, &Params::default(), &sketch_from_xy(&xy, false), Some(0.0));
+    fit_baseline(
+        &mut b,
+        &Params::default(),
+        &sketch_from_xy(&xy, false),
+        Some(0.0),
+    );
     let first = b.project(0.0, r, 3);
     for _ in 0..5 {
         assert_eq!(b.project(0.0, r, 3), first);
@@ -133,7 +145,10 @@ fn to_cartesian_inverts_projection() {
         // check where |n| is well inside the radius of curvature.
         let kappa = b.point_at_s(s).unwrap().curvature;
         if kappa.abs() * n.abs() < 0.5 {
-            assert!((f.s - s).abs() < 1e-7 && (f.n - n).abs() < 1e-7, "s={s} n={n}: {f:?}");
+            assert!(
+                (f.s - s).abs() < 1e-7 && (f.n - n).abs() < 1e-7,
+                "s={s} n={n}: {f:?}"
+            );
         }
     }
 }

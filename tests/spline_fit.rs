@@ -18,7 +18,11 @@ fn reference_control_points(fit_xy: &[(f64, f64)], dist: f64, c_reg: f64) -> (Ve
     let n = (cum / dist).ceil() as usize + 4;
     let mut a = Vec::new();
     for &pk in &p {
-        a.push((0..n).map(|i| cardinal(pk - i as f64, 0)).collect::<Vec<_>>());
+        a.push(
+            (0..n)
+                .map(|i| cardinal(pk - i as f64, 0))
+                .collect::<Vec<_>>(),
+        );
     }
     for r in 0..n - 2 {
         let mut row = vec![0.0; n];
@@ -54,7 +58,8 @@ fn control_points_match_dense_least_squares_without_extension() {
         let (b, st) = fit(&params, &sk, None);
         assert_eq!(st, Status::Ok);
         let xy: Vec<(f64, f64)> = sk.valid_points().iter().map(|w| (w.x, w.y)).collect();
-        let (rx, ry) = reference_control_points(&xy, params.baseline.dist_max, params.baseline.c_reg);
+        let (rx, ry) =
+            reference_control_points(&xy, params.baseline.dist_max, params.baseline.c_reg);
         assert_eq!(b.n_ctrl as usize, rx.len(), "case {case}");
         for i in 0..rx.len() {
             // Coordinates are up to ~300 m: 1e-8 m absolute.
@@ -88,7 +93,8 @@ fn extension_follows_ego_heading_and_matches_reference() {
             })
             .collect();
         xy.extend(sk.valid_points().iter().map(|w| (w.x, w.y)));
-        let (rx, ry) = reference_control_points(&xy, params.baseline.dist_max, params.baseline.c_reg);
+        let (rx, ry) =
+            reference_control_points(&xy, params.baseline.dist_max, params.baseline.c_reg);
         assert_eq!(b.n_ctrl as usize, rx.len());
         for i in 0..rx.len() {
             assert!((b.ctrl_x[i] - rx[i]).abs() < 1e-8 && (b.ctrl_y[i] - ry[i]).abs() < 1e-8);
@@ -106,7 +112,8 @@ fn straight_sketch_reproduces_the_line_exactly() {
     assert_eq!(st, Status::Ok);
     // B-splines reproduce linear functions and R annihilates them.
     assert!(b.report.max_residual < 1e-9, "{}", b.report.max_residual);
-    let len = (42.0f64.powi(2) + 7.0f64.powi(2)).sqrt() + Params::default().baseline.extension_behind;
+    let len =
+        (42.0f64.powi(2) + 7.0f64.powi(2)).sqrt() + Params::default().baseline.extension_behind;
     assert!(b.length >= len - 1e-9, "{} vs {len}", b.length);
     let mid = b.point_at_s(b.length * 0.5).unwrap();
     assert!(mid.curvature.abs() < 1e-9);
@@ -142,7 +149,11 @@ fn circle_curvature_is_one_over_radius() {
                 let rel = (pt.curvature * radius * dir - 1.0).abs();
                 worst = worst.max(rel);
                 let tol = if radius < 10.0 { 5e-3 } else { 2e-3 };
-                assert!(rel < tol, "R={radius} dir={dir}: kappa {} rel {rel}", pt.curvature);
+                assert!(
+                    rel < tol,
+                    "R={radius} dir={dir}: kappa {} rel {rel}",
+                    pt.curvature
+                );
                 // Curvature varies by < 0.5 % over one control point spacing.
                 assert!(pt.curvature_rate.abs() * params.baseline.dist_max < 5e-3 / radius);
             }
@@ -173,7 +184,10 @@ fn geometry_derivatives_match_finite_differences() {
             } else if dh < -std::f64::consts::PI {
                 dh += 2.0 * std::f64::consts::PI;
             }
-            assert!((dh / (2.0 * h) - pt.curvature).abs() < 1e-6, "kappa at s={s}");
+            assert!(
+                (dh / (2.0 * h) - pt.curvature).abs() < 1e-6,
+                "kappa at s={s}"
+            );
             assert!(
                 ((hi.curvature - lo.curvature) / (2.0 * h) - pt.curvature_rate).abs() < 1e-5,
                 "kappa' at s={s}"
@@ -185,19 +199,31 @@ fn geometry_derivatives_match_finite_differences() {
 #[test]
 fn arc_length_matches_simpson_and_inverts() {
     let mut rng = Lcg(11);
+    let uturn: Vec<(f64, f64)> = (0..30)
+        .map(|k| {
+            let a = std::f64::consts::PI * k as f64 / 29.0;
+            (20.0 + 5.0 * a.sin(), 5.0 - 5.0 * a.cos())
+        })
+        .collect();
+    let mut sketches = vec![sketch_from_xy(&uturn, false)];
     for _ in 0..8 {
-        let sk = random_sketch(&mut rng, 40, (0.5, 5.0), 0.5);
+        sketches.push(random_sketch(&mut rng, 40, (0.5, 5.0), 0.5));
+    }
+    let mut worst: f64 = 0.0;
+    for sk in sketches {
         let (b, _) = fit(&Params::default(), &sk, None);
         let r = RefCurve::from_baseline(&b);
         for j in 0..=25 {
             let p = r.p_min + (r.p_max - r.p_min) * j as f64 / 25.0;
             let s_ref = r.arc_length(p);
             let s = b.s_of_p(p);
+            worst = worst.max((s - s_ref).abs());
             assert!((s - s_ref).abs() < 1e-7, "s({p}) = {s} vs {s_ref}");
             assert!((b.p_of_s(s) - p).abs() < 1e-10);
         }
         assert!((b.length - r.arc_length(r.p_max)).abs() < 1e-7);
     }
+    println!("worst arc length error vs Simpson: {worst:e} m");
 }
 
 #[test]
@@ -217,7 +243,9 @@ fn degenerate_sketches_have_defined_outcomes() {
     assert_eq!(b.report.merged_waypoints, 15);
     assert!(b.point_at_p(2.0).heading.abs() < 1e-12);
     // Repeated consecutive points are merged and the result equals the fit without them.
-    let xy: Vec<(f64, f64)> = (0..10).map(|k| (2.0 * k as f64, (k as f64 * 0.3).sin())).collect();
+    let xy: Vec<(f64, f64)> = (0..10)
+        .map(|k| (2.0 * k as f64, (k as f64 * 0.3).sin()))
+        .collect();
     let mut dup = Vec::new();
     for &q in &xy {
         dup.push(q);
@@ -244,7 +272,10 @@ fn degenerate_sketches_have_defined_outcomes() {
             (15.0 * a.sin(), 8.0 * (2.0 * a).sin())
         })
         .collect();
-    assert_eq!(fit(&params, &sketch_from_xy(&figure8, false), None).1, Status::Ok);
+    assert_eq!(
+        fit(&params, &sketch_from_xy(&figure8, false), None).1,
+        Status::Ok
+    );
 }
 
 #[test]
@@ -318,6 +349,10 @@ fn fit_is_deterministic_bit_for_bit() {
     let (a, _) = fit(&Params::default(), &sk, Some(0.3));
     let (b, _) = fit(&Params::default(), &sk, Some(0.3));
     assert!(*a == *b);
-    let w = Waypoint { x: 1.0, y: 2.0, t: 0.0 };
+    let w = Waypoint {
+        x: 1.0,
+        y: 2.0,
+        t: 0.0,
+    };
     assert!(Sketch::from_points(&[w; 65], false).is_none());
 }

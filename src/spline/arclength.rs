@@ -1,28 +1,23 @@
 //! Arc length s <-> progress p (DESIGN.md: downstream stages work in s).
 //!
-//! s(p) = integral from p_min to p of |C'(q)| dq. A table holds s at every
-//! 1/`L2C_ARC_SUBDIVISIONS` of progress, each sub-interval integrated by
-//! 6-point Gauss-Legendre (exact for polynomials of degree 11; |C'| is the
-//! square root of a degree-6 polynomial and smooth wherever the baseline
-//! does not stop). Between table entries the same rule integrates from the
-//! entry to p; p(s) inverts it by safeguarded Newton steps.
+//! s(p) = integral from p_min to p of |C'(q)| dq. A table holds, at every
+//! 1/`L2C_ARC_SUBDIVISIONS` of progress, s (each sub-interval integrated by
+//! 4-point Gauss-Legendre, exact for degree 7; the integrand is the square
+//! root of a degree-6 polynomial, smooth inside a knot interval, and every
+//! sub-interval lies inside one), ds/dp and d2s/dp2. Between entries s(p) is
+//! the quintic Hermite interpolant of those six values, so s(p) costs one
+//! Horner scheme and p(s) inverts the same polynomial exactly (Newton steps
+//! safeguarded by bisection), making s(p(s)) = s to rounding.
 
-use crate::config::{L2C_ARC_SUBDIVISIONS, L2C_ARC_TABLE_LEN};
+use crate::config::{L2C_ARC_SUBDIVISIONS, L2C_ARC_TABLE_LEN, L2C_MAX_SPLINE_UNITS};
+use crate::spline::segments::{slope, speed_and_rate};
 use crate::spline::Baseline;
 use crate::Real;
 
-/// Gauss-Legendre abscissae on [-1, 1] (positive half).
-const GL_X: [Real; 3] = [
-    0.238_619_186_083_196_9,
-    0.661_209_386_466_264_5,
-    0.932_469_514_203_152,
-];
+/// Gauss-Legendre abscissae on [-1, 1] (positive half), 4 points.
+const GL_X: [Real; 2] = [0.339_981_043_584_856_3, 0.861_136_311_594_052_6];
 /// Gauss-Legendre weights matching `GL_X`.
-const GL_W: [Real; 3] = [
-    0.467_913_934_572_691_05,
-    0.360_761_573_048_138_6,
-    0.171_324_492_379_170_35,
-];
+const GL_W: [Real; 2] = [0.652_145_154_862_546_1, 0.347_854_845_137_453_8];
 
 /// Newton iteration cap of [`Baseline::p_of_s`].
 pub const P_OF_S_MAX_ITERATIONS: u32 = 12;
@@ -30,71 +25,136 @@ pub const P_OF_S_MAX_ITERATIONS: u32 = 12;
 /// Width of one arc-table sub-interval in progress units.
 pub const ARC_STEP: Real = 1.0 / L2C_ARC_SUBDIVISIONS as Real;
 
-impl Baseline {
-    /// Arc length of the baseline between progress a and b (b >= a) by one
-    /// 6-point Gauss-Legendre rule.
-    pub(crate) fn arc_between(&self, a: Real, b: Real) -> Real {
-        let half = 0.5 * (b - a);
-        let mid = 0.5 * (a + b);
-        let mut acc = 0.0;
-        for (x, w) in GL_X.iter().zip(GL_W.iter()) {
-            acc += w * self.derivatives(mid - half * x).speed();
-            acc += w * self.derivatives(mid + half * x).speed();
-        }
-        acc * half
-    }
+/// Quintic Hermite polynomial s(tau) - s_k = sum_{m=1..5} b_m tau^m on one
+/// sub-interval, tau = (p - p_k) / h.
+#[derive(Clone, Copy)]
+struct Hermite {
+    b: [Real; 5],
+}
 
-    /// Fills `arc_table`, `arc_table_len` and `length` from the control points.
-    pub(crate) fn build_arc_table(&mut self) {
-        let units = self.n().saturating_sub(4);
-        let len = (units * L2C_ARC_SUBDIVISIONS + 1).min(L2C_ARC_TABLE_LEN);
-        let mut s = 0.0;
-        if let Some(first) = self.arc_table.first_mut() {
-            *first = 0.0;
+impl Hermite {
+    /// From the increment `delta` = s_{k+1} - s_k and the end slopes d0, d1
+    /// (ds/dp) and curvatures e0, e1 (d2s/dp2), with step h.
+    fn new(delta: Real, d0: Real, d1: Real, e0: Real, e1: Real, h: Real) -> Hermite {
+        let (hd0, hd1) = (h * d0, h * d1);
+        let (he0, he1) = (h * h * e0, h * h * e1);
+        Hermite {
+            b: [
+                hd0,
+                0.5 * he0,
+                10.0 * delta - 6.0 * hd0 - 4.0 * hd1 - 1.5 * he0 + 0.5 * he1,
+                -15.0 * delta + 8.0 * hd0 + 7.0 * hd1 + 1.5 * he0 - he1,
+                6.0 * delta - 3.0 * hd0 - 3.0 * hd1 - 0.5 * he0 + 0.5 * he1,
+            ],
         }
-        for k in 1..len {
-            let a = self.p_min + (k - 1) as Real * ARC_STEP;
-            let b = self.p_min + k as Real * ARC_STEP;
-            s += self.arc_between(a, b);
-            if let Some(e) = self.arc_table.get_mut(k) {
-                *e = s;
+    }
+    fn value(&self, t: Real) -> Real {
+        let b = &self.b;
+        t * (b[0] + t * (b[1] + t * (b[2] + t * (b[3] + t * b[4]))))
+    }
+    fn slope(&self, t: Real) -> Real {
+        let b = &self.b;
+        b[0] + t * (2.0 * b[1] + t * (3.0 * b[2] + t * (4.0 * b[3] + t * 5.0 * b[4])))
+    }
+}
+
+impl Baseline {
+    /// Fills the arc tables, `arc_table_len` and `length` from the segments:
+    /// each knot interval (segment) is split into `L2C_ARC_SUBDIVISIONS`
+    /// sub-intervals integrated by 4-point Gauss-Legendre in its local u.
+    pub(crate) fn build_arc_table(&mut self) {
+        let units = self.n().saturating_sub(4).min(L2C_MAX_SPLINE_UNITS);
+        let len = (units * L2C_ARC_SUBDIVISIONS + 1).min(L2C_ARC_TABLE_LEN);
+        let half = 0.5 * ARC_STEP;
+        let mut s = 0.0;
+        let mut k = 0usize;
+        for j in 0..units {
+            let (cx, cy) = (self.seg_x[j], self.seg_y[j]);
+            let speed = |u: Real| {
+                let dx = slope(&cx, u);
+                let dy = slope(&cy, u);
+                libm::sqrt(dx * dx + dy * dy)
+            };
+            for m in 0..L2C_ARC_SUBDIVISIONS {
+                let u0 = m as Real * ARC_STEP;
+                if k < len {
+                    let (v, r) = speed_and_rate(&cx, &cy, u0);
+                    self.arc_table[k] = s;
+                    self.arc_speed[k] = v;
+                    self.arc_rate[k] = r;
+                }
+                let mid = u0 + half;
+                let mut acc = 0.0;
+                for (x, w) in GL_X.iter().zip(GL_W.iter()) {
+                    acc += w * (speed(mid - half * x) + speed(mid + half * x));
+                }
+                s += acc * half;
+                k += 1;
+            }
+        }
+        // The end of the domain: u = 1 on the last segment.
+        if let Some(j) = units.checked_sub(1) {
+            let (v, r) = speed_and_rate(&self.seg_x[j], &self.seg_y[j], 1.0);
+            if k < len {
+                self.arc_table[k] = s;
+                self.arc_speed[k] = v;
+                self.arc_rate[k] = r;
             }
         }
         self.arc_table_len = len as u32;
         self.length = s;
     }
 
-    fn table(&self) -> &[Real] {
-        let len = (self.arc_table_len as usize).min(L2C_ARC_TABLE_LEN);
-        self.arc_table.get(..len).unwrap_or(&[])
+    fn table_len(&self) -> usize {
+        (self.arc_table_len as usize).min(L2C_ARC_TABLE_LEN)
+    }
+
+    /// Hermite interpolant on table interval k (requires k + 1 < table_len).
+    fn hermite(&self, k: usize) -> Option<(Real, Hermite)> {
+        let s0 = *self.arc_table.get(k)?;
+        let s1 = *self.arc_table.get(k + 1)?;
+        let d0 = *self.arc_speed.get(k)?;
+        let d1 = *self.arc_speed.get(k + 1)?;
+        let e0 = *self.arc_rate.get(k)?;
+        // The curve is C3 at knots, so |C'| and its derivative are continuous
+        // there: one table value serves both neighbouring intervals.
+        let e1 = *self.arc_rate.get(k + 1)?;
+        Some((s0, Hermite::new(s1 - s0, d0, d1, e0, e1, ARC_STEP)))
     }
 
     /// Arc length s [m] at progress p (clamped to the valid domain).
     pub fn s_of_p(&self, p: Real) -> Real {
         let p = self.clamp_p(p);
-        let table = self.table();
-        if table.len() < 2 {
+        let len = self.table_len();
+        if len < 2 {
             return 0.0;
         }
         let pos = (p - self.p_min) / ARC_STEP;
-        let mut k = libm::floor(pos) as usize; // saturating cast, pos >= 0
-        if k > table.len() - 2 {
-            k = table.len() - 2;
+        let mut k = pos as usize; // pos >= 0: truncation is floor; the cast saturates
+        if k > len - 2 {
+            k = len - 2;
         }
-        let a = self.p_min + k as Real * ARC_STEP;
-        table[k] + self.arc_between(a, p)
+        let tau = pos - k as Real;
+        match self.hermite(k) {
+            Some((s0, h)) => s0 + h.value(tau),
+            None => 0.0,
+        }
     }
 
     /// Progress p at arc length s [m] (s clamped to [0, length]).
     ///
-    /// Newton's method on s(p) - s with ds/dp = |C'(p)|, started by linear
-    /// interpolation in the bracketing table interval and safeguarded by
-    /// bisection of that bracket; at most `P_OF_S_MAX_ITERATIONS` steps.
+    /// Inverts the same Hermite polynomial that [`Baseline::s_of_p`]
+    /// evaluates: Newton steps in the bracketing table interval, safeguarded
+    /// by bisection, at most `P_OF_S_MAX_ITERATIONS`.
     pub fn p_of_s(&self, s: Real) -> Real {
-        let table = self.table();
-        if table.len() < 2 {
+        let len = self.table_len();
+        if len < 2 {
             return self.p_min;
         }
+        let table = match self.arc_table.get(..len) {
+            Some(t) => t,
+            None => return self.p_min,
+        };
         let s = if !(s >= 0.0) {
             0.0
         } else if s > self.length {
@@ -102,9 +162,9 @@ impl Baseline {
         } else {
             s
         };
-        // Largest k with table[k] <= s, k <= len - 2.
+        // Largest k <= len - 2 with table[k] <= s.
         let mut lo = 0usize;
-        let mut hi = table.len() - 1;
+        let mut hi = len - 1;
         while hi - lo > 1 {
             let mid = lo + (hi - lo) / 2;
             if table[mid] <= s {
@@ -114,41 +174,41 @@ impl Baseline {
             }
         }
         let k = lo;
-        let s_a = table[k];
-        let s_b = table[k + 1];
-        let mut p_lo = self.p_min + k as Real * ARC_STEP;
-        let mut p_hi = p_lo + ARC_STEP;
-        let a = p_lo;
-        let mut p = if s_b > s_a {
-            p_lo + (s - s_a) / (s_b - s_a) * ARC_STEP
-        } else {
-            p_lo
+        let (s0, h) = match self.hermite(k) {
+            Some(v) => v,
+            None => return self.p_min,
         };
-        // Below this residual s(p) is as exact as its rounding allows.
-        let f_tol = 8.0 * Real::EPSILON * (1.0 + s);
+        let target = s - s0;
+        let total = h.value(1.0);
+        let (mut t_lo, mut t_hi) = (0.0, 1.0);
+        let mut t = if total > 0.0 {
+            (target / total).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let f_tol = 4.0 * Real::EPSILON * (1.0 + s);
         for _ in 0..P_OF_S_MAX_ITERATIONS {
-            let f = s_a + self.arc_between(a, p) - s;
+            let f = h.value(t) - target;
             if f.abs() <= f_tol {
                 break;
             }
             if f > 0.0 {
-                p_hi = p;
+                t_hi = t;
             } else {
-                p_lo = p;
+                t_lo = t;
             }
-            let speed = self.derivatives(p).speed();
-            let next = if speed > 0.0 { p - f / speed } else { p };
-            if next > p_lo && next < p_hi {
-                let step = next - p;
-                p = next;
-                if step.abs() <= 4.0 * Real::EPSILON * (1.0 + p.abs()) {
+            let slope = h.slope(t);
+            let next = if slope > 0.0 { t - f / slope } else { t };
+            if next > t_lo && next < t_hi {
+                let step = next - t;
+                t = next;
+                if step.abs() <= 4.0 * Real::EPSILON {
                     break;
                 }
             } else {
-                // Newton left the bracket: bisect it instead.
-                p = 0.5 * (p_lo + p_hi);
+                t = 0.5 * (t_lo + t_hi);
             }
         }
-        self.clamp_p(p)
+        self.clamp_p(self.p_min + (k as Real + t) * ARC_STEP)
     }
 }

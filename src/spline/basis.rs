@@ -49,16 +49,18 @@ pub fn locate(p: Real, n_ctrl: usize) -> (usize, Real) {
     if t > t_max {
         t = t_max;
     }
-    let mut j = libm::floor(t);
-    if j > t_max - 1.0 {
-        j = t_max - 1.0;
+    // t is in [4, n_ctrl] here, so truncation is floor (and much cheaper
+    // than a software floor); the cast saturates, it never panics.
+    let mut j = t as usize;
+    let last = n_ctrl.saturating_sub(1).max(DEGREE);
+    if j > last {
+        j = last;
     }
-    if !(j >= 4.0) {
-        j = 4.0;
+    if j < DEGREE {
+        j = DEGREE;
     }
-    let u = t - j;
-    // j is an integer in [4, n_ctrl - 1]; the cast is exact.
-    ((j as usize).saturating_sub(DEGREE), u)
+    let u = t - j as Real;
+    (j - DEGREE, u)
 }
 
 /// NaN-propagating clamp that never panics (unlike `f64::clamp` with bad bounds).

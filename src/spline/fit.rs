@@ -229,6 +229,7 @@ fn fit_validated(
     out.p_min = P_MIN;
     out.p_max = p_max;
     out.sketch = *sketch;
+    out.build_segments();
     out.build_arc_table();
     out.build_projection_samples(bp.projection_samples_per_unit);
     out.projection_iterations = bp.projection_iterations;

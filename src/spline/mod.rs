@@ -9,15 +9,16 @@ pub mod arclength;
 pub mod banded;
 pub mod basis;
 pub mod fit;
+pub mod segments;
 
 use crate::config::{
     L2C_ARC_TABLE_LEN, L2C_BASIS_FUNCTIONS, L2C_MAX_CONTROL_POINTS, L2C_MAX_FIT_POINTS,
-    L2C_MAX_PROJECTION_SAMPLES, L2C_MAX_WAYPOINTS,
+    L2C_MAX_PROJECTION_SAMPLES, L2C_MAX_SPLINE_UNITS, L2C_MAX_WAYPOINTS,
 };
 use crate::frenet::L2C_MAX_PROJECTION_CHUNKS;
 use crate::sketch::Sketch;
 use crate::Real;
-use basis::{eval_basis, ACTIVE};
+use basis::ACTIVE;
 
 /// Start of the valid domain of every baseline, in progress units.
 pub const P_MIN: Real = 1.5;
@@ -123,8 +124,16 @@ pub struct Baseline {
     /// Circle-approximation steps used by projections on this baseline
     /// (`projection_iterations` at fit time).
     pub projection_iterations: u32,
+    /// Internal: power-basis x coefficients per segment (knot interval).
+    pub seg_x: [[Real; L2C_BASIS_FUNCTIONS]; L2C_MAX_SPLINE_UNITS],
+    /// Internal: power-basis y coefficients per segment.
+    pub seg_y: [[Real; L2C_BASIS_FUNCTIONS]; L2C_MAX_SPLINE_UNITS],
     /// Internal: cumulative arc length [m] at p_min + k / `L2C_ARC_SUBDIVISIONS`.
     pub arc_table: [Real; L2C_ARC_TABLE_LEN],
+    /// Internal: ds/dp at the same progress values [m].
+    pub arc_speed: [Real; L2C_ARC_TABLE_LEN],
+    /// Internal: d2s/dp2 at the same progress values [m].
+    pub arc_rate: [Real; L2C_ARC_TABLE_LEN],
     /// Internal: number of used entries of `arc_table`.
     pub arc_table_len: u32,
     /// Internal: number of projection samples.
@@ -263,7 +272,11 @@ impl Baseline {
                 }; L2C_MAX_WAYPOINTS],
             },
             projection_iterations: 0,
+            seg_x: [[0.0; L2C_BASIS_FUNCTIONS]; L2C_MAX_SPLINE_UNITS],
+            seg_y: [[0.0; L2C_BASIS_FUNCTIONS]; L2C_MAX_SPLINE_UNITS],
             arc_table: [0.0; L2C_ARC_TABLE_LEN],
+            arc_speed: [0.0; L2C_ARC_TABLE_LEN],
+            arc_rate: [0.0; L2C_ARC_TABLE_LEN],
             arc_table_len: 0,
             n_samples: 0,
             sample_step: 0.0,
@@ -298,46 +311,6 @@ impl Baseline {
     /// Number of control points as a `usize` bounded by the capacity.
     pub(crate) fn n(&self) -> usize {
         (self.n_ctrl as usize).min(L2C_MAX_CONTROL_POINTS)
-    }
-
-    /// Position and first three derivatives with respect to p, at p clamped
-    /// to the valid domain.
-    pub fn derivatives(&self, p: Real) -> Derivatives {
-        let n = self.n();
-        let b = eval_basis(p, n);
-        let mut d = Derivatives::default();
-        for r in 0..ACTIVE {
-            let i = b.first + r;
-            let (cx, cy) = match (self.ctrl_x.get(i), self.ctrl_y.get(i)) {
-                (Some(&cx), Some(&cy)) => (cx, cy),
-                _ => (0.0, 0.0),
-            };
-            d.x += b.value[r] * cx;
-            d.y += b.value[r] * cy;
-            d.dx += b.d1[r] * cx;
-            d.dy += b.d1[r] * cy;
-            d.ddx += b.d2[r] * cx;
-            d.ddy += b.d2[r] * cy;
-            d.dddx += b.d3[r] * cx;
-            d.dddy += b.d3[r] * cy;
-        }
-        d
-    }
-
-    /// Position only, at p clamped to the valid domain.
-    pub fn position(&self, p: Real) -> (Real, Real) {
-        let n = self.n();
-        let (first, v) = basis::eval_values(p, n);
-        let mut x = 0.0;
-        let mut y = 0.0;
-        for (r, w) in v.iter().enumerate() {
-            let i = first + r;
-            if let (Some(&cx), Some(&cy)) = (self.ctrl_x.get(i), self.ctrl_y.get(i)) {
-                x += w * cx;
-                y += w * cy;
-            }
-        }
-        (x, y)
     }
 
     /// Clamps p into [p_min, p_max] (NaN maps to p_min).

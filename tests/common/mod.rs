@@ -126,7 +126,11 @@ impl RefCurve {
         let mut out = Vec::new();
         for k in 0..ds.len() {
             let left = if k == 0 { f64::INFINITY } else { ds[k - 1] };
-            let right = if k + 1 == ds.len() { f64::INFINITY } else { ds[k + 1] };
+            let right = if k + 1 == ds.len() {
+                f64::INFINITY
+            } else {
+                ds[k + 1]
+            };
             if ds[k] <= left && ds[k] <= right {
                 let a = ps[k.saturating_sub(1)];
                 let b = ps[(k + 1).min(ps.len() - 1)];
@@ -241,7 +245,11 @@ pub fn random_sketch(rng: &mut Lcg, k: usize, spacing: (f64, f64), turn: f64) ->
     let mut h = rng.range(-3.0, 3.0);
     let mut pts = Vec::with_capacity(k);
     for i in 0..k {
-        pts.push(Waypoint { x, y, t: 0.5 * i as f64 });
+        pts.push(Waypoint {
+            x,
+            y,
+            t: 0.5 * i as f64,
+        });
         h += rng.range(-turn, turn);
         let d = rng.range(spacing.0, spacing.1);
         x += d * h.cos();
@@ -254,7 +262,11 @@ pub fn sketch_from_xy(xy: &[(f64, f64)], timed: bool) -> Sketch {
     let pts: Vec<Waypoint> = xy
         .iter()
         .enumerate()
-        .map(|(i, &(x, y))| Waypoint { x, y, t: 0.5 * i as f64 })
+        .map(|(i, &(x, y))| Waypoint {
+            x,
+            y,
+            t: 0.5 * i as f64,
+        })
         .collect();
     Sketch::from_points(&pts, timed).unwrap()
 }
