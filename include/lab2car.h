@@ -77,7 +77,7 @@
 /*
  Projection samples per chunk of the sampled argmin.
  */
-#define L2C_PROJECTION_CHUNK 16
+#define L2C_PROJECTION_CHUNK 8
 
 /*
  Maximum number of sample chunks on a baseline.
@@ -451,9 +451,25 @@ typedef struct {
    */
   uint32_t projection_iterations;
   /*
+   Internal: power-basis x coefficients per segment (knot interval).
+   */
+  l2c_real seg_x[L2C_MAX_SPLINE_UNITS][L2C_BASIS_FUNCTIONS];
+  /*
+   Internal: power-basis y coefficients per segment.
+   */
+  l2c_real seg_y[L2C_MAX_SPLINE_UNITS][L2C_BASIS_FUNCTIONS];
+  /*
    Internal: cumulative arc length [m] at p_min + k / `L2C_ARC_SUBDIVISIONS`.
    */
   l2c_real arc_table[L2C_ARC_TABLE_LEN];
+  /*
+   Internal: ds/dp at the same progress values [m].
+   */
+  l2c_real arc_speed[L2C_ARC_TABLE_LEN];
+  /*
+   Internal: d2s/dp2 at the same progress values [m].
+   */
+  l2c_real arc_rate[L2C_ARC_TABLE_LEN];
   /*
    Internal: number of used entries of `arc_table`.
    */
@@ -560,6 +576,12 @@ typedef struct {
   uint32_t domain;
 } l2c_frenet_point;
 
+/*
+ Distance past an end of the valid domain [m] below which a point still
+ counts as inside (its closest point is the end point itself).
+ */
+#define DOMAIN_TOLERANCE 1e-9
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -570,6 +592,11 @@ extern "C" {
 
  `out`: caller-owned `l2c_params`, written completely.
  Returns `L2C_OK`, or `L2C_ERR_NULL_POINTER` when `out` is NULL or misaligned.
+
+ # Safety
+ Each pointer is NULL (reported, never dereferenced) or points to a valid,
+ properly aligned object of its type that no other thread mutates during
+ the call; output objects do not overlap inputs.
  */
 l2c_status l2c_params_default(l2c_params *out);
 
@@ -579,6 +606,11 @@ l2c_status l2c_params_default(l2c_params *out);
  Returns `L2C_OK`, `L2C_ERR_NON_FINITE` (a NaN or infinite value),
  `L2C_ERR_INVALID_PARAMS` (a finite value out of range) or
  `L2C_ERR_NULL_POINTER`.
+
+ # Safety
+ Each pointer is NULL (reported, never dereferenced) or points to a valid,
+ properly aligned object of its type that no other thread mutates during
+ the call; output objects do not overlap inputs.
  */
 l2c_status l2c_params_validate(const l2c_params *params);
 
@@ -598,6 +630,11 @@ l2c_status l2c_params_validate(const l2c_params *params);
  on an input error (`L2C_ERR_*` for NULL, NaN, counts, unsorted
  timestamps, parameters) `*baseline` is untouched; on `L2C_ERR_NUMERICAL`
  its `valid` field is 0.
+
+ # Safety
+ Each pointer is NULL (reported, never dereferenced) or points to a valid,
+ properly aligned object of its type that no other thread mutates during
+ the call; output objects do not overlap inputs.
  */
 l2c_status l2c_fit_baseline(l2c_baseline *baseline,
                             const l2c_params *params,
@@ -612,6 +649,11 @@ l2c_status l2c_fit_baseline(l2c_baseline *baseline,
  arc-length derivative [1/m^2] to `*out`. Returns `L2C_OK`,
  `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`, `L2C_ERR_NON_FINITE`
  or `L2C_ERR_OUT_OF_DOMAIN`; on error `*out` is untouched.
+
+ # Safety
+ Each pointer is NULL (reported, never dereferenced) or points to a valid,
+ properly aligned object of its type that no other thread mutates during
+ the call; output objects do not overlap inputs.
  */
 l2c_status l2c_spline_eval(const l2c_baseline *baseline, l2c_real s, l2c_spline_point *out);
 
@@ -623,6 +665,11 @@ l2c_status l2c_spline_eval(const l2c_baseline *baseline, l2c_real s, l2c_spline_
 
  Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE` or
  `L2C_ERR_NON_FINITE`; on error `*out` is untouched.
+
+ # Safety
+ Each pointer is NULL (reported, never dereferenced) or points to a valid,
+ properly aligned object of its type that no other thread mutates during
+ the call; output objects do not overlap inputs.
  */
 l2c_status l2c_spline_project(const l2c_baseline *baseline,
                               l2c_real x,
@@ -636,6 +683,11 @@ l2c_status l2c_spline_project(const l2c_baseline *baseline,
 
  Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
  `L2C_ERR_NON_FINITE` or `L2C_ERR_OUT_OF_DOMAIN`; on error nothing is written.
+
+ # Safety
+ Each pointer is NULL (reported, never dereferenced) or points to a valid,
+ properly aligned object of its type that no other thread mutates during
+ the call; output objects do not overlap inputs.
  */
 l2c_status l2c_spline_to_cartesian(const l2c_baseline *baseline,
                                    l2c_real s,

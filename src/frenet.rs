@@ -16,6 +16,8 @@ use crate::Real;
 /// Projection samples per chunk of the sampled argmin.
 pub const L2C_PROJECTION_CHUNK: usize = 8;
 /// Maximum number of sample chunks on a baseline.
+// Written out (not `div_ceil`) so that cbindgen can translate it to C.
+#[allow(clippy::manual_div_ceil)]
 pub const L2C_MAX_PROJECTION_CHUNKS: usize =
     (L2C_MAX_PROJECTION_SAMPLES + L2C_PROJECTION_CHUNK - 1) / L2C_PROJECTION_CHUNK;
 

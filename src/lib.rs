@@ -24,6 +24,12 @@
 #![no_std]
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
+// `!(x > 0.0)` is deliberate throughout: it rejects NaN along with the
+// out-of-range values, which `x <= 0.0` would let through.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Index loops mirror the equations they implement (band matrices, basis
+// rows); iterator rewrites would obscure the indices the comments cite.
+#![allow(clippy::needless_range_loop)]
 
 #[cfg(test)]
 #[macro_use]

@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! Spline-space projection (supplement Alg. 1) against a brute-force
 //! reference: dense sampling refined by golden-section search on the
 //! closed-form curve, arc length by Simpson's rule.

@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! Baseline fitting (Sec. III-A) against independent references.
 
 mod common;

@@ -66,6 +66,11 @@ fn writable<T>(ptr: *mut T) -> bool {
 ///
 /// `out`: caller-owned `l2c_params`, written completely.
 /// Returns `L2C_OK`, or `L2C_ERR_NULL_POINTER` when `out` is NULL or misaligned.
+///
+/// # Safety
+/// Each pointer is NULL (reported, never dereferenced) or points to a valid,
+/// properly aligned object of its type that no other thread mutates during
+/// the call; output objects do not overlap inputs.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_params_default(out: *mut Params) -> Status {
     if !writable(out) {
@@ -81,6 +86,11 @@ pub unsafe extern "C" fn l2c_params_default(out: *mut Params) -> Status {
 /// Returns `L2C_OK`, `L2C_ERR_NON_FINITE` (a NaN or infinite value),
 /// `L2C_ERR_INVALID_PARAMS` (a finite value out of range) or
 /// `L2C_ERR_NULL_POINTER`.
+///
+/// # Safety
+/// Each pointer is NULL (reported, never dereferenced) or points to a valid,
+/// properly aligned object of its type that no other thread mutates during
+/// the call; output objects do not overlap inputs.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_params_validate(params: *const Params) -> Status {
     // SAFETY: caller contract on `params`.
@@ -105,6 +115,11 @@ pub unsafe extern "C" fn l2c_params_validate(params: *const Params) -> Status {
 /// on an input error (`L2C_ERR_*` for NULL, NaN, counts, unsorted
 /// timestamps, parameters) `*baseline` is untouched; on `L2C_ERR_NUMERICAL`
 /// its `valid` field is 0.
+///
+/// # Safety
+/// Each pointer is NULL (reported, never dereferenced) or points to a valid,
+/// properly aligned object of its type that no other thread mutates during
+/// the call; output objects do not overlap inputs.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_fit_baseline(
     baseline: *mut Baseline,
@@ -140,6 +155,11 @@ pub unsafe extern "C" fn l2c_fit_baseline(
 /// arc-length derivative [1/m^2] to `*out`. Returns `L2C_OK`,
 /// `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`, `L2C_ERR_NON_FINITE`
 /// or `L2C_ERR_OUT_OF_DOMAIN`; on error `*out` is untouched.
+///
+/// # Safety
+/// Each pointer is NULL (reported, never dereferenced) or points to a valid,
+/// properly aligned object of its type that no other thread mutates during
+/// the call; output objects do not overlap inputs.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_spline_eval(
     baseline: *const Baseline,
@@ -177,6 +197,11 @@ pub unsafe extern "C" fn l2c_spline_eval(
 ///
 /// Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE` or
 /// `L2C_ERR_NON_FINITE`; on error `*out` is untouched.
+///
+/// # Safety
+/// Each pointer is NULL (reported, never dereferenced) or points to a valid,
+/// properly aligned object of its type that no other thread mutates during
+/// the call; output objects do not overlap inputs.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_spline_project(
     baseline: *const Baseline,
@@ -210,6 +235,11 @@ pub unsafe extern "C" fn l2c_spline_project(
 ///
 /// Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
 /// `L2C_ERR_NON_FINITE` or `L2C_ERR_OUT_OF_DOMAIN`; on error nothing is written.
+///
+/// # Safety
+/// Each pointer is NULL (reported, never dereferenced) or points to a valid,
+/// properly aligned object of its type that no other thread mutates during
+/// the call; output objects do not overlap inputs.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_spline_to_cartesian(
     baseline: *const Baseline,

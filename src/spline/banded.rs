@@ -113,7 +113,7 @@ mod tests {
         };
         let mut m = vec![vec![0.0; n]; n];
         for i in 0..n {
-            for j in (i as usize).saturating_sub(2)..=i {
+            for j in i.saturating_sub(2)..=i {
                 m[i][j] = rnd();
             }
         }

@@ -6,7 +6,7 @@ use crate::config::{
     Params, L2C_MAX_CONTROL_POINTS, L2C_MAX_EXTENSION_POINTS, L2C_MAX_FIT_POINTS, L2C_MAX_WAYPOINTS,
 };
 use crate::sketch::Sketch;
-use crate::spline::banded::{cholesky_in_place, solve_in_place, HALF_BANDWIDTH};
+use crate::spline::banded::{cholesky_in_place, solve_in_place};
 use crate::spline::basis::{eval_values, ACTIVE};
 use crate::spline::{Baseline, ExtensionDirection, P_MIN};
 use crate::status::Status;
@@ -204,7 +204,6 @@ fn fit_validated(
             }
         }
     }
-    debug_assert!(HALF_BANDWIDTH == 4);
     if !cholesky_in_place(band) {
         return Status::ErrNumerical;
     }

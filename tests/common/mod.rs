@@ -3,6 +3,7 @@
 //! Householder least-squares solve, golden-section closest-point search and
 //! composite Simpson arc length.
 #![allow(dead_code)]
+#![allow(clippy::needless_range_loop)]
 
 use lab2car::{Baseline, Sketch, Waypoint};
 
