@@ -42,9 +42,11 @@ fn any_sketch() -> impl Strategy<Value = Sketch> {
         ],
     )
         .prop_map(|(count, ts, pts)| {
-            let mut s = Sketch::default();
-            s.count = count;
-            s.has_timestamps = ts;
+            let mut s = Sketch {
+                count,
+                has_timestamps: ts,
+                ..Sketch::default()
+            };
             let mut time = 0.0;
             for (dst, (x, y, t)) in s.points.iter_mut().zip(pts) {
                 // Mostly increasing timestamps, sometimes not.
