@@ -148,6 +148,11 @@ enum l2c_status
    A count or flag field holds a value outside its documented set.
    */
   L2C_ERR_INVALID_ARGUMENT = 109,
+  /*
+   A coordinate exceeds `L2C_MAX_ABS_COORDINATE` or a timestamp
+   `L2C_MAX_ABS_TIME` in magnitude.
+   */
+  L2C_ERR_OUT_OF_RANGE = 110,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -225,19 +230,19 @@ typedef double l2c_real;
  */
 typedef struct {
   /*
-   Rear axle to front bumper, FL [m], > 0.
+   Rear axle to front bumper, FL [m], in [0.1, 20].
    */
   l2c_real front_length;
   /*
-   Rear axle to rear bumper, RL [m], >= 0.
+   Rear axle to rear bumper, RL [m], in [0, 10].
    */
   l2c_real rear_length;
   /*
-   Body width W [m], > 0.
+   Body width W [m], in [0.1, 5].
    */
   l2c_real width;
   /*
-   Wheelbase L [m], > 0 and <= front_length.
+   Wheelbase L [m], in [0.1, 10] and <= front_length.
    */
   l2c_real wheelbase;
 } l2c_vehicle_params;
@@ -251,7 +256,8 @@ typedef struct {
    */
   l2c_real dist_max;
   /*
-   Regularisation coefficient `c_reg` of Eq. 2, in (0, 1e3].
+   Regularisation coefficient `c_reg` of Eq. 2 (the fit minimises
+   |B C - W|^2 + c_reg^2 |R C|^2), in (0, 1e3].
    */
   l2c_real c_reg;
   /*
@@ -404,7 +410,7 @@ typedef struct {
  A fitted baseline with everything precomputed for evaluation and projection.
 
  Owned by the caller (place it in static memory on an MCU: it is about
- 40 KiB); written only by `l2c_fit_baseline`, read by everything else.
+ 50 KiB); written only by `l2c_fit_baseline`, read by everything else.
  Treat every field as read-only; fields documented as internal may change
  between versions.
  */
@@ -577,10 +583,16 @@ typedef struct {
 } l2c_frenet_point;
 
 /*
- Distance past an end of the valid domain [m] below which a point still
- counts as inside (its closest point is the end point itself).
+ Largest accepted magnitude of a map-frame coordinate or lateral offset
+ [m]. Larger values are `L2C_ERR_OUT_OF_RANGE`: they are not places on
+ Earth, and they would overflow squared distances.
  */
-#define DOMAIN_TOLERANCE 1e-9
+#define L2C_MAX_ABS_COORDINATE 1e8
+
+/*
+ Largest accepted magnitude of a timestamp [s].
+ */
+#define L2C_MAX_ABS_TIME 1e6
 
 #ifdef __cplusplus
 extern "C" {
@@ -617,7 +629,7 @@ l2c_status l2c_params_validate(const l2c_params *params);
 /*
  Fits the baseline spline to a sketch (Sec. III-A of the paper).
 
- `baseline`: caller-owned `l2c_baseline` (about 40 KiB: place it in static
+ `baseline`: caller-owned `l2c_baseline` (about 50 KiB: place it in static
  or heap memory, not on a small stack); it need not be initialised.
  `params`: validated parameters. `sketch`: waypoints `points[0..count]`
  in the map frame [m], timestamps [s] when `has_timestamps` is 1.
@@ -628,7 +640,8 @@ l2c_status l2c_params_validate(const l2c_params *params);
  Returns `L2C_OK`; `L2C_STATIONARY_SKETCH` when the sketch has a single
  distinct point (a valid straight baseline is written, the plan stops);
  on an input error (`L2C_ERR_*` for NULL, NaN, counts, unsorted
- timestamps, parameters) `*baseline` is untouched; on `L2C_ERR_NUMERICAL`
+ timestamps, coordinates beyond `L2C_MAX_ABS_COORDINATE`, parameters)
+ `*baseline` is untouched; on `L2C_ERR_NUMERICAL`
  its `valid` field is 0.
 
  # Safety
@@ -663,8 +676,9 @@ l2c_status l2c_spline_eval(const l2c_baseline *baseline, l2c_real s, l2c_spline_
  to `*out`. Points whose closest point lies beyond either end are clamped
  to that end and flagged in `out->domain`.
 
- Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE` or
- `L2C_ERR_NON_FINITE`; on error `*out` is untouched.
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
+ `L2C_ERR_NON_FINITE` or `L2C_ERR_OUT_OF_RANGE` (|x| or |y| above
+ `L2C_MAX_ABS_COORDINATE`); on error `*out` is untouched.
 
  # Safety
  Each pointer is NULL (reported, never dereferenced) or points to a valid,
@@ -682,7 +696,8 @@ l2c_status l2c_spline_project(const l2c_baseline *baseline,
  [0, `baseline->length`].
 
  Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
- `L2C_ERR_NON_FINITE` or `L2C_ERR_OUT_OF_DOMAIN`; on error nothing is written.
+ `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_DOMAIN` or `L2C_ERR_OUT_OF_RANGE`
+ (|n| above `L2C_MAX_ABS_COORDINATE`); on error nothing is written.
 
  # Safety
  Each pointer is NULL (reported, never dereferenced) or points to a valid,

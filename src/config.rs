@@ -31,6 +31,18 @@ pub const L2C_ARC_SUBDIVISIONS: usize = 4;
 /// Length of the arc-length table (one entry per sub-interval boundary).
 pub const L2C_ARC_TABLE_LEN: usize = L2C_MAX_SPLINE_UNITS * L2C_ARC_SUBDIVISIONS + 1;
 
+/// Largest accepted magnitude of a map-frame coordinate or lateral offset
+/// [m]. Larger values are `L2C_ERR_OUT_OF_RANGE`: they are not places on
+/// Earth, and they would overflow squared distances.
+pub const L2C_MAX_ABS_COORDINATE: Real = 1e8;
+/// Largest accepted magnitude of a timestamp [s].
+pub const L2C_MAX_ABS_TIME: Real = 1e6;
+
+/// True when `|v| <= L2C_MAX_ABS_COORDINATE` (false for NaN).
+pub fn coordinate_in_range(v: Real) -> bool {
+    v.abs() <= L2C_MAX_ABS_COORDINATE
+}
+
 /// Default distance from the rear axle (the ego reference point) to the front bumper [m].
 pub const DEFAULT_FRONT_LENGTH: Real = 3.85;
 /// Default distance from the rear axle to the rear bumper [m].
@@ -56,13 +68,13 @@ pub const DEFAULT_PROJECTION_ITERATIONS: u32 = 3;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VehicleParams {
-    /// Rear axle to front bumper, FL [m], > 0.
+    /// Rear axle to front bumper, FL [m], in [0.1, 20].
     pub front_length: Real,
-    /// Rear axle to rear bumper, RL [m], >= 0.
+    /// Rear axle to rear bumper, RL [m], in [0, 10].
     pub rear_length: Real,
-    /// Body width W [m], > 0.
+    /// Body width W [m], in [0.1, 5].
     pub width: Real,
-    /// Wheelbase L [m], > 0 and <= front_length.
+    /// Wheelbase L [m], in [0.1, 10] and <= front_length.
     pub wheelbase: Real,
 }
 
@@ -72,7 +84,8 @@ pub struct VehicleParams {
 pub struct BaselineParams {
     /// Target control point spacing `dist_max` [m], in [0.1, 50].
     pub dist_max: Real,
-    /// Regularisation coefficient `c_reg` of Eq. 2, in (0, 1e3].
+    /// Regularisation coefficient `c_reg` of Eq. 2 (the fit minimises
+    /// |B C - W|^2 + c_reg^2 |R C|^2), in (0, 1e3].
     pub c_reg: Real,
     /// Length of the baseline extension behind the first waypoint [m], in
     /// [0, 100]. Default: rear overhang + 1 m, so the whole ego footprint

@@ -65,31 +65,43 @@ impl Baseline {
         let step = 1.0 / per_unit as Real;
         self.sample_step = step;
         let mut k = 0usize;
-        for j in 0..units {
-            let (cx, cy) = (self.seg_x[j], self.seg_y[j]);
+        let segments = self.seg_x.iter().zip(self.seg_y.iter()).take(units);
+        let mut samples = self.sample_x.iter_mut().zip(self.sample_y.iter_mut());
+        let mut last = (0.0, 0.0);
+        for (cx, cy) in segments {
             for m in 0..per_unit {
                 let u = m as Real * step;
-                if k < count {
-                    self.sample_x[k] = value(&cx, u);
-                    self.sample_y[k] = value(&cy, u);
+                if let Some((sx, sy)) = samples.next() {
+                    *sx = value(cx, u);
+                    *sy = value(cy, u);
+                    k += 1;
                 }
-                k += 1;
             }
+            last = (value(cx, 1.0), value(cy, 1.0));
         }
-        if let (Some(j), Some(last)) = (units.checked_sub(1), count.checked_sub(1)) {
-            self.sample_x[last] = value(&self.seg_x[j], 1.0);
-            self.sample_y[last] = value(&self.seg_y[j], 1.0);
+        if let Some((sx, sy)) = samples.next() {
+            *sx = last.0;
+            *sy = last.1;
+            k += 1;
         }
+        let count = count.min(k);
         self.n_samples = count as u32;
         let n_chunks = count
             .div_ceil(L2C_PROJECTION_CHUNK)
             .min(L2C_MAX_PROJECTION_CHUNKS);
-        for c in 0..n_chunks {
-            let lo = c * L2C_PROJECTION_CHUNK;
-            let hi = (lo + L2C_PROJECTION_CHUNK).min(count);
-            let xs = &self.sample_x[lo..hi];
-            let ys = &self.sample_y[lo..hi];
-            let (mut x0, mut x1, mut y0, mut y1) = (xs[0], xs[0], ys[0], ys[0]);
+        let xs_all = self.sample_x.get(..count).unwrap_or(&[]);
+        let ys_all = self.sample_y.get(..count).unwrap_or(&[]);
+        let chunks = xs_all
+            .chunks(L2C_PROJECTION_CHUNK)
+            .zip(ys_all.chunks(L2C_PROJECTION_CHUNK));
+        let circles = self
+            .chunk_x
+            .iter_mut()
+            .zip(self.chunk_y.iter_mut())
+            .zip(self.chunk_r.iter_mut());
+        for ((xs, ys), ((ccx, ccy), cr)) in chunks.zip(circles) {
+            let (mut x0, mut x1) = (Real::INFINITY, Real::NEG_INFINITY);
+            let (mut y0, mut y1) = (Real::INFINITY, Real::NEG_INFINITY);
             for (&x, &y) in xs.iter().zip(ys) {
                 x0 = x0.min(x);
                 x1 = x1.max(x);
@@ -102,10 +114,10 @@ impl Baseline {
             for (&x, &y) in xs.iter().zip(ys) {
                 r2 = r2.max((x - cx) * (x - cx) + (y - cy) * (y - cy));
             }
-            self.chunk_x[c] = cx;
-            self.chunk_y[c] = cy;
+            *ccx = cx;
+            *ccy = cy;
             // Inflated so rounding can never make a bound optimistic.
-            self.chunk_r[c] = libm::sqrt(r2) * (1.0 + 1e-12) + 1e-9;
+            *cr = libm::sqrt(r2) * (1.0 + 1e-12) + 1e-9;
         }
         self.n_chunks = n_chunks as u32;
     }
@@ -123,45 +135,54 @@ impl Baseline {
         let n_chunks = (self.n_chunks as usize)
             .min(L2C_MAX_PROJECTION_CHUNKS)
             .min(count.div_ceil(L2C_PROJECTION_CHUNK));
+        let xs = self.sample_x.get(..count).unwrap_or(&[]);
+        let ys = self.sample_y.get(..count).unwrap_or(&[]);
+        let circles = || {
+            self.chunk_x
+                .iter()
+                .zip(self.chunk_y.iter())
+                .zip(self.chunk_r.iter())
+                .take(n_chunks)
+                .enumerate()
+        };
         let mut centre_d2 = [0.0; L2C_MAX_PROJECTION_CHUNKS];
         let mut first = 0usize;
         let mut first_d2 = Real::INFINITY;
-        for c in 0..n_chunks {
-            let dx = qx - self.chunk_x[c];
-            let dy = qy - self.chunk_y[c];
-            let d2 = dx * dx + dy * dy;
-            centre_d2[c] = d2;
+        for ((c, ((&cx, &cy), _)), slot) in circles().zip(centre_d2.iter_mut()) {
+            let d2 = (qx - cx) * (qx - cx) + (qy - cy) * (qy - cy);
+            *slot = d2;
             if d2 < first_d2 {
                 first_d2 = d2;
                 first = c;
             }
         }
-        let mut best = usize::MAX;
-        let mut best_d2 = Real::INFINITY;
         let scan = |c: usize, best: &mut usize, best_d2: &mut Real| {
             let lo = c * L2C_PROJECTION_CHUNK;
             let hi = (lo + L2C_PROJECTION_CHUNK).min(count);
-            for k in lo..hi {
-                let ex = qx - self.sample_x[k];
-                let ey = qy - self.sample_y[k];
-                let d2 = ex * ex + ey * ey;
-                if d2 < *best_d2 || (d2 == *best_d2 && k < *best) {
-                    *best_d2 = d2;
-                    *best = k;
+            if let (Some(cx), Some(cy)) = (xs.get(lo..hi), ys.get(lo..hi)) {
+                for (i, (&x, &y)) in cx.iter().zip(cy).enumerate() {
+                    let d2 = (qx - x) * (qx - x) + (qy - y) * (qy - y);
+                    let k = lo + i;
+                    if d2 < *best_d2 || (d2 == *best_d2 && k < *best) {
+                        *best_d2 = d2;
+                        *best = k;
+                    }
                 }
             }
         };
         if n_chunks == 0 {
             return 0;
         }
+        let mut best = usize::MAX;
+        let mut best_d2 = Real::INFINITY;
         scan(first, &mut best, &mut best_d2);
         let mut best_d = libm::sqrt(best_d2);
-        for c in 0..n_chunks {
+        for ((c, (_, &r)), &d2) in circles().zip(centre_d2.iter()) {
             if c == first {
                 continue;
             }
-            let reach = best_d + self.chunk_r[c];
-            if centre_d2[c] > reach * reach {
+            let reach = best_d + r;
+            if d2 > reach * reach {
                 continue;
             }
             let before = best_d2;

@@ -36,6 +36,9 @@ pub enum Status {
     ErrNumerical = 108,
     /// A count or flag field holds a value outside its documented set.
     ErrInvalidArgument = 109,
+    /// A coordinate exceeds `L2C_MAX_ABS_COORDINATE` or a timestamp
+    /// `L2C_MAX_ABS_TIME` in magnitude.
+    ErrOutOfRange = 110,
 }
 
 impl Status {
@@ -61,6 +64,7 @@ impl Status {
             Status::ErrOutOfDomain => "the query lies outside the baseline's valid domain",
             Status::ErrNumerical => "the least-squares system is numerically singular",
             Status::ErrInvalidArgument => "a count or flag argument is out of range",
+            Status::ErrOutOfRange => "a coordinate or timestamp exceeds its documented magnitude",
         }
     }
 }

@@ -19,9 +19,9 @@ use core::hint::black_box;
 use core::panic::PanicInfo;
 
 use cortex_m_rt::entry;
-use lab2car::{fit_baseline, Baseline, Params, Status};
 use cortex_m_semihosting::debug::{self, EXIT_FAILURE, EXIT_SUCCESS};
 use cortex_m_semihosting::{hio, hprintln};
+use lab2car::{fit_baseline, Baseline, Params, Status};
 
 /// Print `F64 <name> <16 hex digits>` and check against the IEEE-754 result
 /// computed on the host (x86_64: same libm crate 0.2.16; IEEE ops for / and +).
@@ -64,7 +64,11 @@ fn main() -> ! {
     // libm::exp(1) is 1 ulp above the correctly rounded e (glibc gives ...769);
     // the libm crate gives ...76a on the host too, so that is what we expect.
     ok &= check_f64("exp(1)", libm::exp(one), 0x4005_bf0a_8b14_576a);
-    ok &= check_f64("0.1+0.2", black_box(0.1f64) + black_box(0.2f64), 0x3fd3_3333_3333_3334);
+    ok &= check_f64(
+        "0.1+0.2",
+        black_box(0.1f64) + black_box(0.2f64),
+        0x3fd3_3333_3333_3334,
+    );
     ok &= check_f64("1e-310/3", tiny / three, 0x0000_0622_d925_a20e);
 
     // Self-test of the stack probe: a call that writes a 1 KiB local buffer
@@ -84,18 +88,28 @@ fn main() -> ! {
 
     // Example of measuring the peak stack of a single call.
     let (v, used) = stack::measure(|| libm::sin(black_box(0.5f64)));
-    hprintln!("STACK_CALL libm::sin {} (result {:016x})", used, v.to_bits());
+    hprintln!(
+        "STACK_CALL libm::sin {} (result {:016x})",
+        used,
+        v.to_bits()
+    );
 
     // ===================================================================
     // lab2car: the reference scenario shared with the host program
     // (src/scenario.rs; host/ prints the same BITS lines on x86_64).
     // ===================================================================
-    // The ~40 KiB baseline lives in .bss/.uninit (MaybeUninit static), not on
-    // the stack; `singleton!` hands out the one &'static mut to it.
-    let baseline: &'static mut Baseline = match cortex_m::singleton!(: Baseline = Baseline::zeroed()) {
+    // The baseline (tens of KiB, see the BASELINE line) lives in .bss (a
+    // MaybeUninit static), not on the stack; `singleton!` hands out the one
+    // &'static mut to it.
+    let baseline: &'static mut Baseline = match cortex_m::singleton!(: Baseline = Baseline::zeroed())
+    {
         Some(b) => b,
         None => panic!("baseline singleton taken twice"),
     };
+    hprintln!(
+        "BASELINE size_of {} bytes",
+        core::mem::size_of::<Baseline>()
+    );
     let outcome = scenario::run(baseline, &mut |label, bits| {
         hprintln!("BITS {} {:016x}", label, bits);
     });

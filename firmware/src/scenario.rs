@@ -152,7 +152,8 @@ impl Lcg {
 /// `QUERY_MARGIN`, from an LCG seeded by the case index.
 pub fn queries(index: usize, case: &Case) -> [(f64, f64); QUERIES_PER_CASE] {
     let pts = case.sketch.valid_points();
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, -f64::INFINITY, f64::INFINITY, -f64::INFINITY);
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, -f64::INFINITY, f64::INFINITY, -f64::INFINITY);
     for w in pts {
         x0 = x0.min(w.x);
         x1 = x1.max(w.x);
@@ -219,7 +220,10 @@ struct Label {
 
 impl Label {
     fn new(prefix: &str) -> Self {
-        let mut l = Label { buf: [0; 48], len: 0 };
+        let mut l = Label {
+            buf: [0; 48],
+            len: 0,
+        };
         l.push(prefix);
         l
     }
@@ -262,40 +266,71 @@ pub struct Outcome {
     pub failures: u32,
 }
 
+/// Hashes and forwards emissions.
+struct Sink<'a> {
+    hash: Fnv1a,
+    emitted: u32,
+    failures: u32,
+    emit: &'a mut dyn FnMut(&str, u64),
+}
+
+impl Sink<'_> {
+    fn put(&mut self, label: &Label, bits: u64) {
+        let label = label.as_str();
+        self.hash.bytes(label.as_bytes());
+        self.hash.bytes(&[0xff]);
+        self.hash.word(bits);
+        self.emitted += 1;
+        (self.emit)(label, bits);
+    }
+
+    /// Emits `<case>/<item>` = `v` and counts a non-finite value as a failure.
+    fn real(&mut self, case: &str, item: &str, v: f64) {
+        let mut l = Label::new(case);
+        l.push("/");
+        l.push(item);
+        self.put(&l, v.to_bits());
+        self.failures += u32::from(!v.is_finite());
+    }
+
+    /// Emits `<case>/<item>` = `v` (an integer).
+    fn int(&mut self, case: &str, item: &str, v: u64) {
+        let mut l = Label::new(case);
+        l.push("/");
+        l.push(item);
+        self.put(&l, v);
+    }
+}
+
 /// Runs every case on `baseline` and calls `emit(label, bits)` for each
 /// result, in a fixed order, ending with `emit("digest", digest)`.
 pub fn run(baseline: &mut Baseline, emit: &mut dyn FnMut(&str, u64)) -> Outcome {
-    let mut h = Fnv1a::new();
-    let mut emitted = 0u32;
-    let mut failures = 0u32;
-    let mut out = |label: &str, bits: u64| {
-        h.bytes(label.as_bytes());
-        h.bytes(&[0xff]);
-        h.word(bits);
-        emitted += 1;
-        emit(label, bits);
+    let mut sink = Sink {
+        hash: Fnv1a::new(),
+        emitted: 0,
+        failures: 0,
+        emit,
     };
     let params = Params::default();
     let iterations = params.baseline.projection_iterations;
 
     let mut index = 0;
     while let Some(c) = case(index) {
-        let f = |item: &str, v: f64, out: &mut dyn FnMut(&str, u64)| {
-            let mut l = Label::new(c.name);
-            l.push("/");
-            l.push(item);
-            out(l.as_str(), v.to_bits());
-            u32::from(!v.is_finite())
-        };
+        let name = c.name;
+        // The inputs first (some are computed with libm).
+        let mut ih = Fnv1a::new();
+        for w in c.sketch.valid_points() {
+            ih.word(w.x.to_bits());
+            ih.word(w.y.to_bits());
+            ih.word(w.t.to_bits());
+        }
+        sink.int(name, "sketch_fnv", ih.finish());
+        sink.real(name, "ego_heading", c.ego_heading.unwrap_or(f64::NAN));
 
         let status = fit_baseline(baseline, &params, &c.sketch, c.ego_heading);
-        failures += u32::from(status != Status::Ok);
-        let mut l = Label::new(c.name);
-        l.push("/status");
-        out(l.as_str(), status as u32 as u64);
-        let mut l = Label::new(c.name);
-        l.push("/n_ctrl");
-        out(l.as_str(), baseline.n_ctrl as u64);
+        sink.failures += u32::from(status != Status::Ok);
+        sink.int(name, "status", status as u32 as u64);
+        sink.int(name, "n_ctrl", baseline.n_ctrl as u64);
 
         // Digest of the control points (x0, y0, x1, y1, ...).
         let n = (baseline.n_ctrl as usize).min(baseline.ctrl_x.len());
@@ -304,52 +339,53 @@ pub fn run(baseline: &mut Baseline, emit: &mut dyn FnMut(&str, u64)) -> Outcome 
             ch.word(x.to_bits());
             ch.word(y.to_bits());
         }
-        let mut l = Label::new(c.name);
-        l.push("/ctrl_fnv");
-        out(l.as_str(), ch.finish());
-
-        failures += f("length", baseline.length, &mut out);
-        failures += f("first_wp_s", baseline.report.first_waypoint_s, &mut out);
-        failures += f("max_residual", baseline.report.max_residual, &mut out);
+        sink.int(name, "ctrl_fnv", ch.finish());
+        sink.real(name, "length", baseline.length);
+        sink.real(name, "first_wp_s", baseline.report.first_waypoint_s);
+        sink.real(name, "max_residual", baseline.report.max_residual);
 
         // Geometry at mid length (p(s) inversion, derivatives, curvature).
         match baseline.point_at_s(0.5 * baseline.length) {
             Some(pt) => {
-                failures += f("mid/x", pt.x, &mut out);
-                failures += f("mid/y", pt.y, &mut out);
-                failures += f("mid/heading", pt.heading, &mut out);
-                failures += f("mid/curvature", pt.curvature, &mut out);
+                sink.real(name, "mid/x", pt.x);
+                sink.real(name, "mid/y", pt.y);
+                sink.real(name, "mid/heading", pt.heading);
+                sink.real(name, "mid/curvature", pt.curvature);
             }
-            None => failures += 1,
+            None => sink.failures += 1,
         }
 
+        // Projections, and back to Cartesian from the projected (s, n).
         for (k, &(qx, qy)) in queries(index, &c).iter().enumerate() {
             let fp = baseline.project(qx, qy, iterations);
             let (cx, cy) = baseline.to_cartesian(fp.s, fp.n);
-            let items: [(&str, f64); 5] = [("/p", fp.p), ("/s", fp.s), ("/n", fp.n), ("/cx", cx), ("/cy", cy)];
+            let mut q = Label::new("q");
+            q.push_2digits(k);
+            let q = q.as_str();
+            let items: [(&str, f64); 5] = [
+                ("p", fp.p),
+                ("s", fp.s),
+                ("n", fp.n),
+                ("cx", cx),
+                ("cy", cy),
+            ];
             for (item, v) in items {
-                let mut l = Label::new(c.name);
-                l.push("/q");
-                l.push_2digits(k);
+                let mut l = Label::new(q);
+                l.push("/");
                 l.push(item);
-                out(l.as_str(), v.to_bits());
-                failures += u32::from(!v.is_finite());
+                sink.real(name, l.as_str(), v);
             }
-            let mut l = Label::new(c.name);
-            l.push("/q");
-            l.push_2digits(k);
+            let mut l = Label::new(q);
             l.push("/domain");
-            out(l.as_str(), fp.domain as u64);
+            sink.int(name, l.as_str(), fp.domain as u64);
         }
         index += 1;
     }
-    drop(out);
-    let digest = h.finish();
-    emitted += 1;
-    emit("digest", digest);
+    let digest = sink.hash.finish();
+    (sink.emit)("digest", digest);
     Outcome {
         digest,
-        emitted,
-        failures,
+        emitted: sink.emitted + 1,
+        failures: sink.failures,
     }
 }

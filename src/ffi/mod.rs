@@ -9,7 +9,7 @@
 
 use core::ffi::c_char;
 
-use crate::config::Params;
+use crate::config::{coordinate_in_range, Params};
 use crate::frenet::FrenetPoint;
 use crate::sketch::Sketch;
 use crate::spline::fit::fit_baseline;
@@ -102,7 +102,7 @@ pub unsafe extern "C" fn l2c_params_validate(params: *const Params) -> Status {
 
 /// Fits the baseline spline to a sketch (Sec. III-A of the paper).
 ///
-/// `baseline`: caller-owned `l2c_baseline` (about 40 KiB: place it in static
+/// `baseline`: caller-owned `l2c_baseline` (about 50 KiB: place it in static
 /// or heap memory, not on a small stack); it need not be initialised.
 /// `params`: validated parameters. `sketch`: waypoints `points[0..count]`
 /// in the map frame [m], timestamps [s] when `has_timestamps` is 1.
@@ -113,7 +113,8 @@ pub unsafe extern "C" fn l2c_params_validate(params: *const Params) -> Status {
 /// Returns `L2C_OK`; `L2C_STATIONARY_SKETCH` when the sketch has a single
 /// distinct point (a valid straight baseline is written, the plan stops);
 /// on an input error (`L2C_ERR_*` for NULL, NaN, counts, unsorted
-/// timestamps, parameters) `*baseline` is untouched; on `L2C_ERR_NUMERICAL`
+/// timestamps, coordinates beyond `L2C_MAX_ABS_COORDINATE`, parameters)
+/// `*baseline` is untouched; on `L2C_ERR_NUMERICAL`
 /// its `valid` field is 0.
 ///
 /// # Safety
@@ -195,8 +196,9 @@ pub unsafe extern "C" fn l2c_spline_eval(
 /// to `*out`. Points whose closest point lies beyond either end are clamped
 /// to that end and flagged in `out->domain`.
 ///
-/// Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE` or
-/// `L2C_ERR_NON_FINITE`; on error `*out` is untouched.
+/// Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
+/// `L2C_ERR_NON_FINITE` or `L2C_ERR_OUT_OF_RANGE` (|x| or |y| above
+/// `L2C_MAX_ABS_COORDINATE`); on error `*out` is untouched.
 ///
 /// # Safety
 /// Each pointer is NULL (reported, never dereferenced) or points to a valid,
@@ -223,6 +225,9 @@ pub unsafe extern "C" fn l2c_spline_project(
     if !x.is_finite() || !y.is_finite() {
         return Status::ErrNonFinite;
     }
+    if !coordinate_in_range(x) || !coordinate_in_range(y) {
+        return Status::ErrOutOfRange;
+    }
     let fp = b.project(x, y, b.projection_iterations);
     // SAFETY: checked writable above.
     unsafe { write(out, fp) };
@@ -234,7 +239,8 @@ pub unsafe extern "C" fn l2c_spline_project(
 /// [0, `baseline->length`].
 ///
 /// Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
-/// `L2C_ERR_NON_FINITE` or `L2C_ERR_OUT_OF_DOMAIN`; on error nothing is written.
+/// `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_DOMAIN` or `L2C_ERR_OUT_OF_RANGE`
+/// (|n| above `L2C_MAX_ABS_COORDINATE`); on error nothing is written.
 ///
 /// # Safety
 /// Each pointer is NULL (reported, never dereferenced) or points to a valid,
@@ -264,6 +270,9 @@ pub unsafe extern "C" fn l2c_spline_to_cartesian(
     }
     if !(s >= 0.0 && s <= b.length) {
         return Status::ErrOutOfDomain;
+    }
+    if !coordinate_in_range(n) {
+        return Status::ErrOutOfRange;
     }
     let (x, y) = b.to_cartesian(s, n);
     // SAFETY: both checked writable above.
@@ -299,7 +308,7 @@ const VERSION_CSTR: &core::ffi::CStr =
     };
 
 fn status_from_u32(v: u32) -> Option<Status> {
-    const ALL: [Status; 12] = [
+    const ALL: [Status; 13] = [
         Status::Ok,
         Status::StationarySketch,
         Status::ErrNullPointer,
@@ -312,6 +321,7 @@ fn status_from_u32(v: u32) -> Option<Status> {
         Status::ErrOutOfDomain,
         Status::ErrNumerical,
         Status::ErrInvalidArgument,
+        Status::ErrOutOfRange,
     ];
     ALL.iter().copied().find(|s| *s as u32 == v)
 }
@@ -332,6 +342,7 @@ fn status_cstr(s: Status) -> &'static core::ffi::CStr {
         Status::ErrOutOfDomain => c"the query lies outside the baseline's valid domain",
         Status::ErrNumerical => c"the least-squares system is numerically singular",
         Status::ErrInvalidArgument => c"a count or flag argument is out of range",
+        Status::ErrOutOfRange => c"a coordinate or timestamp exceeds its documented magnitude",
     }
 }
 

@@ -135,9 +135,20 @@ impl Baseline {
             k = len - 2;
         }
         let tau = pos - k as Real;
-        match self.hermite(k) {
-            Some((s0, h)) => s0 + h.value(tau),
-            None => 0.0,
+        match (self.hermite(k), self.arc_table.get(k + 1)) {
+            // Clamped to the interval's table values: exact at the nodes and
+            // never outside [0, length], whatever the rounding of the quintic.
+            (Some((s0, h)), Some(&s1)) => {
+                let s = s0 + h.value(tau);
+                if s < s0 {
+                    s0
+                } else if s > s1 {
+                    s1
+                } else {
+                    s
+                }
+            }
+            _ => 0.0,
         }
     }
 
@@ -162,18 +173,11 @@ impl Baseline {
         } else {
             s
         };
-        // Largest k <= len - 2 with table[k] <= s.
-        let mut lo = 0usize;
-        let mut hi = len - 1;
-        while hi - lo > 1 {
-            let mid = lo + (hi - lo) / 2;
-            if table[mid] <= s {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        let k = lo;
+        // Largest k <= len - 2 with table[k] <= s (table is non-decreasing).
+        let k = table
+            .partition_point(|&v| v <= s)
+            .saturating_sub(1)
+            .min(len - 2);
         let (s0, h) = match self.hermite(k) {
             Some(v) => v,
             None => return self.p_min,

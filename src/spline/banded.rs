@@ -11,60 +11,88 @@ use crate::Real;
 /// Half bandwidth of the normal matrix.
 pub const HALF_BANDWIDTH: usize = ACTIVE - 1;
 
+/// Entry `band[i][k]`, zero outside the stored band (never panics).
+#[inline]
+fn at(band: &[[Real; ACTIVE]], i: usize, k: usize) -> Real {
+    band.get(i)
+        .and_then(|row| row.get(k))
+        .copied()
+        .unwrap_or(0.0)
+}
+
 /// Factorises the lower band in place: on entry `band[i][k] = A[i][i-k]`,
 /// on success `band[i][k] = L[i][i-k]`. Returns `false` when a pivot is not
 /// positive (numerically singular or indefinite), leaving `band` partially
 /// overwritten.
+///
+/// L[i][j] = (A[i][j] - sum_{m<j} L[i][m] L[j][m]) / L[j][j] for j < i, and
+/// L[i][i] = sqrt(A[i][i] - sum_{m<i} L[i][m]^2), with every sum restricted
+/// to the band.
 pub fn cholesky_in_place(band: &mut [[Real; ACTIVE]]) -> bool {
-    let n = band.len();
-    for i in 0..n {
+    for i in 0..band.len() {
         let kmax = HALF_BANDWIDTH.min(i);
-        // Off-diagonal entries L[i][j], j = i - k, from the furthest in.
+        // Row i is rebuilt from a copy, then stored: earlier rows are read only.
+        let mut row = match band.get(i) {
+            Some(r) => *r,
+            None => return false,
+        };
+        // Off-diagonal entries L[i][i-k], from the furthest in.
         for k in (1..=kmax).rev() {
             let j = i - k;
-            let mut sum = band[i][k];
-            // sum over m < j of L[i][m] L[j][m], within both bands.
+            let mut sum = row.get(k).copied().unwrap_or(0.0);
+            // m = j - l; L[i][m] = row[k + l], L[j][m] = band[j][l].
             for l in 1..=(HALF_BANDWIDTH - k).min(j) {
-                // L[i][j-l] = band[i][k+l], L[j][j-l] = band[j][l]
-                sum -= band[i][k + l] * band[j][l];
+                sum -= row.get(k + l).copied().unwrap_or(0.0) * at(band, j, l);
             }
-            let diag = band[j][0];
-            band[i][k] = sum / diag;
+            if let Some(e) = row.get_mut(k) {
+                *e = sum / at(band, j, 0);
+            }
         }
-        let mut d = band[i][0];
+        let mut d = row[0];
         for k in 1..=kmax {
-            d -= band[i][k] * band[i][k];
+            let v = row.get(k).copied().unwrap_or(0.0);
+            d -= v * v;
         }
-        // Relative pivot check: rejects NaN and loss of positive definiteness.
         if !(d > 0.0) || !d.is_finite() {
             return false;
         }
-        band[i][0] = libm::sqrt(d);
+        row[0] = libm::sqrt(d);
+        if let Some(r) = band.get_mut(i) {
+            *r = row;
+        }
     }
     true
 }
 
 /// Solves L L^T x = b in place with the factor from [`cholesky_in_place`].
-/// `rhs` must have the same length as `band`; extra entries are untouched.
+/// Only the first `min(band.len(), rhs.len())` entries take part.
 pub fn solve_in_place(band: &[[Real; ACTIVE]], rhs: &mut [Real]) {
     let n = band.len().min(rhs.len());
-    // Forward: L y = b.
+    let rhs = match rhs.get_mut(..n) {
+        Some(r) => r,
+        None => return,
+    };
+    // Forward: L y = b, y_i = (b_i - sum_k L[i][i-k] y_{i-k}) / L[i][i].
     for i in 0..n {
-        let mut sum = rhs[i];
+        let mut sum = rhs.get(i).copied().unwrap_or(0.0);
         for k in 1..=HALF_BANDWIDTH.min(i) {
-            sum -= band[i][k] * rhs[i - k];
+            sum -= at(band, i, k) * rhs.get(i - k).copied().unwrap_or(0.0);
         }
-        rhs[i] = sum / band[i][0];
+        if let Some(r) = rhs.get_mut(i) {
+            *r = sum / at(band, i, 0);
+        }
     }
     // Backward: L^T x = y; L^T[i][i+k] = L[i+k][i] = band[i+k][k].
     for i in (0..n).rev() {
-        let mut sum = rhs[i];
+        let mut sum = rhs.get(i).copied().unwrap_or(0.0);
         for k in 1..=HALF_BANDWIDTH {
-            if i + k < n {
-                sum -= band[i + k][k] * rhs[i + k];
+            if let Some(&x) = rhs.get(i + k) {
+                sum -= at(band, i + k, k) * x;
             }
         }
-        rhs[i] = sum / band[i][0];
+        if let Some(r) = rhs.get_mut(i) {
+            *r = sum / at(band, i, 0);
+        }
     }
 }
 

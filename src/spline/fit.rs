@@ -3,7 +3,8 @@
 //! supplement, solved through the banded normal equations.
 
 use crate::config::{
-    Params, L2C_MAX_CONTROL_POINTS, L2C_MAX_EXTENSION_POINTS, L2C_MAX_FIT_POINTS, L2C_MAX_WAYPOINTS,
+    coordinate_in_range, Params, L2C_MAX_ABS_TIME, L2C_MAX_CONTROL_POINTS,
+    L2C_MAX_EXTENSION_POINTS, L2C_MAX_FIT_POINTS, L2C_MAX_WAYPOINTS,
 };
 use crate::sketch::Sketch;
 use crate::spline::banded::{cholesky_in_place, solve_in_place};
@@ -40,8 +41,24 @@ pub fn validate_sketch(sketch: &Sketch, ego_heading: Option<Real>) -> Status {
         if !h.is_finite() {
             return Status::ErrNonFinite;
         }
+        if h.abs() > L2C_MAX_ABS_TIME {
+            // A heading of a million radians is a unit error, not an angle.
+            return Status::ErrOutOfRange;
+        }
     }
-    if timed && points.windows(2).any(|w| !(w[1].t > w[0].t)) {
+    if points.iter().any(|w| {
+        !coordinate_in_range(w.x)
+            || !coordinate_in_range(w.y)
+            || (timed && !(w.t.abs() <= L2C_MAX_ABS_TIME))
+    }) {
+        return Status::ErrOutOfRange;
+    }
+    if timed
+        && points
+            .iter()
+            .zip(points.iter().skip(1))
+            .any(|(a, b)| !(b.t > a.t))
+    {
         return Status::ErrUnsortedTimestamps;
     }
     Status::Ok
@@ -78,6 +95,23 @@ pub fn fit_baseline(
     status
 }
 
+/// Appends a fit point to the scratch arrays (ignored beyond capacity,
+/// which the validated sketch size rules out).
+fn push_point(scratch: &mut crate::spline::FitScratch, count: &mut usize, x: Real, y: Real) {
+    if let (Some(px), Some(py)) = (scratch.x.get_mut(*count), scratch.y.get_mut(*count)) {
+        *px = x;
+        *py = y;
+        *count += 1;
+    }
+}
+
+/// Adds `v` to `a[i]` when `i` is in range.
+fn add_at(a: &mut [Real], i: usize, v: Real) {
+    if let Some(e) = a.get_mut(i) {
+        *e += v;
+    }
+}
+
 fn fit_validated(
     out: &mut Baseline,
     params: &Params,
@@ -90,75 +124,89 @@ fn fit_validated(
         Some(w) => *w,
         None => return Status::ErrEmptySketch,
     };
-
-    // 1. Merge consecutive near-duplicates; the distinct points go after the
-    //    extension slots of the scratch arrays.
-    let sx = &mut out.scratch.x;
-    let sy = &mut out.scratch.y;
-    let base = L2C_MAX_EXTENSION_POINTS;
-    let mut distinct = 0usize;
-    let mut merged = 0u32;
-    for w in points {
-        if distinct > 0 {
-            let (lx, ly) = (sx[base + distinct - 1], sy[base + distinct - 1]);
-            if hypot(w.x - lx, w.y - ly) < bp.merge_distance {
-                merged += 1;
-                continue;
-            }
-        }
-        if base + distinct < L2C_MAX_FIT_POINTS {
-            sx[base + distinct] = w.x;
-            sy[base + distinct] = w.y;
-            distinct += 1;
-        }
-    }
-
-    // 2. Direction of the extension (and of a stationary baseline).
-    let stationary = distinct < 2;
-    let (dir_x, dir_y, dir_src) = match ego_heading {
-        Some(h) => (libm::cos(h), libm::sin(h), ExtensionDirection::EgoHeading),
-        None if !stationary => {
-            let dx = sx[base + 1] - sx[base];
-            let dy = sy[base + 1] - sy[base];
-            let d = hypot(dx, dy);
-            (dx / d, dy / d, ExtensionDirection::FirstSegment)
-        }
-        None => (1.0, 0.0, ExtensionDirection::MapXAxis),
+    let is_new = |last: (Real, Real), w: &crate::sketch::Waypoint| {
+        hypot(w.x - last.0, w.y - last.1) >= bp.merge_distance
     };
-    if stationary {
-        // A straight stub ahead of the single point, so that the baseline has
-        // a valid domain; the planner stops on it.
-        sx[base + 1] = first.x + 2.0 * bp.dist_max * dir_x;
-        sy[base + 1] = first.y + 2.0 * bp.dist_max * dir_y;
-        distinct = 2;
-    }
 
-    // 3. Extension behind the first waypoint: m points at spacing ext/m <= dist_max.
+    // 1. Direction of the extension (and of a stationary baseline): the ego
+    //    heading, else towards the first waypoint that is not merged into the first.
+    let second = points.iter().find(|w| is_new((first.x, first.y), w));
+    let stationary = second.is_none();
+    let (dir_x, dir_y, dir_src) = match (ego_heading, second) {
+        (Some(h), _) => (libm::cos(h), libm::sin(h), ExtensionDirection::EgoHeading),
+        (None, Some(w)) => {
+            let d = hypot(w.x - first.x, w.y - first.y);
+            (
+                (w.x - first.x) / d,
+                (w.y - first.y) / d,
+                ExtensionDirection::FirstSegment,
+            )
+        }
+        (None, None) => (1.0, 0.0, ExtensionDirection::MapXAxis),
+    };
+
+    // 2. Extension behind the first waypoint: m points at spacing ext/m <=
+    //    dist_max (farthest first), so the ego footprint lies on the domain.
+    let scratch = &mut out.scratch;
+    let mut n_fit = 0usize;
     let ext = bp.extension_behind;
     let m = if ext > 0.0 {
-        let want = libm::ceil(ext / bp.dist_max);
-        (want as usize).clamp(1, L2C_MAX_EXTENSION_POINTS)
+        (libm::ceil(ext / bp.dist_max) as usize).clamp(1, L2C_MAX_EXTENSION_POINTS)
     } else {
         0
     };
-    let start = base - m;
     for j in 0..m {
-        // j = 0 is the farthest behind.
         let back = ext * (m - j) as Real / m as Real;
-        sx[start + j] = first.x - back * dir_x;
-        sy[start + j] = first.y - back * dir_y;
+        push_point(
+            scratch,
+            &mut n_fit,
+            first.x - back * dir_x,
+            first.y - back * dir_y,
+        );
     }
-    let n_fit = m + distinct;
-    let fx = &sx[start..start + n_fit];
-    let fy = &sy[start..start + n_fit];
+
+    // 3. The sketch, with consecutive near-duplicates merged.
+    let mut merged = 0u32;
+    let mut last = (first.x, first.y);
+    push_point(scratch, &mut n_fit, first.x, first.y);
+    for w in points.iter().skip(1) {
+        if is_new(last, w) {
+            push_point(scratch, &mut n_fit, w.x, w.y);
+            last = (w.x, w.y);
+        } else {
+            merged += 1;
+        }
+    }
+    if stationary {
+        // A straight stub ahead of the single point, so that the baseline has
+        // a valid domain; the planner stops on it.
+        push_point(
+            scratch,
+            &mut n_fit,
+            first.x + 2.0 * bp.dist_max * dir_x,
+            first.y + 2.0 * bp.dist_max * dir_y,
+        );
+    }
+    let n_fit = n_fit.min(L2C_MAX_FIT_POINTS);
+    let (fx, fy, sp) = match (
+        scratch.x.get(..n_fit),
+        scratch.y.get(..n_fit),
+        scratch.p.get_mut(..n_fit),
+    ) {
+        (Some(x), Some(y), Some(p)) => (x, y, p),
+        _ => return Status::ErrNumerical,
+    };
 
     // 4. Eq. 1: cumulative distance / dist_max, shifted to start at p = 1.5.
     let mut total = 0.0;
-    let sp = &mut out.scratch.p;
-    sp[0] = 0.0;
-    for k in 1..n_fit {
-        total += hypot(fx[k] - fx[k - 1], fy[k] - fy[k - 1]);
-        sp[k] = total;
+    let mut prev = (
+        fx.first().copied().unwrap_or(0.0),
+        fy.first().copied().unwrap_or(0.0),
+    );
+    for ((p, &x), &y) in sp.iter_mut().zip(fx).zip(fy) {
+        total += hypot(x - prev.0, y - prev.1);
+        *p = total;
+        prev = (x, y);
     }
     let max_units = (L2C_MAX_CONTROL_POINTS - 4) as Real;
     let mut dist = bp.dist_max;
@@ -169,51 +217,60 @@ fn fit_validated(
     }
     let n_ctrl = ((libm::ceil(total / dist) as usize) + 4).clamp(5, L2C_MAX_CONTROL_POINTS);
     let p_max = n_ctrl as Real - 2.5;
-    for v in sp.iter_mut().take(n_fit) {
+    for v in sp.iter_mut() {
         let p = P_MIN + *v / dist;
         *v = if p > p_max { p_max } else { p };
     }
 
-    // 5. Normal equations (B^T B + c_reg^2 R^T R) C = B^T W, lower band.
-    let band = &mut out.scratch.band[..n_ctrl];
+    // 5. Normal equations (B^T B + c_reg^2 R^T R) C = B^T W in the lower
+    //    band. The fit runs in coordinates relative to the first waypoint, so
+    //    its rounding scales with the sketch's extent, not with the map
+    //    frame's (UTM coordinates are ~1e6 m).
+    let band = match scratch.band.get_mut(..n_ctrl) {
+        Some(b) => b,
+        None => return Status::ErrNumerical,
+    };
     for row in band.iter_mut() {
         *row = [0.0; ACTIVE];
     }
-    // The fit runs in coordinates relative to the first waypoint, so its
-    // rounding scales with the sketch's extent, not with the map frame's
-    // (UTM coordinates are ~1e6 m).
     let (ox, oy) = (first.x, first.y);
     let mut rhs_x = [0.0; L2C_MAX_CONTROL_POINTS];
     let mut rhs_y = [0.0; L2C_MAX_CONTROL_POINTS];
-    for k in 0..n_fit {
-        let (first_ctrl, b) = eval_values(sp[k], n_ctrl);
-        for r in 0..ACTIVE {
+    for ((&p, &x), &y) in sp.iter().zip(fx).zip(fy) {
+        let (first_ctrl, b) = eval_values(p, n_ctrl);
+        for (r, &br) in b.iter().enumerate() {
             let i = first_ctrl + r;
-            rhs_x[i] += b[r] * (fx[k] - ox);
-            rhs_y[i] += b[r] * (fy[k] - oy);
-            for c in 0..=r {
-                band[i][r - c] += b[r] * b[c];
+            add_at(&mut rhs_x, i, br * (x - ox));
+            add_at(&mut rhs_y, i, br * (y - oy));
+            if let Some(row) = band.get_mut(i) {
+                // Column first_ctrl + c is at band offset r - c.
+                for (c, &bc) in b.iter().enumerate().take(r + 1) {
+                    add_at(row, r - c, br * bc);
+                }
             }
         }
     }
     let c2 = bp.c_reg * bp.c_reg;
-    for row in 0..n_ctrl - 2 {
-        for a in 0..3 {
-            for b in 0..=a {
-                band[row + a][a - b] += c2 * SECOND_DIFFERENCE[a] * SECOND_DIFFERENCE[b];
+    for first_row in 0..n_ctrl.saturating_sub(2) {
+        // R row `first_row` is (-1, 2, -1) on columns first_row ..= first_row + 2.
+        for (a, &ra) in SECOND_DIFFERENCE.iter().enumerate() {
+            if let Some(row) = band.get_mut(first_row + a) {
+                for (b, &rb) in SECOND_DIFFERENCE.iter().enumerate().take(a + 1) {
+                    add_at(row, a - b, c2 * ra * rb);
+                }
             }
         }
     }
     if !cholesky_in_place(band) {
         return Status::ErrNumerical;
     }
-    solve_in_place(band, &mut rhs_x[..n_ctrl]);
-    solve_in_place(band, &mut rhs_y[..n_ctrl]);
-    if rhs_x[..n_ctrl]
-        .iter()
-        .chain(rhs_y[..n_ctrl].iter())
-        .any(|v| !v.is_finite())
-    {
+    let (cx, cy) = match (rhs_x.get_mut(..n_ctrl), rhs_y.get_mut(..n_ctrl)) {
+        (Some(x), Some(y)) => (x, y),
+        _ => return Status::ErrNumerical,
+    };
+    solve_in_place(band, cx);
+    solve_in_place(band, cy);
+    if cx.iter().chain(cy.iter()).any(|v| !v.is_finite()) {
         return Status::ErrNumerical;
     }
 
@@ -221,9 +278,11 @@ fn fit_validated(
     out.n_ctrl = n_ctrl as u32;
     out.ctrl_x = [0.0; L2C_MAX_CONTROL_POINTS];
     out.ctrl_y = [0.0; L2C_MAX_CONTROL_POINTS];
-    for i in 0..n_ctrl {
-        out.ctrl_x[i] = rhs_x[i] + ox;
-        out.ctrl_y[i] = rhs_y[i] + oy;
+    for (dst, &v) in out.ctrl_x.iter_mut().zip(cx.iter()) {
+        *dst = v + ox;
+    }
+    for (dst, &v) in out.ctrl_y.iter_mut().zip(cy.iter()) {
+        *dst = v + oy;
     }
     out.p_min = P_MIN;
     out.p_max = p_max;
@@ -235,13 +294,14 @@ fn fit_validated(
 
     let mut max_res: Real = 0.0;
     let mut sum_sq = 0.0;
-    for k in 0..n_fit {
-        let (x, y) = out.position(out.scratch.p[k]);
-        let r = hypot(x - out.scratch.x[start + k], y - out.scratch.y[start + k]);
+    let scratch = &out.scratch;
+    for ((&p, &x), &y) in scratch.p.iter().zip(&scratch.x).zip(&scratch.y).take(n_fit) {
+        let (ex, ey) = out.position(p);
+        let r = hypot(ex - x, ey - y);
         max_res = max_res.max(r);
         sum_sq += r * r;
     }
-    let first_p = out.scratch.p[m];
+    let first_p = scratch.p.get(m).copied().unwrap_or(P_MIN);
     out.report = crate::spline::FitReport {
         effective_dist_max: dist,
         stretched,
@@ -252,7 +312,7 @@ fn fit_validated(
         first_waypoint_p: first_p,
         first_waypoint_s: out.s_of_p(first_p),
         max_residual: max_res,
-        rms_residual: libm::sqrt(sum_sq / n_fit as Real),
+        rms_residual: libm::sqrt(sum_sq / n_fit.max(1) as Real),
     };
     if stationary {
         Status::StationarySketch

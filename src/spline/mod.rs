@@ -97,7 +97,7 @@ pub struct FitScratch {
 /// A fitted baseline with everything precomputed for evaluation and projection.
 ///
 /// Owned by the caller (place it in static memory on an MCU: it is about
-/// 40 KiB); written only by `l2c_fit_baseline`, read by everything else.
+/// 50 KiB); written only by `l2c_fit_baseline`, read by everything else.
 /// Treat every field as read-only; fields documented as internal may change
 /// between versions.
 #[repr(C)]

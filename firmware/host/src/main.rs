@@ -14,10 +14,9 @@ use std::io::Write;
 fn main() {
     let perturb = {
         let args: Vec<String> = std::env::args().collect();
-        match args.iter().position(|a| a == "--perturb") {
-            Some(i) => Some(args.get(i + 1).cloned().expect("--perturb needs a LABEL")),
-            None => None,
-        }
+        args.iter()
+            .position(|a| a == "--perturb")
+            .map(|i| args.get(i + 1).cloned().expect("--perturb needs a LABEL"))
     };
     let mut baseline = Box::new(lab2car::Baseline::zeroed());
     let stdout = std::io::stdout();

@@ -1,0 +1,71 @@
+# C and C++ tests of the lab2car C ABI.
+#
+#   make -C ffi_tests check    build liblab2car.a (cargo, release), build both
+#                              tests with ASan + UBSan, run both
+#   make -C ffi_tests clean    remove ffi_tests/build/
+#
+# Variables: CARGO (set by `cargo test`, else `cargo`), CC, CXX,
+# EXTRA_CFLAGS (e.g. -DNDEBUG), TARGET_DIR (cargo's
+# target directory; by default asked from `cargo metadata`, so that
+# CARGO_TARGET_DIR and .cargo/config.toml are honoured).
+
+ROOT  := $(abspath $(dir $(lastword $(MAKEFILE_LIST)))..)
+SRC   := $(ROOT)/ffi_tests
+BUILD := $(SRC)/build
+
+CARGO ?= cargo
+CC    ?= cc
+CXX   ?= c++
+
+TARGET_DIR ?= $(shell cd '$(ROOT)' && '$(CARGO)' metadata --format-version 1 --no-deps 2>/dev/null \
+                | sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')
+ifeq ($(strip $(TARGET_DIR)),)
+TARGET_DIR := $(ROOT)/target
+endif
+LIB    := $(TARGET_DIR)/release/liblab2car.a
+HEADER := $(ROOT)/include/lab2car.h
+
+# System libraries the Rust std inside the static library needs, from
+# `cargo rustc -p lab2car-capi --release --crate-type staticlib -- --print native-static-libs`.
+NATIVE_LIBS := -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc
+
+SAN      := -fsanitize=address,undefined -fno-sanitize-recover=all
+WARN     := -Wall -Wextra -Werror -pedantic
+CFLAGS_T := -std=c11 $(WARN) $(SAN) -g -I$(ROOT)/include $(EXTRA_CFLAGS)
+CXXFLAGS_T := -std=c++17 $(WARN) $(SAN) -g -I$(ROOT)/include $(EXTRA_CFLAGS)
+
+# Leak checking needs ptrace, which some containers forbid; the library
+# never allocates, so nothing is lost by turning it off.
+ASAN_OPTIONS  ?= detect_leaks=0:halt_on_error=1
+UBSAN_OPTIONS ?= print_stacktrace=1:halt_on_error=1
+export ASAN_OPTIONS UBSAN_OPTIONS
+
+.PHONY: check lib clean FORCE
+
+check: $(BUILD)/test_ffi_c $(BUILD)/test_ffi_cpp
+	@echo "== C11 test (test_ffi.c) =="
+	@status=0; \
+	'$(BUILD)/test_ffi_c' || { echo "test_ffi_c FAILED (exit $$?)"; status=1; }; \
+	echo "== C++17 test (test_ffi.cpp) =="; \
+	'$(BUILD)/test_ffi_cpp' || { echo "test_ffi_cpp FAILED (exit $$?)"; status=1; }; \
+	exit $$status
+
+lib: $(LIB)
+
+# Always ask cargo: it knows whether the library is up to date.
+$(LIB): FORCE
+	cd '$(ROOT)' && '$(CARGO)' build --release -p lab2car-capi --target-dir '$(TARGET_DIR)'
+
+$(BUILD):
+	mkdir -p '$@'
+
+$(BUILD)/test_ffi_c: $(SRC)/test_ffi.c $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
+	$(CC) $(CFLAGS_T) -o '$@' '$(SRC)/test_ffi.c' '$(LIB)' $(NATIVE_LIBS)
+
+$(BUILD)/test_ffi_cpp: $(SRC)/test_ffi.cpp $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
+	$(CXX) $(CXXFLAGS_T) -o '$@' '$(SRC)/test_ffi.cpp' '$(LIB)' $(NATIVE_LIBS)
+
+clean:
+	rm -rf '$(BUILD)'
+
+FORCE:
