@@ -8,13 +8,13 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use lab2car::{fit_baseline, Baseline, Params, Sketch, Waypoint};
 use std::hint::black_box;
 
-/// A 64-waypoint S-curve trajectory, ~118 m long: with dist_max = 2 m and
+/// A 64-waypoint S-curve trajectory, ~115 m long: with dist_max = 2 m and
 /// the default 2 m extension this gives exactly 64 control points.
 fn reference_sketch() -> Sketch {
     let pts: Vec<Waypoint> = (0..64)
         .map(|k| {
             let u = k as f64 / 63.0;
-            let x = 118.0 * u;
+            let x = 114.0 * u;
             let y = 6.0 * (2.0 * std::f64::consts::PI * u).sin();
             Waypoint {
                 x,
@@ -31,6 +31,7 @@ fn benches(c: &mut Criterion) {
     let sketch = reference_sketch();
     let mut baseline = Box::new(Baseline::zeroed());
     fit_baseline(&mut baseline, &params, &sketch, Some(0.0));
+    assert_eq!(baseline.n_ctrl, 64, "the reference baseline must have 64 control points");
     println!(
         "reference baseline: N = {} control points, length {:.2} m, {} projection samples",
         baseline.n_ctrl, baseline.length, baseline.n_samples

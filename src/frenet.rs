@@ -9,12 +9,12 @@
 //! circle-approximation steps (lines 5-9) refine p.
 
 use crate::config::{L2C_MAX_PROJECTION_SAMPLES, L2C_MAX_SAMPLES_PER_UNIT, L2C_MAX_SPLINE_UNITS};
-use crate::spline::segments::{value, value_slope_curve};
+use crate::spline::segments::{slope, value, value_slope_curve};
 use crate::spline::Baseline;
 use crate::Real;
 
 /// Projection samples per chunk of the sampled argmin.
-pub const L2C_PROJECTION_CHUNK: usize = 8;
+pub const L2C_PROJECTION_CHUNK: usize = 16;
 /// Maximum number of sample chunks on a baseline.
 // Written out (not `div_ceil`) so that cbindgen can translate it to C.
 #[allow(clippy::manual_div_ceil)]
@@ -55,6 +55,32 @@ pub const DOMAIN_TOLERANCE: Real = 1e-9;
 /// (keeps a far point near the osculating centre from jumping across the baseline).
 const MAX_STEP_SAMPLES: Real = 2.0;
 
+/// Arc length from the foot C(p) to the point of the osculating circle
+/// closest to q, with q - C = a t + b m in the local frame (t tangent, m left
+/// normal) and signed curvature kappa: the circle's centre is at
+/// (0, 1/kappa), so delta_s = atan2(kappa a, 1 - kappa b) / kappa.
+///
+/// With r = kappa a / (1 - kappa b), delta_s = a / (1 - kappa b) * atan(r) / r;
+/// for |r| < 0.01 the series atan(r) / r = 1 - r^2/3 + r^4/5 (relative error
+/// below r^6 / 7 < 2e-13) replaces the atan2 call, which after the first
+/// step is the common case. kappa = 0 gives the straight-line step a.
+pub(crate) fn circle_step(a: Real, b: Real, kappa: Real) -> Real {
+    let denom = 1.0 - kappa * b;
+    if denom > 0.0 {
+        let q = a / denom;
+        let r = kappa * q;
+        if r.abs() < 0.01 {
+            let r2 = r * r;
+            return q * (1.0 - r2 * (1.0 / 3.0 - r2 * 0.2));
+        }
+    }
+    if kappa == 0.0 {
+        a
+    } else {
+        libm::atan2(kappa * a, denom) / kappa
+    }
+}
+
 impl Baseline {
     /// Fills the projection samples (`per_unit` per segment, evaluated in
     /// each segment's local u, plus the end point) and the chunk bounding circles.
@@ -94,12 +120,7 @@ impl Baseline {
         let chunks = xs_all
             .chunks(L2C_PROJECTION_CHUNK)
             .zip(ys_all.chunks(L2C_PROJECTION_CHUNK));
-        let circles = self
-            .chunk_x
-            .iter_mut()
-            .zip(self.chunk_y.iter_mut())
-            .zip(self.chunk_r.iter_mut());
-        for ((xs, ys), ((ccx, ccy), cr)) in chunks.zip(circles) {
+        for ((xs, ys), circle) in chunks.zip(self.chunks.iter_mut()) {
             let (mut x0, mut x1) = (Real::INFINITY, Real::NEG_INFINITY);
             let (mut y0, mut y1) = (Real::INFINITY, Real::NEG_INFINITY);
             for (&x, &y) in xs.iter().zip(ys) {
@@ -114,10 +135,8 @@ impl Baseline {
             for (&x, &y) in xs.iter().zip(ys) {
                 r2 = r2.max((x - cx) * (x - cx) + (y - cy) * (y - cy));
             }
-            *ccx = cx;
-            *ccy = cy;
-            // Inflated so rounding can never make a bound optimistic.
-            *cr = libm::sqrt(r2) * (1.0 + 1e-12) + 1e-9;
+            // The radius is inflated so rounding can never make a bound optimistic.
+            *circle = [cx, cy, libm::sqrt(r2) * (1.0 + 1e-12) + 1e-9];
         }
         self.n_chunks = n_chunks as u32;
     }
@@ -137,20 +156,15 @@ impl Baseline {
             .min(count.div_ceil(L2C_PROJECTION_CHUNK));
         let xs = self.sample_x.get(..count).unwrap_or(&[]);
         let ys = self.sample_y.get(..count).unwrap_or(&[]);
-        let circles = || {
-            self.chunk_x
-                .iter()
-                .zip(self.chunk_y.iter())
-                .zip(self.chunk_r.iter())
-                .take(n_chunks)
-                .enumerate()
+        let circles = self.chunks.get(..n_chunks).unwrap_or(&[]);
+        let centre_d2 = |circle: &[Real; 3]| {
+            let (dx, dy) = (qx - circle[0], qy - circle[1]);
+            dx * dx + dy * dy
         };
-        let mut centre_d2 = [0.0; L2C_MAX_PROJECTION_CHUNKS];
         let mut first = 0usize;
         let mut first_d2 = Real::INFINITY;
-        for ((c, ((&cx, &cy), _)), slot) in circles().zip(centre_d2.iter_mut()) {
-            let d2 = (qx - cx) * (qx - cx) + (qy - cy) * (qy - cy);
-            *slot = d2;
+        for (c, circle) in circles.iter().enumerate() {
+            let d2 = centre_d2(circle);
             if d2 < first_d2 {
                 first_d2 = d2;
                 first = c;
@@ -177,12 +191,9 @@ impl Baseline {
         let mut best_d2 = Real::INFINITY;
         scan(first, &mut best, &mut best_d2);
         let mut best_d = libm::sqrt(best_d2);
-        for ((c, (_, &r)), &d2) in circles().zip(centre_d2.iter()) {
-            if c == first {
-                continue;
-            }
-            let reach = best_d + r;
-            if d2 > reach * reach {
+        for (c, circle) in circles.iter().enumerate() {
+            let reach = best_d + circle[2];
+            if c == first || centre_d2(circle) > reach * reach {
                 continue;
             }
             let before = best_d2;
@@ -235,18 +246,14 @@ impl Baseline {
             if !(speed2 > 0.0) {
                 break;
             }
-            let speed = libm::sqrt(speed2);
+            let inv_speed = 1.0 / libm::sqrt(speed2);
             let (ex, ey) = (qx - x, qy - y);
             // a, b: q - C in the local (tangent, left normal) frame [m].
-            let a = (ex * dx + ey * dy) / speed;
-            let b = (ey * dx - ex * dy) / speed;
-            let kappa = (dx * ddy - dy * ddx) / (speed2 * speed);
-            let ds = if kappa == 0.0 {
-                a
-            } else {
-                libm::atan2(kappa * a, 1.0 - kappa * b) / kappa
-            };
-            let mut dp = ds / speed;
+            let a = (ex * dx + ey * dy) * inv_speed;
+            let b = (ey * dx - ex * dy) * inv_speed;
+            let kappa = (dx * ddy - dy * ddx) * (inv_speed * inv_speed * inv_speed);
+            let ds = circle_step(a, b, kappa);
+            let mut dp = ds * inv_speed;
             if dp > max_step {
                 dp = max_step;
             } else if dp < -max_step {
@@ -254,15 +261,17 @@ impl Baseline {
             }
             p = self.clamp_p(p + dp);
         }
-        let d = self.derivatives(p);
-        let speed = d.speed();
+        let (sx, sy, u) = self.segment_at(p);
+        let (x, y) = (value(sx, u), value(sy, u));
+        let (dx, dy) = (slope(sx, u), slope(sy, u));
+        let speed = libm::sqrt(dx * dx + dy * dy);
         let (tx, ty) = if speed > 0.0 {
-            (d.dx / speed, d.dy / speed)
+            (dx / speed, dy / speed)
         } else {
             (1.0, 0.0)
         };
-        let ex = qx - d.x;
-        let ey = qy - d.y;
+        let ex = qx - x;
+        let ey = qy - y;
         let along = ex * tx + ey * ty;
         // A point counts as beyond an end only when it is measurably so.
         let domain = if p <= self.p_min && along < -DOMAIN_TOLERANCE {
@@ -292,5 +301,30 @@ impl Baseline {
             (1.0, 0.0)
         };
         (d.x - n * ty, d.y + n * tx)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The series branch agrees with the exact atan2 form on both sides of
+    /// its threshold, for both curvature signs and both sides of the baseline.
+    #[test]
+    fn circle_step_series_matches_atan2() {
+        for &kappa in &[1e-6 as Real, 0.01, 0.2, -0.05, -0.3] {
+            for &b in &[-8.0, -1.0, 0.0, 0.5, 2.0] {
+                for k in -40..=40 {
+                    let a = k as Real * 0.01 / (1.0 + kappa.abs() * 10.0);
+                    let exact = libm::atan2(kappa * a, 1.0 - kappa * b) / kappa;
+                    let got = circle_step(a, b, kappa);
+                    assert!(
+                        (got - exact).abs() <= 1e-12 * (1.0 + exact.abs()),
+                        "kappa={kappa} a={a} b={b}: {got} vs {exact}"
+                    );
+                }
+            }
+        }
+        assert_eq!(circle_step(0.7, 3.0, 0.0), 0.7);
     }
 }

@@ -5,94 +5,92 @@
 //! second-difference R couples three neighbours), so A = L L^T costs
 //! O(N * 4^2) and both right-hand sides (x and y) reuse the factor.
 
+use crate::config::L2C_MAX_CONTROL_POINTS;
 use crate::spline::basis::ACTIVE;
 use crate::Real;
 
 /// Half bandwidth of the normal matrix.
 pub const HALF_BANDWIDTH: usize = ACTIVE - 1;
 
-/// Entry `band[i][k]`, zero outside the stored band (never panics).
-#[inline]
-fn at(band: &[[Real; ACTIVE]], i: usize, k: usize) -> Real {
-    band.get(i)
-        .and_then(|row| row.get(k))
-        .copied()
-        .unwrap_or(0.0)
-}
+const _: () = assert!(HALF_BANDWIDTH == 4, "the offset list below assumes 4");
 
-/// Factorises the lower band in place: on entry `band[i][k] = A[i][i-k]`,
-/// on success `band[i][k] = L[i][i-k]`. Returns `false` when a pivot is not
-/// positive (numerically singular or indefinite), leaving `band` partially
-/// overwritten.
+/// The band storage: row i holds A[i][i-k] (or L[i][i-k]) at offset k.
+pub type Band = [[Real; ACTIVE]; L2C_MAX_CONTROL_POINTS];
+
+/// Factorises the leading `n` x `n` band in place: on entry
+/// `band[i][k] = A[i][i-k]`, on success `band[i][k] = L[i][i-k]`. Returns
+/// `false` when a pivot is not positive (numerically singular or
+/// indefinite, or NaN), leaving `band` partially overwritten.
 ///
 /// L[i][j] = (A[i][j] - sum_{m<j} L[i][m] L[j][m]) / L[j][j] for j < i, and
-/// L[i][i] = sqrt(A[i][i] - sum_{m<i} L[i][m]^2), with every sum restricted
-/// to the band.
-pub fn cholesky_in_place(band: &mut [[Real; ACTIVE]]) -> bool {
-    for i in 0..band.len() {
-        let kmax = HALF_BANDWIDTH.min(i);
-        // Row i is rebuilt from a copy, then stored: earlier rows are read only.
-        let mut row = match band.get(i) {
-            Some(r) => *r,
-            None => return false,
-        };
-        // Off-diagonal entries L[i][i-k], from the furthest in.
-        for k in (1..=kmax).rev() {
+/// L[i][i] = sqrt(A[i][i] - sum_{m<i} L[i][m]^2), every sum restricted to
+/// the band. The loops index a fixed-size array with bounds the compiler
+/// proves (n <= capacity, offsets <= 4), so no bounds check remains.
+pub fn cholesky_in_place(band: &mut Band, n: usize) -> bool {
+    let n = n.min(L2C_MAX_CONTROL_POINTS);
+    for i in 0..n {
+        let mut row = band[i];
+        // Off-diagonal entries L[i][i-k], from the furthest in. Loops run
+        // over the constant offsets 1..=4 and stop early, so that every
+        // index is provably in bounds (no bounds-check panic path remains).
+        for k in [4usize, 3, 2, 1] {
+            // A no-op clamp that tells an optimiser which does not unroll
+            // (opt-level "s") that row[k] is in bounds.
+            let k = k.min(HALF_BANDWIDTH);
+            if k > i {
+                continue;
+            }
             let j = i - k;
-            let mut sum = row.get(k).copied().unwrap_or(0.0);
-            // m = j - l; L[i][m] = row[k + l], L[j][m] = band[j][l].
-            for l in 1..=(HALF_BANDWIDTH - k).min(j) {
-                sum -= row.get(k + l).copied().unwrap_or(0.0) * at(band, j, l);
+            let mut sum = row[k];
+            // m = j - l: L[i][m] = row[k + l], L[j][m] = band[j][l].
+            for l in 1..=HALF_BANDWIDTH {
+                if k + l > HALF_BANDWIDTH || l > j {
+                    break;
+                }
+                sum -= row[k + l] * band[j][l];
             }
-            if let Some(e) = row.get_mut(k) {
-                *e = sum / at(band, j, 0);
-            }
+            row[k] = sum / band[j][0];
         }
         let mut d = row[0];
-        for k in 1..=kmax {
-            let v = row.get(k).copied().unwrap_or(0.0);
-            d -= v * v;
+        for (k, &v) in row.iter().enumerate().skip(1) {
+            if k <= i {
+                d -= v * v;
+            }
         }
         if !(d > 0.0) || !d.is_finite() {
             return false;
         }
         row[0] = libm::sqrt(d);
-        if let Some(r) = band.get_mut(i) {
-            *r = row;
-        }
+        band[i] = row;
     }
     true
 }
 
-/// Solves L L^T x = b in place with the factor from [`cholesky_in_place`].
-/// Only the first `min(band.len(), rhs.len())` entries take part.
-pub fn solve_in_place(band: &[[Real; ACTIVE]], rhs: &mut [Real]) {
-    let n = band.len().min(rhs.len());
-    let rhs = match rhs.get_mut(..n) {
-        Some(r) => r,
-        None => return,
-    };
+/// Solves L L^T x = b in place for the leading `n` entries, with the factor
+/// from [`cholesky_in_place`].
+pub fn solve_in_place(band: &Band, rhs: &mut [Real; L2C_MAX_CONTROL_POINTS], n: usize) {
+    let n = n.min(L2C_MAX_CONTROL_POINTS);
     // Forward: L y = b, y_i = (b_i - sum_k L[i][i-k] y_{i-k}) / L[i][i].
     for i in 0..n {
-        let mut sum = rhs.get(i).copied().unwrap_or(0.0);
-        for k in 1..=HALF_BANDWIDTH.min(i) {
-            sum -= at(band, i, k) * rhs.get(i - k).copied().unwrap_or(0.0);
+        let mut sum = rhs[i];
+        for k in 1..=HALF_BANDWIDTH {
+            if k > i {
+                break;
+            }
+            sum -= band[i][k] * rhs[i - k];
         }
-        if let Some(r) = rhs.get_mut(i) {
-            *r = sum / at(band, i, 0);
-        }
+        rhs[i] = sum / band[i][0];
     }
     // Backward: L^T x = y; L^T[i][i+k] = L[i+k][i] = band[i+k][k].
     for i in (0..n).rev() {
-        let mut sum = rhs.get(i).copied().unwrap_or(0.0);
+        let mut sum = rhs[i];
         for k in 1..=HALF_BANDWIDTH {
-            if let Some(&x) = rhs.get(i + k) {
-                sum -= at(band, i + k, k) * x;
+            if i + k >= n {
+                break;
             }
+            sum -= band[i + k][k] * rhs[i + k];
         }
-        if let Some(r) = rhs.get_mut(i) {
-            *r = sum / at(band, i, 0);
-        }
+        rhs[i] = sum / band[i][0];
     }
 }
 
@@ -155,15 +153,16 @@ mod tests {
             }
         }
         let b: Vec<Real> = (0..n).map(|_| rnd()).collect();
-        let mut band = vec![[0.0; ACTIVE]; n];
+        let mut band: Band = [[0.0; ACTIVE]; L2C_MAX_CONTROL_POINTS];
         for i in 0..n {
             for k in 0..=HALF_BANDWIDTH.min(i) {
                 band[i][k] = a[i][i - k];
             }
         }
-        assert!(cholesky_in_place(&mut band));
-        let mut x = b.clone();
-        solve_in_place(&band, &mut x);
+        assert!(cholesky_in_place(&mut band, n));
+        let mut x = [0.0; L2C_MAX_CONTROL_POINTS];
+        x[..n].copy_from_slice(&b);
+        solve_in_place(&band, &mut x, n);
         let mut a_dense = a.clone();
         let mut x_ref = b.clone();
         dense_solve(&mut a_dense, &mut x_ref);
@@ -179,13 +178,13 @@ mod tests {
 
     #[test]
     fn indefinite_matrix_is_rejected() {
-        let mut band = vec![[0.0; ACTIVE]; 3];
+        let mut band: Band = [[0.0; ACTIVE]; L2C_MAX_CONTROL_POINTS];
         band[0][0] = 1.0;
         band[1][0] = 1.0;
         band[1][1] = 2.0; // A = [[1,2],[2,1]] block: indefinite
         band[2][0] = 1.0;
-        assert!(!cholesky_in_place(&mut band));
-        let mut nan = vec![[Real::NAN; ACTIVE]; 2];
-        assert!(!cholesky_in_place(&mut nan));
+        assert!(!cholesky_in_place(&mut band, 3));
+        let mut nan: Band = [[Real::NAN; ACTIVE]; L2C_MAX_CONTROL_POINTS];
+        assert!(!cholesky_in_place(&mut nan, 2));
     }
 }

@@ -226,11 +226,8 @@ fn fit_validated(
     //    band. The fit runs in coordinates relative to the first waypoint, so
     //    its rounding scales with the sketch's extent, not with the map
     //    frame's (UTM coordinates are ~1e6 m).
-    let band = match scratch.band.get_mut(..n_ctrl) {
-        Some(b) => b,
-        None => return Status::ErrNumerical,
-    };
-    for row in band.iter_mut() {
+    let band = &mut scratch.band;
+    for row in band.iter_mut().take(n_ctrl) {
         *row = [0.0; ACTIVE];
     }
     let (ox, oy) = (first.x, first.y);
@@ -242,7 +239,7 @@ fn fit_validated(
             let i = first_ctrl + r;
             add_at(&mut rhs_x, i, br * (x - ox));
             add_at(&mut rhs_y, i, br * (y - oy));
-            if let Some(row) = band.get_mut(i) {
+            if let Some(row) = band.get_mut(i).filter(|_| i < n_ctrl) {
                 // Column first_ctrl + c is at band offset r - c.
                 for (c, &bc) in b.iter().enumerate().take(r + 1) {
                     add_at(row, r - c, br * bc);
@@ -254,22 +251,22 @@ fn fit_validated(
     for first_row in 0..n_ctrl.saturating_sub(2) {
         // R row `first_row` is (-1, 2, -1) on columns first_row ..= first_row + 2.
         for (a, &ra) in SECOND_DIFFERENCE.iter().enumerate() {
-            if let Some(row) = band.get_mut(first_row + a) {
+            if let Some(row) = band.get_mut(first_row + a).filter(|_| first_row + a < n_ctrl) {
                 for (b, &rb) in SECOND_DIFFERENCE.iter().enumerate().take(a + 1) {
                     add_at(row, a - b, c2 * ra * rb);
                 }
             }
         }
     }
-    if !cholesky_in_place(band) {
+    if !cholesky_in_place(band, n_ctrl) {
         return Status::ErrNumerical;
     }
-    let (cx, cy) = match (rhs_x.get_mut(..n_ctrl), rhs_y.get_mut(..n_ctrl)) {
+    solve_in_place(band, &mut rhs_x, n_ctrl);
+    solve_in_place(band, &mut rhs_y, n_ctrl);
+    let (cx, cy) = match (rhs_x.get(..n_ctrl), rhs_y.get(..n_ctrl)) {
         (Some(x), Some(y)) => (x, y),
         _ => return Status::ErrNumerical,
     };
-    solve_in_place(band, cx);
-    solve_in_place(band, cy);
     if cx.iter().chain(cy.iter()).any(|v| !v.is_finite()) {
         return Status::ErrNumerical;
     }

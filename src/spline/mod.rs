@@ -146,12 +146,8 @@ pub struct Baseline {
     pub sample_y: [Real; L2C_MAX_PROJECTION_SAMPLES],
     /// Internal: number of sample chunks.
     pub n_chunks: u32,
-    /// Internal: chunk bounding circle centre x [m].
-    pub chunk_x: [Real; L2C_MAX_PROJECTION_CHUNKS],
-    /// Internal: chunk bounding circle centre y [m].
-    pub chunk_y: [Real; L2C_MAX_PROJECTION_CHUNKS],
-    /// Internal: chunk bounding circle radius [m].
-    pub chunk_r: [Real; L2C_MAX_PROJECTION_CHUNKS],
+    /// Internal: chunk bounding circles, (centre x [m], centre y [m], radius [m]).
+    pub chunks: [[Real; 3]; L2C_MAX_PROJECTION_CHUNKS],
     /// Internal: scratch memory of the fit.
     pub scratch: FitScratch,
 }
@@ -283,9 +279,7 @@ impl Baseline {
             sample_x: [0.0; L2C_MAX_PROJECTION_SAMPLES],
             sample_y: [0.0; L2C_MAX_PROJECTION_SAMPLES],
             n_chunks: 0,
-            chunk_x: [0.0; L2C_MAX_PROJECTION_CHUNKS],
-            chunk_y: [0.0; L2C_MAX_PROJECTION_CHUNKS],
-            chunk_r: [0.0; L2C_MAX_PROJECTION_CHUNKS],
+            chunks: [[0.0; 3]; L2C_MAX_PROJECTION_CHUNKS],
             scratch: FitScratch {
                 band: [[0.0; ACTIVE]; L2C_MAX_CONTROL_POINTS],
                 x: [0.0; L2C_MAX_FIT_POINTS],
