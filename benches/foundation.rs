@@ -31,7 +31,10 @@ fn benches(c: &mut Criterion) {
     let sketch = reference_sketch();
     let mut baseline = Box::new(Baseline::zeroed());
     fit_baseline(&mut baseline, &params, &sketch, Some(0.0));
-    assert_eq!(baseline.n_ctrl, 64, "the reference baseline must have 64 control points");
+    assert_eq!(
+        baseline.n_ctrl, 64,
+        "the reference baseline must have 64 control points"
+    );
     println!(
         "reference baseline: N = {} control points, length {:.2} m, {} projection samples",
         baseline.n_ctrl, baseline.length, baseline.n_samples

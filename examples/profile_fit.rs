@@ -1,4 +1,4 @@
-//! Runs the foundation benchmark's workload in a loop, for profilers
+//! Runs the foundation benchmark workload in a loop, for profilers
 //! (`valgrind --tool=callgrind`, `perf record`): fit of a 64-waypoint sketch
 //! and 1000 projections.
 use lab2car::{fit_baseline, Baseline, Params, Sketch, Waypoint};
@@ -13,7 +13,7 @@ fn main() {
         .map(|k| {
             let u = k as f64 / 63.0;
             Waypoint {
-                x: 118.0 * u,
+                x: 114.0 * u,
                 y: 6.0 * (2.0 * std::f64::consts::PI * u).sin(),
                 t: 0.125 * k as f64,
             }

@@ -124,16 +124,29 @@ impl Baseline {
             let (mut x0, mut x1) = (Real::INFINITY, Real::NEG_INFINITY);
             let (mut y0, mut y1) = (Real::INFINITY, Real::NEG_INFINITY);
             for (&x, &y) in xs.iter().zip(ys) {
-                x0 = x0.min(x);
-                x1 = x1.max(x);
-                y0 = y0.min(y);
-                y1 = y1.max(y);
+                // Plain comparisons: the samples are finite, and these are
+                // cheaper than the NaN-aware f64::min / f64::max.
+                if x < x0 {
+                    x0 = x;
+                }
+                if x > x1 {
+                    x1 = x;
+                }
+                if y < y0 {
+                    y0 = y;
+                }
+                if y > y1 {
+                    y1 = y;
+                }
             }
             let cx = 0.5 * (x0 + x1);
             let cy = 0.5 * (y0 + y1);
             let mut r2: Real = 0.0;
             for (&x, &y) in xs.iter().zip(ys) {
-                r2 = r2.max((x - cx) * (x - cx) + (y - cy) * (y - cy));
+                let d2 = (x - cx) * (x - cx) + (y - cy) * (y - cy);
+                if d2 > r2 {
+                    r2 = d2;
+                }
             }
             // The radius is inflated so rounding can never make a bound optimistic.
             *circle = [cx, cy, libm::sqrt(r2) * (1.0 + 1e-12) + 1e-9];

@@ -251,7 +251,10 @@ fn fit_validated(
     for first_row in 0..n_ctrl.saturating_sub(2) {
         // R row `first_row` is (-1, 2, -1) on columns first_row ..= first_row + 2.
         for (a, &ra) in SECOND_DIFFERENCE.iter().enumerate() {
-            if let Some(row) = band.get_mut(first_row + a).filter(|_| first_row + a < n_ctrl) {
+            if let Some(row) = band
+                .get_mut(first_row + a)
+                .filter(|_| first_row + a < n_ctrl)
+            {
                 for (b, &rb) in SECOND_DIFFERENCE.iter().enumerate().take(a + 1) {
                     add_at(row, a - b, c2 * ra * rb);
                 }

@@ -12,27 +12,20 @@ use crate::spline::basis::locate;
 use crate::spline::{Baseline, Derivatives};
 use crate::Real;
 
-/// Uniform quartic B-spline basis matrix times 24, row r = basis function r.
-const BASIS_MATRIX_24: [[Real; 5]; 5] = [
-    [1.0, -4.0, 6.0, -4.0, 1.0],
-    [11.0, -12.0, -6.0, 12.0, -4.0],
-    [11.0, 12.0, -6.0, -12.0, 6.0],
-    [1.0, 4.0, 6.0, 4.0, -4.0],
-    [0.0, 0.0, 0.0, 0.0, 1.0],
-];
-
 /// Power-basis coefficients of one coordinate on one segment from its five
 /// control values.
 pub fn segment_coefficients(ctrl: &[Real; L2C_BASIS_FUNCTIONS]) -> [Real; L2C_BASIS_FUNCTIONS] {
-    let mut c = [0.0; L2C_BASIS_FUNCTIONS];
-    for (m, cm) in c.iter_mut().enumerate() {
-        let mut acc = 0.0;
-        for (r, row) in BASIS_MATRIX_24.iter().enumerate() {
-            acc += row[m] * ctrl[r];
-        }
-        *cm = acc / 24.0;
-    }
-    c
+    // Column m of BASIS_MATRIX_24 dotted with the control values, written
+    // out (zeros skipped); `power_basis_matrix_matches_table` checks it.
+    let [p0, p1, p2, p3, p4] = *ctrl;
+    let k = 1.0 / 24.0;
+    [
+        (p0 + 11.0 * (p1 + p2) + p3) * k,
+        (4.0 * (p3 - p0) + 12.0 * (p2 - p1)) * k,
+        (6.0 * (p0 - p1 - p2 + p3)) * k,
+        (4.0 * (p3 - p0) + 12.0 * (p1 - p2)) * k,
+        (p0 - 4.0 * (p1 + p3) + 6.0 * p2 + p4) * k,
+    ]
 }
 
 /// Value of sum_m c_m u^m.
@@ -137,7 +130,32 @@ const ZERO5: [Real; 5] = [0.0; 5];
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Uniform quartic B-spline basis matrix times 24, row r = basis function r.
+    const BASIS_MATRIX_24: [[Real; 5]; 5] = [
+        [1.0, -4.0, 6.0, -4.0, 1.0],
+        [11.0, -12.0, -6.0, 12.0, -4.0],
+        [11.0, 12.0, -6.0, -12.0, 6.0],
+        [1.0, 4.0, 6.0, 4.0, -4.0],
+        [0.0, 0.0, 0.0, 0.0, 1.0],
+    ];
+
     use crate::spline::basis::eval_basis;
+
+    #[test]
+    fn power_basis_matrix_matches_table() {
+        for r in 0..5 {
+            let mut unit = [0.0; 5];
+            unit[r] = 1.0;
+            let c = segment_coefficients(&unit);
+            for m in 0..5 {
+                assert!(
+                    (c[m] * 24.0 - BASIS_MATRIX_24[r][m]).abs() < 1e-13,
+                    "r={r} m={m}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn power_basis_equals_cox_de_boor() {

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Deterministic instruction counts (callgrind) for the foundation workload:
+# instructions per baseline fit (64 waypoints, 64 control points) and per
+# projection. Repeatable for the same binary and inputs, unlike wall time.
+# Usage: bash benches/instructions.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+command -v valgrind >/dev/null || { apt-get update -qq && apt-get install -y -qq valgrind; }
+cargo build --release --example profile_fit -q
+bin=target/release/examples/profile_fit
+count() {
+    valgrind --tool=callgrind --callgrind-out-file=/dev/null "$@" 2>&1 |
+        sed -n 's/.*Collected : \([0-9]*\).*/\1/p'
+}
+fit10=$(FIT_ONLY=1 count "$bin" 10)
+fit20=$(FIT_ONLY=1 count "$bin" 20)
+all10=$(count "$bin" 10)
+per_fit=$(( (fit20 - fit10) / 10 ))
+per_projection=$(( (all10 - fit10) / (10 * 1000) ))
+echo "instructions per fit_baseline (64 waypoints, N = 64): $per_fit"
+echo "instructions per project (1000 points within 10 m):   $per_projection"
