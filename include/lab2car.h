@@ -77,7 +77,7 @@
 /*
  Projection samples per chunk of the sampled argmin.
  */
-#define L2C_PROJECTION_CHUNK 8
+#define L2C_PROJECTION_CHUNK 16
 
 /*
  Maximum number of sample chunks on a baseline.
@@ -501,17 +501,9 @@ typedef struct {
    */
   uint32_t n_chunks;
   /*
-   Internal: chunk bounding circle centre x [m].
+   Internal: chunk bounding circles, (centre x [m], centre y [m], radius [m]).
    */
-  l2c_real chunk_x[L2C_MAX_PROJECTION_CHUNKS];
-  /*
-   Internal: chunk bounding circle centre y [m].
-   */
-  l2c_real chunk_y[L2C_MAX_PROJECTION_CHUNKS];
-  /*
-   Internal: chunk bounding circle radius [m].
-   */
-  l2c_real chunk_r[L2C_MAX_PROJECTION_CHUNKS];
+  l2c_real chunks[L2C_MAX_PROJECTION_CHUNKS][3];
   /*
    Internal: scratch memory of the fit.
    */
