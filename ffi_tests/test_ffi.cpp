@@ -47,7 +47,7 @@ static_assert(std::extent_v<decltype(l2c_baseline::ctrl_x)> == L2C_MAX_CONTROL_P
 static_assert(std::extent_v<decltype(l2c_baseline::ctrl_y)> == L2C_MAX_CONTROL_POINTS);
 static_assert(std::extent_v<decltype(l2c_baseline::arc_table)> == L2C_ARC_TABLE_LEN);
 static_assert(std::extent_v<decltype(l2c_baseline::sample_x)> == L2C_MAX_PROJECTION_SAMPLES);
-static_assert(std::extent_v<decltype(l2c_baseline::chunk_r)> == L2C_MAX_PROJECTION_CHUNKS);
+static_assert(std::extent_v<decltype(l2c_baseline::chunks)> == L2C_MAX_PROJECTION_CHUNKS);
 static_assert(std::extent_v<decltype(l2c_fit_scratch::band)> == L2C_MAX_CONTROL_POINTS);
 static_assert(std::extent_v<decltype(l2c_fit_scratch::band), 1> == L2C_BASIS_FUNCTIONS);
 static_assert(std::extent_v<decltype(l2c_fit_scratch::x)> == L2C_MAX_FIT_POINTS);
