@@ -31,6 +31,20 @@ pub const L2C_ARC_SUBDIVISIONS: usize = 4;
 /// Length of the arc-length table (one entry per sub-interval boundary).
 pub const L2C_ARC_TABLE_LEN: usize = L2C_MAX_SPLINE_UNITS * L2C_ARC_SUBDIVISIONS + 1;
 
+/// Number of time steps of the maneuver and the MPC horizon; the time grid
+/// has `L2C_HORIZON + 1` points t_k = k dt.
+pub const L2C_HORIZON: usize = 40;
+/// Number of time points of the grid, `L2C_HORIZON + 1`.
+pub const L2C_TIME_POINTS: usize = L2C_HORIZON + 1;
+/// Maximum number of dynamic obstacles.
+pub const L2C_MAX_OBSTACLES: usize = 32;
+/// Maximum number of convex-hull points per obstacle and time step.
+pub const L2C_MAX_HULL_POINTS: usize = 8;
+/// Maximum number of knots of one lateral tube along the baseline.
+pub const L2C_MAX_TUBE_KNOTS: usize = 128;
+/// Maximum number of ray-cast stations along the baseline.
+pub const L2C_MAX_RAY_SAMPLES: usize = 1024;
+
 /// Largest accepted magnitude of a map-frame coordinate or lateral offset
 /// [m]. Larger values are `L2C_ERR_OUT_OF_RANGE`: they are not places on
 /// Earth, and they would overflow squared distances.
@@ -63,6 +77,133 @@ pub const DEFAULT_MERGE_DISTANCE: Real = 1e-3;
 pub const DEFAULT_PROJECTION_SAMPLES_PER_UNIT: u32 = 4;
 /// Default circle-approximation steps (supplement Alg. 1, lines 5-9).
 pub const DEFAULT_PROJECTION_ITERATIONS: u32 = 3;
+
+/// Default time step of the maneuver grid [s] (an 8 s horizon, as in the paper).
+pub const DEFAULT_DT: Real = 0.2;
+/// Default lateral threshold [m]: actors farther from the baseline are
+/// ignored, and tubes never extend beyond it (supplement "Ablations": 4 m).
+pub const DEFAULT_LATERAL_THRESHOLD: Real = 4.0;
+/// Default longitudinal threshold [m]: an obstacle point closer to the
+/// baseline constrains longitudinally (supplement: 2 m; about the ego's half
+/// width, 0.925 m, plus a 1.075 m margin).
+pub const DEFAULT_LONGITUDINAL_THRESHOLD: Real = 2.0;
+/// Default narrowest tube [m]: a narrower drivable tube becomes a
+/// longitudinal constraint (supplement, `Map`: 2 m).
+pub const DEFAULT_MIN_TUBE_WIDTH: Real = 2.0;
+/// Default gap kept between a bumper and a longitudinal bound's obstacle point [m].
+pub const DEFAULT_LONGITUDINAL_MARGIN: Real = 1.0;
+/// Default spacing of tube knots along the baseline [m].
+pub const DEFAULT_TUBE_KNOT_SPACING: Real = 1.0;
+/// Default first-difference regularisation of the tube fit (supplement R), [dimensionless].
+pub const DEFAULT_TUBE_SMOOTHING: Real = 4.0;
+/// Default clearance of the soft tubes inside the hard ones [m].
+pub const DEFAULT_SOFT_CLEARANCE: Real = 0.5;
+/// Default spacing of the map ray-cast stations along the baseline [m].
+pub const DEFAULT_RAY_SPACING: Real = 0.5;
+/// Default largest spacing of densified hull points [m].
+pub const DEFAULT_HULL_SPACING: Real = 0.25;
+/// Default iteration cap of one tube QP.
+pub const DEFAULT_TUBE_QP_MAX_ITERATIONS: u32 = 64;
+
+/// Lab2Car configurations (supplement "Ablations", Table II), each enabling
+/// a superset of the components of the one before (except the last, which
+/// is `StayAhead` without the tracking cost).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Configuration {
+    /// Baseline fit only: no constraints, no tracking cost, speed limit.
+    Baseline = 0,
+    /// Plus longitudinal tracking costs at the waypoint projections.
+    Tracking = 1,
+    /// Plus lateral tubes from the drivable map; narrow tubes become longitudinal bounds.
+    Map = 2,
+    /// Plus obstacles: lateral within the lateral threshold, stay-behind
+    /// longitudinal bounds closer than the longitudinal threshold.
+    StayBehind = 3,
+    /// Longitudinal bounds decided at the reference position at t (stay
+    /// behind or stay ahead); needs a trajectory sketch (timestamps).
+    StayAhead = 4,
+    /// `StayAhead` without the tracking cost (Table II).
+    StayAheadNoTracking = 5,
+}
+
+impl Configuration {
+    /// The configuration for a `u32` from C, or `None` when out of range.
+    pub fn from_u32(v: u32) -> Option<Configuration> {
+        match v {
+            0 => Some(Configuration::Baseline),
+            1 => Some(Configuration::Tracking),
+            2 => Some(Configuration::Map),
+            3 => Some(Configuration::StayBehind),
+            4 => Some(Configuration::StayAhead),
+            5 => Some(Configuration::StayAheadNoTracking),
+            _ => None,
+        }
+    }
+    /// Whether the MPC tracks s_ref / v_ref / a_ref.
+    pub fn tracks(self) -> bool {
+        matches!(
+            self,
+            Configuration::Tracking
+                | Configuration::Map
+                | Configuration::StayBehind
+                | Configuration::StayAhead
+        )
+    }
+    /// Whether the drivable map constrains the plan.
+    pub fn uses_map(self) -> bool {
+        !matches!(self, Configuration::Baseline | Configuration::Tracking)
+    }
+    /// Whether dynamic obstacles constrain the plan.
+    pub fn uses_obstacles(self) -> bool {
+        matches!(
+            self,
+            Configuration::StayBehind
+                | Configuration::StayAhead
+                | Configuration::StayAheadNoTracking
+        )
+    }
+    /// Whether longitudinal bounds are decided at the reference position (stay-ahead).
+    pub fn stays_ahead(self) -> bool {
+        matches!(
+            self,
+            Configuration::StayAhead | Configuration::StayAheadNoTracking
+        )
+    }
+}
+
+/// Maneuver extraction parameters (Sec. III-B to III-E).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ManeuverParams {
+    /// A `Configuration` value, 0..=5 (default 4, `StayAhead`).
+    pub configuration: u32,
+    /// Time step of the grid [s], in [0.01, 1].
+    pub dt: Real,
+    /// Lateral threshold [m], in [0.5, 50].
+    pub lateral_threshold: Real,
+    /// Longitudinal threshold [m], in [0, lateral_threshold].
+    pub longitudinal_threshold: Real,
+    /// Narrowest drivable tube before it becomes a longitudinal bound [m], in [0, 20].
+    pub min_tube_width: Real,
+    /// Gap between a bumper and the obstacle point that bounds it [m], in [0, 20].
+    pub longitudinal_margin: Real,
+    /// Tube knot spacing along the baseline [m], in [0.1, 10] (stretched when
+    /// the baseline needs more than `L2C_MAX_TUBE_KNOTS`).
+    pub tube_knot_spacing: Real,
+    /// First-difference regularisation weight of the tube QP, in [0, 1e4].
+    pub tube_smoothing: Real,
+    /// Clearance of the soft tubes inside the hard tubes [m], in [0, 5].
+    pub soft_clearance: Real,
+    /// Map ray-cast station spacing [m], in [0.05, 10]; the extraction uses
+    /// at most the raster resolution, so that no cell fits between two rays
+    /// (stretched when the baseline needs more than `L2C_MAX_RAY_SAMPLES`).
+    pub ray_spacing: Real,
+    /// Largest spacing of densified obstacle hull points [m], in [0.01, 2].
+    pub hull_spacing: Real,
+    /// Iteration cap of one tube QP, in 1..=1000.
+    pub tube_qp_max_iterations: u32,
+}
 
 /// Vehicle geometry. The reference point is the rear axle (DESIGN.md).
 #[repr(C)]
@@ -110,6 +251,8 @@ pub struct Params {
     pub vehicle: VehicleParams,
     /// Baseline fit and projection.
     pub baseline: BaselineParams,
+    /// Maneuver extraction.
+    pub maneuver: ManeuverParams,
 }
 
 impl Default for Params {
@@ -129,6 +272,20 @@ impl Default for Params {
                 projection_samples_per_unit: DEFAULT_PROJECTION_SAMPLES_PER_UNIT,
                 projection_iterations: DEFAULT_PROJECTION_ITERATIONS,
             },
+            maneuver: ManeuverParams {
+                configuration: Configuration::StayAhead as u32,
+                dt: DEFAULT_DT,
+                lateral_threshold: DEFAULT_LATERAL_THRESHOLD,
+                longitudinal_threshold: DEFAULT_LONGITUDINAL_THRESHOLD,
+                min_tube_width: DEFAULT_MIN_TUBE_WIDTH,
+                longitudinal_margin: DEFAULT_LONGITUDINAL_MARGIN,
+                tube_knot_spacing: DEFAULT_TUBE_KNOT_SPACING,
+                tube_smoothing: DEFAULT_TUBE_SMOOTHING,
+                soft_clearance: DEFAULT_SOFT_CLEARANCE,
+                ray_spacing: DEFAULT_RAY_SPACING,
+                hull_spacing: DEFAULT_HULL_SPACING,
+                tube_qp_max_iterations: DEFAULT_TUBE_QP_MAX_ITERATIONS,
+            },
         }
     }
 }
@@ -146,7 +303,18 @@ impl Params {
     pub fn validate(&self) -> Status {
         let v = &self.vehicle;
         let b = &self.baseline;
+        let m = &self.maneuver;
         let reals = [
+            m.dt,
+            m.lateral_threshold,
+            m.longitudinal_threshold,
+            m.min_tube_width,
+            m.longitudinal_margin,
+            m.tube_knot_spacing,
+            m.tube_smoothing,
+            m.soft_clearance,
+            m.ray_spacing,
+            m.hull_spacing,
             v.front_length,
             v.rear_length,
             v.width,
@@ -172,7 +340,19 @@ impl Params {
             && b.projection_samples_per_unit >= 1
             && b.projection_samples_per_unit as usize <= L2C_MAX_SAMPLES_PER_UNIT
             && b.projection_iterations >= 1
-            && b.projection_iterations <= L2C_MAX_PROJECTION_ITERATIONS;
+            && b.projection_iterations <= L2C_MAX_PROJECTION_ITERATIONS
+            && Configuration::from_u32(m.configuration).is_some()
+            && within(m.dt, 0.01, 1.0)
+            && within(m.lateral_threshold, 0.5, 50.0)
+            && within(m.longitudinal_threshold, 0.0, m.lateral_threshold)
+            && within(m.min_tube_width, 0.0, 20.0)
+            && within(m.longitudinal_margin, 0.0, 20.0)
+            && within(m.tube_knot_spacing, 0.1, 10.0)
+            && within(m.tube_smoothing, 0.0, 1e4)
+            && within(m.soft_clearance, 0.0, 5.0)
+            && within(m.ray_spacing, 0.05, 10.0)
+            && within(m.hull_spacing, 0.01, 2.0)
+            && (1..=1000).contains(&m.tube_qp_max_iterations);
         if ok {
             Status::Ok
         } else {

@@ -1,0 +1,614 @@
+//! The maneuver (Sec. II, III-D, III-E): tracking references, longitudinal
+//! bounds and lateral tubes on the time grid t_k = k dt, k = 0..=`L2C_HORIZON`,
+//! all in spline space (arc length s, lateral offset n, metres).
+//!
+//! Data flow: the ego and the sketch's waypoints are projected (references),
+//! the map's rays give static per-knot tube bounds, then each time step adds
+//! its obstacles (lateral samples bound tube knots, longitudinal samples bound
+//! the bumpers), fits the four tubes by QP, and turns too-narrow tubes into
+//! longitudinal bounds.
+
+pub mod references;
+pub mod tubes;
+
+use crate::config::{
+    coordinate_in_range, Configuration, Params, L2C_MAX_OBSTACLES, L2C_MAX_TUBE_KNOTS,
+    L2C_TIME_POINTS,
+};
+use crate::frenet::FrenetPoint;
+use crate::obstacles::{distance_lower_bound, project_hull, ObstacleSamples, ObstacleSet};
+use crate::raster::{cast_baseline_rays, RasterView, RaySamples};
+use crate::spline::Baseline;
+use crate::status::Status;
+use crate::tube_qp::{TubeProblem, TubeSolution};
+use crate::Real;
+
+/// Source code of a bound: no constraint (the lateral threshold or the domain).
+pub const L2C_SOURCE_NONE: u32 = 0;
+/// Source code: the drivable map (a ray hit).
+pub const L2C_SOURCE_MAP: u32 = 1;
+/// Source code: the end (or start) of the baseline's valid domain.
+pub const L2C_SOURCE_DOMAIN: u32 = 2;
+/// Source code: a tube narrower than `min_tube_width`.
+pub const L2C_SOURCE_NARROW_TUBE: u32 = 3;
+/// Source code of obstacle i is `L2C_SOURCE_OBSTACLE + i` (i = index in the input).
+pub const L2C_SOURCE_OBSTACLE: u32 = 100;
+
+/// The ego state in the map frame, reference point at the rear axle.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EgoState {
+    /// Rear axle x [m].
+    pub x: Real,
+    /// Rear axle y [m].
+    pub y: Real,
+    /// Heading [rad], counter-clockwise from +x.
+    pub heading: Real,
+    /// Longitudinal speed [m/s], >= 0.
+    pub v: Real,
+    /// Longitudinal acceleration [m/s^2].
+    pub a: Real,
+    /// Steering angle [rad].
+    pub steer: Real,
+}
+
+impl EgoState {
+    /// Checks finiteness and magnitudes.
+    pub fn validate(&self) -> Status {
+        let all = [self.x, self.y, self.heading, self.v, self.a, self.steer];
+        if all.iter().any(|v| !v.is_finite()) {
+            return Status::ErrNonFinite;
+        }
+        if !coordinate_in_range(self.x) || !coordinate_in_range(self.y) {
+            return Status::ErrOutOfRange;
+        }
+        if self.v < 0.0 || self.v > 100.0 || self.a.abs() > 50.0 || self.steer.abs() > 1.5 {
+            return Status::ErrOutOfRange;
+        }
+        if self.heading.abs() > 1e3 {
+            return Status::ErrOutOfRange;
+        }
+        Status::Ok
+    }
+}
+
+/// Counters of what the extraction did.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ManeuverStats {
+    /// Obstacle-steps rejected by the cheap distance bound before projection.
+    pub rejected_far: u32,
+    /// Obstacle-steps projected whose closest point was beyond the lateral threshold.
+    pub ignored_beyond_threshold: u32,
+    /// Obstacle-steps that constrained the maneuver.
+    pub considered: u32,
+    /// Obstacle samples projected in total.
+    pub projected_samples: u32,
+    /// Samples that bounded a tube.
+    pub lateral_samples: u32,
+    /// Samples that gave a longitudinal bound.
+    pub longitudinal_samples: u32,
+    /// Longitudinal samples dropped because they overlap the deciding footprint.
+    pub dropped_overlapping: u32,
+    /// Map stations whose drivable width is below `min_tube_width`.
+    pub narrow_map_stations: u32,
+    /// Tube knots narrower than `min_tube_width` after fitting (all steps).
+    pub narrow_tube_knots: u32,
+    /// Steps at which s_lower > s_upper (the MPC's slack decides).
+    pub crossed_bounds: u32,
+    /// Tube QP iterations, all tubes.
+    pub tube_qp_iterations: u32,
+    /// Tube QPs that did not report `Solved`.
+    pub tube_qp_failures: u32,
+}
+
+/// Index of the four tubes in the per-step arrays.
+pub const TUBE_LEFT_HARD: usize = 0;
+/// Right hard tube.
+pub const TUBE_RIGHT_HARD: usize = 1;
+/// Left soft tube.
+pub const TUBE_LEFT_SOFT: usize = 2;
+/// Right soft tube.
+pub const TUBE_RIGHT_SOFT: usize = 3;
+
+/// The maneuver the MPC solves, as returned by `l2c_extract_maneuver`.
+/// Arrays indexed `[k]` are on the time grid t_k = k dt; tube arrays are
+/// `[k][j]` at knots s_j = j `knot_spacing`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Maneuver {
+    /// 1 when the maneuver is complete and valid.
+    pub valid: u32,
+    /// The `Configuration` used.
+    pub configuration: u32,
+    /// 1 when longitudinal bounds were decided at the reference position
+    /// (stay-ahead); 0 for stay-behind (also when stay-ahead was asked for a path).
+    pub stay_ahead: u32,
+    /// Time step [s].
+    pub dt: Real,
+    /// The ego rear axle in spline space at t = 0.
+    pub ego: FrenetPoint,
+    /// Ego heading relative to the baseline tangent at its projection [rad].
+    pub ego_heading_error: Real,
+    /// Speed limit [m/s] as given.
+    pub speed_limit: Real,
+    /// 1 when the sketch has timestamps and references were computed.
+    pub has_references: u32,
+    /// 1 when the configuration tracks the references (MPC cost term on).
+    pub tracking: u32,
+    /// Progress reference s_ref(t_k) [m].
+    pub s_ref: [Real; L2C_TIME_POINTS],
+    /// Speed reference v_ref(t_k) [m/s].
+    pub v_ref: [Real; L2C_TIME_POINTS],
+    /// Acceleration reference a_ref(t_k) [m/s^2].
+    pub a_ref: [Real; L2C_TIME_POINTS],
+    /// Lower bound on the rear bumper's arc length s_rear(t_k) [m].
+    pub s_lower: [Real; L2C_TIME_POINTS],
+    /// Upper bound on the front bumper's arc length s_front(t_k) [m].
+    pub s_upper: [Real; L2C_TIME_POINTS],
+    /// Source code of `s_lower[k]` (`L2C_SOURCE_*`).
+    pub lower_source: [u32; L2C_TIME_POINTS],
+    /// Source code of `s_upper[k]`.
+    pub upper_source: [u32; L2C_TIME_POINTS],
+    /// Number of tube knots.
+    pub knot_count: u32,
+    /// Knot spacing [m].
+    pub knot_spacing: Real,
+    /// Tubes `[k][tube][j]`: lateral offset n [m] of the left hard, right
+    /// hard, left soft and right soft boundary (`TUBE_*` indices). Right
+    /// tubes are signed (negative to the right). +-INFINITY when unconstrained.
+    pub tubes: [[[Real; L2C_MAX_TUBE_KNOTS]; 4]; L2C_TIME_POINTS],
+    /// Source code of the hard tube bound at each knot `[k][side][j]`, side 0 left, 1 right.
+    pub tube_source: [[[u32; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],
+    /// Counters.
+    pub stats: ManeuverStats,
+}
+
+/// Scratch memory of the extraction (internal; all-zero bytes are a valid value).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct ManeuverScratch {
+    /// One obstacle's samples at one step.
+    pub samples: ObstacleSamples,
+    /// Map rays.
+    pub rays: RaySamples,
+    /// Static per-knot bounds from the map, (left distance, right distance) [m].
+    pub map_bound: [[Real; L2C_MAX_TUBE_KNOTS]; 2],
+    /// Per-knot upper bounds of one step, (left, right distance) [m].
+    pub bound: [[Real; L2C_MAX_TUBE_KNOTS]; 2],
+    /// Their sources.
+    pub source: [[u32; L2C_MAX_TUBE_KNOTS]; 2],
+    /// Warm-start progress per obstacle (NaN: none yet).
+    pub obstacle_p: [Real; L2C_MAX_OBSTACLES],
+    /// The QP of one tube.
+    pub problem: TubeProblem,
+    /// Its solution.
+    pub solution: TubeSolution,
+}
+
+impl ManeuverScratch {
+    /// Zeroed scratch.
+    pub const ZEROED: ManeuverScratch = ManeuverScratch {
+        samples: ObstacleSamples::EMPTY,
+        rays: RaySamples::zeroed(),
+        map_bound: [[0.0; L2C_MAX_TUBE_KNOTS]; 2],
+        bound: [[0.0; L2C_MAX_TUBE_KNOTS]; 2],
+        source: [[0; L2C_MAX_TUBE_KNOTS]; 2],
+        obstacle_p: [0.0; L2C_MAX_OBSTACLES],
+        problem: TubeProblem::new(0, crate::tube_qp::BoundSide::Upper),
+        solution: TubeSolution::zeroed(),
+    };
+}
+
+impl Maneuver {
+    /// An invalid, all-zero maneuver.
+    pub const ZEROED: Maneuver = Maneuver {
+        valid: 0,
+        configuration: 0,
+        stay_ahead: 0,
+        dt: 0.0,
+        ego: FrenetPoint {
+            p: 0.0,
+            s: 0.0,
+            n: 0.0,
+            domain: 0,
+        },
+        ego_heading_error: 0.0,
+        speed_limit: 0.0,
+        has_references: 0,
+        tracking: 0,
+        s_ref: [0.0; L2C_TIME_POINTS],
+        v_ref: [0.0; L2C_TIME_POINTS],
+        a_ref: [0.0; L2C_TIME_POINTS],
+        s_lower: [0.0; L2C_TIME_POINTS],
+        s_upper: [0.0; L2C_TIME_POINTS],
+        lower_source: [0; L2C_TIME_POINTS],
+        upper_source: [0; L2C_TIME_POINTS],
+        knot_count: 0,
+        knot_spacing: 0.0,
+        tubes: [[[0.0; L2C_MAX_TUBE_KNOTS]; 4]; L2C_TIME_POINTS],
+        tube_source: [[[0; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],
+        stats: ManeuverStats {
+            rejected_far: 0,
+            ignored_beyond_threshold: 0,
+            considered: 0,
+            projected_samples: 0,
+            lateral_samples: 0,
+            longitudinal_samples: 0,
+            dropped_overlapping: 0,
+            narrow_map_stations: 0,
+            narrow_tube_knots: 0,
+            crossed_bounds: 0,
+            tube_qp_iterations: 0,
+            tube_qp_failures: 0,
+        },
+    };
+
+    /// Arc length of knot j [m].
+    pub fn knot_s(&self, j: usize) -> Real {
+        j as Real * self.knot_spacing
+    }
+
+    /// Piecewise-linear tube value at arc length s [m] (clamped to the knot range).
+    pub fn tube_at(&self, k: usize, tube: usize, s: Real) -> Real {
+        let n = (self.knot_count as usize).min(L2C_MAX_TUBE_KNOTS);
+        let row = match self.tubes.get(k).and_then(|t| t.get(tube)) {
+            Some(r) => r,
+            None => return 0.0,
+        };
+        if n == 0 || !(self.knot_spacing > 0.0) {
+            return 0.0;
+        }
+        let pos = (s / self.knot_spacing).clamp(0.0, (n - 1) as Real);
+        let j = (pos as usize).min(n.saturating_sub(2));
+        let w = pos - j as Real;
+        let a = row.get(j).copied().unwrap_or(0.0);
+        let b = row.get(j + 1).copied().unwrap_or(a);
+        if w == 0.0 {
+            a
+        } else {
+            a + (b - a) * w
+        }
+    }
+}
+
+/// What the extraction reads besides the baseline and the parameters.
+#[derive(Clone, Copy, Debug)]
+pub struct ManeuverInput<'a> {
+    /// The ego state at t = 0.
+    pub ego: EgoState,
+    /// Speed limit [m/s], >= 0.
+    pub speed_limit: Real,
+    /// Dynamic obstacles (predictions on the time grid).
+    pub obstacles: &'a ObstacleSet,
+    /// The drivable map, if any.
+    pub map: Option<RasterView<'a>>,
+}
+
+/// Where a longitudinal sample at arc length s lies relative to a footprint.
+fn classify_longitudinal(
+    s: Real,
+    rear: Real,
+    front: Real,
+    margin: Real,
+    k: usize,
+    source: u32,
+    out: &mut Maneuver,
+) {
+    if s >= front {
+        if let (Some(u), Some(src)) = (out.s_upper.get_mut(k), out.upper_source.get_mut(k)) {
+            if s - margin < *u {
+                *u = s - margin;
+                *src = source;
+            }
+        }
+        out.stats.longitudinal_samples += 1;
+    } else if s <= rear {
+        if let (Some(l), Some(src)) = (out.s_lower.get_mut(k), out.lower_source.get_mut(k)) {
+            if s + margin > *l {
+                *l = s + margin;
+                *src = source;
+            }
+        }
+        out.stats.longitudinal_samples += 1;
+    } else {
+        out.stats.dropped_overlapping += 1;
+    }
+}
+
+/// Extracts the maneuver from a fitted baseline (Sec. III-B to III-E).
+///
+/// On an input error nothing is written to `out`; on success `out.valid` is 1.
+pub fn extract_maneuver(
+    baseline: &Baseline,
+    params: &Params,
+    input: &ManeuverInput,
+    scratch: &mut ManeuverScratch,
+    out: &mut Maneuver,
+) -> Status {
+    let st = params.validate();
+    if st != Status::Ok {
+        return st;
+    }
+    if !baseline.is_valid() {
+        return Status::ErrInvalidBaseline;
+    }
+    let st = input.ego.validate();
+    if st != Status::Ok {
+        return st;
+    }
+    if !input.speed_limit.is_finite() {
+        return Status::ErrNonFinite;
+    }
+    if !(0.0..=100.0).contains(&input.speed_limit) {
+        return Status::ErrOutOfRange;
+    }
+    let st = input.obstacles.validate();
+    if st != Status::Ok {
+        return st;
+    }
+    let config = match Configuration::from_u32(params.maneuver.configuration) {
+        Some(c) => c,
+        None => return Status::ErrInvalidParams,
+    };
+    out.valid = 0;
+    extract_validated(baseline, params, config, input, scratch, out);
+    out.valid = 1;
+    Status::Ok
+}
+
+fn extract_validated(
+    baseline: &Baseline,
+    params: &Params,
+    config: Configuration,
+    input: &ManeuverInput,
+    scratch: &mut ManeuverScratch,
+    out: &mut Maneuver,
+) {
+    let mp = &params.maneuver;
+    let veh = &params.vehicle;
+    out.stats = ManeuverStats::default();
+    out.configuration = config as u32;
+    out.dt = mp.dt;
+    out.speed_limit = input.speed_limit;
+    let iterations = baseline.projection_iterations.max(1);
+
+    // Ego in spline space: from the first waypoint's progress, where the fit
+    // put it, so a looping sketch cannot capture the ego elsewhere.
+    let ego = baseline.refine(
+        input.ego.x,
+        input.ego.y,
+        baseline.report.first_waypoint_p,
+        iterations,
+    );
+    out.ego = ego;
+    let tangent = baseline.point_at_p(ego.p);
+    out.ego_heading_error = wrap_angle(input.ego.heading - tangent.heading);
+
+    // References (always computed for a trajectory; the configuration only
+    // switches their cost on).
+    let has_refs = references::tracking_references(
+        baseline,
+        mp.dt,
+        &mut out.s_ref,
+        &mut out.v_ref,
+        &mut out.a_ref,
+    );
+    out.has_references = u32::from(has_refs);
+    out.tracking = u32::from(has_refs && config.tracks());
+    let stay_ahead = has_refs && config.stays_ahead();
+    out.stay_ahead = u32::from(stay_ahead);
+
+    // Longitudinal bounds start at the valid domain.
+    out.s_lower = [0.0; L2C_TIME_POINTS];
+    out.s_upper = [baseline.length; L2C_TIME_POINTS];
+    out.lower_source = [L2C_SOURCE_DOMAIN; L2C_TIME_POINTS];
+    out.upper_source = [L2C_SOURCE_DOMAIN; L2C_TIME_POINTS];
+
+    // Tube knots over [0, length].
+    let mut spacing = mp.tube_knot_spacing;
+    let max_intervals = (L2C_MAX_TUBE_KNOTS - 1) as Real;
+    if baseline.length / spacing > max_intervals {
+        spacing = baseline.length / max_intervals;
+    }
+    let knots = ((baseline.length / spacing) as usize + 1).clamp(2, L2C_MAX_TUBE_KNOTS);
+    out.knot_spacing = spacing;
+    out.knot_count = knots as u32;
+
+    let cap = mp.lateral_threshold;
+    let front0 = ego.s + veh.front_length;
+    let rear0 = ego.s - veh.rear_length;
+
+    // Static bounds from the map rays (Sec. III-C).
+    scratch.map_bound = [[Real::INFINITY; L2C_MAX_TUBE_KNOTS]; 2];
+    let mut narrow_map = [Real::NAN; crate::config::L2C_MAX_RAY_SAMPLES];
+    let mut narrow_count = 0usize;
+    if config.uses_map() {
+        if let Some(map) = input.map.as_ref() {
+            // Stations every half cell: between two neighbouring rays (gap g
+            // <= resolution while |kappa| * range <= 1) no cell fits, and a
+            // cell corner reaches at most g / 2 < g closer than the nearer of
+            // the two hits, so every distance is reduced by the effective
+            // station spacing (and the rays look that much farther).
+            let spacing_rays = mp.ray_spacing.min(0.5 * map.resolution());
+            let _ = cast_baseline_rays(baseline, map, spacing_rays, cap + map.resolution(), &mut scratch.rays);
+            let rays = &scratch.rays;
+            let margin = rays.spacing.max(0.5 * map.resolution());
+            let count = rays.len();
+            for i in 0..count {
+                let (s, l, r) = (rays.s[i], rays.left[i] - margin, rays.right[i] - margin);
+                if l + r < mp.min_tube_width {
+                    // Too narrow to pass: a longitudinal bound at this station
+                    // (the tube is still bounded, so it never covers the cells).
+                    if let Some(slot) = narrow_map.get_mut(narrow_count) {
+                        *slot = s;
+                        narrow_count += 1;
+                    }
+                }
+                tubes::bound_window(&mut scratch.map_bound[0], s, l.max(0.0), spacing, knots);
+                tubes::bound_window(&mut scratch.map_bound[1], s, r.max(0.0), spacing, knots);
+            }
+            out.stats.narrow_map_stations = narrow_count as u32;
+        }
+    }
+
+    scratch.obstacle_p = [Real::NAN; L2C_MAX_OBSTACLES];
+    for k in 0..L2C_TIME_POINTS {
+        // Deciding footprint: initial (stay-behind) or at the reference (stay-ahead).
+        let (rear, front) = if stay_ahead {
+            let s = out.s_ref.get(k).copied().unwrap_or(ego.s);
+            (s - veh.rear_length, s + veh.front_length)
+        } else {
+            (rear0, front0)
+        };
+        for &s in narrow_map.iter().take(narrow_count) {
+            classify_longitudinal(
+                s,
+                rear,
+                front,
+                mp.longitudinal_margin,
+                k,
+                L2C_SOURCE_MAP,
+                out,
+            );
+        }
+
+        // Per-knot bounds of this step start from the cap and the map.
+        for side in 0..2 {
+            for j in 0..L2C_MAX_TUBE_KNOTS {
+                let m = scratch.map_bound[side][j];
+                let (b, src) = if m < cap {
+                    (m, L2C_SOURCE_MAP)
+                } else {
+                    (cap, L2C_SOURCE_NONE)
+                };
+                scratch.bound[side][j] = b;
+                scratch.source[side][j] = src;
+            }
+        }
+
+        if config.uses_obstacles() {
+            for (i, ob) in input.obstacles.valid().iter().enumerate() {
+                let hull = match ob.steps.get(k) {
+                    Some(h) if h.count > 0 => h,
+                    _ => continue,
+                };
+                let source = L2C_SOURCE_OBSTACLE + i as u32;
+                // Cheap rejection: hull centre and radius against the sample chunks.
+                let pts = hull.valid_points();
+                let inv = 1.0 / pts.len() as Real;
+                let cx = pts.iter().map(|p| p[0]).sum::<Real>() * inv;
+                let cy = pts.iter().map(|p| p[1]).sum::<Real>() * inv;
+                let radius = pts
+                    .iter()
+                    .map(|p| libm::sqrt((p[0] - cx) * (p[0] - cx) + (p[1] - cy) * (p[1] - cy)))
+                    .fold(0.0, Real::max);
+                if distance_lower_bound(baseline, cx, cy) - radius > cap {
+                    out.stats.rejected_far += 1;
+                    continue;
+                }
+                let warm = scratch.obstacle_p.get(i).copied().filter(|p| p.is_finite());
+                project_hull(baseline, hull, mp.hull_spacing, warm, &mut scratch.samples);
+                if let Some(slot) = scratch.obstacle_p.get_mut(i) {
+                    *slot = scratch.samples.first_p;
+                }
+                let samples = &scratch.samples;
+                out.stats.projected_samples += samples.count as u32;
+                if samples.min_abs_n > cap {
+                    out.stats.ignored_beyond_threshold += 1;
+                    continue;
+                }
+                out.stats.considered += 1;
+                // Per side: s-range and smallest |n| of the lateral samples.
+                let mut range = [(Real::INFINITY, Real::NEG_INFINITY, Real::INFINITY); 2];
+                for (s, n) in samples.pairs() {
+                    if n.abs() < mp.longitudinal_threshold {
+                        classify_longitudinal(
+                            s,
+                            rear,
+                            front,
+                            mp.longitudinal_margin,
+                            k,
+                            source,
+                            out,
+                        );
+                        continue;
+                    }
+                    let side = usize::from(n < 0.0);
+                    let d = n.abs();
+                    out.stats.lateral_samples += 1;
+                    tubes::bound_window_sourced(
+                        &mut scratch.bound[side],
+                        &mut scratch.source[side],
+                        s,
+                        d,
+                        spacing,
+                        knots,
+                        source,
+                    );
+                    let r = &mut range[side];
+                    r.0 = r.0.min(s);
+                    r.1 = r.1.max(s);
+                    r.2 = r.2.min(d);
+                }
+                // Every knot inside the obstacle's s-interval is constrained.
+                for (side, r) in range.iter().enumerate() {
+                    if r.0 <= r.1 {
+                        tubes::bound_range(
+                            &mut scratch.bound[side],
+                            &mut scratch.source[side],
+                            r.0,
+                            r.1,
+                            r.2,
+                            spacing,
+                            knots,
+                            source,
+                        );
+                    }
+                }
+            }
+        }
+
+        let constrained = config.uses_map() || config.uses_obstacles();
+        tubes::fit_step_tubes(params, constrained, knots, k, scratch, out);
+
+        // Tubes narrower than the minimum become longitudinal bounds.
+        if constrained {
+            let tube = match out.tubes.get(k) {
+                Some(t) => *t,
+                None => continue,
+            };
+            for j in 0..knots.min(L2C_MAX_TUBE_KNOTS) {
+                let width = tube[TUBE_LEFT_HARD][j] - tube[TUBE_RIGHT_HARD][j];
+                if width < mp.min_tube_width {
+                    out.stats.narrow_tube_knots += 1;
+                    let s = j as Real * spacing;
+                    classify_longitudinal(
+                        s,
+                        rear,
+                        front,
+                        mp.longitudinal_margin,
+                        k,
+                        L2C_SOURCE_NARROW_TUBE,
+                        out,
+                    );
+                }
+            }
+        }
+        if let (Some(l), Some(u)) = (out.s_lower.get(k), out.s_upper.get(k)) {
+            if l > u {
+                out.stats.crossed_bounds += 1;
+            }
+        }
+    }
+}
+
+/// Wraps an angle to (-pi, pi].
+pub fn wrap_angle(a: Real) -> Real {
+    let two_pi = 2.0 * core::f64::consts::PI;
+    let mut x = libm::fmod(a + core::f64::consts::PI, two_pi);
+    if x < 0.0 {
+        x += two_pi;
+    }
+    x - core::f64::consts::PI
+}

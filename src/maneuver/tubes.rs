@@ -1,0 +1,164 @@
+//! Lateral tubes (Sec. III-E, supplement "Lateral constraint fitting").
+//!
+//! A tube is piecewise linear in s over knots s_j = j h. Each laterally
+//! constraining sample (s, d) (d = |n| on its side) bounds the two knots of
+//! the interval that contains s, so the tube's linear interpolation stays
+//! at or below d there; every knot inside an obstacle's s-interval is also
+//! bounded by that obstacle's nearest lateral distance, and every knot by
+//! the lateral threshold. The fitted tube maximises the free space in the
+//! least-squares sense, minimise 1/2 sum (gamma_j - cap)^2 + lambda/2 sum
+//! (gamma_{j+1} - gamma_j)^2 subject to gamma_j <= bound_j (the supplement's
+//! first-difference R as regulariser), solved exactly by `tube_qp`.
+
+use crate::config::{Params, L2C_MAX_TUBE_KNOTS};
+use crate::maneuver::{
+    Maneuver, ManeuverScratch, L2C_SOURCE_NONE, TUBE_LEFT_HARD, TUBE_LEFT_SOFT, TUBE_RIGHT_HARD,
+    TUBE_RIGHT_SOFT,
+};
+use crate::tube_qp::{solve_tube, BoundSide, TubeStatus};
+use crate::Real;
+
+/// Index of the knot interval [s_j, s_{j+1}] containing s, clamped to the grid.
+fn interval(s: Real, spacing: Real, knots: usize) -> usize {
+    let pos = s / spacing;
+    let last = knots.saturating_sub(2);
+    if !(pos >= 0.0) {
+        0
+    } else {
+        (pos as usize).min(last)
+    }
+}
+
+/// Bounds the two knots around s by d (no source bookkeeping).
+pub fn bound_window(
+    bound: &mut [Real; L2C_MAX_TUBE_KNOTS],
+    s: Real,
+    d: Real,
+    spacing: Real,
+    knots: usize,
+) {
+    let j = interval(s, spacing, knots);
+    for b in bound.iter_mut().skip(j).take(2) {
+        if d < *b {
+            *b = d;
+        }
+    }
+}
+
+/// Bounds the two knots around s by d and records the source where it tightens.
+pub fn bound_window_sourced(
+    bound: &mut [Real; L2C_MAX_TUBE_KNOTS],
+    source: &mut [u32; L2C_MAX_TUBE_KNOTS],
+    s: Real,
+    d: Real,
+    spacing: Real,
+    knots: usize,
+    src: u32,
+) {
+    let j = interval(s, spacing, knots);
+    for (b, o) in bound.iter_mut().zip(source.iter_mut()).skip(j).take(2) {
+        if d < *b {
+            *b = d;
+            *o = src;
+        }
+    }
+}
+
+/// Bounds every knot with s_j in [s_min, s_max] by d.
+#[allow(clippy::too_many_arguments)]
+pub fn bound_range(
+    bound: &mut [Real; L2C_MAX_TUBE_KNOTS],
+    source: &mut [u32; L2C_MAX_TUBE_KNOTS],
+    s_min: Real,
+    s_max: Real,
+    d: Real,
+    spacing: Real,
+    knots: usize,
+    src: u32,
+) {
+    let first = libm::ceil(s_min / spacing).max(0.0) as usize;
+    for (j, (b, o)) in bound
+        .iter_mut()
+        .zip(source.iter_mut())
+        .enumerate()
+        .take(knots)
+        .skip(first)
+    {
+        if j as Real * spacing > s_max {
+            break;
+        }
+        if d < *b {
+            *b = d;
+            *o = src;
+        }
+    }
+}
+
+/// Fits the four tubes of step k from `scratch.bound` into `out.tubes[k]`
+/// (or sets them to +-INFINITY when nothing constrains laterally).
+pub fn fit_step_tubes(
+    params: &Params,
+    constrained: bool,
+    knots: usize,
+    k: usize,
+    scratch: &mut ManeuverScratch,
+    out: &mut Maneuver,
+) {
+    let mp = &params.maneuver;
+    let (tubes, sources) = match (out.tubes.get_mut(k), out.tube_source.get_mut(k)) {
+        (Some(t), Some(s)) => (t, s),
+        _ => return,
+    };
+    if !constrained {
+        for (t, tube) in tubes.iter_mut().enumerate() {
+            let v = if t == TUBE_LEFT_HARD || t == TUBE_LEFT_SOFT {
+                Real::INFINITY
+            } else {
+                Real::NEG_INFINITY
+            };
+            *tube = [v; L2C_MAX_TUBE_KNOTS];
+        }
+        *sources = [[L2C_SOURCE_NONE; L2C_MAX_TUBE_KNOTS]; 2];
+        return;
+    }
+    *sources = scratch.source;
+    let cap = mp.lateral_threshold;
+    let jobs = [
+        (TUBE_LEFT_HARD, 0usize, 0.0, 1.0),
+        (TUBE_RIGHT_HARD, 1, 0.0, -1.0),
+        (TUBE_LEFT_SOFT, 0, mp.soft_clearance, 1.0),
+        (TUBE_RIGHT_SOFT, 1, mp.soft_clearance, -1.0),
+    ];
+    for (tube, side, clearance, sign) in jobs {
+        let problem = &mut scratch.problem;
+        problem.n = knots as u32;
+        problem.smoothing = mp.tube_smoothing;
+        for j in 0..L2C_MAX_TUBE_KNOTS {
+            problem.weight[j] = 1.0;
+            problem.target[j] = cap;
+            problem.bound[j] = scratch.bound[side][j] - clearance;
+        }
+        // Right tubes are fitted as distances to the right (upper bounds on
+        // -n), so both sides share one formulation.
+        let status = solve_tube(
+            problem,
+            BoundSide::Upper,
+            None,
+            mp.tube_qp_max_iterations,
+            &mut scratch.solution,
+        );
+        out.stats.tube_qp_iterations += scratch.solution.iterations;
+        if status != TubeStatus::Solved {
+            out.stats.tube_qp_failures += 1;
+        }
+        if let Some(row) = tubes.get_mut(tube) {
+            for j in 0..L2C_MAX_TUBE_KNOTS {
+                row[j] = if j < knots {
+                    sign * scratch.solution.gamma[j]
+                } else {
+                    0.0
+                };
+            }
+        }
+    }
+}

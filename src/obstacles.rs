@@ -1,0 +1,280 @@
+//! Dynamic obstacles into spline space (Sec. III-B).
+//!
+//! Predictions arrive on the maneuver's time grid: per obstacle and step, up
+//! to `L2C_MAX_HULL_POINTS` points of the convex hull in the map frame
+//! (zero points: not present at that step). The hull's edges are densified
+//! so that no tube can bulge into the obstacle between vertices, and every
+//! point is projected onto the baseline, warm-started from its neighbour
+//! (and the first point from the same obstacle one step earlier), after a
+//! cheap lower bound on the distance has rejected obstacles that are too far.
+
+use crate::config::{coordinate_in_range, L2C_MAX_HULL_POINTS, L2C_MAX_OBSTACLES, L2C_TIME_POINTS};
+use crate::frenet::DomainFlag;
+use crate::spline::Baseline;
+use crate::status::Status;
+use crate::Real;
+
+/// Maximum number of spline-space samples of one obstacle at one step; a
+/// hull whose perimeter needs more at `hull_spacing` is sampled more coarsely.
+pub const L2C_MAX_OBSTACLE_SAMPLES: usize = 256;
+
+/// Kind of a dynamic obstacle, as a `uint32_t` in the input.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ObstacleClass {
+    /// A car, truck or bus.
+    Vehicle = 0,
+    /// A pedestrian.
+    Pedestrian = 1,
+    /// A cyclist.
+    Cyclist = 2,
+    /// A static object (cone, barrier, parked object).
+    StaticObject = 3,
+}
+
+/// An obstacle's convex hull at one time step.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HullStep {
+    /// Number of valid points, 0..=`L2C_MAX_HULL_POINTS` (0: absent at this step).
+    pub count: u32,
+    /// Hull points in the map frame [m], as (x, y), in order around the hull.
+    pub points: [[Real; 2]; L2C_MAX_HULL_POINTS],
+}
+
+/// One obstacle's prediction over the time grid t_k = k dt, k = 0..=`L2C_HORIZON`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Obstacle {
+    /// Caller's identifier, reported back in the maneuver's constraint sources.
+    pub id: u32,
+    /// An `ObstacleClass` value (0..=3).
+    pub class: u32,
+    /// Hull per time step.
+    pub steps: [HullStep; L2C_TIME_POINTS],
+}
+
+/// All dynamic obstacles of one planning cycle.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObstacleSet {
+    /// Number of valid obstacles, 0..=`L2C_MAX_OBSTACLES`.
+    pub count: u32,
+    /// Obstacles `[0, count)`.
+    pub obstacles: [Obstacle; L2C_MAX_OBSTACLES],
+}
+
+impl HullStep {
+    /// An absent hull (no points).
+    pub const EMPTY: HullStep = HullStep {
+        count: 0,
+        points: [[0.0; 2]; L2C_MAX_HULL_POINTS],
+    };
+
+    /// The valid points (empty when `count` exceeds the capacity; validation reports that).
+    pub fn valid_points(&self) -> &[[Real; 2]] {
+        self.points.get(..self.count as usize).unwrap_or(&[])
+    }
+}
+
+impl Obstacle {
+    /// An obstacle absent at every step.
+    pub const EMPTY: Obstacle = Obstacle {
+        id: 0,
+        class: ObstacleClass::Vehicle as u32,
+        steps: [HullStep::EMPTY; L2C_TIME_POINTS],
+    };
+}
+
+impl ObstacleSet {
+    /// No obstacles.
+    pub const EMPTY: ObstacleSet = ObstacleSet {
+        count: 0,
+        obstacles: [Obstacle::EMPTY; L2C_MAX_OBSTACLES],
+    };
+
+    /// The valid obstacles (empty when `count` exceeds the capacity).
+    pub fn valid(&self) -> &[Obstacle] {
+        self.obstacles.get(..self.count as usize).unwrap_or(&[])
+    }
+
+    /// Checks counts, classes and coordinates without writing anything.
+    pub fn validate(&self) -> Status {
+        if self.count as usize > L2C_MAX_OBSTACLES {
+            return Status::ErrInvalidArgument;
+        }
+        for ob in self.valid() {
+            if ob.class > ObstacleClass::StaticObject as u32 {
+                return Status::ErrInvalidArgument;
+            }
+            for step in ob.steps.iter() {
+                if step.count as usize > L2C_MAX_HULL_POINTS {
+                    return Status::ErrInvalidArgument;
+                }
+                for pt in step.valid_points() {
+                    if !pt[0].is_finite() || !pt[1].is_finite() {
+                        return Status::ErrNonFinite;
+                    }
+                    if !coordinate_in_range(pt[0]) || !coordinate_in_range(pt[1]) {
+                        return Status::ErrOutOfRange;
+                    }
+                }
+            }
+        }
+        Status::Ok
+    }
+}
+
+/// Spline-space samples of one obstacle at one time step (internal scratch).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct ObstacleSamples {
+    /// Number of valid samples.
+    pub count: usize,
+    /// Arc length s [m] of each sample.
+    pub s: [Real; L2C_MAX_OBSTACLE_SAMPLES],
+    /// Lateral offset n [m] of each sample (> 0 left).
+    pub n: [Real; L2C_MAX_OBSTACLE_SAMPLES],
+    /// Smallest |n| over the samples [m].
+    pub min_abs_n: Real,
+    /// Progress of the first sample (warm start for the next step).
+    pub first_p: Real,
+    /// 1 when some sample's closest point was clamped to an end of the baseline.
+    pub clamped: u32,
+}
+
+impl ObstacleSamples {
+    /// No samples.
+    pub const EMPTY: ObstacleSamples = ObstacleSamples {
+        count: 0,
+        s: [0.0; L2C_MAX_OBSTACLE_SAMPLES],
+        n: [0.0; L2C_MAX_OBSTACLE_SAMPLES],
+        min_abs_n: Real::INFINITY,
+        first_p: 0.0,
+        clamped: 0,
+    };
+
+    /// The valid (s, n) pairs.
+    pub fn pairs(&self) -> impl Iterator<Item = (Real, Real)> + '_ {
+        self.s
+            .iter()
+            .copied()
+            .zip(self.n.iter().copied())
+            .take(self.count)
+    }
+}
+
+/// A lower bound on the distance from (x, y) to the baseline [m]: the
+/// distance to the nearest projection-sample chunk circle minus the
+/// largest gap between the curve and its samples (a sagitta bound).
+pub fn distance_lower_bound(baseline: &Baseline, x: Real, y: Real) -> Real {
+    let n_chunks = (baseline.n_chunks as usize).min(baseline.chunks.len());
+    let mut best = Real::INFINITY;
+    for c in baseline.chunks.get(..n_chunks).unwrap_or(&[]) {
+        let (dx, dy) = (x - c[0], y - c[1]);
+        let d = libm::sqrt(dx * dx + dy * dy) - c[2];
+        if d < best {
+            best = d;
+        }
+    }
+    // Between two samples the curve leaves their chord by at most
+    // h^2 kappa / 8; a generous 0.5 m covers sample gaps of a few metres on
+    // curves down to a few metres radius, and the cap rejects only beyond it.
+    best - 0.5
+}
+
+/// Projects one hull into spline space: densified edges (closed polygon;
+/// one point is a point, two a segment), each point warm-started from the
+/// previous one. Returns `false` (and no samples) when the hull is absent.
+///
+/// `warm_p` is the progress at which to start the first point (e.g. the
+/// same obstacle's first point one step earlier); `None` projects it cold.
+pub fn project_hull(
+    baseline: &Baseline,
+    hull: &HullStep,
+    hull_spacing: Real,
+    warm_p: Option<Real>,
+    out: &mut ObstacleSamples,
+) -> bool {
+    out.count = 0;
+    out.min_abs_n = Real::INFINITY;
+    out.clamped = 0;
+    let pts = hull.valid_points();
+    let m = pts.len();
+    if m == 0 {
+        return false;
+    }
+    // Perimeter, to choose a spacing that fits the sample capacity.
+    let edges = if m <= 2 { m - 1 } else { m };
+    let mut perimeter = 0.0;
+    for e in 0..edges {
+        if let (Some(a), Some(b)) = (pts.get(e), pts.get((e + 1) % m)) {
+            perimeter += libm::sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]));
+        }
+    }
+    let budget = (L2C_MAX_OBSTACLE_SAMPLES - m.max(1)) as Real;
+    let spacing = if perimeter / hull_spacing > budget {
+        perimeter / budget
+    } else {
+        hull_spacing
+    };
+    let iterations = baseline.projection_iterations.max(1);
+    let mut p_prev: Option<Real> = None;
+    let push = |x: Real, y: Real, out: &mut ObstacleSamples, p_prev: &mut Option<Real>| {
+        let f = match *p_prev {
+            // Neighbours are at most `spacing` apart: two circle steps suffice.
+            Some(p) => baseline.refine(x, y, p, iterations.min(2)),
+            None => match warm_p {
+                Some(p) => baseline.refine(x, y, p, iterations),
+                None => baseline.project(x, y, iterations),
+            },
+        };
+        *p_prev = Some(f.p);
+        if out.count == 0 {
+            out.first_p = f.p;
+        }
+        if f.domain != DomainFlag::Inside as u32 {
+            out.clamped = 1;
+        }
+        if let (Some(s), Some(n)) = (out.s.get_mut(out.count), out.n.get_mut(out.count)) {
+            *s = f.s;
+            *n = f.n;
+            out.count += 1;
+            if f.n.abs() < out.min_abs_n {
+                out.min_abs_n = f.n.abs();
+            }
+        }
+    };
+    if edges == 0 {
+        if let Some(a) = pts.first() {
+            push(a[0], a[1], out, &mut p_prev);
+        }
+        return true;
+    }
+    for e in 0..edges {
+        let (a, b) = match (pts.get(e), pts.get((e + 1) % m)) {
+            (Some(a), Some(b)) => (*a, *b),
+            _ => continue,
+        };
+        let len = libm::sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]));
+        let pieces =
+            libm::ceil(len / spacing).clamp(1.0, L2C_MAX_OBSTACLE_SAMPLES as Real) as usize;
+        // Points a + (b - a) i / pieces, i = 0..pieces (b is the next edge's start;
+        // for an open segment it is added at the end).
+        for i in 0..pieces {
+            let t = i as Real / pieces as Real;
+            push(
+                a[0] + (b[0] - a[0]) * t,
+                a[1] + (b[1] - a[1]) * t,
+                out,
+                &mut p_prev,
+            );
+        }
+    }
+    if m == 2 {
+        if let Some(b) = pts.get(1) {
+            push(b[0], b[1], out, &mut p_prev);
+        }
+    }
+    true
+}

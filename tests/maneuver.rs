@@ -1,0 +1,515 @@
+//! Maneuver extraction (Sec. III-B to III-E) on scenes whose answers are
+//! known by construction.
+#![allow(clippy::needless_range_loop)]
+
+mod common;
+use common::*;
+use lab2car::config::{Configuration, L2C_TIME_POINTS};
+use lab2car::maneuver::{
+    extract_maneuver, EgoState, Maneuver, ManeuverInput, ManeuverScratch, L2C_SOURCE_DOMAIN,
+    L2C_SOURCE_OBSTACLE, TUBE_LEFT_HARD, TUBE_LEFT_SOFT, TUBE_RIGHT_HARD,
+};
+use lab2car::obstacles::{HullStep, Obstacle, ObstacleSet};
+use lab2car::raster::RasterView;
+use lab2car::{fit_baseline, Baseline, Params, Sketch, Status, Waypoint};
+
+struct Scene {
+    params: Params,
+    baseline: Box<Baseline>,
+    obstacles: Box<ObstacleSet>,
+    cells: Vec<u8>,
+    map: Option<(usize, usize, f64, f64, f64)>,
+    ego: EgoState,
+}
+
+/// A straight trajectory sketch along +x at `speed`, from x = 0 to x = 100.
+fn straight_sketch(speed: f64, timed: bool) -> Sketch {
+    let pts: Vec<Waypoint> = (0..=50)
+        .map(|k| Waypoint {
+            x: 2.0 * k as f64,
+            y: 0.0,
+            t: 2.0 * k as f64 / speed,
+        })
+        .collect();
+    Sketch::from_points(&pts, timed).unwrap()
+}
+
+fn scene(sketch: &Sketch, config: Configuration) -> Scene {
+    let mut params = Params::default();
+    params.maneuver.configuration = config as u32;
+    let mut baseline = new_baseline();
+    assert!(fit_baseline(&mut baseline, &params, sketch, Some(0.0)).is_success());
+    Scene {
+        params,
+        baseline,
+        obstacles: Box::new(ObstacleSet::EMPTY),
+        cells: Vec::new(),
+        map: None,
+        ego: EgoState {
+            x: sketch.points[0].x,
+            y: sketch.points[0].y,
+            heading: 0.0,
+            v: 10.0,
+            ..Default::default()
+        },
+    }
+}
+
+/// Rectangle hull (centre, heading, length, width) as 4 points counter-clockwise.
+fn rect(cx: f64, cy: f64, h: f64, l: f64, w: f64) -> HullStep {
+    let (c, s) = (h.cos(), h.sin());
+    let mut step = HullStep::EMPTY;
+    step.count = 4;
+    for (i, (a, b)) in [(0.5, -0.5), (0.5, 0.5), (-0.5, 0.5), (-0.5, -0.5)]
+        .iter()
+        .enumerate()
+    {
+        let (dx, dy) = (a * l, b * w);
+        step.points[i] = [cx + c * dx - s * dy, cy + s * dx + c * dy];
+    }
+    step
+}
+
+fn add_obstacle(sc: &mut Scene, steps: impl Fn(usize) -> Option<HullStep>) {
+    let i = sc.obstacles.count as usize;
+    let mut ob = Obstacle::EMPTY;
+    ob.id = 1000 + i as u32;
+    for k in 0..L2C_TIME_POINTS {
+        if let Some(h) = steps(k) {
+            ob.steps[k] = h;
+        }
+    }
+    sc.obstacles.obstacles[i] = ob;
+    sc.obstacles.count += 1;
+}
+
+/// A raster over [x0, x0 + w res] x [y0, y0 + h res]; drivable where `f` says so.
+fn set_map(
+    sc: &mut Scene,
+    x0: f64,
+    y0: f64,
+    res: f64,
+    w: usize,
+    h: usize,
+    f: impl Fn(f64, f64) -> bool,
+) {
+    sc.cells = vec![0; w * h];
+    for j in 0..h {
+        for i in 0..w {
+            let (x, y) = (x0 + (i as f64 + 0.5) * res, y0 + (j as f64 + 0.5) * res);
+            sc.cells[j * w + i] = u8::from(f(x, y));
+        }
+    }
+    sc.map = Some((w, h, res, x0, y0));
+}
+
+fn run(sc: &Scene) -> (Status, Box<Maneuver>) {
+    let mut out = Box::new(Maneuver::ZEROED);
+    let mut scratch = Box::new(ManeuverScratch::ZEROED);
+    let map = sc
+        .map
+        .map(|(w, h, res, x0, y0)| RasterView::new(&sc.cells, w, h, res, x0, y0).unwrap());
+    let input = ManeuverInput {
+        ego: sc.ego,
+        speed_limit: 15.0,
+        obstacles: &sc.obstacles,
+        map,
+    };
+    let st = extract_maneuver(&sc.baseline, &sc.params, &input, &mut scratch, &mut out);
+    (st, out)
+}
+
+#[test]
+fn straight_road_gives_tubes_at_half_width() {
+    for &width in &[3.0, 5.0, 6.5] {
+        let mut sc = scene(&straight_sketch(10.0, true), Configuration::Map);
+        set_map(&mut sc, -20.0, -10.0, 0.25, 600, 80, |_, y| {
+            y.abs() < width / 2.0
+        });
+        let (st, m) = run(&sc);
+        assert_eq!(st, Status::Ok);
+        let half = width / 2.0;
+        for k in [0, 20, 40] {
+            for j in 2..m.knot_count as usize - 2 {
+                let l = m.tubes[k][TUBE_LEFT_HARD][j];
+                let r = m.tubes[k][TUBE_RIGHT_HARD][j];
+                // Within one cell of the true edge, never beyond it.
+                assert!(
+                    l <= half + 1e-9 && l >= half - 0.25,
+                    "W={width} k={k} j={j}: left {l}"
+                );
+                assert!(-r <= half + 1e-9 && -r >= half - 0.25, "right {r}");
+                let soft = m.tubes[k][TUBE_LEFT_SOFT][j];
+                assert!((soft - (l - sc.params.maneuver.soft_clearance)).abs() < 1e-9);
+            }
+        }
+    }
+}
+
+#[test]
+fn curved_road_gives_the_same_tubes_in_spline_space() {
+    // An arc of radius 40 m: the road is the annulus 40 -+ 2.5 m.
+    let r0 = 40.0;
+    let pts: Vec<Waypoint> = (0..=40)
+        .map(|k| {
+            let a = k as f64 * 0.025;
+            Waypoint {
+                x: r0 * a.sin(),
+                y: r0 - r0 * a.cos(),
+                t: 0.5 * k as f64,
+            }
+        })
+        .collect();
+    let mut sc = scene(
+        &Sketch::from_points(&pts, true).unwrap(),
+        Configuration::Map,
+    );
+    set_map(&mut sc, -20.0, -10.0, 0.25, 320, 280, |x, y| {
+        let d = (x * x + (y - r0) * (y - r0)).sqrt();
+        (d - r0).abs() < 2.5 && x > -15.0
+    });
+    let (st, m) = run(&sc);
+    assert_eq!(st, Status::Ok);
+    let s0 = sc.baseline.report.first_waypoint_s;
+    let mut checked = 0;
+    for j in 0..m.knot_count as usize {
+        let s = m.knot_s(j);
+        if s < s0 + 2.0 || s > sc.baseline.length - 4.0 {
+            continue;
+        }
+        let l = m.tubes[10][TUBE_LEFT_HARD][j];
+        let r = m.tubes[10][TUBE_RIGHT_HARD][j];
+        // The baseline is within a few mm of the arc; one cell of slack.
+        assert!(
+            (l - 2.5).abs() < 0.3 && (-r - 2.5).abs() < 0.3,
+            "s={s}: {l} {r}"
+        );
+        checked += 1;
+    }
+    assert!(checked > 20);
+}
+
+#[test]
+fn parked_car_gives_upper_bound_at_its_rear_minus_margin() {
+    let mut sc = scene(&straight_sketch(10.0, true), Configuration::StayBehind);
+    // 4.6 m x 1.9 m car centred on the lane at x = 40 (rear at 37.7).
+    add_obstacle(&mut sc, |_| Some(rect(40.0, 0.0, 0.0, 4.6, 1.9)));
+    let (st, m) = run(&sc);
+    assert_eq!(st, Status::Ok);
+    let ext = sc.params.baseline.extension_behind;
+    let expect = 37.7 + ext - sc.params.maneuver.longitudinal_margin;
+    for k in 0..L2C_TIME_POINTS {
+        assert!(
+            (m.s_upper[k] - expect).abs() < 1e-6,
+            "k={k}: {} vs {expect}",
+            m.s_upper[k]
+        );
+        assert_eq!(m.upper_source[k], L2C_SOURCE_OBSTACLE);
+    }
+    assert_eq!(m.stats.dropped_overlapping, 0);
+}
+
+#[test]
+fn pedestrian_crossing_gives_stay_behind_bounds_exactly_at_its_steps() {
+    let mut sc = scene(&straight_sketch(10.0, true), Configuration::StayBehind);
+    // Crossing at x = 30 from y = -5 to +5 during steps 10..=20.
+    add_obstacle(&mut sc, |k| {
+        (10..=20)
+            .contains(&k)
+            .then(|| rect(30.0, -5.0 + (k - 10) as f64, 0.0, 0.6, 0.6))
+    });
+    let (st, m) = run(&sc);
+    assert_eq!(st, Status::Ok);
+    let ext = sc.params.baseline.extension_behind;
+    for k in 0..L2C_TIME_POINTS {
+        let y = -5.0 + k as f64 - 10.0;
+        // Longitudinal while a hull point is within 2 m of the baseline.
+        let near = (10..=20).contains(&k) && (y.abs() - 0.3) < 2.0;
+        if near {
+            let expect = 29.7 + ext - 1.0;
+            assert!(
+                (m.s_upper[k] - expect).abs() < 1e-6,
+                "k={k}: {}",
+                m.s_upper[k]
+            );
+        } else {
+            assert_eq!(m.upper_source[k], L2C_SOURCE_DOMAIN, "k={k}");
+            assert_eq!(m.s_upper[k], sc.baseline.length);
+        }
+    }
+}
+
+#[test]
+fn reference_passing_first_gives_stay_ahead_lower_bound() {
+    // The sketch drives at 15 m/s: at t = 3..4 s (steps 15..20) its front is
+    // past x = 45, while a pedestrian crosses at x = 25 then.
+    let sketch = straight_sketch(15.0, true);
+    let mut sc = scene(&sketch, Configuration::StayAhead);
+    add_obstacle(&mut sc, |k| {
+        (15..=20)
+            .contains(&k)
+            .then(|| rect(25.0, 0.0, 0.0, 0.6, 0.6))
+    });
+    let (st, m) = run(&sc);
+    assert_eq!(st, Status::Ok);
+    assert_eq!(m.stay_ahead, 1);
+    let ext = sc.params.baseline.extension_behind;
+    for k in 15..=20 {
+        assert!(
+            (m.s_lower[k] - (25.3 + ext + 1.0)).abs() < 1e-6,
+            "k={k}: {}",
+            m.s_lower[k]
+        );
+        assert_eq!(m.lower_source[k], L2C_SOURCE_OBSTACLE);
+        assert_eq!(m.upper_source[k], L2C_SOURCE_DOMAIN);
+    }
+    // The same scene in stay-behind: an upper bound instead.
+    sc.params.maneuver.configuration = Configuration::StayBehind as u32;
+    let (_, m2) = run(&sc);
+    for k in 15..=20 {
+        assert!((m2.s_upper[k] - (24.7 + ext - 1.0)).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn configurations_switch_exactly_their_components() {
+    let mut sc = scene(&straight_sketch(10.0, true), Configuration::Baseline);
+    set_map(&mut sc, -20.0, -10.0, 0.25, 600, 80, |_, y| y.abs() < 3.0);
+    add_obstacle(&mut sc, |_| Some(rect(40.0, 0.0, 0.0, 4.6, 1.9)));
+    add_obstacle(&mut sc, |_| Some(rect(60.0, 2.6, 0.0, 4.6, 1.0)));
+    for config in [
+        Configuration::Baseline,
+        Configuration::Tracking,
+        Configuration::Map,
+        Configuration::StayBehind,
+        Configuration::StayAhead,
+        Configuration::StayAheadNoTracking,
+    ] {
+        sc.params.maneuver.configuration = config as u32;
+        let (st, m) = run(&sc);
+        assert_eq!(st, Status::Ok);
+        assert_eq!(
+            m.has_references, 1,
+            "{config:?}: references are computed whenever timed"
+        );
+        assert_eq!(m.tracking == 1, config.tracks(), "{config:?}");
+        let tube_bounded = m.tubes[0][TUBE_LEFT_HARD][10].is_finite();
+        assert_eq!(tube_bounded, config.uses_map(), "{config:?}");
+        let obstacle_bound = m.upper_source[0] >= L2C_SOURCE_OBSTACLE;
+        assert_eq!(obstacle_bound, config.uses_obstacles(), "{config:?}");
+        assert_eq!(m.stay_ahead == 1, config.stays_ahead(), "{config:?}");
+        if config == Configuration::Map {
+            // The map narrows the tube to 3 m on each side, the car at y = 2.6 does not.
+            assert!((m.tubes[0][TUBE_LEFT_HARD][62] - 3.0).abs() <= 0.25);
+        }
+        if config.uses_obstacles() {
+            // The car at y = 2.6 (near side at 2.1 m) bounds the left tube near x = 60.
+            let j = ((60.0 + 2.0) / m.knot_spacing) as usize;
+            assert!(
+                m.tubes[0][TUBE_LEFT_HARD][j] <= 2.1 + 1e-9,
+                "{}",
+                m.tubes[0][TUBE_LEFT_HARD][j]
+            );
+        }
+    }
+}
+
+#[test]
+fn path_sketch_has_no_references_and_stays_behind() {
+    let mut sc = scene(&straight_sketch(10.0, false), Configuration::StayAhead);
+    add_obstacle(&mut sc, |_| Some(rect(40.0, 0.0, 0.0, 4.6, 1.9)));
+    let (st, m) = run(&sc);
+    assert_eq!(st, Status::Ok);
+    assert_eq!(m.has_references, 0);
+    assert_eq!(m.tracking, 0);
+    assert_eq!(m.stay_ahead, 0);
+    assert!(m.s_ref.iter().all(|&s| s == 0.0));
+}
+
+#[test]
+fn references_follow_the_sketch_timing() {
+    let sc = scene(&straight_sketch(10.0, true), Configuration::Tracking);
+    let (_, m) = run(&sc);
+    let ext = sc.params.baseline.extension_behind;
+    for k in 0..L2C_TIME_POINTS {
+        let t = k as f64 * 0.2;
+        assert!((m.s_ref[k] - (10.0 * t + ext)).abs() < 1e-6, "k={k}");
+        assert!((m.v_ref[k] - 10.0).abs() < 1e-6);
+        assert!(m.a_ref[k].abs() < 1e-6);
+    }
+}
+
+#[test]
+fn bad_input_gets_a_status_and_leaves_the_output_untouched() {
+    let mut sc = scene(&straight_sketch(10.0, true), Configuration::StayAhead);
+    add_obstacle(&mut sc, |_| Some(rect(40.0, 0.0, 0.0, 4.6, 1.9)));
+    let check = |sc: &Scene, expect: Status| {
+        let mut out = Box::new(Maneuver::ZEROED);
+        out.knot_count = 77;
+        let mut scratch = Box::new(ManeuverScratch::ZEROED);
+        let input = ManeuverInput {
+            ego: sc.ego,
+            speed_limit: 15.0,
+            obstacles: &sc.obstacles,
+            map: None,
+        };
+        assert_eq!(
+            extract_maneuver(&sc.baseline, &sc.params, &input, &mut scratch, &mut out),
+            expect
+        );
+        assert_eq!(out.knot_count, 77);
+        assert_eq!(out.valid, 0);
+    };
+    let mut bad = Scene {
+        obstacles: sc.obstacles.clone(),
+        ..scene(&straight_sketch(10.0, true), Configuration::StayAhead)
+    };
+    bad.obstacles.obstacles[0].steps[5].points[1][0] = f64::NAN;
+    check(&bad, Status::ErrNonFinite);
+    bad.obstacles.obstacles[0].steps[5].points[1][0] = 1.0;
+    bad.obstacles.count = 33;
+    check(&bad, Status::ErrInvalidArgument);
+    bad.obstacles.count = 1;
+    bad.obstacles.obstacles[0].steps[3].count = 9;
+    check(&bad, Status::ErrInvalidArgument);
+    bad.obstacles.obstacles[0].steps[3].count = 4;
+    bad.ego.v = f64::INFINITY;
+    check(&bad, Status::ErrNonFinite);
+    bad.ego.v = 5.0;
+    bad.params.maneuver.dt = 0.0;
+    check(&bad, Status::ErrInvalidParams);
+    bad.params.maneuver.dt = 0.2;
+    bad.baseline.valid = 0;
+    check(&bad, Status::ErrInvalidBaseline);
+    // Raster views reject zero sizes and bad resolutions.
+    let cells = [1u8; 4];
+    assert!(RasterView::new(&cells, 0, 2, 0.25, 0.0, 0.0).is_err());
+    assert!(RasterView::new(&cells, 2, 2, 0.0, 0.0, 0.0).is_err());
+    assert!(RasterView::new(&cells, 2, 2, -1.0, 0.0, 0.0).is_err());
+    assert!(RasterView::new(&cells, 3, 2, 0.25, 0.0, 0.0).is_err());
+    assert!(RasterView::new(&cells, 2, 2, f64::NAN, 0.0, 0.0).is_err());
+    let _ = sc;
+}
+
+/// Point-in-convex-polygon (counter-clockwise or clockwise hull), strict interior.
+fn inside_hull(h: &HullStep, x: f64, y: f64) -> bool {
+    let pts = h.valid_points();
+    if pts.len() < 3 {
+        return false;
+    }
+    let mut sign = 0.0f64;
+    for i in 0..pts.len() {
+        let a = pts[i];
+        let b = pts[(i + 1) % pts.len()];
+        let cross = (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]);
+        if cross.abs() < 1e-12 {
+            return false;
+        }
+        if sign == 0.0 {
+            sign = cross.signum();
+        } else if cross.signum() != sign {
+            return false;
+        }
+    }
+    true
+}
+
+#[test]
+fn no_fitted_tube_enters_an_obstacle_or_a_blocked_cell() {
+    let mut rng = Lcg(4242);
+    let mut checked_points = 0usize;
+    let mut lateral_hulls = 0usize;
+    for scene_no in 0..12 {
+        // A gently curving trajectory sketch.
+        let sk = random_sketch(&mut rng, 30, (2.0, 3.0), 0.06);
+        let mut sc = scene(&sk, Configuration::StayBehind);
+        sc.ego = EgoState { x: sk.points[0].x, y: sk.points[0].y, heading: 0.0, v: 5.0, ..Default::default() };
+        let heading0 = (sk.points[1].y - sk.points[0].y).atan2(sk.points[1].x - sk.points[0].x);
+        sc.ego.heading = heading0;
+        assert!(fit_baseline(&mut sc.baseline, &sc.params, &sk, Some(heading0)).is_success());
+        // Random map: drivable except random blocked blobs.
+        let (x0, y0, res, w, h) = (sk.points[0].x - 100.0, sk.points[0].y - 100.0, 0.25, 800, 800);
+        let blobs: Vec<(f64, f64, f64)> = (0..25)
+            .map(|_| {
+                let k = (rng.uniform() * 29.0) as usize;
+                let p = sk.points[k];
+                (p.x + rng.range(-7.0, 7.0), p.y + rng.range(-7.0, 7.0), rng.range(0.3, 1.5))
+            })
+            .collect();
+        set_map(&mut sc, x0, y0, res, w, h, |x, y| {
+            blobs.iter().all(|&(bx, by, r)| (x - bx).hypot(y - by) > r)
+        });
+        // Random obstacles near the sketch, some moving.
+        for _ in 0..6 {
+            let k0 = (rng.uniform() * 29.0) as usize;
+            let p = sk.points[k0];
+            let (ox, oy) = (p.x + rng.range(-6.0, 6.0), p.y + rng.range(-6.0, 6.0));
+            let (vx, vy) = (rng.range(-2.0, 2.0), rng.range(-2.0, 2.0));
+            let hd = rng.range(-3.0, 3.0);
+            let (l, wd) = (rng.range(0.5, 5.0), rng.range(0.5, 2.0));
+            add_obstacle(&mut sc, |k| {
+                let t = k as f64 * 0.2;
+                Some(rect(ox + vx * t, oy + vy * t, hd, l, wd))
+            });
+        }
+        let (st, m) = run(&sc);
+        assert_eq!(st, Status::Ok);
+        let view = RasterView::new(&sc.cells, w, h, res, x0, y0).unwrap();
+        let thr = sc.params.maneuver.longitudinal_threshold;
+        for k in (0..L2C_TIME_POINTS).step_by(4) {
+            // Obstacles that constrain only laterally at this step (every point
+            // at least the longitudinal threshold from the baseline, sampled
+            // at 5 cm along the exact hull edges). A partly closer obstacle
+            // is a longitudinal constraint: the MPC stops before it.
+            let lateral: Vec<&HullStep> = sc
+                .obstacles
+                .valid()
+                .iter()
+                .map(|ob| &ob.steps[k])
+                .filter(|h| {
+                    let pts = h.valid_points();
+                    (0..pts.len()).all(|e| {
+                        let (a, b) = (pts[e], pts[(e + 1) % pts.len()]);
+                        (0..=200).all(|i| {
+                            let t = i as f64 / 200.0;
+                            let q = sc.baseline.project(a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, 3);
+                            q.n.abs() >= thr
+                        })
+                    })
+                })
+                .collect();
+            lateral_hulls += lateral.len();
+            let s_end = m.knot_s(m.knot_count as usize - 1);
+            let mut s = 0.0;
+            while s <= s_end {
+                for tube in [TUBE_LEFT_HARD, TUBE_RIGHT_HARD] {
+                    let n_edge = m.tube_at(k, tube, s);
+                    // Points of the tube strip beyond the longitudinal threshold:
+                    // obstacle points there constrain laterally, so none may be inside.
+                    for f in [1.0, 0.9, 0.75, 0.5] {
+                        let n = n_edge * f * (1.0 - 1e-9);
+                        if n.abs() < thr {
+                            continue;
+                        }
+                        let (x, y) = sc.baseline.to_cartesian(s, n);
+                        for hull in &lateral {
+                            assert!(
+                                !inside_hull(hull, x, y),
+                                "scene {scene_no} k={k} s={s:.2} n={n:.3}: inside an obstacle"
+                            );
+                        }
+                        assert!(
+                            view.is_drivable_at(x, y),
+                            "scene {scene_no} k={k} s={s:.2} n={n:.3}: blocked cell"
+                        );
+                        checked_points += 1;
+                    }
+                }
+                s += 0.01;
+            }
+        }
+    }
+    println!("checked {checked_points} tube points against {lateral_hulls} laterally constraining hulls");
+    assert!(checked_points > 100_000);
+    assert!(lateral_hulls > 50, "the scenes must contain laterally constraining obstacles");
+}
