@@ -75,6 +75,37 @@
 #define L2C_ARC_TABLE_LEN ((L2C_MAX_SPLINE_UNITS * L2C_ARC_SUBDIVISIONS) + 1)
 
 /*
+ Number of time steps of the maneuver and the MPC horizon; the time grid
+ has `L2C_HORIZON + 1` points t_k = k dt.
+ */
+#define L2C_HORIZON 40
+
+/*
+ Number of time points of the grid, `L2C_HORIZON + 1`.
+ */
+#define L2C_TIME_POINTS (L2C_HORIZON + 1)
+
+/*
+ Maximum number of dynamic obstacles.
+ */
+#define L2C_MAX_OBSTACLES 32
+
+/*
+ Maximum number of convex-hull points per obstacle and time step.
+ */
+#define L2C_MAX_HULL_POINTS 8
+
+/*
+ Maximum number of knots of one lateral tube along the baseline.
+ */
+#define L2C_MAX_TUBE_KNOTS 128
+
+/*
+ Maximum number of ray-cast stations along the baseline.
+ */
+#define L2C_MAX_RAY_SAMPLES 1024
+
+/*
  Projection samples per chunk of the sampled argmin.
  */
 #define L2C_PROJECTION_CHUNK 16
@@ -83,6 +114,75 @@
  Maximum number of sample chunks on a baseline.
  */
 #define L2C_MAX_PROJECTION_CHUNKS (((L2C_MAX_PROJECTION_SAMPLES + L2C_PROJECTION_CHUNK) - 1) / L2C_PROJECTION_CHUNK)
+
+/*
+ Source code of a bound: no constraint (the lateral threshold or the domain).
+ */
+#define L2C_SOURCE_NONE 0
+
+/*
+ Source code: the drivable map (a ray hit).
+ */
+#define L2C_SOURCE_MAP 1
+
+/*
+ Source code: the end (or start) of the baseline's valid domain.
+ */
+#define L2C_SOURCE_DOMAIN 2
+
+/*
+ Source code: a tube narrower than `min_tube_width`.
+ */
+#define L2C_SOURCE_NARROW_TUBE 3
+
+/*
+ Source code of obstacle i is `L2C_SOURCE_OBSTACLE + i` (i = index in the input).
+ */
+#define L2C_SOURCE_OBSTACLE 100
+
+/*
+ Index of the four tubes in the per-step arrays.
+ */
+#define L2C_TUBE_LEFT_HARD 0
+
+/*
+ Right hard tube.
+ */
+#define L2C_TUBE_RIGHT_HARD 1
+
+/*
+ Left soft tube.
+ */
+#define L2C_TUBE_LEFT_SOFT 2
+
+/*
+ Right soft tube.
+ */
+#define L2C_TUBE_RIGHT_SOFT 3
+
+/*
+ Maximum number of spline-space samples of one obstacle at one step; a
+ hull whose perimeter needs more at `hull_spacing` is sampled more coarsely.
+ */
+#define L2C_MAX_OBSTACLE_SAMPLES 256
+
+/*
+ Absolute cap on the number of cell steps of one [`RasterView::cast_ray`].
+
+ A ray also never takes more steps than there are cells between its start
+ cell and the raster edges it moves towards, plus one (at most
+ `width + height - 1`), nor more than the number of boundaries it can cross
+ within its range (range * |d| / resolution + 2 per axis). If this cap is
+ reached first (only for rasters wider plus taller than about a million
+ cells, cast with a long range), the ray is reported blocked at the distance
+ it has reached. That is conservative.
+ */
+#define L2C_MAX_RAY_STEPS (1 << 20)
+
+/*
+ Value of `Workspace::magic` after `l2c_init` ("L2C" and the ABI version 1).
+ */
+#define L2C_WORKSPACE_MAGIC 1278362369
 
 /*
  Outcome of a lab2car call.
@@ -153,12 +253,55 @@ enum l2c_status
    `L2C_MAX_ABS_TIME` in magnitude.
    */
   L2C_ERR_OUT_OF_RANGE = 110,
+  /*
+   The workspace was not initialised by `l2c_init`.
+   */
+  L2C_ERR_NOT_INITIALISED = 111,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
 typedef enum l2c_status l2c_status;
 #else
 typedef uint32_t l2c_status;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/*
+ Outcome of [`solve_tube`].
+ */
+enum l2c_tube_status
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /*
+   The KKT conditions hold: `gamma` is the minimiser (to the rounding of
+   one tridiagonal solve; see `kkt_residual`).
+   */
+  L2C_TUBE_STATUS_SOLVED = 0,
+  /*
+   `max_iterations` linear solves were not enough. `gamma` is the last
+   (best) iterate made feasible: knots above their bound are clamped to
+   it and marked active, so `active` is a good warm start to resume.
+   */
+  L2C_TUBE_STATUS_ITERATION_LIMIT = 1,
+  /*
+   n = 0 or n > `L2C_MAX_TUBE_KNOTS`, a weight outside
+   [`L2C_TUBE_MIN_WEIGHT`, `L2C_TUBE_MAX_WEIGHT`] or NaN, a target
+   outside +-`L2C_MAX_ABS_COORDINATE` or NaN, a smoothing outside
+   [0, `L2C_TUBE_MAX_WEIGHT`] or NaN, or a bound that is NaN or excludes
+   everything beyond `L2C_MAX_ABS_COORDINATE` (an upper bound below
+   -`L2C_MAX_ABS_COORDINATE`, a lower bound above +). Only `status`,
+   `iterations` (0), `active_count` (0), `objective` and `kkt_residual`
+   (NaN) of the solution are written.
+   */
+  L2C_TUBE_STATUS_INVALID_INPUT = 100,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum l2c_tube_status l2c_tube_status;
+#else
+typedef uint32_t l2c_tube_status;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -217,6 +360,84 @@ enum l2c_extension_direction
 typedef enum l2c_extension_direction l2c_extension_direction;
 #else
 typedef uint32_t l2c_extension_direction;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/*
+ Lab2Car configurations (supplement "Ablations", Table II), each enabling
+ a superset of the components of the one before (except the last, which
+ is `StayAhead` without the tracking cost).
+ */
+enum l2c_configuration
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /*
+   Baseline fit only: no constraints, no tracking cost, speed limit.
+   */
+  L2C_CONFIG_BASELINE = 0,
+  /*
+   Plus longitudinal tracking costs at the waypoint projections.
+   */
+  L2C_CONFIG_TRACKING = 1,
+  /*
+   Plus lateral tubes from the drivable map; narrow tubes become longitudinal bounds.
+   */
+  L2C_CONFIG_MAP = 2,
+  /*
+   Plus obstacles: lateral within the lateral threshold, stay-behind
+   longitudinal bounds closer than the longitudinal threshold.
+   */
+  L2C_CONFIG_STAY_BEHIND = 3,
+  /*
+   Longitudinal bounds decided at the reference position at t (stay
+   behind or stay ahead); needs a trajectory sketch (timestamps).
+   */
+  L2C_CONFIG_STAY_AHEAD = 4,
+  /*
+   `StayAhead` without the tracking cost (Table II).
+   */
+  L2C_CONFIG_STAY_AHEAD_NO_TRACKING = 5,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum l2c_configuration l2c_configuration;
+#else
+typedef uint32_t l2c_configuration;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/*
+ Kind of a dynamic obstacle, as a `uint32_t` in the input.
+ */
+enum l2c_obstacle_class
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /*
+   A car, truck or bus.
+   */
+  L2C_CLASS_VEHICLE = 0,
+  /*
+   A pedestrian.
+   */
+  L2C_CLASS_PEDESTRIAN = 1,
+  /*
+   A cyclist.
+   */
+  L2C_CLASS_CYCLIST = 2,
+  /*
+   A static object (cone, barrier, parked object).
+   */
+  L2C_CLASS_STATIC_OBJECT = 3,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum l2c_obstacle_class l2c_obstacle_class;
+#else
+typedef uint32_t l2c_obstacle_class;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -283,6 +504,63 @@ typedef struct {
 } l2c_baseline_params;
 
 /*
+ Maneuver extraction parameters (Sec. III-B to III-E).
+ */
+typedef struct {
+  /*
+   A `Configuration` value, 0..=5 (default 4, `StayAhead`).
+   */
+  uint32_t configuration;
+  /*
+   Time step of the grid [s], in [0.01, 1].
+   */
+  l2c_real dt;
+  /*
+   Lateral threshold [m], in [0.5, 50].
+   */
+  l2c_real lateral_threshold;
+  /*
+   Longitudinal threshold [m], in [0, lateral_threshold].
+   */
+  l2c_real longitudinal_threshold;
+  /*
+   Narrowest drivable tube before it becomes a longitudinal bound [m], in [0, 20].
+   */
+  l2c_real min_tube_width;
+  /*
+   Gap between a bumper and the obstacle point that bounds it [m], in [0, 20].
+   */
+  l2c_real longitudinal_margin;
+  /*
+   Tube knot spacing along the baseline [m], in [0.1, 10] (stretched when
+   the baseline needs more than `L2C_MAX_TUBE_KNOTS`).
+   */
+  l2c_real tube_knot_spacing;
+  /*
+   First-difference regularisation weight of the tube QP, in [0, 1e4].
+   */
+  l2c_real tube_smoothing;
+  /*
+   Clearance of the soft tubes inside the hard tubes [m], in [0, 5].
+   */
+  l2c_real soft_clearance;
+  /*
+   Map ray-cast station spacing [m], in [0.05, 10]; the extraction uses
+   at most the raster resolution, so that no cell fits between two rays
+   (stretched when the baseline needs more than `L2C_MAX_RAY_SAMPLES`).
+   */
+  l2c_real ray_spacing;
+  /*
+   Largest spacing of densified obstacle hull points [m], in [0.01, 2].
+   */
+  l2c_real hull_spacing;
+  /*
+   Iteration cap of one tube QP, in 1..=1000.
+   */
+  uint32_t tube_qp_max_iterations;
+} l2c_maneuver_params;
+
+/*
  All run-time parameters. Fill with `l2c_params_default`, change what you
  need, check with `l2c_params_validate`.
  */
@@ -295,6 +573,10 @@ typedef struct {
    Baseline fit and projection.
    */
   l2c_baseline_params baseline;
+  /*
+   Maneuver extraction.
+   */
+  l2c_maneuver_params maneuver;
 } l2c_params;
 
 /*
@@ -575,6 +857,506 @@ typedef struct {
 } l2c_frenet_point;
 
 /*
+ Spline-space samples of one obstacle at one time step (internal scratch).
+ */
+typedef struct {
+  /*
+   Number of valid samples.
+   */
+  size_t count;
+  /*
+   Arc length s [m] of each sample.
+   */
+  l2c_real s[L2C_MAX_OBSTACLE_SAMPLES];
+  /*
+   Lateral offset n [m] of each sample (> 0 left).
+   */
+  l2c_real n[L2C_MAX_OBSTACLE_SAMPLES];
+  /*
+   Smallest |n| over the samples [m].
+   */
+  l2c_real min_abs_n;
+  /*
+   Progress of the first sample (warm start for the next step).
+   */
+  l2c_real first_p;
+  /*
+   1 when some sample's closest point was clamped to an end of the baseline.
+   */
+  uint32_t clamped;
+} l2c_obstacle_samples;
+
+/*
+ Lateral ray-cast results along a baseline (Sec. III-C), fixed capacity.
+
+ Station k is at arc length `s[k]`. `left[k]` >= 0 is the distance [m]
+ from the baseline point at `s[k]` to the first non-drivable cell along
+ the left normal (-tangent_y, tangent_x), which is the spline-space sample
+ (s[k], n = +left[k]). `right[k]` is the same along the right normal, the
+ sample (s[k], n = -right[k]). A distance is `INFINITY` if nothing is hit
+ within `range`, and 0 if the baseline point itself is not drivable.
+ Entries from `count` up are unspecified.
+ */
+typedef struct {
+  /*
+   Number of valid stations, 0..=`L2C_MAX_RAY_SAMPLES`; 0 after an error.
+   */
+  uint32_t count;
+  /*
+   1 if the requested spacing would have needed more than
+   `L2C_MAX_RAY_SAMPLES` stations and was stretched, else 0.
+   */
+  uint32_t stretched;
+  /*
+   Effective station spacing [m]: length / (count - 1). This is at most
+   the requested spacing (up to the relative tolerance of 1e-9 of
+   [`cast_baseline_rays`]) unless `stretched` is 1, and 0 for a single
+   station.
+   */
+  l2c_real spacing;
+  /*
+   Ray range used [m] (may be +inf).
+   */
+  l2c_real range;
+  /*
+   Station arc lengths [m], increasing from 0 to the baseline length.
+   */
+  l2c_real s[L2C_MAX_RAY_SAMPLES];
+  /*
+   Distance to the first non-drivable cell on the left [m], or `INFINITY`.
+   */
+  l2c_real left[L2C_MAX_RAY_SAMPLES];
+  /*
+   Distance to the first non-drivable cell on the right [m], or `INFINITY`.
+   */
+  l2c_real right[L2C_MAX_RAY_SAMPLES];
+} l2c_ray_samples;
+
+/*
+ One tube QP: n knots, their weights w, targets g and bounds, and the
+ smoothing lambda. Entries from index n on are ignored.
+ */
+typedef struct {
+  /*
+   Number of knots n, in 1..=`L2C_MAX_TUBE_KNOTS`.
+   */
+  uint32_t n;
+  /*
+   First-difference smoothing lambda >= 0 (the supplement's R).
+   */
+  l2c_real smoothing;
+  /*
+   Knot weights w_j > 0.
+   */
+  l2c_real weight[CAP];
+  /*
+   Targets g_j (for example the maximum tube half-width).
+   */
+  l2c_real target[CAP];
+  /*
+   Bounds: u_j for [`BoundSide::Upper`], l_j for [`BoundSide::Lower`];
+   infinite means none.
+   */
+  l2c_real bound[CAP];
+} l2c_tube_problem;
+
+/*
+ Result of [`solve_tube`]. Entries from index n on are zero.
+ */
+typedef struct {
+  /*
+   Outcome (also the return value of [`solve_tube`]).
+   */
+  l2c_tube_status status;
+  /*
+   Number of tridiagonal solves performed (each one O(n)).
+   */
+  uint32_t iterations;
+  /*
+   Number of knots in the final working set (held at their bound).
+   */
+  uint32_t active_count;
+  /*
+   f(gamma) at the returned gamma.
+   */
+  l2c_real objective;
+  /*
+   Largest violation of the KKT conditions at the returned gamma, as a
+   length (the units of gamma): the largest of the stationarity error
+   |mu_j| of free knots (mu_j from the differences of gamma) and the
+   dual infeasibility max(-mu_j, 0) of active ones, each divided by
+   H_jj, i.e. how far knot j alone would have to move to satisfy its
+   own condition. Primal feasibility gamma_j <= u_j and complementarity
+   (active knots sit exactly at their bound) hold by construction.
+   */
+  l2c_real kkt_residual;
+  /*
+   Tube offsets gamma_j.
+   */
+  l2c_real gamma[CAP];
+  /*
+   Bound multipliers mu_j >= 0 (0 for free knots): relaxing bound j by
+   delta lowers f by about mu_j delta. For either side, the multiplier of
+   the bound as written (f's Lagrangian is f + mu (gamma - u) for `Upper`,
+   f - mu (gamma - l) for `Lower`).
+   */
+  l2c_real multiplier[CAP];
+  /*
+   1 where knot j is held at its bound (the working set), else 0. Pass it
+   as the next solve's warm start.
+   */
+  uint8_t active[CAP];
+} l2c_tube_solution;
+
+/*
+ Scratch memory of the extraction (internal; all-zero bytes are a valid value).
+ */
+typedef struct {
+  /*
+   One obstacle's samples at one step.
+   */
+  l2c_obstacle_samples samples;
+  /*
+   Map rays.
+   */
+  l2c_ray_samples rays;
+  /*
+   Static per-knot bounds from the map, (left distance, right distance) [m].
+   */
+  l2c_real map_bound[2][L2C_MAX_TUBE_KNOTS];
+  /*
+   Per-knot upper bounds of one step, (left, right distance) [m].
+   */
+  l2c_real bound[2][L2C_MAX_TUBE_KNOTS];
+  /*
+   Their sources.
+   */
+  uint32_t source[2][L2C_MAX_TUBE_KNOTS];
+  /*
+   Warm-start progress per obstacle (NaN: none yet).
+   */
+  l2c_real obstacle_p[L2C_MAX_OBSTACLES];
+  /*
+   The QP of one tube.
+   */
+  l2c_tube_problem problem;
+  /*
+   Its solution.
+   */
+  l2c_tube_solution solution;
+} l2c_maneuver_scratch;
+
+/*
+ All memory of one planner instance. Treat as opaque: initialise with
+ `l2c_init`, then pass to the other functions. All-zero bytes are a valid
+ (uninitialised) value.
+ */
+typedef struct {
+  /*
+   `L2C_WORKSPACE_MAGIC` once initialised.
+   */
+  uint32_t magic;
+  /*
+   The validated parameters given to `l2c_init`.
+   */
+  l2c_params params;
+  /*
+   The baseline of the last cycle.
+   */
+  l2c_baseline baseline;
+  /*
+   Scratch of the maneuver extraction.
+   */
+  l2c_maneuver_scratch maneuver;
+} l2c_workspace;
+
+/*
+ The ego state in the map frame, reference point at the rear axle.
+ */
+typedef struct {
+  /*
+   Rear axle x [m].
+   */
+  l2c_real x;
+  /*
+   Rear axle y [m].
+   */
+  l2c_real y;
+  /*
+   Heading [rad], counter-clockwise from +x.
+   */
+  l2c_real heading;
+  /*
+   Longitudinal speed [m/s], >= 0.
+   */
+  l2c_real v;
+  /*
+   Longitudinal acceleration [m/s^2].
+   */
+  l2c_real a;
+  /*
+   Steering angle [rad].
+   */
+  l2c_real steer;
+} l2c_ego_state;
+
+/*
+ An obstacle's convex hull at one time step.
+ */
+typedef struct {
+  /*
+   Number of valid points, 0..=`L2C_MAX_HULL_POINTS` (0: absent at this step).
+   */
+  uint32_t count;
+  /*
+   Hull points in the map frame [m], as (x, y), in order around the hull.
+   */
+  l2c_real points[L2C_MAX_HULL_POINTS][2];
+} l2c_hull_step;
+
+/*
+ One obstacle's prediction over the time grid t_k = k dt, k = 0..=`L2C_HORIZON`.
+ */
+typedef struct {
+  /*
+   Caller's identifier, reported back in the maneuver's constraint sources.
+   */
+  uint32_t id;
+  /*
+   An `ObstacleClass` value (0..=3).
+   */
+  uint32_t class_;
+  /*
+   Hull per time step.
+   */
+  l2c_hull_step steps[L2C_TIME_POINTS];
+} l2c_obstacle;
+
+/*
+ All dynamic obstacles of one planning cycle.
+ */
+typedef struct {
+  /*
+   Number of valid obstacles, 0..=`L2C_MAX_OBSTACLES`.
+   */
+  uint32_t count;
+  /*
+   Obstacles `[0, count)`.
+   */
+  l2c_obstacle obstacles[L2C_MAX_OBSTACLES];
+} l2c_obstacle_set;
+
+/*
+ Raster of the drivable map, borrowed for the duration of a call.
+
+ `cells`: `width * height` bytes, row-major, row 0 at `origin_y`; nonzero
+ means drivable, 0 non-drivable, outside the raster is non-drivable. The
+ caller owns the memory; the library never copies or keeps it. NULL
+ `cells` (with `width = height = 0`) means "no map".
+ */
+typedef struct {
+  /*
+   Cell bytes, or NULL for no map.
+   */
+  const uint8_t *cells;
+  /*
+   Columns (x).
+   */
+  uint32_t width;
+  /*
+   Rows (y).
+   */
+  uint32_t height;
+  /*
+   Cell edge [m], > 0.
+   */
+  l2c_real resolution;
+  /*
+   Map-frame x of the lower-left corner of cell (0, 0) [m].
+   */
+  l2c_real origin_x;
+  /*
+   Map-frame y of the lower-left corner of cell (0, 0) [m].
+   */
+  l2c_real origin_y;
+} l2c_map_input;
+
+/*
+ Everything one planning cycle reads (also the unit of record and replay).
+ */
+typedef struct {
+  /*
+   The ego state at t = 0, rear axle, map frame.
+   */
+  l2c_ego_state ego;
+  /*
+   Speed limit [m/s], in [0, 100].
+   */
+  l2c_real speed_limit;
+  /*
+   The experimental planner's sketch.
+   */
+  l2c_sketch sketch;
+  /*
+   Obstacle predictions on the time grid t_k = k dt.
+   */
+  l2c_obstacle_set obstacles;
+  /*
+   The drivable map.
+   */
+  l2c_map_input map;
+} l2c_input;
+
+/*
+ Counters of what the extraction did.
+ */
+typedef struct {
+  /*
+   Obstacle-steps rejected by the cheap distance bound before projection.
+   */
+  uint32_t rejected_far;
+  /*
+   Obstacle-steps projected whose closest point was beyond the lateral threshold.
+   */
+  uint32_t ignored_beyond_threshold;
+  /*
+   Obstacle-steps that constrained the maneuver.
+   */
+  uint32_t considered;
+  /*
+   Obstacle samples projected in total.
+   */
+  uint32_t projected_samples;
+  /*
+   Samples that bounded a tube.
+   */
+  uint32_t lateral_samples;
+  /*
+   Samples that gave a longitudinal bound.
+   */
+  uint32_t longitudinal_samples;
+  /*
+   Longitudinal samples dropped because they overlap the deciding footprint.
+   */
+  uint32_t dropped_overlapping;
+  /*
+   Map stations whose drivable width is below `min_tube_width`.
+   */
+  uint32_t narrow_map_stations;
+  /*
+   Tube knots narrower than `min_tube_width` after fitting (all steps).
+   */
+  uint32_t narrow_tube_knots;
+  /*
+   Steps at which s_lower > s_upper (the MPC's slack decides).
+   */
+  uint32_t crossed_bounds;
+  /*
+   Tube QP iterations, all tubes.
+   */
+  uint32_t tube_qp_iterations;
+  /*
+   Tube QPs that did not report `Solved`.
+   */
+  uint32_t tube_qp_failures;
+} l2c_maneuver_stats;
+
+/*
+ The maneuver the MPC solves, as returned by `l2c_extract_maneuver`.
+ Arrays indexed `[k]` are on the time grid t_k = k dt; tube arrays are
+ `[k][j]` at knots s_j = j `knot_spacing`.
+ */
+typedef struct {
+  /*
+   1 when the maneuver is complete and valid.
+   */
+  uint32_t valid;
+  /*
+   The `Configuration` used.
+   */
+  uint32_t configuration;
+  /*
+   1 when longitudinal bounds were decided at the reference position
+   (stay-ahead); 0 for stay-behind (also when stay-ahead was asked for a path).
+   */
+  uint32_t stay_ahead;
+  /*
+   Time step [s].
+   */
+  l2c_real dt;
+  /*
+   The ego rear axle in spline space at t = 0.
+   */
+  l2c_frenet_point ego;
+  /*
+   Ego heading relative to the baseline tangent at its projection [rad].
+   */
+  l2c_real ego_heading_error;
+  /*
+   Speed limit [m/s] as given.
+   */
+  l2c_real speed_limit;
+  /*
+   1 when the sketch has timestamps and references were computed.
+   */
+  uint32_t has_references;
+  /*
+   1 when the configuration tracks the references (MPC cost term on).
+   */
+  uint32_t tracking;
+  /*
+   Progress reference s_ref(t_k) [m].
+   */
+  l2c_real s_ref[L2C_TIME_POINTS];
+  /*
+   Speed reference v_ref(t_k) [m/s].
+   */
+  l2c_real v_ref[L2C_TIME_POINTS];
+  /*
+   Acceleration reference a_ref(t_k) [m/s^2].
+   */
+  l2c_real a_ref[L2C_TIME_POINTS];
+  /*
+   Lower bound on the rear bumper's arc length s_rear(t_k) [m].
+   */
+  l2c_real s_lower[L2C_TIME_POINTS];
+  /*
+   Upper bound on the front bumper's arc length s_front(t_k) [m].
+   */
+  l2c_real s_upper[L2C_TIME_POINTS];
+  /*
+   Source code of `s_lower[k]` (`L2C_SOURCE_*`).
+   */
+  uint32_t lower_source[L2C_TIME_POINTS];
+  /*
+   Source code of `s_upper[k]`.
+   */
+  uint32_t upper_source[L2C_TIME_POINTS];
+  /*
+   Number of tube knots.
+   */
+  uint32_t knot_count;
+  /*
+   Knot spacing [m].
+   */
+  l2c_real knot_spacing;
+  /*
+   Tubes `[k][tube][j]`: lateral offset n [m] of the left hard, right
+   hard, left soft and right soft boundary (`TUBE_*` indices). Right
+   tubes are signed (negative to the right). +-INFINITY when unconstrained.
+   */
+  l2c_real tubes[L2C_TIME_POINTS][4][L2C_MAX_TUBE_KNOTS];
+  /*
+   Source code of the hard tube bound at each knot `[k][side][j]`, side 0 left, 1 right.
+   */
+  uint32_t tube_source[L2C_TIME_POINTS][2][L2C_MAX_TUBE_KNOTS];
+  /*
+   Counters.
+   */
+  l2c_maneuver_stats stats;
+} l2c_maneuver;
+
+/*
  Largest accepted magnitude of a map-frame coordinate or lateral offset
  [m]. Larger values are `L2C_ERR_OUT_OF_RANGE`: they are not places on
  Earth, and they would overflow squared distances.
@@ -585,6 +1367,18 @@ typedef struct {
  Largest accepted magnitude of a timestamp [s].
  */
 #define L2C_MAX_ABS_TIME 1e6
+
+/*
+ Smallest accepted knot weight w_j.
+ */
+#define L2C_TUBE_MIN_WEIGHT 1e-100
+
+/*
+ Largest accepted knot weight w_j and smoothing lambda. Together with
+ `|g_j|, |u_j| <= L2C_MAX_ABS_COORDINATE` this keeps every intermediate
+ (multipliers w_j (g_j - gamma_j), objective) far from overflow.
+ */
+#define L2C_TUBE_MAX_WEIGHT 1e100
 
 #ifdef __cplusplus
 extern "C" {
@@ -701,6 +1495,38 @@ l2c_status l2c_spline_to_cartesian(const l2c_baseline *baseline,
                                    l2c_real n,
                                    l2c_real *out_x,
                                    l2c_real *out_y);
+
+/*
+ Initialises a workspace in place with validated parameters.
+
+ `ws`: caller-owned `l2c_workspace` (any contents; place it in static
+ storage: it is a few hundred KiB). Returns `L2C_OK`, a parameter error
+ (then `ws` is untouched), or `L2C_ERR_NULL_POINTER`.
+
+ # Safety
+ `ws` is NULL or points to writable memory of `sizeof(l2c_workspace)`
+ bytes, aligned for it, not used by another thread during the call.
+ */
+l2c_status l2c_init(l2c_workspace *ws, const l2c_params *params);
+
+/*
+ Fits the baseline to `input->sketch` (extension along the ego heading)
+ and extracts the maneuver (Sec. III of the paper) into `*out`: tracking
+ references, longitudinal bounds, the four tubes per time step, and the
+ source of every bound, for drawing and debugging.
+
+ `ws`: initialised workspace (its baseline is overwritten). `out`:
+ caller-owned `l2c_maneuver` (large: static storage); on error it is left
+ untouched (or, after a fit error, `out` is untouched and the workspace's
+ baseline is marked invalid). Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
+ (maneuver valid, plan will stop), or an `L2C_ERR_*` code.
+
+ # Safety
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ `input->map.cells` as documented in `l2c_map_input`; no overlap between
+ `ws`, `input` and `out`; not used by another thread during the call.
+ */
+l2c_status l2c_extract_maneuver(l2c_workspace *ws, const l2c_input *input, l2c_maneuver *out);
 
 /*
  Static description of a status code (NUL-terminated, never freed).

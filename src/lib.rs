@@ -37,9 +37,14 @@ extern crate std;
 
 pub mod config;
 pub mod frenet;
+pub mod maneuver;
+pub mod obstacles;
+pub mod raster;
 pub mod sketch;
 pub mod spline;
 pub mod status;
+pub mod tube_qp;
+pub mod workspace;
 
 #[cfg(feature = "ffi")]
 #[allow(unsafe_code)]

@@ -183,19 +183,28 @@ pub fn distance_lower_bound(baseline: &Baseline, x: Real, y: Real) -> Real {
     best - 0.5
 }
 
-/// Projects one hull into spline space: densified edges (closed polygon;
-/// one point is a point, two a segment), each point warm-started from the
-/// previous one. Returns `false` (and no samples) when the hull is absent.
+/// Projects one hull into spline space (Sec. III-B).
 ///
-/// `warm_p` is the progress at which to start the first point (e.g. the
-/// same obstacle's first point one step earlier); `None` projects it cold.
+/// The vertices are projected first, each warm-started from the previous
+/// one (the first from `warm_p`, e.g. the same obstacle one step earlier, or
+/// cold when `None`). Then each edge that can constrain a tube is densified
+/// to at most `hull_spacing` (closed polygon; one point is a point, two a
+/// segment). An edge whose two vertices lie on the same side beyond
+/// `lateral_threshold`, or both on the same side within
+/// `longitudinal_threshold`, is not densified: its interior then lies beyond
+/// the threshold, or inside the longitudinal band whose bound only the
+/// vertices decide (the extreme s of a segment are at its ends). Interior
+/// points are warm-started from their neighbour, one circle step each.
+/// Returns `false` (and no samples) when the hull is absent.
 pub fn project_hull(
     baseline: &Baseline,
     hull: &HullStep,
     hull_spacing: Real,
+    thresholds: (Real, Real),
     warm_p: Option<Real>,
     out: &mut ObstacleSamples,
 ) -> bool {
+    let (longitudinal, lateral) = thresholds;
     out.count = 0;
     out.min_abs_n = Real::INFINITY;
     out.clamped = 0;
@@ -204,35 +213,8 @@ pub fn project_hull(
     if m == 0 {
         return false;
     }
-    // Perimeter, to choose a spacing that fits the sample capacity.
-    let edges = if m <= 2 { m - 1 } else { m };
-    let mut perimeter = 0.0;
-    for e in 0..edges {
-        if let (Some(a), Some(b)) = (pts.get(e), pts.get((e + 1) % m)) {
-            perimeter += libm::sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]));
-        }
-    }
-    let budget = (L2C_MAX_OBSTACLE_SAMPLES - m.max(1)) as Real;
-    let spacing = if perimeter / hull_spacing > budget {
-        perimeter / budget
-    } else {
-        hull_spacing
-    };
     let iterations = baseline.projection_iterations.max(1);
-    let mut p_prev: Option<Real> = None;
-    let push = |x: Real, y: Real, out: &mut ObstacleSamples, p_prev: &mut Option<Real>| {
-        let f = match *p_prev {
-            // Neighbours are at most `spacing` apart: two circle steps suffice.
-            Some(p) => baseline.refine(x, y, p, iterations.min(2)),
-            None => match warm_p {
-                Some(p) => baseline.refine(x, y, p, iterations),
-                None => baseline.project(x, y, iterations),
-            },
-        };
-        *p_prev = Some(f.p);
-        if out.count == 0 {
-            out.first_p = f.p;
-        }
+    let record = |f: crate::frenet::FrenetPoint, out: &mut ObstacleSamples| {
         if f.domain != DomainFlag::Inside as u32 {
             out.clamped = 1;
         }
@@ -245,35 +227,66 @@ pub fn project_hull(
             }
         }
     };
-    if edges == 0 {
-        if let Some(a) = pts.first() {
-            push(a[0], a[1], out, &mut p_prev);
+    // 1. Vertices.
+    let mut vp = [0.0; L2C_MAX_HULL_POINTS];
+    let mut vn = [0.0; L2C_MAX_HULL_POINTS];
+    let mut p = warm_p;
+    for (i, pt) in pts.iter().enumerate() {
+        let f = match p {
+            Some(p0) => baseline.refine(pt[0], pt[1], p0, iterations),
+            None => baseline.project(pt[0], pt[1], iterations),
+        };
+        if i == 0 {
+            out.first_p = f.p;
         }
-        return true;
+        if let (Some(a), Some(b)) = (vp.get_mut(i), vn.get_mut(i)) {
+            *a = f.p;
+            *b = f.n;
+        }
+        p = Some(f.p);
+        record(f, out);
     }
+    // 2. Interior points of the edges that need them.
+    let edges = if m <= 2 { m - 1 } else { m };
+    let mut perimeter = 0.0;
     for e in 0..edges {
-        let (a, b) = match (pts.get(e), pts.get((e + 1) % m)) {
-            (Some(a), Some(b)) => (*a, *b),
+        if let (Some(a), Some(b)) = (pts.get(e), pts.get((e + 1) % m)) {
+            perimeter += libm::sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]));
+        }
+    }
+    let budget = (L2C_MAX_OBSTACLE_SAMPLES - m) as Real;
+    let spacing = if perimeter / hull_spacing > budget {
+        perimeter / budget
+    } else {
+        hull_spacing
+    };
+    for e in 0..edges {
+        let j = (e + 1) % m;
+        let (a, b, pa, na, nb) = match (pts.get(e), pts.get(j), vp.get(e), vn.get(e), vn.get(j)) {
+            (Some(a), Some(b), Some(&pa), Some(&na), Some(&nb)) => (*a, *b, pa, na, nb),
             _ => continue,
         };
+        let same_side = (na > 0.0) == (nb > 0.0);
+        let beyond = same_side && na.abs() > lateral && nb.abs() > lateral;
+        let inside_band = same_side && na.abs() < longitudinal && nb.abs() < longitudinal;
+        if beyond || inside_band {
+            continue;
+        }
         let len = libm::sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]));
         let pieces =
             libm::ceil(len / spacing).clamp(1.0, L2C_MAX_OBSTACLE_SAMPLES as Real) as usize;
-        // Points a + (b - a) i / pieces, i = 0..pieces (b is the next edge's start;
-        // for an open segment it is added at the end).
-        for i in 0..pieces {
+        let mut p_prev = pa;
+        for i in 1..pieces {
             let t = i as Real / pieces as Real;
-            push(
+            // Neighbours are at most `spacing` apart: one circle step suffices.
+            let f = baseline.refine(
                 a[0] + (b[0] - a[0]) * t,
                 a[1] + (b[1] - a[1]) * t,
-                out,
-                &mut p_prev,
+                p_prev,
+                1,
             );
-        }
-    }
-    if m == 2 {
-        if let Some(b) = pts.get(1) {
-            push(b[0], b[1], out, &mut p_prev);
+            p_prev = f.p;
+            record(f, out);
         }
     }
     true

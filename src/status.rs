@@ -39,6 +39,8 @@ pub enum Status {
     /// A coordinate exceeds `L2C_MAX_ABS_COORDINATE` or a timestamp
     /// `L2C_MAX_ABS_TIME` in magnitude.
     ErrOutOfRange = 110,
+    /// The workspace was not initialised by `l2c_init`.
+    ErrNotInitialised = 111,
 }
 
 impl Status {
@@ -65,6 +67,7 @@ impl Status {
             Status::ErrNumerical => "the least-squares system is numerically singular",
             Status::ErrInvalidArgument => "a count or flag argument is out of range",
             Status::ErrOutOfRange => "a coordinate or timestamp exceeds its documented magnitude",
+            Status::ErrNotInitialised => "the workspace was not initialised by l2c_init",
         }
     }
 }

@@ -7,7 +7,7 @@ use common::*;
 use lab2car::config::{Configuration, L2C_TIME_POINTS};
 use lab2car::maneuver::{
     extract_maneuver, EgoState, Maneuver, ManeuverInput, ManeuverScratch, L2C_SOURCE_DOMAIN,
-    L2C_SOURCE_OBSTACLE, TUBE_LEFT_HARD, TUBE_LEFT_SOFT, TUBE_RIGHT_HARD,
+    L2C_SOURCE_OBSTACLE, L2C_TUBE_LEFT_HARD, L2C_TUBE_LEFT_SOFT, L2C_TUBE_RIGHT_HARD,
 };
 use lab2car::obstacles::{HullStep, Obstacle, ObstacleSet};
 use lab2car::raster::RasterView;
@@ -131,15 +131,15 @@ fn straight_road_gives_tubes_at_half_width() {
         let half = width / 2.0;
         for k in [0, 20, 40] {
             for j in 2..m.knot_count as usize - 2 {
-                let l = m.tubes[k][TUBE_LEFT_HARD][j];
-                let r = m.tubes[k][TUBE_RIGHT_HARD][j];
+                let l = m.tubes[k][L2C_TUBE_LEFT_HARD][j];
+                let r = m.tubes[k][L2C_TUBE_RIGHT_HARD][j];
                 // Within one cell of the true edge, never beyond it.
                 assert!(
                     l <= half + 1e-9 && l >= half - 0.25,
                     "W={width} k={k} j={j}: left {l}"
                 );
                 assert!(-r <= half + 1e-9 && -r >= half - 0.25, "right {r}");
-                let soft = m.tubes[k][TUBE_LEFT_SOFT][j];
+                let soft = m.tubes[k][L2C_TUBE_LEFT_SOFT][j];
                 assert!((soft - (l - sc.params.maneuver.soft_clearance)).abs() < 1e-9);
             }
         }
@@ -177,8 +177,8 @@ fn curved_road_gives_the_same_tubes_in_spline_space() {
         if s < s0 + 2.0 || s > sc.baseline.length - 4.0 {
             continue;
         }
-        let l = m.tubes[10][TUBE_LEFT_HARD][j];
-        let r = m.tubes[10][TUBE_RIGHT_HARD][j];
+        let l = m.tubes[10][L2C_TUBE_LEFT_HARD][j];
+        let r = m.tubes[10][L2C_TUBE_RIGHT_HARD][j];
         // The baseline is within a few mm of the arc; one cell of slack.
         assert!(
             (l - 2.5).abs() < 0.3 && (-r - 2.5).abs() < 0.3,
@@ -293,22 +293,22 @@ fn configurations_switch_exactly_their_components() {
             "{config:?}: references are computed whenever timed"
         );
         assert_eq!(m.tracking == 1, config.tracks(), "{config:?}");
-        let tube_bounded = m.tubes[0][TUBE_LEFT_HARD][10].is_finite();
+        let tube_bounded = m.tubes[0][L2C_TUBE_LEFT_HARD][10].is_finite();
         assert_eq!(tube_bounded, config.uses_map(), "{config:?}");
         let obstacle_bound = m.upper_source[0] >= L2C_SOURCE_OBSTACLE;
         assert_eq!(obstacle_bound, config.uses_obstacles(), "{config:?}");
         assert_eq!(m.stay_ahead == 1, config.stays_ahead(), "{config:?}");
         if config == Configuration::Map {
             // The map narrows the tube to 3 m on each side, the car at y = 2.6 does not.
-            assert!((m.tubes[0][TUBE_LEFT_HARD][62] - 3.0).abs() <= 0.25);
+            assert!((m.tubes[0][L2C_TUBE_LEFT_HARD][62] - 3.0).abs() <= 0.25);
         }
         if config.uses_obstacles() {
             // The car at y = 2.6 (near side at 2.1 m) bounds the left tube near x = 60.
             let j = ((60.0 + 2.0) / m.knot_spacing) as usize;
             assert!(
-                m.tubes[0][TUBE_LEFT_HARD][j] <= 2.1 + 1e-9,
+                m.tubes[0][L2C_TUBE_LEFT_HARD][j] <= 2.1 + 1e-9,
                 "{}",
-                m.tubes[0][TUBE_LEFT_HARD][j]
+                m.tubes[0][L2C_TUBE_LEFT_HARD][j]
             );
         }
     }
@@ -423,17 +423,33 @@ fn no_fitted_tube_enters_an_obstacle_or_a_blocked_cell() {
         // A gently curving trajectory sketch.
         let sk = random_sketch(&mut rng, 30, (2.0, 3.0), 0.06);
         let mut sc = scene(&sk, Configuration::StayBehind);
-        sc.ego = EgoState { x: sk.points[0].x, y: sk.points[0].y, heading: 0.0, v: 5.0, ..Default::default() };
+        sc.ego = EgoState {
+            x: sk.points[0].x,
+            y: sk.points[0].y,
+            heading: 0.0,
+            v: 5.0,
+            ..Default::default()
+        };
         let heading0 = (sk.points[1].y - sk.points[0].y).atan2(sk.points[1].x - sk.points[0].x);
         sc.ego.heading = heading0;
         assert!(fit_baseline(&mut sc.baseline, &sc.params, &sk, Some(heading0)).is_success());
         // Random map: drivable except random blocked blobs.
-        let (x0, y0, res, w, h) = (sk.points[0].x - 100.0, sk.points[0].y - 100.0, 0.25, 800, 800);
+        let (x0, y0, res, w, h) = (
+            sk.points[0].x - 100.0,
+            sk.points[0].y - 100.0,
+            0.25,
+            800,
+            800,
+        );
         let blobs: Vec<(f64, f64, f64)> = (0..25)
             .map(|_| {
                 let k = (rng.uniform() * 29.0) as usize;
                 let p = sk.points[k];
-                (p.x + rng.range(-7.0, 7.0), p.y + rng.range(-7.0, 7.0), rng.range(0.3, 1.5))
+                (
+                    p.x + rng.range(-7.0, 7.0),
+                    p.y + rng.range(-7.0, 7.0),
+                    rng.range(0.3, 1.5),
+                )
             })
             .collect();
         set_map(&mut sc, x0, y0, res, w, h, |x, y| {
@@ -472,7 +488,11 @@ fn no_fitted_tube_enters_an_obstacle_or_a_blocked_cell() {
                         let (a, b) = (pts[e], pts[(e + 1) % pts.len()]);
                         (0..=200).all(|i| {
                             let t = i as f64 / 200.0;
-                            let q = sc.baseline.project(a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, 3);
+                            let q = sc.baseline.project(
+                                a[0] + (b[0] - a[0]) * t,
+                                a[1] + (b[1] - a[1]) * t,
+                                3,
+                            );
                             q.n.abs() >= thr
                         })
                     })
@@ -482,7 +502,7 @@ fn no_fitted_tube_enters_an_obstacle_or_a_blocked_cell() {
             let s_end = m.knot_s(m.knot_count as usize - 1);
             let mut s = 0.0;
             while s <= s_end {
-                for tube in [TUBE_LEFT_HARD, TUBE_RIGHT_HARD] {
+                for tube in [L2C_TUBE_LEFT_HARD, L2C_TUBE_RIGHT_HARD] {
                     let n_edge = m.tube_at(k, tube, s);
                     // Points of the tube strip beyond the longitudinal threshold:
                     // obstacle points there constrain laterally, so none may be inside.
@@ -509,7 +529,12 @@ fn no_fitted_tube_enters_an_obstacle_or_a_blocked_cell() {
             }
         }
     }
-    println!("checked {checked_points} tube points against {lateral_hulls} laterally constraining hulls");
+    println!(
+        "checked {checked_points} tube points against {lateral_hulls} laterally constraining hulls"
+    );
     assert!(checked_points > 100_000);
-    assert!(lateral_hulls > 50, "the scenes must contain laterally constraining obstacles");
+    assert!(
+        lateral_hulls > 50,
+        "the scenes must contain laterally constraining obstacles"
+    );
 }

@@ -12,6 +12,8 @@ fn shorten(header: &str) -> String {
         .replace("L2C_STATUS_", "L2C_")
         .replace("L2C_DOMAIN_FLAG_", "L2C_DOMAIN_")
         .replace("L2C_EXTENSION_DIRECTION_", "L2C_EXTENSION_")
+        .replace("L2C_CONFIGURATION_", "L2C_CONFIG_")
+        .replace("L2C_OBSTACLE_CLASS_", "L2C_CLASS_")
 }
 
 #[test]

@@ -11,10 +11,14 @@ use core::ffi::c_char;
 
 use crate::config::{coordinate_in_range, Params};
 use crate::frenet::FrenetPoint;
+use crate::maneuver::{extract_maneuver, EgoState, Maneuver, ManeuverInput};
+use crate::obstacles::ObstacleSet;
+use crate::raster::RasterView;
 use crate::sketch::Sketch;
 use crate::spline::fit::fit_baseline;
 use crate::spline::{Baseline, SplinePoint};
 use crate::status::Status;
+use crate::workspace::{Workspace, L2C_WORKSPACE_MAGIC};
 use crate::Real;
 
 /// Borrows `*ptr` when it is non-NULL and aligned.
@@ -283,6 +287,209 @@ pub unsafe extern "C" fn l2c_spline_to_cartesian(
     Status::Ok
 }
 
+/// Raster of the drivable map, borrowed for the duration of a call.
+///
+/// `cells`: `width * height` bytes, row-major, row 0 at `origin_y`; nonzero
+/// means drivable, 0 non-drivable, outside the raster is non-drivable. The
+/// caller owns the memory; the library never copies or keeps it. NULL
+/// `cells` (with `width = height = 0`) means "no map".
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct MapInput {
+    /// Cell bytes, or NULL for no map.
+    pub cells: *const u8,
+    /// Columns (x).
+    pub width: u32,
+    /// Rows (y).
+    pub height: u32,
+    /// Cell edge [m], > 0.
+    pub resolution: Real,
+    /// Map-frame x of the lower-left corner of cell (0, 0) [m].
+    pub origin_x: Real,
+    /// Map-frame y of the lower-left corner of cell (0, 0) [m].
+    pub origin_y: Real,
+}
+
+/// Everything one planning cycle reads (also the unit of record and replay).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct PlanInput {
+    /// The ego state at t = 0, rear axle, map frame.
+    pub ego: EgoState,
+    /// Speed limit [m/s], in [0, 100].
+    pub speed_limit: Real,
+    /// The experimental planner's sketch.
+    pub sketch: Sketch,
+    /// Obstacle predictions on the time grid t_k = k dt.
+    pub obstacles: ObstacleSet,
+    /// The drivable map.
+    pub map: MapInput,
+}
+
+/// Initialises a workspace in place with validated parameters.
+///
+/// `ws`: caller-owned `l2c_workspace` (any contents; place it in static
+/// storage: it is a few hundred KiB). Returns `L2C_OK`, a parameter error
+/// (then `ws` is untouched), or `L2C_ERR_NULL_POINTER`.
+///
+/// # Safety
+/// `ws` is NULL or points to writable memory of `sizeof(l2c_workspace)`
+/// bytes, aligned for it, not used by another thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_init(ws: *mut Workspace, params: *const Params) -> Status {
+    // SAFETY: caller contract on `params`.
+    let params = match unsafe { borrow(params) } {
+        Some(p) => *p,
+        None => return Status::ErrNullPointer,
+    };
+    if !writable(ws) {
+        return Status::ErrNullPointer;
+    }
+    let st = params.validate();
+    if st != Status::Ok {
+        return st;
+    }
+    // SAFETY: `ws` is non-NULL, aligned and writable (caller contract).
+    // Zero bytes are a valid `Workspace` (every field is a number, an array
+    // of numbers or a `#[repr(u32)]` enum whose zero is a variant), so the
+    // reference created below points to a valid value whatever the memory
+    // held before. The zeroing happens in place: nothing large is put on
+    // the stack.
+    unsafe { core::ptr::write_bytes(ws, 0u8, 1) };
+    // SAFETY: just initialised; exclusive per the caller contract.
+    let w = match unsafe { ws.as_mut() } {
+        Some(w) => w,
+        None => return Status::ErrNullPointer,
+    };
+    w.params = params;
+    w.magic = L2C_WORKSPACE_MAGIC;
+    Status::Ok
+}
+
+/// Borrows an initialised workspace: reads the magic through the raw
+/// pointer first, so an uninitialised workspace is rejected before any
+/// reference to it exists.
+///
+/// # Safety
+/// As for `l2c_init`.
+unsafe fn workspace<'a>(ws: *mut Workspace) -> Result<&'a mut Workspace, Status> {
+    if !writable(ws) {
+        return Err(Status::ErrNullPointer);
+    }
+    // SAFETY: non-NULL and aligned; reading one u32 field of caller memory.
+    let magic = unsafe { core::ptr::addr_of!((*ws).magic).read() };
+    if magic != L2C_WORKSPACE_MAGIC {
+        return Err(Status::ErrNotInitialised);
+    }
+    // SAFETY: initialised by `l2c_init` (magic), exclusive per contract.
+    unsafe { ws.as_mut() }.ok_or(Status::ErrNullPointer)
+}
+
+/// Converts the C map description into a raster view (None for "no map").
+///
+/// # Safety
+/// `map.cells` is NULL or points to `width * height` readable bytes that
+/// stay unchanged during the call.
+unsafe fn map_view<'a>(map: &MapInput) -> Result<Option<RasterView<'a>>, Status> {
+    if map.cells.is_null() {
+        return if map.width == 0 && map.height == 0 {
+            Ok(None)
+        } else {
+            Err(Status::ErrNullPointer)
+        };
+    }
+    let len = (map.width as usize)
+        .checked_mul(map.height as usize)
+        .ok_or(Status::ErrInvalidArgument)?;
+    if len == 0 || len > isize::MAX as usize {
+        return Err(Status::ErrInvalidArgument);
+    }
+    // SAFETY: non-NULL, `len` bytes readable per the caller contract; u8
+    // has no alignment or validity requirements.
+    let cells = unsafe { core::slice::from_raw_parts(map.cells, len) };
+    RasterView::new(
+        cells,
+        map.width as usize,
+        map.height as usize,
+        map.resolution,
+        map.origin_x,
+        map.origin_y,
+    )
+    .map(Some)
+}
+
+/// Fits the baseline to `input->sketch` (extension along the ego heading)
+/// and extracts the maneuver (Sec. III of the paper) into `*out`: tracking
+/// references, longitudinal bounds, the four tubes per time step, and the
+/// source of every bound, for drawing and debugging.
+///
+/// `ws`: initialised workspace (its baseline is overwritten). `out`:
+/// caller-owned `l2c_maneuver` (large: static storage); on error it is left
+/// untouched (or, after a fit error, `out` is untouched and the workspace's
+/// baseline is marked invalid). Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
+/// (maneuver valid, plan will stop), or an `L2C_ERR_*` code.
+///
+/// # Safety
+/// Each pointer is NULL or points to a valid, aligned object of its type;
+/// `input->map.cells` as documented in `l2c_map_input`; no overlap between
+/// `ws`, `input` and `out`; not used by another thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_extract_maneuver(
+    ws: *mut Workspace,
+    input: *const PlanInput,
+    out: *mut Maneuver,
+) -> Status {
+    // SAFETY: caller contract.
+    let ws = match unsafe { workspace(ws) } {
+        Ok(w) => w,
+        Err(e) => return e,
+    };
+    // SAFETY: caller contract.
+    let input = match unsafe { borrow(input) } {
+        Some(i) => i,
+        None => return Status::ErrNullPointer,
+    };
+    if !writable(out) {
+        return Status::ErrNullPointer;
+    }
+    // SAFETY: caller contract on the map cells.
+    let map = match unsafe { map_view(&input.map) } {
+        Ok(m) => m,
+        Err(e) => return e,
+    };
+    let st = input.ego.validate();
+    if st != Status::Ok {
+        return st;
+    }
+    let fit = fit_baseline(
+        &mut ws.baseline,
+        &ws.params,
+        &input.sketch,
+        Some(input.ego.heading),
+    );
+    if !fit.is_success() {
+        return fit;
+    }
+    let minput = ManeuverInput {
+        ego: input.ego,
+        speed_limit: input.speed_limit,
+        obstacles: &input.obstacles,
+        map,
+    };
+    // SAFETY: checked writable; the maneuver is plain numbers, and
+    // `extract_maneuver` writes it only after validating its inputs.
+    let out = match unsafe { out.as_mut() } {
+        Some(o) => o,
+        None => return Status::ErrNullPointer,
+    };
+    let st = extract_maneuver(&ws.baseline, &ws.params, &minput, &mut ws.maneuver, out);
+    if st == Status::Ok {
+        fit
+    } else {
+        st
+    }
+}
+
 /// Static description of a status code (NUL-terminated, never freed).
 /// Unknown codes give "unknown status".
 #[no_mangle]
@@ -308,7 +515,7 @@ const VERSION_CSTR: &core::ffi::CStr =
     };
 
 fn status_from_u32(v: u32) -> Option<Status> {
-    const ALL: [Status; 13] = [
+    const ALL: [Status; 14] = [
         Status::Ok,
         Status::StationarySketch,
         Status::ErrNullPointer,
@@ -322,6 +529,7 @@ fn status_from_u32(v: u32) -> Option<Status> {
         Status::ErrNumerical,
         Status::ErrInvalidArgument,
         Status::ErrOutOfRange,
+        Status::ErrNotInitialised,
     ];
     ALL.iter().copied().find(|s| *s as u32 == v)
 }
@@ -343,6 +551,7 @@ fn status_cstr(s: Status) -> &'static core::ffi::CStr {
         Status::ErrNumerical => c"the least-squares system is numerically singular",
         Status::ErrInvalidArgument => c"a count or flag argument is out of range",
         Status::ErrOutOfRange => c"a coordinate or timestamp exceeds its documented magnitude",
+        Status::ErrNotInitialised => c"the workspace was not initialised by l2c_init",
     }
 }
 

@@ -103,13 +103,13 @@ pub struct ManeuverStats {
 }
 
 /// Index of the four tubes in the per-step arrays.
-pub const TUBE_LEFT_HARD: usize = 0;
+pub const L2C_TUBE_LEFT_HARD: usize = 0;
 /// Right hard tube.
-pub const TUBE_RIGHT_HARD: usize = 1;
+pub const L2C_TUBE_RIGHT_HARD: usize = 1;
 /// Left soft tube.
-pub const TUBE_LEFT_SOFT: usize = 2;
+pub const L2C_TUBE_LEFT_SOFT: usize = 2;
 /// Right soft tube.
-pub const TUBE_RIGHT_SOFT: usize = 3;
+pub const L2C_TUBE_RIGHT_SOFT: usize = 3;
 
 /// The maneuver the MPC solves, as returned by `l2c_extract_maneuver`.
 /// Arrays indexed `[k]` are on the time grid t_k = k dt; tube arrays are
@@ -184,6 +184,8 @@ pub struct ManeuverScratch {
     pub problem: TubeProblem,
     /// Its solution.
     pub solution: TubeSolution,
+    /// Working set of each of the four tubes at the previous step (warm start).
+    pub warm: [[u8; L2C_MAX_TUBE_KNOTS]; 4],
 }
 
 impl ManeuverScratch {
@@ -197,6 +199,7 @@ impl ManeuverScratch {
         obstacle_p: [0.0; L2C_MAX_OBSTACLES],
         problem: TubeProblem::new(0, crate::tube_qp::BoundSide::Upper),
         solution: TubeSolution::zeroed(),
+        warm: [[0; L2C_MAX_TUBE_KNOTS]; 4],
     };
 }
 
@@ -431,7 +434,13 @@ fn extract_validated(
             // the two hits, so every distance is reduced by the effective
             // station spacing (and the rays look that much farther).
             let spacing_rays = mp.ray_spacing.min(0.5 * map.resolution());
-            let _ = cast_baseline_rays(baseline, map, spacing_rays, cap + map.resolution(), &mut scratch.rays);
+            let _ = cast_baseline_rays(
+                baseline,
+                map,
+                spacing_rays,
+                cap + map.resolution(),
+                &mut scratch.rays,
+            );
             let rays = &scratch.rays;
             let margin = rays.spacing.max(0.5 * map.resolution());
             let count = rays.len();
@@ -453,6 +462,7 @@ fn extract_validated(
     }
 
     scratch.obstacle_p = [Real::NAN; L2C_MAX_OBSTACLES];
+    scratch.warm = [[0; L2C_MAX_TUBE_KNOTS]; 4];
     for k in 0..L2C_TIME_POINTS {
         // Deciding footprint: initial (stay-behind) or at the reference (stay-ahead).
         let (rear, front) = if stay_ahead {
@@ -508,7 +518,14 @@ fn extract_validated(
                     continue;
                 }
                 let warm = scratch.obstacle_p.get(i).copied().filter(|p| p.is_finite());
-                project_hull(baseline, hull, mp.hull_spacing, warm, &mut scratch.samples);
+                project_hull(
+                    baseline,
+                    hull,
+                    mp.hull_spacing,
+                    (mp.longitudinal_threshold, cap),
+                    warm,
+                    &mut scratch.samples,
+                );
                 if let Some(slot) = scratch.obstacle_p.get_mut(i) {
                     *slot = scratch.samples.first_p;
                 }
@@ -579,7 +596,7 @@ fn extract_validated(
                 None => continue,
             };
             for j in 0..knots.min(L2C_MAX_TUBE_KNOTS) {
-                let width = tube[TUBE_LEFT_HARD][j] - tube[TUBE_RIGHT_HARD][j];
+                let width = tube[L2C_TUBE_LEFT_HARD][j] - tube[L2C_TUBE_RIGHT_HARD][j];
                 if width < mp.min_tube_width {
                     out.stats.narrow_tube_knots += 1;
                     let s = j as Real * spacing;

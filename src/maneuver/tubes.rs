@@ -8,12 +8,13 @@
 //! the lateral threshold. The fitted tube maximises the free space in the
 //! least-squares sense, minimise 1/2 sum (gamma_j - cap)^2 + lambda/2 sum
 //! (gamma_{j+1} - gamma_j)^2 subject to gamma_j <= bound_j (the supplement's
-//! first-difference R as regulariser), solved exactly by `tube_qp`.
+//! first-difference R as regulariser), solved exactly by `tube_qp`. The
+//! soft tubes keep `soft_clearance` inside the hard ones.
 
 use crate::config::{Params, L2C_MAX_TUBE_KNOTS};
 use crate::maneuver::{
-    Maneuver, ManeuverScratch, L2C_SOURCE_NONE, TUBE_LEFT_HARD, TUBE_LEFT_SOFT, TUBE_RIGHT_HARD,
-    TUBE_RIGHT_SOFT,
+    Maneuver, ManeuverScratch, L2C_SOURCE_NONE, L2C_TUBE_LEFT_HARD, L2C_TUBE_LEFT_SOFT,
+    L2C_TUBE_RIGHT_HARD, L2C_TUBE_RIGHT_SOFT,
 };
 use crate::tube_qp::{solve_tube, BoundSide, TubeStatus};
 use crate::Real;
@@ -111,7 +112,7 @@ pub fn fit_step_tubes(
     };
     if !constrained {
         for (t, tube) in tubes.iter_mut().enumerate() {
-            let v = if t == TUBE_LEFT_HARD || t == TUBE_LEFT_SOFT {
+            let v = if t == L2C_TUBE_LEFT_HARD || t == L2C_TUBE_LEFT_SOFT {
                 Real::INFINITY
             } else {
                 Real::NEG_INFINITY
@@ -123,30 +124,37 @@ pub fn fit_step_tubes(
     }
     *sources = scratch.source;
     let cap = mp.lateral_threshold;
+    // The hard tubes are fitted; the soft tubes keep `soft_clearance` inside
+    // them (never crossing: where the hard tube is narrower than twice the
+    // clearance, both soft edges meet at its midline).
     let jobs = [
-        (TUBE_LEFT_HARD, 0usize, 0.0, 1.0),
-        (TUBE_RIGHT_HARD, 1, 0.0, -1.0),
-        (TUBE_LEFT_SOFT, 0, mp.soft_clearance, 1.0),
-        (TUBE_RIGHT_SOFT, 1, mp.soft_clearance, -1.0),
+        (L2C_TUBE_LEFT_HARD, 0usize, 1.0),
+        (L2C_TUBE_RIGHT_HARD, 1, -1.0),
     ];
-    for (tube, side, clearance, sign) in jobs {
+    for (tube, side, sign) in jobs {
         let problem = &mut scratch.problem;
         problem.n = knots as u32;
         problem.smoothing = mp.tube_smoothing;
         for j in 0..L2C_MAX_TUBE_KNOTS {
             problem.weight[j] = 1.0;
             problem.target[j] = cap;
-            problem.bound[j] = scratch.bound[side][j] - clearance;
+            problem.bound[j] = scratch.bound[side][j];
         }
         // Right tubes are fitted as distances to the right (upper bounds on
-        // -n), so both sides share one formulation.
+        // -n), so both sides share one formulation. Warm start from the same
+        // tube one step earlier (neighbouring steps see nearly the same
+        // obstacles; a wrong entry costs iterations only).
+        let warm = scratch.warm.get(tube);
         let status = solve_tube(
             problem,
             BoundSide::Upper,
-            None,
+            if k == 0 { None } else { warm },
             mp.tube_qp_max_iterations,
             &mut scratch.solution,
         );
+        if let Some(w) = scratch.warm.get_mut(tube) {
+            *w = scratch.solution.active;
+        }
         out.stats.tube_qp_iterations += scratch.solution.iterations;
         if status != TubeStatus::Solved {
             out.stats.tube_qp_failures += 1;
@@ -160,5 +168,12 @@ pub fn fit_step_tubes(
                 };
             }
         }
+    }
+    let clearance = mp.soft_clearance;
+    for j in 0..L2C_MAX_TUBE_KNOTS {
+        let (l, r) = (tubes[L2C_TUBE_LEFT_HARD][j], tubes[L2C_TUBE_RIGHT_HARD][j]);
+        let mid = 0.5 * (l + r);
+        tubes[L2C_TUBE_LEFT_SOFT][j] = (l - clearance).max(mid);
+        tubes[L2C_TUBE_RIGHT_SOFT][j] = (r + clearance).min(mid);
     }
 }

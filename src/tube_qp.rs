@@ -1,0 +1,589 @@
+//! Lateral-tube QP (Sec. III-E): the offset of one side of the drivable
+//! tube at `n` uniformly spaced knots along the baseline, for one side and
+//! one time step.
+//!
+//! # Problem
+//!
+//! For the upper side ([`BoundSide::Upper`], the tube's left edge when the
+//! lateral offset is positive to the left):
+//!
+//! ```text
+//! minimise   f(gamma) = 1/2 sum_j w_j (gamma_j - g_j)^2
+//!                     + 1/2 lambda sum_{j=0}^{n-2} (gamma_{j+1} - gamma_j)^2
+//! subject to gamma_j <= u_j            (u_j = +inf: no bound)
+//! ```
+//!
+//! with weights `w_j > 0`, targets `g_j` and the supplement's
+//! first-difference regularisation `lambda >= 0` (its matrix R = D, the
+//! (n-1) x n first-difference matrix). In matrix form f = 1/2 gamma^T H gamma
+//! + c^T gamma + const with H = W + lambda D^T D, W = diag(w), c = -W g:
+//! H_jj = w_j + lambda * (number of neighbours of j), H_{j,j+1} = -lambda.
+//! H is tridiagonal, symmetric, strictly diagonally dominant with positive
+//! diagonal (row sums H 1 = w > 0) and non-positive off-diagonals: a Stieltjes
+//! matrix, so every principal submatrix is again one and has an entrywise
+//! non-negative inverse. [`BoundSide::Lower`] (gamma_j >= l_j, the right
+//! edge) is the same problem for -gamma, -g, -l; negation is exact, so the
+//! two sides are bit-for-bit mirror images.
+//!
+//! # Optimality conditions
+//!
+//! With multipliers mu_j for gamma_j - u_j <= 0, stationarity of the
+//! Lagrangian f + sum mu_j (gamma_j - u_j) gives
+//! `mu = -(H gamma + c) = W (g - gamma) - lambda D^T D gamma`, componentwise
+//!
+//! ```text
+//! mu_j = w_j (g_j - gamma_j) + lambda (gamma_{j-1} - gamma_j) + lambda (gamma_{j+1} - gamma_j)
+//! ```
+//!
+//! (terms of missing neighbours omitted). gamma is the unique minimiser iff
+//! gamma <= u, mu >= 0 and mu_j (u_j - gamma_j) = 0. A working set A (the
+//! knots held at their bound) determines gamma(A): gamma_A = u_A, and
+//! gamma_F on the free knots F solves H_FF gamma_F = -c_F - H_FA u_A, which
+//! is mu_F = 0.
+//!
+//! # Algorithm and termination
+//!
+//! Two phases, each monotone because H_FF^{-1} >= 0:
+//!
+//! 1. *Fix violators.* From any working set A (a warm start, or empty), let
+//!    V = {j free: gamma_j(A) > u_j} and A' = A + V. With delta = gamma(A') -
+//!    gamma(A): delta_V = u_V - gamma_V < 0, delta_A = 0 and, because
+//!    gamma(A) already solved the rows F' = F - V,
+//!    H_F'F' delta_F' = -H_F'V delta_V <= 0, so delta_F' <= 0. Every knot
+//!    that was feasible stays feasible: in exact arithmetic one fixing step
+//!    yields a feasible iterate. (Fixing alone is not optimal: the fixed
+//!    knots' multipliers can be negative. Example: n = 2, w = 1,
+//!    lambda = 2, g = (10, 10), u = (5, 0): fixing both gives mu_0 = -5; the
+//!    optimum is (10/3, 0).)
+//! 2. *Release negative multipliers* (Chandrasekaran's algorithm for
+//!    Z-matrix LCPs, in the slack z = u - gamma >= 0). From a feasible
+//!    gamma(A), let R = {j in A: mu_j < 0} and A' = A - R. On the new free
+//!    set F' = F + R, H_F'F' (gamma(A') - gamma(A))_F' equals mu(A)
+//!    restricted to F' (0 on F, mu_R < 0 on R), so gamma decreases on F':
+//!    released knots move below their bounds and free knots stay feasible.
+//!    Every iterate is feasible and the objective never increases.
+//!
+//! Phase 1 runs while there are violators (rounding can leave a violation of
+//! a few ulps, which is fixed too); phase 2 then never fixes again (a
+//! rounding-level violation of a released knot is clamped at the end). The
+//! working set only grows in phase 1 and only shrinks in phase 2, so with
+//! n_b bounded knots there are at most 1 + n_b + n_b linear solves, in
+//! floating point as well as in exact arithmetic: the default iteration cap
+//! 2n + 2 is never reached. At termination gamma_F solves mu_F = 0, gamma <=
+//! u and mu_A >= 0, the KKT conditions: the result is the exact minimiser up
+//! to the rounding of the last linear solve.
+//!
+//! # Linear solves
+//!
+//! H_FF splits into independent tridiagonal blocks between fixed knots; a
+//! fixed neighbour u_k enters its block's end row as lambda u_k. Each block
+//! is solved in O(length) by the precision (information) form of the
+//! Thomas algorithm, i.e. a Kalman filter and Rauch-Tung-Striebel smoother
+//! for the chain: with prior precision P_j (P = lambda from a fixed left
+//! neighbour, 0 at knot 0), e_j = w_j + P_j,
+//! `m_j = g_j + (P_j / e_j) (m_{j-1} - g_j)` (m_{j-1} = u_{j-1} after a fixed
+//! neighbour), t_j = lambda / (e_j + lambda) when j has a right neighbour
+//! (else 0), P_{j+1} = e_j t_j; backwards
+//! `gamma_j = m_j + t_j (gamma_{j+1} - m_j)` (gamma_{j+1} = u_{j+1} when
+//! fixed). The pivots e_j + lambda are those of the Thomas algorithm for
+//! H_FF, but formed from positive terms only (no cancellation, however large
+//! lambda / w), and every value is a convex combination of targets and
+//! bounds. For lambda = 0 (t = P = 0) and for constant g without active
+//! bounds the result is exactly gamma = g.
+
+use crate::config::{L2C_MAX_ABS_COORDINATE, L2C_MAX_TUBE_KNOTS};
+use crate::Real;
+
+/// Capacity of the per-knot arrays, [`L2C_MAX_TUBE_KNOTS`].
+const CAP: usize = L2C_MAX_TUBE_KNOTS;
+
+/// Smallest accepted knot weight w_j.
+pub const L2C_TUBE_MIN_WEIGHT: Real = 1e-100;
+/// Largest accepted knot weight w_j and smoothing lambda. Together with
+/// `|g_j|, |u_j| <= L2C_MAX_ABS_COORDINATE` this keeps every intermediate
+/// (multipliers w_j (g_j - gamma_j), objective) far from overflow.
+pub const L2C_TUBE_MAX_WEIGHT: Real = 1e100;
+
+/// Which inequality the bounds of a [`TubeProblem`] express.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BoundSide {
+    /// gamma_j <= bound_j; `+INFINITY` (or anything above
+    /// `L2C_MAX_ABS_COORDINATE`) means no bound. The left tube edge.
+    Upper = 0,
+    /// gamma_j >= bound_j; `-INFINITY` (or anything below
+    /// `-L2C_MAX_ABS_COORDINATE`) means no bound. The right tube edge;
+    /// solved as the upper problem of -gamma.
+    Lower = 1,
+}
+
+impl BoundSide {
+    /// The bound value meaning "no bound": +inf for `Upper`, -inf for `Lower`.
+    pub const fn unbounded(self) -> Real {
+        match self {
+            BoundSide::Upper => Real::INFINITY,
+            BoundSide::Lower => Real::NEG_INFINITY,
+        }
+    }
+
+    /// The sign s with which the side becomes an upper-bound problem in
+    /// s * gamma.
+    const fn sign(self) -> Real {
+        match self {
+            BoundSide::Upper => 1.0,
+            BoundSide::Lower => -1.0,
+        }
+    }
+}
+
+/// Outcome of [`solve_tube`].
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TubeStatus {
+    /// The KKT conditions hold: `gamma` is the minimiser (to the rounding of
+    /// one tridiagonal solve; see `kkt_residual`).
+    Solved = 0,
+    /// `max_iterations` linear solves were not enough. `gamma` is the last
+    /// (best) iterate made feasible: knots above their bound are clamped to
+    /// it and marked active, so `active` is a good warm start to resume.
+    IterationLimit = 1,
+    /// n = 0 or n > `L2C_MAX_TUBE_KNOTS`, a weight outside
+    /// [`L2C_TUBE_MIN_WEIGHT`, `L2C_TUBE_MAX_WEIGHT`] or NaN, a target
+    /// outside +-`L2C_MAX_ABS_COORDINATE` or NaN, a smoothing outside
+    /// [0, `L2C_TUBE_MAX_WEIGHT`] or NaN, or a bound that is NaN or excludes
+    /// everything beyond `L2C_MAX_ABS_COORDINATE` (an upper bound below
+    /// -`L2C_MAX_ABS_COORDINATE`, a lower bound above +). Only `status`,
+    /// `iterations` (0), `active_count` (0), `objective` and `kkt_residual`
+    /// (NaN) of the solution are written.
+    InvalidInput = 100,
+}
+
+/// One tube QP: n knots, their weights w, targets g and bounds, and the
+/// smoothing lambda. Entries from index n on are ignored.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TubeProblem {
+    /// Number of knots n, in 1..=`L2C_MAX_TUBE_KNOTS`.
+    pub n: u32,
+    /// First-difference smoothing lambda >= 0 (the supplement's R).
+    pub smoothing: Real,
+    /// Knot weights w_j > 0.
+    pub weight: [Real; CAP],
+    /// Targets g_j (for example the maximum tube half-width).
+    pub target: [Real; CAP],
+    /// Bounds: u_j for [`BoundSide::Upper`], l_j for [`BoundSide::Lower`];
+    /// infinite means none.
+    pub bound: [Real; CAP],
+}
+
+impl TubeProblem {
+    /// n knots, unit weights, target 0, no bounds for `side`, no smoothing.
+    pub const fn new(n: u32, side: BoundSide) -> TubeProblem {
+        TubeProblem {
+            n,
+            smoothing: 0.0,
+            weight: [1.0; CAP],
+            target: [0.0; CAP],
+            bound: [side.unbounded(); CAP],
+        }
+    }
+}
+
+/// Result of [`solve_tube`]. Entries from index n on are zero.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TubeSolution {
+    /// Outcome (also the return value of [`solve_tube`]).
+    pub status: TubeStatus,
+    /// Number of tridiagonal solves performed (each one O(n)).
+    pub iterations: u32,
+    /// Number of knots in the final working set (held at their bound).
+    pub active_count: u32,
+    /// f(gamma) at the returned gamma.
+    pub objective: Real,
+    /// Largest violation of the KKT conditions at the returned gamma, as a
+    /// length (the units of gamma): the largest of the stationarity error
+    /// |mu_j| of free knots (mu_j from the differences of gamma) and the
+    /// dual infeasibility max(-mu_j, 0) of active ones, each divided by
+    /// H_jj, i.e. how far knot j alone would have to move to satisfy its
+    /// own condition. Primal feasibility gamma_j <= u_j and complementarity
+    /// (active knots sit exactly at their bound) hold by construction.
+    pub kkt_residual: Real,
+    /// Tube offsets gamma_j.
+    pub gamma: [Real; CAP],
+    /// Bound multipliers mu_j >= 0 (0 for free knots): relaxing bound j by
+    /// delta lowers f by about mu_j delta. For either side, the multiplier of
+    /// the bound as written (f's Lagrangian is f + mu (gamma - u) for `Upper`,
+    /// f - mu (gamma - l) for `Lower`).
+    pub multiplier: [Real; CAP],
+    /// 1 where knot j is held at its bound (the working set), else 0. Pass it
+    /// as the next solve's warm start.
+    pub active: [u8; CAP],
+}
+
+impl TubeSolution {
+    /// All zero, status `InvalidInput` (nothing solved yet).
+    pub const fn zeroed() -> TubeSolution {
+        TubeSolution {
+            status: TubeStatus::InvalidInput,
+            iterations: 0,
+            active_count: 0,
+            objective: 0.0,
+            kkt_residual: 0.0,
+            gamma: [0.0; CAP],
+            multiplier: [0.0; CAP],
+            active: [0; CAP],
+        }
+    }
+}
+
+/// The problem seen as an upper-bound problem in s * gamma (s = +-1):
+/// targets s g_j, bounds s * bound_j, with bounds above
+/// `L2C_MAX_ABS_COORDINATE` replaced by +inf. That replacement is exact: the
+/// minimiser never exceeds max_j g_j (it lies below the unconstrained one,
+/// a convex combination of the targets since H^{-1} W >= 0 and H^{-1} W 1 =
+/// 1), so such a bound is never active.
+struct Signed<'a> {
+    p: &'a TubeProblem,
+    s: Real,
+    n: usize,
+}
+
+impl Signed<'_> {
+    #[inline(always)]
+    fn g(&self, j: usize) -> Real {
+        self.s * self.p.target[j]
+    }
+
+    #[inline(always)]
+    fn u(&self, j: usize) -> Real {
+        let u = self.s * self.p.bound[j];
+        if u > L2C_MAX_ABS_COORDINATE {
+            Real::INFINITY
+        } else {
+            u
+        }
+    }
+
+    /// mu_j = w_j (g_j - gamma_j) + lambda (gamma_{j-1} - gamma_j)
+    /// + lambda (gamma_{j+1} - gamma_j), i.e. -(H gamma + c)_j.
+    #[inline(always)]
+    fn neg_gradient(&self, gamma: &[Real; CAP], j: usize) -> Real {
+        let n = self.n.min(CAP);
+        let lam = self.p.smoothing;
+        let x = gamma[j];
+        let mut mu = self.p.weight[j] * (self.g(j) - x);
+        if j > 0 {
+            mu += lam * (gamma[j - 1] - x);
+        }
+        if j + 1 < n {
+            // (`get`: in bounds, but not provably so at every opt-level.)
+            mu += lam * (gamma.get(j + 1).copied().unwrap_or(x) - x);
+        }
+        mu
+    }
+
+    /// H_jj = w_j + lambda * (number of neighbours).
+    #[inline(always)]
+    fn diagonal(&self, j: usize) -> Real {
+        let n = self.n.min(CAP);
+        let lam = self.p.smoothing;
+        let mut h = self.p.weight[j];
+        if j > 0 {
+            h += lam;
+        }
+        if j + 1 < n {
+            h += lam;
+        }
+        h
+    }
+}
+
+/// `lo <= x <= hi`, false for NaN.
+fn within(x: Real, lo: Real, hi: Real) -> bool {
+    x >= lo && x <= hi
+}
+
+/// Checks the documented input ranges (see [`TubeStatus::InvalidInput`]).
+fn valid(p: &TubeProblem, s: Real) -> bool {
+    let n = p.n as usize;
+    if n == 0 || n > CAP || !within(p.smoothing, 0.0, L2C_TUBE_MAX_WEIGHT) {
+        return false;
+    }
+    for j in 0..n.min(CAP) {
+        if !within(p.weight[j], L2C_TUBE_MIN_WEIGHT, L2C_TUBE_MAX_WEIGHT)
+            || !within(p.target[j], -L2C_MAX_ABS_COORDINATE, L2C_MAX_ABS_COORDINATE)
+            // Rejects NaN and bounds that exclude every admissible value.
+            || !(s * p.bound[j] >= -L2C_MAX_ABS_COORDINATE)
+        {
+            return false;
+        }
+    }
+    true
+}
+
+/// Bit of a working-set flag: the knot is held at its bound.
+const FIXED: u8 = 1;
+/// Bit of a working-set flag: the knot was fixed or released since the last
+/// [`Filters::update`] (which clears it).
+const CHANGED: u8 = 2;
+
+/// The forward and backward filters of the module documentation for the
+/// current working set, stored as the priors each knot receives: from the
+/// left (fp_j, fm_j) and from the right (bp_j, bm_j). The means live in the
+/// caller's `gamma` and `multiplier` arrays until the end of the solve, which
+/// keeps the stack at two arrays.
+struct Filters<'a> {
+    q: Signed<'a>,
+    /// Working-set flags (FIXED, CHANGED) per knot.
+    active: &'a mut [u8; CAP],
+    /// P^F_j, the forward prior precision at knot j.
+    fp: [Real; CAP],
+    /// m^F_j, the forward prior mean at knot j.
+    fm: &'a mut [Real; CAP],
+    /// P^B_j, the backward prior precision at knot j.
+    bp: [Real; CAP],
+    /// m^B_j, the backward prior mean at knot j.
+    bm: &'a mut [Real; CAP],
+}
+
+impl Filters<'_> {
+    /// The prior that knot j passes on to its neighbour, from the prior
+    /// (p, m) it receives from the other side: (lambda, u_j) if fixed, else
+    /// with e = w_j + p, (e lambda / (e + lambda), g_j + (p / e) (m - g_j)).
+    #[inline(always)]
+    fn propagate(&self, j: usize, p: Real, m: Real) -> (Real, Real) {
+        let lam = self.q.p.smoothing;
+        if self.active[j] & FIXED != 0 {
+            (lam, self.q.u(j))
+        } else {
+            let g = self.q.g(j);
+            let e = self.q.p.weight[j] + p;
+            (e * (lam / (e + lam)), g + (p / e) * (m - g))
+        }
+    }
+
+    /// Recomputes the priors that changed with the knots flagged CHANGED
+    /// (all of them for a fresh start) and clears the flags. The prior into
+    /// knot j + 1 changes iff knot j changed or is free and its own prior
+    /// changed, so a change travels to the next fixed knot and no further.
+    /// Each stored prior is a fixed function of the working set and the data,
+    /// so the values are those of a full pass, bit for bit. Forward and
+    /// backward passes run in one loop: two independent dependency chains.
+    fn update(&mut self) {
+        let n = self.q.n.min(CAP);
+        let mut forward_dirty = false;
+        let mut backward_dirty = false;
+        for k in 0..n.saturating_sub(1) {
+            let j = k;
+            if self.active[j] & CHANGED != 0 || (forward_dirty && self.active[j] & FIXED == 0) {
+                let (p, m) = self.propagate(j, self.fp[j], self.fm[j]);
+                self.fp[j + 1] = p;
+                self.fm[j + 1] = m;
+                forward_dirty = true;
+            } else {
+                forward_dirty = false;
+            }
+            let i = n - 1 - k;
+            if self.active[i] & CHANGED != 0 || (backward_dirty && self.active[i] & FIXED == 0) {
+                let (p, m) = self.propagate(i, self.bp[i], self.bm[i]);
+                self.bp[i - 1] = p;
+                self.bm[i - 1] = m;
+                backward_dirty = true;
+            } else {
+                backward_dirty = false;
+            }
+        }
+        for a in self.active.iter_mut() {
+            *a &= FIXED;
+        }
+    }
+
+    /// gamma_j of a free knot: the mean of its left prior, its target and
+    /// its right prior, weighted by fp_j, w_j and bp_j:
+    /// g_j + (fp_j (fm_j - g_j) + bp_j (bm_j - g_j)) / (fp_j + w_j + bp_j).
+    #[inline(always)]
+    fn gamma(&self, j: usize) -> Real {
+        let g = self.q.g(j);
+        let (pf, pb) = (self.fp[j], self.bp[j]);
+        g + (pf * (self.fm[j] - g) + pb * (self.bm[j] - g)) / (pf + self.q.p.weight[j] + pb)
+    }
+
+    /// mu_j of a fixed knot: w_j (g_j - u_j) + fp_j (fm_j - u_j) + bp_j (bm_j - u_j).
+    #[inline(always)]
+    fn multiplier(&self, j: usize) -> Real {
+        let u = self.q.u(j);
+        self.q.p.weight[j] * (self.q.g(j) - u)
+            + self.fp[j] * (self.fm[j] - u)
+            + self.bp[j] * (self.bm[j] - u)
+    }
+}
+
+/// The default iteration cap, 2n + 2 (above the proven bound 2 n_b + 1).
+pub const fn default_max_iterations(n: u32) -> u32 {
+    n.saturating_mul(2).saturating_add(2)
+}
+
+/// Solves the tube QP of the module documentation for `side`.
+///
+/// `warm_start`: an initial working set (nonzero = held at the bound), for
+/// example the previous cycle's or time step's `active`; it may be wrong
+/// (wrong entries cost iterations, never correctness); entries of unbounded
+/// knots are ignored. `None` starts from the unconstrained minimiser.
+/// `max_iterations`: cap on tridiagonal solves, 0 for
+/// [`default_max_iterations`] (never reached).
+///
+/// Allocation-free, panic-free and deterministic; about 1 KiB of stack.
+/// Writes `out` (see [`TubeSolution`]) and returns its status.
+pub fn solve_tube(
+    problem: &TubeProblem,
+    side: BoundSide,
+    warm_start: Option<&[u8; CAP]>,
+    max_iterations: u32,
+    out: &mut TubeSolution,
+) -> TubeStatus {
+    let s = side.sign();
+    if !valid(problem, s) {
+        out.status = TubeStatus::InvalidInput;
+        out.iterations = 0;
+        out.active_count = 0;
+        out.objective = Real::NAN;
+        out.kkt_residual = Real::NAN;
+        return TubeStatus::InvalidInput;
+    }
+    let n = (problem.n as usize).min(CAP);
+    let q = Signed { p: problem, s, n };
+    let cap = if max_iterations == 0 {
+        default_max_iterations(problem.n)
+    } else {
+        max_iterations
+    };
+
+    // Initial working set: the warm start restricted to bounded knots, all
+    // flagged CHANGED so that the first update is a full pass.
+    for j in 0..CAP {
+        let fixed = j < n && q.u(j) < Real::INFINITY && warm_start.is_some_and(|w| w[j] != 0);
+        out.active[j] = if fixed { FIXED | CHANGED } else { CHANGED };
+        out.gamma[j] = 0.0;
+        out.multiplier[j] = 0.0;
+    }
+    // No prior beyond the ends (weight 0; the mean is any finite value).
+    let (first, last) = (q.g(0), q.g(n - 1));
+    let mut f = Filters {
+        q,
+        active: &mut out.active,
+        fp: [0.0; CAP],
+        fm: &mut out.gamma,
+        bp: [0.0; CAP],
+        bm: &mut out.multiplier,
+    };
+    f.fm[0] = first;
+    f.bm[n - 1] = last;
+    f.update();
+
+    let mut iterations: u32 = 1;
+    let mut releasing = false;
+    // Set when the cap stops phase 1: the violators are then held at their
+    // bounds without a solve, so the filters no longer match the set.
+    let mut stale = false;
+    let status = loop {
+        let more = iterations < cap;
+        if !releasing {
+            // Phase 1: fix every free knot above its bound.
+            let mut violated = false;
+            for j in 0..n {
+                if f.active[j] == 0 && f.gamma(j) > f.q.u(j) {
+                    f.active[j] = FIXED | CHANGED;
+                    violated = true;
+                }
+            }
+            if violated {
+                if !more {
+                    stale = true;
+                    break TubeStatus::IterationLimit;
+                }
+                f.update();
+                iterations += 1;
+                continue;
+            }
+        }
+        // Phase 2: release every fixed knot with a negative multiplier.
+        let mut negative = false;
+        for j in 0..n {
+            if f.active[j] != 0 && f.multiplier(j) < 0.0 {
+                negative = true;
+                if more {
+                    f.active[j] = CHANGED;
+                }
+            }
+        }
+        if !negative {
+            break TubeStatus::Solved;
+        }
+        if !more {
+            break TubeStatus::IterationLimit;
+        }
+        f.update();
+        iterations += 1;
+        releasing = true;
+    };
+
+    // gamma and mu from the filters, in place of the means (index j only
+    // reads index j). Free knots above their bound (by rounding: phase 2
+    // keeps them feasible in exact arithmetic) are clamped.
+    for j in 0..n {
+        let u = f.q.u(j);
+        let (x, mu) = if f.active[j] & FIXED != 0 {
+            (u, if stale { 0.0 } else { f.multiplier(j) })
+        } else {
+            (f.gamma(j).min(u), 0.0)
+        };
+        f.active[j] &= FIXED;
+        f.fm[j] = x;
+        f.bm[j] = mu;
+    }
+    let q = Signed { p: problem, s, n };
+    if stale {
+        // The multipliers of this set need another solve; those from the
+        // differences of gamma are reported.
+        for j in 0..n {
+            if out.active[j] != 0 {
+                out.multiplier[j] = q.neg_gradient(&out.gamma, j);
+            }
+        }
+    }
+
+    // KKT check, multipliers and objective at the returned gamma.
+    let lam = problem.smoothing;
+    let mut residual: Real = 0.0;
+    let mut fit: Real = 0.0;
+    let mut smooth: Real = 0.0;
+    let mut count: u32 = 0;
+    for j in 0..n {
+        let x = out.gamma[j];
+        // Dual infeasibility of fixed knots, stationarity error of free
+        // ones (gamma <= u holds exactly after the clamp above).
+        let error = if out.active[j] != 0 {
+            count += 1;
+            -out.multiplier[j]
+        } else {
+            q.neg_gradient(&out.gamma, j).abs()
+        };
+        residual = residual.max(error / q.diagonal(j));
+        let d = x - q.g(j);
+        fit += problem.weight[j] * d * d;
+        if j + 1 < n {
+            let dx = out.gamma.get(j + 1).copied().unwrap_or(x) - x;
+            smooth += dx * dx;
+        }
+    }
+    for j in 0..n {
+        out.gamma[j] *= s;
+    }
+    out.status = status;
+    out.iterations = iterations;
+    out.active_count = count;
+    out.objective = 0.5 * fit + 0.5 * lam * smooth;
+    out.kkt_residual = residual;
+    status
+}
