@@ -15,8 +15,9 @@
 //!
 //! with weights `w_j > 0`, targets `g_j` and the supplement's
 //! first-difference regularisation `lambda >= 0` (its matrix R = D, the
-//! (n-1) x n first-difference matrix). In matrix form f = 1/2 gamma^T H gamma
-//! + c^T gamma + const with H = W + lambda D^T D, W = diag(w), c = -W g:
+//! (n-1) x n first-difference matrix). In matrix form
+//! f = 1/2 gamma^T H gamma + c^T gamma + const with H = W + lambda D^T D,
+//! W = diag(w), c = -W g:
 //! H_jj = w_j + lambda * (number of neighbours of j), H_{j,j+1} = -lambda.
 //! H is tridiagonal, symmetric, strictly diagonally dominant with positive
 //! diagonal (row sums H 1 = w > 0) and non-positive off-diagonals: a Stieltjes
@@ -71,25 +72,46 @@
 //! floating point as well as in exact arithmetic: the default iteration cap
 //! 2n + 2 is never reached. At termination gamma_F solves mu_F = 0, gamma <=
 //! u and mu_A >= 0, the KKT conditions: the result is the exact minimiser up
-//! to the rounding of the last linear solve.
+//! to the rounding of the last linear solve. From an empty working set the
+//! first solve is the unconstrained minimiser gamma^0 >= gamma* (H (gamma* -
+//! gamma^0) = -mu* <= 0), so phase 1 fixes a superset of the optimal active
+//! set and phase 2 only trims it; typical tube problems take 3 to 5 solves,
+//! a correct warm start exactly 1.
 //!
 //! # Linear solves
 //!
 //! H_FF splits into independent tridiagonal blocks between fixed knots; a
-//! fixed neighbour u_k enters its block's end row as lambda u_k. Each block
-//! is solved in O(length) by the precision (information) form of the
-//! Thomas algorithm, i.e. a Kalman filter and Rauch-Tung-Striebel smoother
-//! for the chain: with prior precision P_j (P = lambda from a fixed left
-//! neighbour, 0 at knot 0), e_j = w_j + P_j,
-//! `m_j = g_j + (P_j / e_j) (m_{j-1} - g_j)` (m_{j-1} = u_{j-1} after a fixed
-//! neighbour), t_j = lambda / (e_j + lambda) when j has a right neighbour
-//! (else 0), P_{j+1} = e_j t_j; backwards
-//! `gamma_j = m_j + t_j (gamma_{j+1} - m_j)` (gamma_{j+1} = u_{j+1} when
-//! fixed). The pivots e_j + lambda are those of the Thomas algorithm for
-//! H_FF, but formed from positive terms only (no cancellation, however large
-//! lambda / w), and every value is a convex combination of targets and
-//! bounds. For lambda = 0 (t = P = 0) and for constant g without active
-//! bounds the result is exactly gamma = g.
+//! fixed neighbour u_k enters its block's end row as lambda u_k. gamma(A)
+//! comes from the two-filter form of the Thomas algorithm (an
+//! information-form Kalman filter run from both ends of the chain): every
+//! knot j receives a prior (P, m) from each side, (fp_j, fm_j) from the left
+//! and (bp_j, bm_j) from the right:
+//!
+//! ```text
+//! from a fixed neighbour k:   (P, m) = (lambda, u_k)        (beyond an end: P = 0)
+//! from a free neighbour k with its own prior (p, m) from the far side:
+//!     e = w_k + p,  P = lambda e / (e + lambda),  m' = g_k + (p / e) (m - g_k)
+//! free j:   gamma_j = g_j + (fp_j (fm_j - g_j) + bp_j (bm_j - g_j)) / (fp_j + w_j + bp_j)
+//! fixed j:  mu_j = w_j (g_j - u_j) + fp_j (fm_j - u_j) + bp_j (bm_j - u_j)
+//! ```
+//!
+//! (P is the Schur complement of the part of the chain beyond the neighbour,
+//! so the first line is row j of H_FF gamma_F = rhs; the second uses
+//! lambda (gamma_{j-1} - u_j) = fp_j (fm_j - u_j).) The forward pivots
+//! e_j + lambda are the Thomas pivots, but formed from positive terms only:
+//! no cancellation for any lambda / w, and every mean is a convex
+//! combination of targets and bounds. For lambda = 0 and for constant g
+//! without active bounds the result is exactly gamma = g. Multipliers from
+//! the priors carry the rounding of the data; from differences of gamma it
+//! would be multiplied by lambda, and their signs would be noise for
+//! lambda >> w.
+//!
+//! One solve is O(n) (two interleaved dependency chains of one division
+//! each per knot). After a change of the working set only the priors from a
+//! changed knot to the next fixed knot (in each direction) are recomputed,
+//! as a change does not travel past a fixed knot; the stored values are
+//! those of a full pass bit for bit, so the result depends only on the final
+//! working set (a warm start that ends at the same set gives the same bits).
 
 use crate::config::{L2C_MAX_ABS_COORDINATE, L2C_MAX_TUBE_KNOTS};
 use crate::Real;
@@ -265,8 +287,8 @@ impl Signed<'_> {
         }
     }
 
-    /// mu_j = w_j (g_j - gamma_j) + lambda (gamma_{j-1} - gamma_j)
-    /// + lambda (gamma_{j+1} - gamma_j), i.e. -(H gamma + c)_j.
+    /// -(H gamma + c)_j, i.e. mu_j = w_j (g_j - gamma_j) +
+    /// lambda (gamma_{j-1} - gamma_j) + lambda (gamma_{j+1} - gamma_j).
     #[inline(always)]
     fn neg_gradient(&self, gamma: &[Real; CAP], j: usize) -> Real {
         let n = self.n.min(CAP);
@@ -281,21 +303,6 @@ impl Signed<'_> {
             mu += lam * (gamma.get(j + 1).copied().unwrap_or(x) - x);
         }
         mu
-    }
-
-    /// H_jj = w_j + lambda * (number of neighbours).
-    #[inline(always)]
-    fn diagonal(&self, j: usize) -> Real {
-        let n = self.n.min(CAP);
-        let lam = self.p.smoothing;
-        let mut h = self.p.weight[j];
-        if j > 0 {
-            h += lam;
-        }
-        if j + 1 < n {
-            h += lam;
-        }
-        h
     }
 }
 
@@ -350,7 +357,10 @@ struct Filters<'a> {
 impl Filters<'_> {
     /// The prior that knot j passes on to its neighbour, from the prior
     /// (p, m) it receives from the other side: (lambda, u_j) if fixed, else
-    /// with e = w_j + p, (e lambda / (e + lambda), g_j + (p / e) (m - g_j)).
+    /// with e = w_j + p, ((lambda e) / (e + lambda), g_j + (p / e) (m - g_j)).
+    /// (lambda e and e + lambda are formed side by side, so the precision
+    /// chain from knot to knot is two additions and one division long; with
+    /// the documented ranges lambda e cannot overflow.)
     #[inline(always)]
     fn propagate(&self, j: usize, p: Real, m: Real) -> (Real, Real) {
         let lam = self.q.p.smoothing;
@@ -359,7 +369,7 @@ impl Filters<'_> {
         } else {
             let g = self.q.g(j);
             let e = self.q.p.weight[j] + p;
-            (e * (lam / (e + lam)), g + (p / e) * (m - g))
+            ((lam * e) / (e + lam), g + (p / e) * (m - g))
         }
     }
 
@@ -374,21 +384,26 @@ impl Filters<'_> {
         let n = self.q.n.min(CAP);
         let mut forward_dirty = false;
         let mut backward_dirty = false;
-        for k in 0..n.saturating_sub(1) {
-            let j = k;
+        for k in 1..n {
+            // Forward from j = k - 1 into k, backward from i = n - k into
+            // i - 1. (The `min`s are no-ops that let an optimiser which does
+            // not unroll prove every index in bounds.)
+            let j = (k - 1).min(CAP - 1);
+            let to = k.min(CAP - 1);
             if self.active[j] & CHANGED != 0 || (forward_dirty && self.active[j] & FIXED == 0) {
                 let (p, m) = self.propagate(j, self.fp[j], self.fm[j]);
-                self.fp[j + 1] = p;
-                self.fm[j + 1] = m;
+                self.fp[to] = p;
+                self.fm[to] = m;
                 forward_dirty = true;
             } else {
                 forward_dirty = false;
             }
-            let i = n - 1 - k;
+            let i = (n - k).min(CAP - 1);
+            let to = i.saturating_sub(1);
             if self.active[i] & CHANGED != 0 || (backward_dirty && self.active[i] & FIXED == 0) {
                 let (p, m) = self.propagate(i, self.bp[i], self.bm[i]);
-                self.bp[i - 1] = p;
-                self.bm[i - 1] = m;
+                self.bp[to] = p;
+                self.bm[to] = m;
                 backward_dirty = true;
             } else {
                 backward_dirty = false;
@@ -397,6 +412,17 @@ impl Filters<'_> {
         for a in self.active.iter_mut() {
             *a &= FIXED;
         }
+    }
+
+    /// True when free knot j lies above its bound: [`Self::gamma`] > u_j,
+    /// decided without the division (N > (u_j - g_j) D for gamma_j = g_j +
+    /// N / D, D > 0).
+    #[inline(always)]
+    fn violates(&self, j: usize) -> bool {
+        let g = self.q.g(j);
+        let (pf, pb) = (self.fp[j], self.bp[j]);
+        let num = pf * (self.fm[j] - g) + pb * (self.bm[j] - g);
+        num > (self.q.u(j) - g) * (pf + self.q.p.weight[j] + pb)
     }
 
     /// gamma_j of a free knot: the mean of its left prior, its target and
@@ -424,7 +450,9 @@ pub const fn default_max_iterations(n: u32) -> u32 {
     n.saturating_mul(2).saturating_add(2)
 }
 
-/// Solves the tube QP of the module documentation for `side`.
+/// Solves the tube QP of the module documentation for `side`: gamma <=
+/// bound for [`BoundSide::Upper`], gamma >= bound for [`BoundSide::Lower`]
+/// (solved as the upper problem of -gamma; the caller does not negate).
 ///
 /// `warm_start`: an initial working set (nonzero = held at the bound), for
 /// example the previous cycle's or time step's `active`; it may be wrong
@@ -433,7 +461,7 @@ pub const fn default_max_iterations(n: u32) -> u32 {
 /// `max_iterations`: cap on tridiagonal solves, 0 for
 /// [`default_max_iterations`] (never reached).
 ///
-/// Allocation-free, panic-free and deterministic; about 1 KiB of stack.
+/// Allocation-free, panic-free and deterministic; about 2 KiB of stack.
 /// Writes `out` (see [`TubeSolution`]) and returns its status.
 pub fn solve_tube(
     problem: &TubeProblem,
@@ -461,14 +489,22 @@ pub fn solve_tube(
 
     // Initial working set: the warm start restricted to bounded knots, all
     // flagged CHANGED so that the first update is a full pass.
+    // (Entries from n on stay 0; the others are all written by the solve.)
     for j in 0..CAP {
         let fixed = j < n && q.u(j) < Real::INFINITY && warm_start.is_some_and(|w| w[j] != 0);
-        out.active[j] = if fixed { FIXED | CHANGED } else { CHANGED };
+        out.active[j] = if j >= n {
+            0
+        } else if fixed {
+            FIXED | CHANGED
+        } else {
+            CHANGED
+        };
         out.gamma[j] = 0.0;
         out.multiplier[j] = 0.0;
     }
     // No prior beyond the ends (weight 0; the mean is any finite value).
-    let (first, last) = (q.g(0), q.g(n - 1));
+    let end = n.saturating_sub(1); // n >= 1 (validated)
+    let (first, last) = (q.g(0), q.g(end));
     let mut f = Filters {
         q,
         active: &mut out.active,
@@ -478,7 +514,7 @@ pub fn solve_tube(
         bm: &mut out.multiplier,
     };
     f.fm[0] = first;
-    f.bm[n - 1] = last;
+    f.bm[end] = last;
     f.update();
 
     let mut iterations: u32 = 1;
@@ -488,40 +524,41 @@ pub fn solve_tube(
     let mut stale = false;
     let status = loop {
         let more = iterations < cap;
-        if !releasing {
-            // Phase 1: fix every free knot above its bound.
-            let mut violated = false;
-            for j in 0..n {
-                if f.active[j] == 0 && f.gamma(j) > f.q.u(j) {
+        // One pass: in phase 1 fix every free knot above its bound; note
+        // whether a fixed knot has a negative multiplier.
+        let mut violated = false;
+        let mut negative = false;
+        for j in 0..n {
+            let a = f.active[j];
+            if a == 0 {
+                if !releasing && f.violates(j) {
                     f.active[j] = FIXED | CHANGED;
                     violated = true;
                 }
+            } else if a == FIXED {
+                negative |= f.multiplier(j) < 0.0;
             }
-            if violated {
-                if !more {
-                    stale = true;
-                    break TubeStatus::IterationLimit;
-                }
-                f.update();
-                iterations += 1;
-                continue;
+        }
+        if violated {
+            if !more {
+                stale = true;
+                break TubeStatus::IterationLimit;
             }
+            f.update();
+            iterations += 1;
+            continue;
         }
         // Phase 2: release every fixed knot with a negative multiplier.
-        let mut negative = false;
-        for j in 0..n {
-            if f.active[j] != 0 && f.multiplier(j) < 0.0 {
-                negative = true;
-                if more {
-                    f.active[j] = CHANGED;
-                }
-            }
-        }
         if !negative {
             break TubeStatus::Solved;
         }
         if !more {
             break TubeStatus::IterationLimit;
+        }
+        for j in 0..n {
+            if f.active[j] == FIXED && f.multiplier(j) < 0.0 {
+                f.active[j] = CHANGED;
+            }
         }
         f.update();
         iterations += 1;
@@ -536,7 +573,8 @@ pub fn solve_tube(
         let (x, mu) = if f.active[j] & FIXED != 0 {
             (u, if stale { 0.0 } else { f.multiplier(j) })
         } else {
-            (f.gamma(j).min(u), 0.0)
+            let x = f.gamma(j);
+            (if x > u { u } else { x }, 0.0)
         };
         f.active[j] &= FIXED;
         f.fm[j] = x;
@@ -553,32 +591,52 @@ pub fn solve_tube(
         }
     }
 
-    // KKT check, multipliers and objective at the returned gamma.
+    // KKT check and objective at the returned gamma (still signed: the
+    // loop unsigns knot j after its last use, carrying it as `prev`).
     let lam = problem.smoothing;
     let mut residual: Real = 0.0;
     let mut fit: Real = 0.0;
     let mut smooth: Real = 0.0;
     let mut count: u32 = 0;
+    let mut prev: Real = 0.0;
     for j in 0..n {
         let x = out.gamma[j];
+        let next = if j + 1 < n {
+            // (`get`: in bounds, but not provably so at every opt-level.)
+            out.gamma.get(j + 1).copied().unwrap_or(x)
+        } else {
+            x
+        };
+        let w = problem.weight[j];
+        let d = x - q.g(j);
+        let mut h = w;
+        // -mu_j = w_j (gamma_j - g_j) + lambda (gamma_j - gamma_{j-1})
+        //       + lambda (gamma_j - gamma_{j+1}), as in `neg_gradient`.
+        let mut grad = w * d;
+        if j > 0 {
+            grad += lam * (x - prev);
+            h += lam;
+        }
+        if j + 1 < n {
+            let dx = next - x;
+            grad -= lam * dx;
+            smooth += dx * dx;
+            h += lam;
+        }
         // Dual infeasibility of fixed knots, stationarity error of free
-        // ones (gamma <= u holds exactly after the clamp above).
+        // ones (gamma <= u holds exactly after the clamp above), as lengths.
         let error = if out.active[j] != 0 {
             count += 1;
             -out.multiplier[j]
         } else {
-            q.neg_gradient(&out.gamma, j).abs()
+            grad.abs()
         };
-        residual = residual.max(error / q.diagonal(j));
-        let d = x - q.g(j);
-        fit += problem.weight[j] * d * d;
-        if j + 1 < n {
-            let dx = out.gamma.get(j + 1).copied().unwrap_or(x) - x;
-            smooth += dx * dx;
+        if error > residual * h {
+            residual = error / h;
         }
-    }
-    for j in 0..n {
-        out.gamma[j] *= s;
+        fit += w * d * d;
+        prev = x;
+        out.gamma[j] = s * x;
     }
     out.status = status;
     out.iterations = iterations;

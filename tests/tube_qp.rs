@@ -1,6 +1,8 @@
 //! Tube QP (src/tube_qp.rs): accuracy against clarabel on random
 //! tube-shaped instances, hand-derived cases, warm starts, the iteration
 //! limit, determinism, and robustness to arbitrary inputs.
+// Index loops mirror the per-knot formulas (as in the library).
+#![allow(clippy::needless_range_loop)]
 
 mod tube_support;
 
@@ -499,8 +501,7 @@ fn my_valid(p: &TubeProblem, side: BoundSide) -> bool {
         BoundSide::Upper => 1.0,
         BoundSide::Lower => -1.0,
     };
-    n >= 1
-        && n <= CAP
+    (1..=CAP).contains(&n)
         && (0.0..=L2C_TUBE_MAX_WEIGHT).contains(&p.smoothing)
         && (0..n).all(|j| {
             (L2C_TUBE_MIN_WEIGHT..=L2C_TUBE_MAX_WEIGHT).contains(&p.weight[j])

@@ -83,7 +83,14 @@ pub fn tracking_references(
                 _ => last_s,
             }
         };
-        *out = s.clamp(0.0, baseline.length);
+        // Manual clamp: f64::clamp asserts its bounds are ordered.
+        *out = if !(s >= 0.0) {
+            0.0
+        } else if s > baseline.length {
+            baseline.length
+        } else {
+            s
+        };
     }
     differentiate(s_ref, dt, v_ref);
     differentiate(v_ref, dt, a_ref);

@@ -135,11 +135,13 @@ pub fn fit_step_tubes(
         let problem = &mut scratch.problem;
         problem.n = knots as u32;
         problem.smoothing = mp.tube_smoothing;
-        for j in 0..L2C_MAX_TUBE_KNOTS {
-            problem.weight[j] = 1.0;
-            problem.target[j] = cap;
-            problem.bound[j] = scratch.bound[side][j];
-        }
+        let bounds = match scratch.bound.get(side) {
+            Some(b) => b,
+            None => continue,
+        };
+        problem.weight = [1.0; L2C_MAX_TUBE_KNOTS];
+        problem.target = [cap; L2C_MAX_TUBE_KNOTS];
+        problem.bound = *bounds;
         // Right tubes are fitted as distances to the right (upper bounds on
         // -n), so both sides share one formulation. Warm start from the same
         // tube one step earlier (neighbouring steps see nearly the same

@@ -21,9 +21,13 @@ use core::ptr::{addr_of, addr_of_mut, null, read_volatile};
 use cortex_m_rt::entry;
 use cortex_m_semihosting::debug::{self, EXIT_FAILURE, EXIT_SUCCESS};
 use lab2car::ffi::{
-    l2c_fit_baseline, l2c_params_default, l2c_params_validate, l2c_spline_eval, l2c_spline_project,
-    l2c_spline_to_cartesian, l2c_status_str, l2c_version,
+    l2c_extract_maneuver, l2c_fit_baseline, l2c_init, l2c_params_default, l2c_params_validate,
+    l2c_spline_eval, l2c_spline_project, l2c_spline_to_cartesian, l2c_status_str, l2c_version,
+    MapInput, PlanInput,
 };
+use lab2car::maneuver::{EgoState, Maneuver};
+use lab2car::obstacles::{HullStep, Obstacle, ObstacleSet};
+use lab2car::workspace::Workspace;
 use lab2car::{Baseline, FrenetPoint, Params, Sketch, SplinePoint, Status, Waypoint};
 
 #[cfg(not(feature = "diagnose"))]
@@ -75,6 +79,15 @@ static QUERY_N: f64 = -1.25;
 static STATUS_CODE: u32 = 105;
 #[cfg(feature = "canary")]
 static CANARY_INDEX: usize = 2;
+/// A 16 x 8 raster at 1 m around the arc, drivable except one cell.
+static MAP_CELLS: [u8; 128] = {
+    let mut c = [1u8; 128];
+    c[40] = 0;
+    c
+};
+static MAP_GEOMETRY: [f64; 3] = [1.0, -2.0, -4.0];
+/// One obstacle: a 1 m square hull moving along +x near the arc.
+static OBSTACLE_CORNERS: [[f64; 2]; 4] = [[8.0, 0.5], [9.0, 0.5], [9.0, 1.5], [8.0, 1.5]];
 
 fn vol<T: Copy>(r: &T) -> T {
     // SAFETY: `r` is a valid, aligned reference.
@@ -147,6 +160,55 @@ fn main() -> ! {
         ok &= !st.is_null() && read_volatile(st.cast::<u8>()) != 0;
         let v = l2c_version();
         ok &= !v.is_null() && read_volatile(v.cast::<u8>()) != 0;
+
+        // Workspace, whole input and maneuver: static storage (hundreds of KiB).
+        let ws: &'static mut Workspace = match cortex_m::singleton!(: Workspace = WS_ZERO) {
+            Some(w) => w,
+            None => fail(),
+        };
+        let input: &'static mut PlanInput = match cortex_m::singleton!(: PlanInput = INPUT_ZERO) {
+            Some(i) => i,
+            None => fail(),
+        };
+        let man: &'static mut Maneuver = match cortex_m::singleton!(: Maneuver = Maneuver::ZEROED) {
+            Some(m) => m,
+            None => fail(),
+        };
+        let wp: *mut Workspace = black_box(ws as *mut Workspace);
+        ok &= l2c_init(wp, black_box(pp as *const Params)) == Status::Ok;
+        input.ego = EgoState {
+            x: 0.0,
+            y: 0.0,
+            heading: heading,
+            v: 5.0,
+            a: 0.0,
+            steer: 0.0,
+        };
+        input.speed_limit = 10.0;
+        input.sketch = sketch;
+        input.obstacles.count = 1;
+        for (k, step) in input.obstacles.obstacles[0].steps.iter_mut().enumerate() {
+            step.count = 4;
+            for (dst, src) in step.points.iter_mut().zip(OBSTACLE_CORNERS.iter()) {
+                let [x, y] = vol(src);
+                *dst = [x + 0.5 * k as f64, y];
+            }
+        }
+        let [res, ox, oy] = vol(&MAP_GEOMETRY);
+        input.map = MapInput {
+            cells: black_box(MAP_CELLS.as_ptr()),
+            width: 16,
+            height: 8,
+            resolution: res,
+            origin_x: ox,
+            origin_y: oy,
+        };
+        let st = l2c_extract_maneuver(
+            wp,
+            black_box(input as *const PlanInput),
+            black_box(man as *mut Maneuver),
+        );
+        ok &= st == Status::Ok && man.valid == 1;
     }
 
     #[cfg(feature = "canary")]
@@ -161,6 +223,44 @@ fn main() -> ! {
     }
     fail()
 }
+
+const WS_ZERO: Workspace = Workspace {
+    magic: 0,
+    params: Params::DEFAULT,
+    baseline: Baseline::zeroed(),
+    maneuver: lab2car::maneuver::ManeuverScratch::ZEROED,
+};
+const INPUT_ZERO: PlanInput = PlanInput {
+    ego: EgoState {
+        x: 0.0,
+        y: 0.0,
+        heading: 0.0,
+        v: 0.0,
+        a: 0.0,
+        steer: 0.0,
+    },
+    speed_limit: 0.0,
+    sketch: Sketch {
+        count: 0,
+        has_timestamps: 0,
+        points: [Waypoint {
+            x: 0.0,
+            y: 0.0,
+            t: 0.0,
+        }; lab2car::config::L2C_MAX_WAYPOINTS],
+    },
+    obstacles: ObstacleSet::EMPTY,
+    map: MapInput {
+        cells: core::ptr::null(),
+        width: 0,
+        height: 0,
+        resolution: 0.0,
+        origin_x: 0.0,
+        origin_y: 0.0,
+    },
+};
+#[allow(dead_code)]
+const _UNUSED: (HullStep, Obstacle) = (HullStep::EMPTY, Obstacle::EMPTY);
 
 fn fail() -> ! {
     debug::exit(EXIT_FAILURE);
