@@ -267,6 +267,51 @@ typedef uint32_t l2c_status;
 #endif // __cplusplus
 
 /*
+ Lab2Car configurations (supplement "Ablations", Table II), each enabling
+ a superset of the components of the one before (except the last, which
+ is `StayAhead` without the tracking cost).
+ */
+enum l2c_configuration
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /*
+   Baseline fit only: no constraints, no tracking cost, speed limit.
+   */
+  L2C_CONFIG_BASELINE = 0,
+  /*
+   Plus longitudinal tracking costs at the waypoint projections.
+   */
+  L2C_CONFIG_TRACKING = 1,
+  /*
+   Plus lateral tubes from the drivable map; narrow tubes become longitudinal bounds.
+   */
+  L2C_CONFIG_MAP = 2,
+  /*
+   Plus obstacles: lateral within the lateral threshold, stay-behind
+   longitudinal bounds closer than the longitudinal threshold.
+   */
+  L2C_CONFIG_STAY_BEHIND = 3,
+  /*
+   Longitudinal bounds decided at the reference position at t (stay
+   behind or stay ahead); needs a trajectory sketch (timestamps).
+   */
+  L2C_CONFIG_STAY_AHEAD = 4,
+  /*
+   `StayAhead` without the tracking cost (Table II).
+   */
+  L2C_CONFIG_STAY_AHEAD_NO_TRACKING = 5,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum l2c_configuration l2c_configuration;
+#else
+typedef uint32_t l2c_configuration;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/*
  Outcome of [`solve_tube`].
  */
 enum l2c_tube_status
@@ -360,51 +405,6 @@ enum l2c_extension_direction
 typedef enum l2c_extension_direction l2c_extension_direction;
 #else
 typedef uint32_t l2c_extension_direction;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
-
-/*
- Lab2Car configurations (supplement "Ablations", Table II), each enabling
- a superset of the components of the one before (except the last, which
- is `StayAhead` without the tracking cost).
- */
-enum l2c_configuration
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : uint32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
-  /*
-   Baseline fit only: no constraints, no tracking cost, speed limit.
-   */
-  L2C_CONFIG_BASELINE = 0,
-  /*
-   Plus longitudinal tracking costs at the waypoint projections.
-   */
-  L2C_CONFIG_TRACKING = 1,
-  /*
-   Plus lateral tubes from the drivable map; narrow tubes become longitudinal bounds.
-   */
-  L2C_CONFIG_MAP = 2,
-  /*
-   Plus obstacles: lateral within the lateral threshold, stay-behind
-   longitudinal bounds closer than the longitudinal threshold.
-   */
-  L2C_CONFIG_STAY_BEHIND = 3,
-  /*
-   Longitudinal bounds decided at the reference position at t (stay
-   behind or stay ahead); needs a trajectory sketch (timestamps).
-   */
-  L2C_CONFIG_STAY_AHEAD = 4,
-  /*
-   `StayAhead` without the tracking cost (Table II).
-   */
-  L2C_CONFIG_STAY_AHEAD_NO_TRACKING = 5,
-};
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum l2c_configuration l2c_configuration;
-#else
-typedef uint32_t l2c_configuration;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -578,6 +578,10 @@ typedef struct {
    */
   l2c_maneuver_params maneuver;
 } l2c_params;
+/*
+ The default parameters (named constants above), usable in `const` contexts.
+ */
+#define l2c_params_DEFAULT (l2c_params){ .vehicle = (l2c_vehicle_params){ .front_length = DEFAULT_FRONT_LENGTH, .rear_length = DEFAULT_REAR_LENGTH, .width = DEFAULT_WIDTH, .wheelbase = DEFAULT_WHEELBASE }, .baseline = (l2c_baseline_params){ .dist_max = DEFAULT_DIST_MAX, .c_reg = DEFAULT_C_REG, .extension_behind = (DEFAULT_REAR_LENGTH + DEFAULT_EXTENSION_MARGIN), .merge_distance = DEFAULT_MERGE_DISTANCE, .projection_samples_per_unit = DEFAULT_PROJECTION_SAMPLES_PER_UNIT, .projection_iterations = DEFAULT_PROJECTION_ITERATIONS }, .maneuver = (l2c_maneuver_params){ .configuration = (uint32_t)l2c_configuration_StayAhead, .dt = DEFAULT_DT, .lateral_threshold = DEFAULT_LATERAL_THRESHOLD, .longitudinal_threshold = DEFAULT_LONGITUDINAL_THRESHOLD, .min_tube_width = DEFAULT_MIN_TUBE_WIDTH, .longitudinal_margin = DEFAULT_LONGITUDINAL_MARGIN, .tube_knot_spacing = DEFAULT_TUBE_KNOT_SPACING, .tube_smoothing = DEFAULT_TUBE_SMOOTHING, .soft_clearance = DEFAULT_SOFT_CLEARANCE, .ray_spacing = DEFAULT_RAY_SPACING, .hull_spacing = DEFAULT_HULL_SPACING, .tube_qp_max_iterations = DEFAULT_TUBE_QP_MAX_ITERATIONS } }
 
 /*
  What the fit did, for users and tests.
@@ -948,16 +952,16 @@ typedef struct {
   /*
    Knot weights w_j > 0.
    */
-  l2c_real weight[CAP];
+  l2c_real weight[L2C_MAX_TUBE_KNOTS];
   /*
    Targets g_j (for example the maximum tube half-width).
    */
-  l2c_real target[CAP];
+  l2c_real target[L2C_MAX_TUBE_KNOTS];
   /*
    Bounds: u_j for [`BoundSide::Upper`], l_j for [`BoundSide::Lower`];
    infinite means none.
    */
-  l2c_real bound[CAP];
+  l2c_real bound[L2C_MAX_TUBE_KNOTS];
 } l2c_tube_problem;
 
 /*
@@ -969,7 +973,9 @@ typedef struct {
    */
   l2c_tube_status status;
   /*
-   Number of tridiagonal solves performed (each one O(n)).
+   Number of solves: the first one, then one per working-set update
+   (fixing the violators, or a pair of release sweeps), each O(n) and
+   recomputing only what the update changed.
    */
   uint32_t iterations;
   /*
@@ -993,19 +999,19 @@ typedef struct {
   /*
    Tube offsets gamma_j.
    */
-  l2c_real gamma[CAP];
+  l2c_real gamma[L2C_MAX_TUBE_KNOTS];
   /*
    Bound multipliers mu_j >= 0 (0 for free knots): relaxing bound j by
    delta lowers f by about mu_j delta. For either side, the multiplier of
    the bound as written (f's Lagrangian is f + mu (gamma - u) for `Upper`,
    f - mu (gamma - l) for `Lower`).
    */
-  l2c_real multiplier[CAP];
+  l2c_real multiplier[L2C_MAX_TUBE_KNOTS];
   /*
    1 where knot j is held at its bound (the working set), else 0. Pass it
    as the next solve's warm start.
    */
-  uint8_t active[CAP];
+  uint8_t active[L2C_MAX_TUBE_KNOTS];
 } l2c_tube_solution;
 
 /*
@@ -1044,6 +1050,10 @@ typedef struct {
    Its solution.
    */
   l2c_tube_solution solution;
+  /*
+   Working set of each of the four tubes at the previous step (warm start).
+   */
+  uint8_t warm[4][L2C_MAX_TUBE_KNOTS];
 } l2c_maneuver_scratch;
 
 /*
@@ -1346,6 +1356,12 @@ typedef struct {
    tubes are signed (negative to the right). +-INFINITY when unconstrained.
    */
   l2c_real tubes[L2C_TIME_POINTS][4][L2C_MAX_TUBE_KNOTS];
+  /*
+   The per-knot bounds the hard tubes were fitted to `[k][side][j]`
+   (side 0 left: n <= bound; side 1 right: n >= bound, signed): the
+   lateral threshold, the map and the obstacle samples, before the QP.
+   */
+  l2c_real tube_bound[L2C_TIME_POINTS][2][L2C_MAX_TUBE_KNOTS];
   /*
    Source code of the hard tube bound at each knot `[k][side][j]`, side 0 left, 1 right.
    */

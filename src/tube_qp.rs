@@ -58,11 +58,17 @@
 //!    optimum is (10/3, 0).)
 //! 2. *Release negative multipliers* (Chandrasekaran's algorithm for
 //!    Z-matrix LCPs, in the slack z = u - gamma >= 0). From a feasible
-//!    gamma(A), let R = {j in A: mu_j < 0} and A' = A - R. On the new free
-//!    set F' = F + R, H_F'F' (gamma(A') - gamma(A))_F' equals mu(A)
-//!    restricted to F' (0 on F, mu_R < 0 on R), so gamma decreases on F':
-//!    released knots move below their bounds and free knots stay feasible.
-//!    Every iterate is feasible and the objective never increases.
+//!    gamma(A), let R be a non-empty subset of {j in A: mu_j < 0} and
+//!    A' = A - R. On the new free set F' = F + R,
+//!    H_F'F' (gamma(A') - gamma(A))_F' equals mu(A) restricted to F' (0 on
+//!    F, mu_R < 0 on R), so gamma decreases on F': released knots move below
+//!    their bounds and free knots stay feasible. Every iterate is feasible
+//!    and the objective never increases. Releasing one knot can turn its
+//!    fixed neighbour's multiplier negative (a cascade along a fixed run);
+//!    so each step releases single knots in a sweep to the right and then
+//!    one to the left, each with its multiplier for the current working set
+//!    (see `Filters::release_sweeps`): a cascade completes within one step
+//!    instead of taking one step per knot.
 //!
 //! Phase 1 runs while there are violators (rounding can leave a violation of
 //! a few ulps, which is fixed too); phase 2 then never fixes again (a
@@ -75,8 +81,9 @@
 //! to the rounding of the last linear solve. From an empty working set the
 //! first solve is the unconstrained minimiser gamma^0 >= gamma* (H (gamma* -
 //! gamma^0) = -mu* <= 0), so phase 1 fixes a superset of the optimal active
-//! set and phase 2 only trims it; typical tube problems take 3 to 5 solves,
-//! a correct warm start exactly 1.
+//! set and phase 2 only trims it. Typical tube problems take 2 or 3 solves
+//! (at most 4 in the tests, against 65 for a ridge-shaped bound with
+//! whole-set releases), a correct warm start exactly 1.
 //!
 //! # Linear solves
 //!
@@ -190,12 +197,12 @@ pub struct TubeProblem {
     /// First-difference smoothing lambda >= 0 (the supplement's R).
     pub smoothing: Real,
     /// Knot weights w_j > 0.
-    pub weight: [Real; CAP],
+    pub weight: [Real; L2C_MAX_TUBE_KNOTS],
     /// Targets g_j (for example the maximum tube half-width).
-    pub target: [Real; CAP],
+    pub target: [Real; L2C_MAX_TUBE_KNOTS],
     /// Bounds: u_j for [`BoundSide::Upper`], l_j for [`BoundSide::Lower`];
     /// infinite means none.
-    pub bound: [Real; CAP],
+    pub bound: [Real; L2C_MAX_TUBE_KNOTS],
 }
 
 impl TubeProblem {
@@ -217,7 +224,9 @@ impl TubeProblem {
 pub struct TubeSolution {
     /// Outcome (also the return value of [`solve_tube`]).
     pub status: TubeStatus,
-    /// Number of tridiagonal solves performed (each one O(n)).
+    /// Number of solves: the first one, then one per working-set update
+    /// (fixing the violators, or a pair of release sweeps), each O(n) and
+    /// recomputing only what the update changed.
     pub iterations: u32,
     /// Number of knots in the final working set (held at their bound).
     pub active_count: u32,
@@ -232,15 +241,15 @@ pub struct TubeSolution {
     /// (active knots sit exactly at their bound) hold by construction.
     pub kkt_residual: Real,
     /// Tube offsets gamma_j.
-    pub gamma: [Real; CAP],
+    pub gamma: [Real; L2C_MAX_TUBE_KNOTS],
     /// Bound multipliers mu_j >= 0 (0 for free knots): relaxing bound j by
     /// delta lowers f by about mu_j delta. For either side, the multiplier of
     /// the bound as written (f's Lagrangian is f + mu (gamma - u) for `Upper`,
     /// f - mu (gamma - l) for `Lower`).
-    pub multiplier: [Real; CAP],
+    pub multiplier: [Real; L2C_MAX_TUBE_KNOTS],
     /// 1 where knot j is held at its bound (the working set), else 0. Pass it
     /// as the next solve's warm start.
-    pub active: [u8; CAP],
+    pub active: [u8; L2C_MAX_TUBE_KNOTS],
 }
 
 impl TubeSolution {
@@ -331,9 +340,15 @@ fn valid(p: &TubeProblem, s: Real) -> bool {
 
 /// Bit of a working-set flag: the knot is held at its bound.
 const FIXED: u8 = 1;
-/// Bit of a working-set flag: the knot was fixed or released since the last
-/// [`Filters::update`] (which clears it).
-const CHANGED: u8 = 2;
+/// Bit of a working-set flag: the prior that the knot passes to the right
+/// changed (it was fixed or released) since the last [`Filters::update`],
+/// which clears it.
+const CHANGED_F: u8 = 2;
+/// Bit of a working-set flag: as [`CHANGED_F`], for the prior passed to the
+/// left.
+const CHANGED_B: u8 = 4;
+/// Both change bits.
+const CHANGED: u8 = CHANGED_F | CHANGED_B;
 
 /// The forward and backward filters of the module documentation for the
 /// current working set, stored as the priors each knot receives: from the
@@ -373,13 +388,14 @@ impl Filters<'_> {
         }
     }
 
-    /// Recomputes the priors that changed with the knots flagged CHANGED
-    /// (all of them for a fresh start) and clears the flags. The prior into
-    /// knot j + 1 changes iff knot j changed or is free and its own prior
-    /// changed, so a change travels to the next fixed knot and no further.
-    /// Each stored prior is a fixed function of the working set and the data,
-    /// so the values are those of a full pass, bit for bit. Forward and
-    /// backward passes run in one loop: two independent dependency chains.
+    /// Recomputes the priors that changed with the knots flagged CHANGED_F
+    /// (forward) and CHANGED_B (backward), all of them for a fresh start,
+    /// and clears the flags. The prior into knot j + 1 changes iff knot j
+    /// changed or is free and its own prior changed, so a change travels to
+    /// the next fixed knot and no further. Each stored prior is a fixed
+    /// function of the working set and the data, so the values are those of
+    /// a full pass, bit for bit. Forward and backward passes run in one
+    /// loop: two independent dependency chains.
     fn update(&mut self) {
         let n = self.q.n.min(CAP);
         let mut forward_dirty = false;
@@ -390,7 +406,7 @@ impl Filters<'_> {
             // not unroll prove every index in bounds.)
             let j = (k - 1).min(CAP - 1);
             let to = k.min(CAP - 1);
-            if self.active[j] & CHANGED != 0 || (forward_dirty && self.active[j] & FIXED == 0) {
+            if self.active[j] & CHANGED_F != 0 || (forward_dirty && self.active[j] & FIXED == 0) {
                 let (p, m) = self.propagate(j, self.fp[j], self.fm[j]);
                 self.fp[to] = p;
                 self.fm[to] = m;
@@ -400,7 +416,7 @@ impl Filters<'_> {
             }
             let i = (n - k).min(CAP - 1);
             let to = i.saturating_sub(1);
-            if self.active[i] & CHANGED != 0 || (backward_dirty && self.active[i] & FIXED == 0) {
+            if self.active[i] & CHANGED_B != 0 || (backward_dirty && self.active[i] & FIXED == 0) {
                 let (p, m) = self.propagate(i, self.bp[i], self.bm[i]);
                 self.bp[to] = p;
                 self.bm[to] = m;
@@ -412,6 +428,79 @@ impl Filters<'_> {
         for a in self.active.iter_mut() {
             *a &= FIXED;
         }
+    }
+
+    /// One phase-2 step: releases fixed knots with negative multipliers, one
+    /// at a time, in a sweep to the right and then one to the left, and
+    /// leaves every prior consistent with the new working set.
+    ///
+    /// Sweeping to the right, the forward prior into knot j is carried
+    /// (recomputed past every release, up to the next fixed knot) and the
+    /// backward prior into j is still exact, as nothing right of j has
+    /// changed yet; so mu_j is that of the current working set, and each
+    /// release is a single-knot step of phase 2 (Chandrasekaran): monotone
+    /// and feasible. A release cascade (the next fixed knot's multiplier
+    /// turning negative once its neighbour is free) thus completes within
+    /// one sweep; the sweep to the left does the same for cascades the other
+    /// way, with the roles of the priors exchanged, and the forward priors
+    /// right of its releases are recomputed afterwards. A knot whose
+    /// multiplier was negative at the start is released by the first sweep
+    /// at the latest: until the first release its priors are bit for bit
+    /// unchanged.
+    fn release_sweeps(&mut self) {
+        let n = self.q.n.min(CAP);
+        let mut dirty = false;
+        for j in 0..n {
+            let j = j.min(CAP - 1); // no-op, as in `update`
+            if self.active[j] & FIXED != 0 {
+                if self.multiplier(j) < 0.0 {
+                    // Free now: its prior to the left changes as well.
+                    self.active[j] = CHANGED_B;
+                } else {
+                    // Passes on (lambda, u_j), as stored.
+                    dirty = false;
+                    continue;
+                }
+                dirty = true;
+            }
+            if dirty && j + 1 < n {
+                let (p, m) = self.propagate(j, self.fp[j], self.fm[j]);
+                // (`get_mut`: in bounds, but not provably so at every
+                // opt-level.)
+                if let (Some(fp), Some(fm)) = (self.fp.get_mut(j + 1), self.fm.get_mut(j + 1)) {
+                    *fp = p;
+                    *fm = m;
+                }
+            }
+        }
+        dirty = false;
+        for i in (0..n).rev() {
+            let i = i.min(CAP - 1); // no-op, as in `update`
+            let a = self.active[i];
+            if a & FIXED != 0 {
+                if self.multiplier(i) < 0.0 {
+                    self.active[i] = CHANGED_F;
+                } else {
+                    dirty = false;
+                    continue;
+                }
+                dirty = true;
+            } else if a & CHANGED_B != 0 {
+                dirty = true;
+            }
+            if dirty && i > 0 {
+                let to = (i - 1).min(CAP - 1);
+                let (p, m) = self.propagate(i, self.bp[i], self.bm[i]);
+                self.bp[to] = p;
+                self.bm[to] = m;
+            }
+        }
+        // The backward priors are current; the forward ones are stale right
+        // of the releases of the second sweep (flagged CHANGED_F).
+        for a in self.active.iter_mut() {
+            *a &= FIXED | CHANGED_F;
+        }
+        self.update();
     }
 
     /// True when free knot j lies above its bound: [`Self::gamma`] > u_j,
@@ -458,8 +547,9 @@ pub const fn default_max_iterations(n: u32) -> u32 {
 /// example the previous cycle's or time step's `active`; it may be wrong
 /// (wrong entries cost iterations, never correctness); entries of unbounded
 /// knots are ignored. `None` starts from the unconstrained minimiser.
-/// `max_iterations`: cap on tridiagonal solves, 0 for
-/// [`default_max_iterations`] (never reached).
+/// `max_iterations`: cap on the solves counted in
+/// [`TubeSolution::iterations`], 0 for [`default_max_iterations`] (never
+/// reached).
 ///
 /// Allocation-free, panic-free and deterministic; about 2 KiB of stack.
 /// Writes `out` (see [`TubeSolution`]) and returns its status.
@@ -548,19 +638,14 @@ pub fn solve_tube(
             iterations += 1;
             continue;
         }
-        // Phase 2: release every fixed knot with a negative multiplier.
+        // Phase 2: release fixed knots with negative multipliers.
         if !negative {
             break TubeStatus::Solved;
         }
         if !more {
             break TubeStatus::IterationLimit;
         }
-        for j in 0..n {
-            if f.active[j] == FIXED && f.multiplier(j) < 0.0 {
-                f.active[j] = CHANGED;
-            }
-        }
-        f.update();
+        f.release_sweeps();
         iterations += 1;
         releasing = true;
     };

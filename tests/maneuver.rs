@@ -538,3 +538,101 @@ fn no_fitted_tube_enters_an_obstacle_or_a_blocked_cell() {
         "the scenes must contain laterally constraining obstacles"
     );
 }
+
+#[path = "tube_support/mod.rs"]
+mod tube_support;
+
+/// The tube QPs that the extraction solves on random scenes agree with the
+/// reference solver (clarabel): objective within 1e-6 relative, bound
+/// violation within 1e-7.
+#[test]
+fn pipeline_tube_qps_agree_with_clarabel() {
+    use lab2car::tube_qp::{BoundSide, TubeProblem};
+    let mut rng = Lcg(777);
+    let (mut instances, mut with_active) = (0usize, 0usize);
+    let (mut worst_obj, mut worst_viol): (f64, f64) = (0.0, 0.0);
+    for _ in 0..20 {
+        let sk = random_sketch(&mut rng, 25, (2.0, 3.0), 0.08);
+        let heading0 = (sk.points[1].y - sk.points[0].y).atan2(sk.points[1].x - sk.points[0].x);
+        let mut sc = scene(&sk, Configuration::StayAhead);
+        sc.ego = EgoState {
+            x: sk.points[0].x,
+            y: sk.points[0].y,
+            heading: heading0,
+            v: 5.0,
+            ..Default::default()
+        };
+        assert!(fit_baseline(&mut sc.baseline, &sc.params, &sk, Some(heading0)).is_success());
+        for _ in 0..10 {
+            let k0 = (rng.uniform() * 24.0) as usize;
+            let p = sk.points[k0];
+            let (ox, oy) = (p.x + rng.range(-6.0, 6.0), p.y + rng.range(-6.0, 6.0));
+            let (vx, vy, hd) = (
+                rng.range(-3.0, 3.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-3.0, 3.0),
+            );
+            let (l, w) = (rng.range(0.5, 5.0), rng.range(0.5, 2.0));
+            add_obstacle(&mut sc, |k| {
+                Some(rect(
+                    ox + vx * 0.2 * k as f64,
+                    oy + vy * 0.2 * k as f64,
+                    hd,
+                    l,
+                    w,
+                ))
+            });
+        }
+        let (st, m) = run(&sc);
+        assert_eq!(st, Status::Ok);
+        let n = m.knot_count as usize;
+        for k in 0..L2C_TIME_POINTS {
+            for side in 0..2 {
+                let sign = if side == 0 { 1.0 } else { -1.0 };
+                let mut prob = TubeProblem::new(n as u32, BoundSide::Upper);
+                prob.smoothing = sc.params.maneuver.tube_smoothing;
+                for j in 0..n {
+                    prob.target[j] = sc.params.maneuver.lateral_threshold;
+                    prob.bound[j] = sign * m.tube_bound[k][side][j];
+                }
+                let ours: Vec<f64> = (0..n)
+                    .map(|j| {
+                        sign * m.tubes[k][if side == 0 {
+                            L2C_TUBE_LEFT_HARD
+                        } else {
+                            L2C_TUBE_RIGHT_HARD
+                        }][j]
+                    })
+                    .collect();
+                let reference = tube_support::clarabel_solve(&prob, BoundSide::Upper);
+                assert!(matches!(
+                    reference.status,
+                    clarabel::solver::SolverStatus::Solved
+                ));
+                let f_ours = tube_support::objective(&prob, &ours);
+                let f_ref = tube_support::objective(&prob, &reference.x);
+                let rel = (f_ours - f_ref).abs() / f_ref.abs().max(1.0);
+                let viol = tube_support::violation(&prob, BoundSide::Upper, &ours);
+                worst_obj = worst_obj.max(rel);
+                worst_viol = worst_viol.max(viol);
+                assert!(rel <= 1e-6, "k={k} side={side}: {f_ours} vs {f_ref}");
+                assert!(viol <= 1e-7);
+                // Active: some bound below the cap binds the reference solution.
+                if (0..n).any(|j| {
+                    prob.bound[j] < prob.target[j] - 1e-9 && reference.x[j] >= prob.bound[j] - 1e-6
+                }) {
+                    with_active += 1;
+                }
+                instances += 1;
+            }
+        }
+    }
+    println!(
+        "{instances} pipeline tube QPs, {with_active} with active bounds; worst objective rel. error {worst_obj:e}, worst violation {worst_viol:e}"
+    );
+    assert!(instances >= 1000);
+    assert!(
+        with_active * 10 >= instances * 3,
+        "at least 30 % with active constraints"
+    );
+}

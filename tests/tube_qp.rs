@@ -592,3 +592,60 @@ proptest! {
         prop_assert!(out.kkt_residual <= 1e-6 * 1e8, "kkt {}", out.kkt_residual);
     }
 }
+
+#[test]
+fn release_cascades_stay_within_the_proven_bound() {
+    // A ridge-shaped bound under a higher target: fixing the violators of
+    // the unconstrained minimiser holds every knot; with strong smoothing
+    // the releases then spread from the crest one knot or so per solve.
+    let mut worst = 0;
+    for lam in [1.0, 50.0, 1e4] {
+        for slope in [0.01, 0.05, 0.2] {
+            let mut p = TubeProblem::new(128, BoundSide::Upper);
+            p.smoothing = lam;
+            p.target = [4.0; CAP];
+            for j in 0..CAP {
+                p.bound[j] = 3.9 - slope * (j as f64 - 63.5).abs();
+            }
+            let sol = solve(&p, BoundSide::Upper, None, 0);
+            assert_eq!(sol.status, TubeStatus::Solved);
+            assert!(sol.iterations <= 2 * 128 + 1);
+            assert!(kkt_length(&p, BoundSide::Upper, &sol) <= 1e-12);
+            // (lambda = 1, slope 0.2 is degenerate: the crest knots have
+            // mu = 0.2 - lambda * slope = 0 exactly. Clarabel's interior
+            // point converges there like the square root of its gap, to
+            // ~2e-5; its objective agrees and is never below ours.)
+            let reference = clarabel_solve(&p, BoundSide::Upper);
+            let dx = (0..128)
+                .map(|j| (sol.gamma[j] - reference.x[j]).abs())
+                .fold(0.0, f64::max);
+            assert!(dx <= 1e-4, "lambda {lam}, slope {slope}: {dx}");
+            let f_ref = objective(&p, &reference.x);
+            assert!((sol.objective - f_ref).abs() <= 1e-9 * f_ref.max(1.0));
+            assert!(sol.objective <= f_ref + 1e-12 * f_ref.max(1.0));
+            // The warm start from the answer needs one solve.
+            let warm = solve(&p, BoundSide::Upper, Some(&sol.active), 0);
+            assert_eq!(warm.iterations, 1);
+            assert_eq!(warm.gamma, sol.gamma);
+            worst = worst.max(sol.iterations);
+        }
+    }
+    println!("ridge bounds: at most {worst} solves (bound 2 n_b + 1 = 257)");
+}
+
+#[test]
+fn single_knot() {
+    let mut p = TubeProblem::new(1, BoundSide::Lower);
+    p.smoothing = 3.0;
+    p.weight[0] = 2.0;
+    p.target[0] = -4.0;
+    p.bound[0] = -1.5;
+    let sol = solve(&p, BoundSide::Lower, None, 0);
+    assert_eq!(sol.status, TubeStatus::Solved);
+    assert_eq!(sol.gamma[0], -1.5);
+    assert_eq!(sol.multiplier[0], 2.0 * 2.5);
+    assert_eq!(sol.objective, 0.5 * 2.0 * 2.5 * 2.5);
+    p.bound[0] = -5.0;
+    let sol = solve(&p, BoundSide::Lower, None, 0);
+    assert_eq!((sol.gamma[0], sol.active_count), (-4.0, 0));
+}

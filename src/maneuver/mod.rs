@@ -158,6 +158,10 @@ pub struct Maneuver {
     /// hard, left soft and right soft boundary (`TUBE_*` indices). Right
     /// tubes are signed (negative to the right). +-INFINITY when unconstrained.
     pub tubes: [[[Real; L2C_MAX_TUBE_KNOTS]; 4]; L2C_TIME_POINTS],
+    /// The per-knot bounds the hard tubes were fitted to `[k][side][j]`
+    /// (side 0 left: n <= bound; side 1 right: n >= bound, signed): the
+    /// lateral threshold, the map and the obstacle samples, before the QP.
+    pub tube_bound: [[[Real; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],
     /// Source code of the hard tube bound at each knot `[k][side][j]`, side 0 left, 1 right.
     pub tube_source: [[[u32; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],
     /// Counters.
@@ -230,6 +234,7 @@ impl Maneuver {
         knot_count: 0,
         knot_spacing: 0.0,
         tubes: [[[0.0; L2C_MAX_TUBE_KNOTS]; 4]; L2C_TIME_POINTS],
+        tube_bound: [[[0.0; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],
         tube_source: [[[0; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],
         stats: ManeuverStats {
             rejected_far: 0,

@@ -106,11 +106,14 @@ pub fn fit_step_tubes(
     out: &mut Maneuver,
 ) {
     let mp = &params.maneuver;
-    let (tubes, sources) = match (out.tubes.get_mut(k), out.tube_source.get_mut(k)) {
-        (Some(t), Some(s)) => (t, s),
-        _ => return,
-    };
+    if out.tubes.get(k).is_none() || out.tube_source.get(k).is_none() {
+        return;
+    }
     if !constrained {
+        let (tubes, sources) = match (out.tubes.get_mut(k), out.tube_source.get_mut(k)) {
+            (Some(t), Some(s)) => (t, s),
+            _ => return,
+        };
         for (t, tube) in tubes.iter_mut().enumerate() {
             let v = if t == L2C_TUBE_LEFT_HARD || t == L2C_TUBE_LEFT_SOFT {
                 Real::INFINITY
@@ -122,7 +125,15 @@ pub fn fit_step_tubes(
         *sources = [[L2C_SOURCE_NONE; L2C_MAX_TUBE_KNOTS]; 2];
         return;
     }
-    *sources = scratch.source;
+    if let Some(sources) = out.tube_source.get_mut(k) {
+        *sources = scratch.source;
+    }
+    if let Some(b) = out.tube_bound.get_mut(k) {
+        b[0] = scratch.bound[0];
+        for (dst, &d) in b[1].iter_mut().zip(scratch.bound[1].iter()) {
+            *dst = -d;
+        }
+    }
     let cap = mp.lateral_threshold;
     // The hard tubes are fitted; the soft tubes keep `soft_clearance` inside
     // them (never crossing: where the hard tube is narrower than twice the
@@ -161,7 +172,7 @@ pub fn fit_step_tubes(
         if status != TubeStatus::Solved {
             out.stats.tube_qp_failures += 1;
         }
-        if let Some(row) = tubes.get_mut(tube) {
+        if let Some(row) = out.tubes.get_mut(k).and_then(|t| t.get_mut(tube)) {
             for j in 0..L2C_MAX_TUBE_KNOTS {
                 row[j] = if j < knots {
                     sign * scratch.solution.gamma[j]
@@ -172,6 +183,10 @@ pub fn fit_step_tubes(
         }
     }
     let clearance = mp.soft_clearance;
+    let tubes = match out.tubes.get_mut(k) {
+        Some(t) => t,
+        None => return,
+    };
     for j in 0..L2C_MAX_TUBE_KNOTS {
         let (l, r) = (tubes[L2C_TUBE_LEFT_HARD][j], tubes[L2C_TUBE_RIGHT_HARD][j]);
         let mid = 0.5 * (l + r);
