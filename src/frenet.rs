@@ -302,6 +302,30 @@ impl Baseline {
         }
     }
 
+    /// Projection warm-started from a nearby point already projected:
+    /// (x0, y0) at progress p0. The start is moved by the displacement's
+    /// component along the tangent at p0 (one linear step, any distance)
+    /// before the circle steps, so that a start metres away still converges
+    /// (the circle steps themselves are limited to two sample spacings each).
+    pub fn project_near(
+        &self,
+        qx: Real,
+        qy: Real,
+        from: (Real, Real, Real),
+        iterations: u32,
+    ) -> FrenetPoint {
+        let (x0, y0, p0) = from;
+        let (sx, sy, u) = self.segment_at(p0);
+        let (dx, dy) = (slope(sx, u), slope(sy, u));
+        let speed2 = dx * dx + dy * dy;
+        let guess = if speed2 > 0.0 {
+            p0 + ((qx - x0) * dx + (qy - y0) * dy) / speed2
+        } else {
+            p0
+        };
+        self.refine(qx, qy, guess, iterations)
+    }
+
     /// Spline space to Cartesian: the point at arc length s [m] (clamped to
     /// [0, length]) offset by n [m] along the left normal.
     pub fn to_cartesian(&self, s: Real, n: Real) -> (Real, Real) {

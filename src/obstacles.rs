@@ -18,6 +18,10 @@ use crate::Real;
 /// hull whose perimeter needs more at `hull_spacing` is sampled more coarsely.
 pub const L2C_MAX_OBSTACLE_SAMPLES: usize = 256;
 
+/// Largest distance [m] from an already projected point at which a hull
+/// vertex is projected warm (`Baseline::project_near`) instead of cold.
+pub const WARM_START_RADIUS: Real = 5.0;
+
 /// Kind of a dynamic obstacle, as a `uint32_t` in the input.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -139,6 +143,8 @@ pub struct ObstacleSamples {
     pub min_abs_n: Real,
     /// Progress of the first sample (warm start for the next step).
     pub first_p: Real,
+    /// Map-frame position of the first sample [m] (x, y), with `first_p`.
+    pub first_xy: [Real; 2],
     /// 1 when some sample's closest point was clamped to an end of the baseline.
     pub clamped: u32,
 }
@@ -151,6 +157,7 @@ impl ObstacleSamples {
         n: [0.0; L2C_MAX_OBSTACLE_SAMPLES],
         min_abs_n: Real::INFINITY,
         first_p: 0.0,
+        first_xy: [0.0; 2],
         clamped: 0,
     };
 
@@ -183,25 +190,70 @@ pub fn distance_lower_bound(baseline: &Baseline, x: Real, y: Real) -> Real {
     best - 0.5
 }
 
+/// Whether hull edge (a, b) can be the part of the hull nearest to the
+/// baseline, judged in spline space from the projected vertices: when the
+/// whole hull lies on one side, only the chain facing the baseline (for the
+/// left side the lower chain in (s, n), every other vertex on or above the
+/// edge's line; for the right side the upper chain) can bound a tube more
+/// tightly than its own vertices. A hull with vertices on both sides, and
+/// hulls of fewer than three points, count every edge.
+fn faces_baseline(vs: &[Real], vn: &[Real], m: usize, a: usize, b: usize) -> bool {
+    if m < 3 {
+        return true;
+    }
+    let (sa, na, sb, nb) = match (vs.get(a), vn.get(a), vs.get(b), vn.get(b)) {
+        (Some(&sa), Some(&na), Some(&sb), Some(&nb)) => (sa, na, sb, nb),
+        _ => return true,
+    };
+    let left = na > 0.0;
+    if vn.iter().take(m).any(|&n| (n > 0.0) != left) {
+        return true;
+    }
+    let (ds, dn) = (sb - sa, nb - na);
+    let len = libm::sqrt(ds * ds + dn * dn);
+    if !(len > 0.0) {
+        return true;
+    }
+    // Signed distance of every other vertex from the edge's line, positive
+    // away from the baseline (up for the left side, down for the right).
+    let sign = if ds >= 0.0 { 1.0 } else { -1.0 };
+    let side = if left { 1.0 } else { -1.0 };
+    let tol = 1e-9 * (1.0 + len);
+    for (i, (&s, &n)) in vs.iter().zip(vn.iter()).enumerate().take(m) {
+        if i == a || i == b {
+            continue;
+        }
+        let cross = (ds * (n - na) - dn * (s - sa)) / len;
+        if sign * side * cross < -tol {
+            return false;
+        }
+    }
+    // A nearly vertical edge (along n) is never nearer than its lower vertex.
+    ds.abs() > 1e-9
+}
+
 /// Projects one hull into spline space (Sec. III-B).
 ///
 /// The vertices are projected first, each warm-started from the previous
-/// one (the first from `warm_p`, e.g. the same obstacle one step earlier, or
-/// cold when `None`). Then each edge that can constrain a tube is densified
+/// one (the first from `warm` = (x, y, p) of an earlier projection, e.g. the
+/// same obstacle's first vertex one step earlier, or cold when `None`), see
+/// `Baseline::project_near`. Then each edge that can constrain a tube is densified
 /// to at most `hull_spacing` (closed polygon; one point is a point, two a
 /// segment). An edge whose two vertices lie on the same side beyond
 /// `lateral_threshold`, or both on the same side within
 /// `longitudinal_threshold`, is not densified: its interior then lies beyond
 /// the threshold, or inside the longitudinal band whose bound only the
-/// vertices decide (the extreme s of a segment are at its ends). Interior
-/// points are warm-started from their neighbour, one circle step each.
+/// vertices decide (the extreme s of a segment are at its ends); nor is an
+/// edge on the side of the hull that faces away from the baseline (see
+/// `faces_baseline`). Interior points are warm-started from their
+/// neighbour, one circle step each.
 /// Returns `false` (and no samples) when the hull is absent.
 pub fn project_hull(
     baseline: &Baseline,
     hull: &HullStep,
     hull_spacing: Real,
     thresholds: (Real, Real),
-    warm_p: Option<Real>,
+    warm: Option<(Real, Real, Real)>,
     out: &mut ObstacleSamples,
 ) -> bool {
     let (longitudinal, lateral) = thresholds;
@@ -229,21 +281,30 @@ pub fn project_hull(
     };
     // 1. Vertices.
     let mut vp = [0.0; L2C_MAX_HULL_POINTS];
+    let mut vs = [0.0; L2C_MAX_HULL_POINTS];
     let mut vn = [0.0; L2C_MAX_HULL_POINTS];
-    let mut p = warm_p;
+    let mut from = warm;
     for (i, pt) in pts.iter().enumerate() {
-        let f = match p {
-            Some(p0) => baseline.refine(pt[0], pt[1], p0, iterations),
+        // Warm only from a point near enough for the tangent step and the
+        // circle steps to converge; otherwise the exact sampled argmin.
+        let near = from.filter(|w| {
+            let (dx, dy) = (pt[0] - w.0, pt[1] - w.1);
+            dx * dx + dy * dy <= WARM_START_RADIUS * WARM_START_RADIUS
+        });
+        let f = match near {
+            Some(w) => baseline.project_near(pt[0], pt[1], w, iterations),
             None => baseline.project(pt[0], pt[1], iterations),
         };
         if i == 0 {
             out.first_p = f.p;
+            out.first_xy = *pt;
         }
-        if let (Some(a), Some(b)) = (vp.get_mut(i), vn.get_mut(i)) {
+        if let (Some(a), Some(b), Some(c)) = (vp.get_mut(i), vn.get_mut(i), vs.get_mut(i)) {
             *a = f.p;
             *b = f.n;
+            *c = f.s;
         }
-        p = Some(f.p);
+        from = Some((pt[0], pt[1], f.p));
         record(f, out);
     }
     // 2. Interior points of the edges that need them.
@@ -270,6 +331,9 @@ pub fn project_hull(
         let beyond = same_side && na.abs() > lateral && nb.abs() > lateral;
         let inside_band = same_side && na.abs() < longitudinal && nb.abs() < longitudinal;
         if beyond || inside_band {
+            continue;
+        }
+        if !faces_baseline(&vs, &vn, m, e, j) {
             continue;
         }
         let len = libm::sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]));

@@ -636,3 +636,66 @@ fn pipeline_tube_qps_agree_with_clarabel() {
         "at least 30 % with active constraints"
     );
 }
+
+/// Warm-started hull projections (vertices from their neighbour metres
+/// away, densified points from theirs) agree with cold projections, which
+/// `tests/projection.rs` checks against a golden-section reference.
+#[test]
+fn warm_started_hull_samples_match_cold_projections() {
+    use lab2car::obstacles::{project_hull, ObstacleSamples};
+    let mut rng = Lcg(99);
+    let mut samples = Box::new(ObstacleSamples::EMPTY);
+    let (mut worst_s, mut worst_n, mut count) = (0.0f64, 0.0f64, 0usize);
+    for _ in 0..40 {
+        let sk = random_sketch(&mut rng, 30, (1.5, 3.0), 0.15);
+        let mut b = new_baseline();
+        assert!(fit_baseline(&mut b, &Params::default(), &sk, None).is_success());
+        let mut warm = None;
+        let k0 = 5 + (rng.uniform() * 20.0) as usize;
+        let p = sk.points[k0];
+        let (mut cx, mut cy) = (p.x + rng.range(-4.0, 4.0), p.y + rng.range(-4.0, 4.0));
+        let (vx, vy) = (rng.range(-1.5, 1.5), rng.range(-1.5, 1.5));
+        let (hd, l, w) = (
+            rng.range(-3.0, 3.0),
+            rng.range(1.0, 6.0),
+            rng.range(0.5, 2.5),
+        );
+        for step in 0..10 {
+            // Moving up to ~2 m per step (10 m/s at dt = 0.2 s).
+            cx += vx;
+            cy += vy;
+            let hull = rect(cx, cy, hd, l, w);
+            assert!(project_hull(
+                &b,
+                &hull,
+                0.25,
+                (2.0, 4.0),
+                if step == 0 { None } else { warm },
+                &mut samples
+            ));
+            warm = Some((samples.first_xy[0], samples.first_xy[1], samples.first_p));
+            // Vertices are the first samples, in order.
+            for (i, pt) in hull.valid_points().iter().enumerate() {
+                let cold = b.project(pt[0], pt[1], 3);
+                // Within the range where obstacles matter (lateral threshold
+                // + 2 m); farther out the distance is flat and 3 steps from
+                // any start leave metres of s error, which nothing uses.
+                if cold.domain != 0 || cold.n.abs() > 6.0 {
+                    continue;
+                }
+                // Skip ambiguous points (another local minimum within 1 cm).
+                let r = RefCurve::from_baseline(&b);
+                let minima = r.local_minima(pt[0], pt[1]);
+                if minima.len() > 1 && minima[1].1 - minima[0].1 < 0.01 {
+                    continue;
+                }
+                worst_s = worst_s.max((samples.s[i] - cold.s).abs());
+                worst_n = worst_n.max((samples.n[i] - cold.n).abs());
+                count += 1;
+            }
+        }
+    }
+    println!("{count} vertices: worst |ds| {worst_s:e}, |dn| {worst_n:e}");
+    assert!(count > 500);
+    assert!(worst_s < 1e-6 && worst_n < 1e-6);
+}

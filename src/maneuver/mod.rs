@@ -182,8 +182,9 @@ pub struct ManeuverScratch {
     pub bound: [[Real; L2C_MAX_TUBE_KNOTS]; 2],
     /// Their sources.
     pub source: [[u32; L2C_MAX_TUBE_KNOTS]; 2],
-    /// Warm-start progress per obstacle (NaN: none yet).
-    pub obstacle_p: [Real; L2C_MAX_OBSTACLES],
+    /// Warm start per obstacle: (x, y, p) of its first vertex one step
+    /// earlier (p = NaN: none yet).
+    pub obstacle_warm: [[Real; 3]; L2C_MAX_OBSTACLES],
     /// The QP of one tube.
     pub problem: TubeProblem,
     /// Its solution.
@@ -200,7 +201,7 @@ impl ManeuverScratch {
         map_bound: [[0.0; L2C_MAX_TUBE_KNOTS]; 2],
         bound: [[0.0; L2C_MAX_TUBE_KNOTS]; 2],
         source: [[0; L2C_MAX_TUBE_KNOTS]; 2],
-        obstacle_p: [0.0; L2C_MAX_OBSTACLES],
+        obstacle_warm: [[0.0; 3]; L2C_MAX_OBSTACLES],
         problem: TubeProblem::new(0, crate::tube_qp::BoundSide::Upper),
         solution: TubeSolution::zeroed(),
         warm: [[0; L2C_MAX_TUBE_KNOTS]; 4],
@@ -466,7 +467,7 @@ fn extract_validated(
         }
     }
 
-    scratch.obstacle_p = [Real::NAN; L2C_MAX_OBSTACLES];
+    scratch.obstacle_warm = [[0.0, 0.0, Real::NAN]; L2C_MAX_OBSTACLES];
     scratch.warm = [[0; L2C_MAX_TUBE_KNOTS]; 4];
     for k in 0..L2C_TIME_POINTS {
         // Deciding footprint: initial (stay-behind) or at the reference (stay-ahead).
@@ -522,7 +523,11 @@ fn extract_validated(
                     out.stats.rejected_far += 1;
                     continue;
                 }
-                let warm = scratch.obstacle_p.get(i).copied().filter(|p| p.is_finite());
+                let warm = scratch
+                    .obstacle_warm
+                    .get(i)
+                    .filter(|w| w[2].is_finite())
+                    .map(|w| (w[0], w[1], w[2]));
                 project_hull(
                     baseline,
                     hull,
@@ -531,8 +536,9 @@ fn extract_validated(
                     warm,
                     &mut scratch.samples,
                 );
-                if let Some(slot) = scratch.obstacle_p.get_mut(i) {
-                    *slot = scratch.samples.first_p;
+                if let Some(slot) = scratch.obstacle_warm.get_mut(i) {
+                    let xy = scratch.samples.first_xy;
+                    *slot = [xy[0], xy[1], scratch.samples.first_p];
                 }
                 let samples = &scratch.samples;
                 out.stats.projected_samples += samples.count as u32;
