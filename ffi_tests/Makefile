@@ -1,7 +1,9 @@
 # C and C++ tests of the lab2car C ABI.
 #
-#   make -C ffi_tests check    build liblab2car.a (cargo, release), build both
-#                              tests with ASan + UBSan, run both
+#   make -C ffi_tests check    build liblab2car.a (cargo, release), build the
+#                              four tests (test_ffi.c/.cpp: baseline API;
+#                              test_maneuver.c/.cpp: l2c_init and
+#                              l2c_extract_maneuver) with ASan + UBSan, run all
 #   make -C ffi_tests clean    remove ffi_tests/build/
 #
 # Variables: CARGO (set by `cargo test`, else `cargo`), CC, CXX,
@@ -42,12 +44,18 @@ export ASAN_OPTIONS UBSAN_OPTIONS
 
 .PHONY: check lib clean FORCE
 
-check: $(BUILD)/test_ffi_c $(BUILD)/test_ffi_cpp
+TESTS := test_ffi_c test_ffi_cpp test_maneuver_c test_maneuver_cpp
+
+check: $(addprefix $(BUILD)/,$(TESTS))
 	@echo "== C11 test (test_ffi.c) =="
 	@status=0; \
 	'$(BUILD)/test_ffi_c' || { echo "test_ffi_c FAILED (exit $$?)"; status=1; }; \
 	echo "== C++17 test (test_ffi.cpp) =="; \
 	'$(BUILD)/test_ffi_cpp' || { echo "test_ffi_cpp FAILED (exit $$?)"; status=1; }; \
+	echo "== C11 test (test_maneuver.c) =="; \
+	'$(BUILD)/test_maneuver_c' || { echo "test_maneuver_c FAILED (exit $$?)"; status=1; }; \
+	echo "== C++17 test (test_maneuver.cpp) =="; \
+	'$(BUILD)/test_maneuver_cpp' || { echo "test_maneuver_cpp FAILED (exit $$?)"; status=1; }; \
 	exit $$status
 
 lib: $(LIB)
@@ -64,6 +72,12 @@ $(BUILD)/test_ffi_c: $(SRC)/test_ffi.c $(HEADER) $(LIB) $(SRC)/Makefile | $(BUIL
 
 $(BUILD)/test_ffi_cpp: $(SRC)/test_ffi.cpp $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
 	$(CXX) $(CXXFLAGS_T) -o '$@' '$(SRC)/test_ffi.cpp' '$(LIB)' $(NATIVE_LIBS)
+
+$(BUILD)/test_maneuver_c: $(SRC)/test_maneuver.c $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
+	$(CC) $(CFLAGS_T) -o '$@' '$(SRC)/test_maneuver.c' '$(LIB)' $(NATIVE_LIBS)
+
+$(BUILD)/test_maneuver_cpp: $(SRC)/test_maneuver.cpp $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
+	$(CXX) $(CXXFLAGS_T) -o '$@' '$(SRC)/test_maneuver.cpp' '$(LIB)' $(NATIVE_LIBS)
 
 clean:
 	rm -rf '$(BUILD)'

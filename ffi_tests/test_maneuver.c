@@ -74,6 +74,18 @@ static void check_near_impl(double got, double want, double tol, const char *wha
 #define CHECK_NEAR(got, want, tol) \
     check_near_impl((got), (want), (tol), #got, __FILE__, __LINE__)
 
+/* Checks of defects that were found and fixed (regression checks): ordinary
+ * checks; EXTRA_CFLAGS=-DL2C_KNOWN_DEFECTS_AS_NOTES turns them into NOTE lines. */
+#ifndef L2C_KNOWN_DEFECTS_AS_NOTES
+#define KNOWN_DEFECT(cond, text) \
+    check_impl((cond) ? 1 : 0, #cond " [known defect: " text "]", __FILE__, __LINE__)
+#else
+#define KNOWN_DEFECT(cond, text)                                                      \
+    ((cond) ? (void)0                                                                 \
+            : (void)printf("NOTE [%s] %s:%d: known defect still present: %s\n",       \
+                           g_section, __FILE__, __LINE__, text))
+#endif
+
 /* A loop of per-element checks counts as one check (one FAIL line naming
  * the first offending index), so that the totals stay readable. */
 static void check_all_impl(int bad_index, const char *what, const char *file, int line)
@@ -265,11 +277,16 @@ static const field_span k_fields[] = {
     SPAN(stats),
 };
 
-/* The name of the first field in which a and b differ, or NULL. */
-static const char *first_different_field(const l2c_maneuver *a, const l2c_maneuver *b)
+/* The name of the first field (other than `skip`, if not NULL) in which a
+ * and b differ, or NULL. */
+static const char *first_different_field(const l2c_maneuver *a, const l2c_maneuver *b,
+                                         const char *skip)
 {
     const unsigned char *pa = (const unsigned char *)a, *pb = (const unsigned char *)b;
     for (size_t i = 0; i < sizeof k_fields / sizeof k_fields[0]; i++) {
+        if (skip != NULL && strcmp(skip, k_fields[i].name) == 0) {
+            continue;
+        }
         if (memcmp(pa + k_fields[i].off, pb + k_fields[i].off, k_fields[i].len) != 0) {
             return k_fields[i].name;
         }
@@ -895,6 +912,10 @@ static void test_bad_input(void)
 
     /* Sketch (the errors of l2c_fit_baseline). */
     BAD_CASE(g_in.sketch.count = 0, L2C_ERR_EMPTY_SKETCH);
+    /* An input error in the sketch keeps the workspace's previous (valid)
+     * baseline, as documented for l2c_extract_maneuver. */
+    KNOWN_DEFECT(g_ws.baseline.valid == 1u,
+                 "a sketch input error keeps the previous baseline");
     BAD_CASE(g_in.sketch.count = L2C_MAX_WAYPOINTS + 1, L2C_ERR_TOO_MANY_WAYPOINTS);
     BAD_CASE(g_in.sketch.has_timestamps = 2, L2C_ERR_INVALID_ARGUMENT);
     BAD_CASE(g_in.sketch.points[10].t = g_in.sketch.points[9].t, L2C_ERR_UNSORTED_TIMESTAMPS);
@@ -978,24 +999,28 @@ static void test_determinism(void)
     CHECK(memcmp(&g_out, &g_out2, sizeof g_out) == 0);
 
     /* Every field is written: outputs pre-filled with different bytes agree
-     * field by field (padding excluded) in the configurations that fit tubes. */
-    static const uint32_t configs[] = {L2C_CONFIG_MAP, L2C_CONFIG_STAY_BEHIND,
-                                       L2C_CONFIG_STAY_AHEAD,
-                                       L2C_CONFIG_STAY_AHEAD_NO_TRACKING};
-    for (size_t c = 0; c < sizeof configs / sizeof configs[0]; c++) {
+     * field by field (padding excluded), in every configuration. */
+    for (uint32_t c = L2C_CONFIG_BASELINE; c <= L2C_CONFIG_STAY_AHEAD_NO_TRACKING; c++) {
         l2c_params pc = p;
-        pc.maneuver.configuration = configs[c];
+        pc.maneuver.configuration = c;
         CHECK(init_with(&g_ws2, &pc));
         memset(&g_out, 0x00, sizeof g_out);
         memset(&g_out2, 0xFF, sizeof g_out2);
         CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_in, &g_out), L2C_OK);
         CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_in, &g_out2), L2C_OK);
-        const char *diff = first_different_field(&g_out, &g_out2);
-        if (diff != NULL) {
-            printf("  (configuration %u: field %s depends on the previous contents)\n",
-                   (unsigned)configs[c], diff);
+        const char *diff = first_different_field(&g_out, &g_out2, NULL);
+        if (c == L2C_CONFIG_BASELINE || c == L2C_CONFIG_TRACKING) {
+            /* without tubes to fit, tube_bound is never written */
+            KNOWN_DEFECT(diff == NULL, "Baseline/Tracking: l2c_maneuver.tube_bound keeps the "
+                                       "caller's previous bytes");
+            CHECK(first_different_field(&g_out, &g_out2, "tube_bound") == NULL);
+        } else {
+            if (diff != NULL) {
+                printf("  (configuration %u: field %s depends on the previous contents)\n",
+                       (unsigned)c, diff);
+            }
+            CHECK(diff == NULL);
         }
-        CHECK(diff == NULL);
     }
 }
 

@@ -267,51 +267,6 @@ typedef uint32_t l2c_status;
 #endif // __cplusplus
 
 /*
- Lab2Car configurations (supplement "Ablations", Table II), each enabling
- a superset of the components of the one before (except the last, which
- is `StayAhead` without the tracking cost).
- */
-enum l2c_configuration
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : uint32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
-  /*
-   Baseline fit only: no constraints, no tracking cost, speed limit.
-   */
-  L2C_CONFIG_BASELINE = 0,
-  /*
-   Plus longitudinal tracking costs at the waypoint projections.
-   */
-  L2C_CONFIG_TRACKING = 1,
-  /*
-   Plus lateral tubes from the drivable map; narrow tubes become longitudinal bounds.
-   */
-  L2C_CONFIG_MAP = 2,
-  /*
-   Plus obstacles: lateral within the lateral threshold, stay-behind
-   longitudinal bounds closer than the longitudinal threshold.
-   */
-  L2C_CONFIG_STAY_BEHIND = 3,
-  /*
-   Longitudinal bounds decided at the reference position at t (stay
-   behind or stay ahead); needs a trajectory sketch (timestamps).
-   */
-  L2C_CONFIG_STAY_AHEAD = 4,
-  /*
-   `StayAhead` without the tracking cost (Table II).
-   */
-  L2C_CONFIG_STAY_AHEAD_NO_TRACKING = 5,
-};
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum l2c_configuration l2c_configuration;
-#else
-typedef uint32_t l2c_configuration;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
-
-/*
  Outcome of [`solve_tube`].
  */
 enum l2c_tube_status
@@ -405,6 +360,51 @@ enum l2c_extension_direction
 typedef enum l2c_extension_direction l2c_extension_direction;
 #else
 typedef uint32_t l2c_extension_direction;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/*
+ Lab2Car configurations (supplement "Ablations", Table II), each enabling
+ a superset of the components of the one before (except the last, which
+ is `StayAhead` without the tracking cost).
+ */
+enum l2c_configuration
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /*
+   Baseline fit only: no constraints, no tracking cost, speed limit.
+   */
+  L2C_CONFIG_BASELINE = 0,
+  /*
+   Plus longitudinal tracking costs at the waypoint projections.
+   */
+  L2C_CONFIG_TRACKING = 1,
+  /*
+   Plus lateral tubes from the drivable map; narrow tubes become longitudinal bounds.
+   */
+  L2C_CONFIG_MAP = 2,
+  /*
+   Plus obstacles: lateral within the lateral threshold, stay-behind
+   longitudinal bounds closer than the longitudinal threshold.
+   */
+  L2C_CONFIG_STAY_BEHIND = 3,
+  /*
+   Longitudinal bounds decided at the reference position at t (stay
+   behind or stay ahead); needs a trajectory sketch (timestamps).
+   */
+  L2C_CONFIG_STAY_AHEAD = 4,
+  /*
+   `StayAhead` without the tracking cost (Table II).
+   */
+  L2C_CONFIG_STAY_AHEAD_NO_TRACKING = 5,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum l2c_configuration l2c_configuration;
+#else
+typedef uint32_t l2c_configuration;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -512,6 +512,11 @@ typedef struct {
    */
   uint32_t configuration;
   /*
+   Iteration cap of one tube QP, in 1..=1000 (next to `configuration`,
+   so the struct has no padding bytes).
+   */
+  uint32_t tube_qp_max_iterations;
+  /*
    Time step of the grid [s], in [0.01, 1].
    */
   l2c_real dt;
@@ -554,10 +559,6 @@ typedef struct {
    Largest spacing of densified obstacle hull points [m], in [0.01, 2].
    */
   l2c_real hull_spacing;
-  /*
-   Iteration cap of one tube QP, in 1..=1000.
-   */
-  uint32_t tube_qp_max_iterations;
 } l2c_maneuver_params;
 
 /*
@@ -578,10 +579,6 @@ typedef struct {
    */
   l2c_maneuver_params maneuver;
 } l2c_params;
-/*
- The default parameters (named constants above), usable in `const` contexts.
- */
-#define l2c_params_DEFAULT (l2c_params){ .vehicle = (l2c_vehicle_params){ .front_length = DEFAULT_FRONT_LENGTH, .rear_length = DEFAULT_REAR_LENGTH, .width = DEFAULT_WIDTH, .wheelbase = DEFAULT_WHEELBASE }, .baseline = (l2c_baseline_params){ .dist_max = DEFAULT_DIST_MAX, .c_reg = DEFAULT_C_REG, .extension_behind = (DEFAULT_REAR_LENGTH + DEFAULT_EXTENSION_MARGIN), .merge_distance = DEFAULT_MERGE_DISTANCE, .projection_samples_per_unit = DEFAULT_PROJECTION_SAMPLES_PER_UNIT, .projection_iterations = DEFAULT_PROJECTION_ITERATIONS }, .maneuver = (l2c_maneuver_params){ .configuration = (uint32_t)l2c_configuration_StayAhead, .dt = DEFAULT_DT, .lateral_threshold = DEFAULT_LATERAL_THRESHOLD, .longitudinal_threshold = DEFAULT_LONGITUDINAL_THRESHOLD, .min_tube_width = DEFAULT_MIN_TUBE_WIDTH, .longitudinal_margin = DEFAULT_LONGITUDINAL_MARGIN, .tube_knot_spacing = DEFAULT_TUBE_KNOT_SPACING, .tube_smoothing = DEFAULT_TUBE_SMOOTHING, .soft_clearance = DEFAULT_SOFT_CLEARANCE, .ray_spacing = DEFAULT_RAY_SPACING, .hull_spacing = DEFAULT_HULL_SPACING, .tube_qp_max_iterations = DEFAULT_TUBE_QP_MAX_ITERATIONS } }
 
 /*
  What the fit did, for users and tests.
@@ -613,6 +610,10 @@ typedef struct {
    (0 ego heading, 1 first segment, 2 map +x axis).
    */
   uint32_t extension_direction;
+  /*
+   Always 0 (keeps the struct free of padding bytes).
+   */
+  uint32_t reserved;
   /*
    Progress p of the first sketch waypoint (Eq. 1, shifted into the domain).
    */
@@ -743,6 +744,10 @@ typedef struct {
    */
   uint32_t projection_iterations;
   /*
+   Internal: number of sample chunks.
+   */
+  uint32_t n_chunks;
+  /*
    Internal: power-basis x coefficients per segment (knot interval).
    */
   l2c_real seg_x[L2C_MAX_SPLINE_UNITS][L2C_BASIS_FUNCTIONS];
@@ -782,10 +787,6 @@ typedef struct {
    Internal: projection sample y [m].
    */
   l2c_real sample_y[L2C_MAX_PROJECTION_SAMPLES];
-  /*
-   Internal: number of sample chunks.
-   */
-  uint32_t n_chunks;
   /*
    Internal: chunk bounding circles, (centre x [m], centre y [m], radius [m]).
    */
@@ -858,6 +859,10 @@ typedef struct {
    A `DomainFlag` value: 0 inside, 1 clamped at the start, 2 clamped at the end.
    */
   uint32_t domain;
+  /*
+   Always 0 (keeps the struct free of padding bytes).
+   */
+  uint32_t reserved;
 } l2c_frenet_point;
 
 /*
@@ -884,6 +889,10 @@ typedef struct {
    Progress of the first sample (warm start for the next step).
    */
   l2c_real first_p;
+  /*
+   Map-frame position of the first sample [m] (x, y), with `first_p`.
+   */
+  l2c_real first_xy[2];
   /*
    1 when some sample's closest point was clamped to an end of the baseline.
    */
@@ -1039,9 +1048,10 @@ typedef struct {
    */
   uint32_t source[2][L2C_MAX_TUBE_KNOTS];
   /*
-   Warm-start progress per obstacle (NaN: none yet).
+   Warm start per obstacle: (x, y, p) of its first vertex one step
+   earlier (p = NaN: none yet).
    */
-  l2c_real obstacle_p[L2C_MAX_OBSTACLES];
+  l2c_real obstacle_warm[L2C_MAX_OBSTACLES][3];
   /*
    The QP of one tube.
    */
@@ -1291,6 +1301,10 @@ typedef struct {
    */
   uint32_t stay_ahead;
   /*
+   Always 0 (keeps the struct free of padding bytes).
+   */
+  uint32_t reserved;
+  /*
    Time step [s].
    */
   l2c_real dt;
@@ -1346,6 +1360,10 @@ typedef struct {
    Number of tube knots.
    */
   uint32_t knot_count;
+  /*
+   Always 0 (keeps the struct free of padding bytes).
+   */
+  uint32_t reserved_knots;
   /*
    Knot spacing [m].
    */
@@ -1516,7 +1534,7 @@ l2c_status l2c_spline_to_cartesian(const l2c_baseline *baseline,
  Initialises a workspace in place with validated parameters.
 
  `ws`: caller-owned `l2c_workspace` (any contents; place it in static
- storage: it is a few hundred KiB). Returns `L2C_OK`, a parameter error
+ storage: it is about 90 KB). Returns `L2C_OK`, a parameter error
  (then `ws` is untouched), or `L2C_ERR_NULL_POINTER`.
 
  # Safety
@@ -1531,11 +1549,17 @@ l2c_status l2c_init(l2c_workspace *ws, const l2c_params *params);
  references, longitudinal bounds, the four tubes per time step, and the
  source of every bound, for drawing and debugging.
 
- `ws`: initialised workspace (its baseline is overwritten). `out`:
- caller-owned `l2c_maneuver` (large: static storage); on error it is left
- untouched (or, after a fit error, `out` is untouched and the workspace's
- baseline is marked invalid). Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
- (maneuver valid, plan will stop), or an `L2C_ERR_*` code.
+ `ws`: initialised workspace (its baseline is refitted). `out`:
+ caller-owned `l2c_maneuver` (~300 KB: static storage); on any error it is
+ left untouched. After an input error (NULL, NaN, counts, ranges) the
+ workspace's previous baseline is kept; after `L2C_ERR_NUMERICAL` in the
+ fit it is marked invalid. Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
+ (maneuver valid, plan will stop), or an `L2C_ERR_*` code:
+ `L2C_ERR_NULL_POINTER` also when `input->map.cells` is NULL with a
+ nonzero width or height; `L2C_ERR_OUT_OF_RANGE` for coordinates beyond
+ `L2C_MAX_ABS_COORDINATE`, a speed limit outside [0, 100] m/s, or an ego
+ state outside v in [0, 100] m/s, |a| <= 50 m/s^2, |steer| <= 1.5 rad,
+ |heading| <= 1000 rad.
 
  # Safety
  Each pointer is NULL or points to a valid, aligned object of its type;

@@ -178,6 +178,9 @@ impl Configuration {
 pub struct ManeuverParams {
     /// A `Configuration` value, 0..=5 (default 4, `StayAhead`).
     pub configuration: u32,
+    /// Iteration cap of one tube QP, in 1..=1000 (next to `configuration`,
+    /// so the struct has no padding bytes).
+    pub tube_qp_max_iterations: u32,
     /// Time step of the grid [s], in [0.01, 1].
     pub dt: Real,
     /// Lateral threshold [m], in [0.5, 50].
@@ -201,8 +204,6 @@ pub struct ManeuverParams {
     pub ray_spacing: Real,
     /// Largest spacing of densified obstacle hull points [m], in [0.01, 2].
     pub hull_spacing: Real,
-    /// Iteration cap of one tube QP, in 1..=1000.
-    pub tube_qp_max_iterations: u32,
 }
 
 /// Vehicle geometry. The reference point is the rear axle (DESIGN.md).
@@ -257,42 +258,44 @@ pub struct Params {
 
 impl Default for Params {
     fn default() -> Self {
-        Params::DEFAULT
+        Params::defaults()
     }
 }
 
 impl Params {
     /// The default parameters (named constants above), usable in `const` contexts.
-    pub const DEFAULT: Params = Params {
-        vehicle: VehicleParams {
-            front_length: DEFAULT_FRONT_LENGTH,
-            rear_length: DEFAULT_REAR_LENGTH,
-            width: DEFAULT_WIDTH,
-            wheelbase: DEFAULT_WHEELBASE,
-        },
-        baseline: BaselineParams {
-            dist_max: DEFAULT_DIST_MAX,
-            c_reg: DEFAULT_C_REG,
-            extension_behind: DEFAULT_REAR_LENGTH + DEFAULT_EXTENSION_MARGIN,
-            merge_distance: DEFAULT_MERGE_DISTANCE,
-            projection_samples_per_unit: DEFAULT_PROJECTION_SAMPLES_PER_UNIT,
-            projection_iterations: DEFAULT_PROJECTION_ITERATIONS,
-        },
-        maneuver: ManeuverParams {
-            configuration: Configuration::StayAhead as u32,
-            dt: DEFAULT_DT,
-            lateral_threshold: DEFAULT_LATERAL_THRESHOLD,
-            longitudinal_threshold: DEFAULT_LONGITUDINAL_THRESHOLD,
-            min_tube_width: DEFAULT_MIN_TUBE_WIDTH,
-            longitudinal_margin: DEFAULT_LONGITUDINAL_MARGIN,
-            tube_knot_spacing: DEFAULT_TUBE_KNOT_SPACING,
-            tube_smoothing: DEFAULT_TUBE_SMOOTHING,
-            soft_clearance: DEFAULT_SOFT_CLEARANCE,
-            ray_spacing: DEFAULT_RAY_SPACING,
-            hull_spacing: DEFAULT_HULL_SPACING,
-            tube_qp_max_iterations: DEFAULT_TUBE_QP_MAX_ITERATIONS,
-        },
-    };
+    pub const fn defaults() -> Params {
+        Params {
+            vehicle: VehicleParams {
+                front_length: DEFAULT_FRONT_LENGTH,
+                rear_length: DEFAULT_REAR_LENGTH,
+                width: DEFAULT_WIDTH,
+                wheelbase: DEFAULT_WHEELBASE,
+            },
+            baseline: BaselineParams {
+                dist_max: DEFAULT_DIST_MAX,
+                c_reg: DEFAULT_C_REG,
+                extension_behind: DEFAULT_REAR_LENGTH + DEFAULT_EXTENSION_MARGIN,
+                merge_distance: DEFAULT_MERGE_DISTANCE,
+                projection_samples_per_unit: DEFAULT_PROJECTION_SAMPLES_PER_UNIT,
+                projection_iterations: DEFAULT_PROJECTION_ITERATIONS,
+            },
+            maneuver: ManeuverParams {
+                configuration: Configuration::StayAhead as u32,
+                tube_qp_max_iterations: DEFAULT_TUBE_QP_MAX_ITERATIONS,
+                dt: DEFAULT_DT,
+                lateral_threshold: DEFAULT_LATERAL_THRESHOLD,
+                longitudinal_threshold: DEFAULT_LONGITUDINAL_THRESHOLD,
+                min_tube_width: DEFAULT_MIN_TUBE_WIDTH,
+                longitudinal_margin: DEFAULT_LONGITUDINAL_MARGIN,
+                tube_knot_spacing: DEFAULT_TUBE_KNOT_SPACING,
+                tube_smoothing: DEFAULT_TUBE_SMOOTHING,
+                soft_clearance: DEFAULT_SOFT_CLEARANCE,
+                ray_spacing: DEFAULT_RAY_SPACING,
+                hull_spacing: DEFAULT_HULL_SPACING,
+            },
+        }
+    }
 }
 
 /// `lo <= x <= hi`, false for NaN.

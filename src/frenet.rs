@@ -45,6 +45,8 @@ pub struct FrenetPoint {
     pub n: Real,
     /// A `DomainFlag` value: 0 inside, 1 clamped at the start, 2 clamped at the end.
     pub domain: u32,
+    /// Always 0 (keeps the struct free of padding bytes).
+    pub reserved: u32,
 }
 
 /// Distance past an end of the valid domain [m] below which a point still
@@ -299,6 +301,7 @@ impl Baseline {
             s: self.s_of_p(p),
             n: -ex * ty + ey * tx,
             domain: domain as u32,
+            reserved: 0,
         }
     }
 

@@ -1,4 +1,5 @@
-//! Runs the C11 and C++17 FFI tests (`ffi_tests/`) through
+//! Runs the C11 and C++17 FFI tests (`ffi_tests/`: `test_ffi.c`,
+//! `test_ffi.cpp`, `test_maneuver.c`, `test_maneuver.cpp`) through
 //! `make -C ffi_tests check`, so that `cargo test --workspace` covers the C
 //! ABI as a C and a C++ compiler see it (ASan + UBSan, linked against the
 //! release `liblab2car.a`).
@@ -39,6 +40,14 @@ fn forward<R: Read + Send + 'static>(
         lines
     })
 }
+
+/// The programs `make check` runs; each prints one summary line.
+const TEST_PROGRAMS: [&str; 4] = [
+    "test_ffi.c",
+    "test_ffi.cpp",
+    "test_maneuver.c",
+    "test_maneuver.cpp",
+];
 
 /// `"N passed, 0 failed"` with N > 0.
 fn is_clean_summary(line: &str) -> bool {
@@ -96,7 +105,7 @@ fn c_and_cpp_ffi_tests_pass() {
     let summaries: Vec<&String> = out.iter().filter(|l| is_clean_summary(l)).collect();
     assert_eq!(
         summaries.len(),
-        2,
-        "expected a \"N passed, 0 failed\" line from each of the C and C++ tests, got {summaries:?}"
+        TEST_PROGRAMS.len(),
+        "expected a \"N passed, 0 failed\" line from each of {TEST_PROGRAMS:?}, got {summaries:?}"
     );
 }

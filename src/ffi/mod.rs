@@ -329,7 +329,7 @@ pub struct PlanInput {
 /// Initialises a workspace in place with validated parameters.
 ///
 /// `ws`: caller-owned `l2c_workspace` (any contents; place it in static
-/// storage: it is a few hundred KiB). Returns `L2C_OK`, a parameter error
+/// storage: it is about 90 KB). Returns `L2C_OK`, a parameter error
 /// (then `ws` is untouched), or `L2C_ERR_NULL_POINTER`.
 ///
 /// # Safety
@@ -423,11 +423,17 @@ unsafe fn map_view<'a>(map: &MapInput) -> Result<Option<RasterView<'a>>, Status>
 /// references, longitudinal bounds, the four tubes per time step, and the
 /// source of every bound, for drawing and debugging.
 ///
-/// `ws`: initialised workspace (its baseline is overwritten). `out`:
-/// caller-owned `l2c_maneuver` (large: static storage); on error it is left
-/// untouched (or, after a fit error, `out` is untouched and the workspace's
-/// baseline is marked invalid). Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
-/// (maneuver valid, plan will stop), or an `L2C_ERR_*` code.
+/// `ws`: initialised workspace (its baseline is refitted). `out`:
+/// caller-owned `l2c_maneuver` (~300 KB: static storage); on any error it is
+/// left untouched. After an input error (NULL, NaN, counts, ranges) the
+/// workspace's previous baseline is kept; after `L2C_ERR_NUMERICAL` in the
+/// fit it is marked invalid. Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
+/// (maneuver valid, plan will stop), or an `L2C_ERR_*` code:
+/// `L2C_ERR_NULL_POINTER` also when `input->map.cells` is NULL with a
+/// nonzero width or height; `L2C_ERR_OUT_OF_RANGE` for coordinates beyond
+/// `L2C_MAX_ABS_COORDINATE`, a speed limit outside [0, 100] m/s, or an ego
+/// state outside v in [0, 100] m/s, |a| <= 50 m/s^2, |steer| <= 1.5 rad,
+/// |heading| <= 1000 rad.
 ///
 /// # Safety
 /// Each pointer is NULL or points to a valid, aligned object of its type;

@@ -124,6 +124,8 @@ pub struct Maneuver {
     /// 1 when longitudinal bounds were decided at the reference position
     /// (stay-ahead); 0 for stay-behind (also when stay-ahead was asked for a path).
     pub stay_ahead: u32,
+    /// Always 0 (keeps the struct free of padding bytes).
+    pub reserved: u32,
     /// Time step [s].
     pub dt: Real,
     /// The ego rear axle in spline space at t = 0.
@@ -152,6 +154,8 @@ pub struct Maneuver {
     pub upper_source: [u32; L2C_TIME_POINTS],
     /// Number of tube knots.
     pub knot_count: u32,
+    /// Always 0 (keeps the struct free of padding bytes).
+    pub reserved_knots: u32,
     /// Knot spacing [m].
     pub knot_spacing: Real,
     /// Tubes `[k][tube][j]`: lateral offset n [m] of the left hard, right
@@ -214,12 +218,14 @@ impl Maneuver {
         valid: 0,
         configuration: 0,
         stay_ahead: 0,
+        reserved: 0,
         dt: 0.0,
         ego: FrenetPoint {
             p: 0.0,
             s: 0.0,
             n: 0.0,
             domain: 0,
+            reserved: 0,
         },
         ego_heading_error: 0.0,
         speed_limit: 0.0,
@@ -233,6 +239,7 @@ impl Maneuver {
         lower_source: [0; L2C_TIME_POINTS],
         upper_source: [0; L2C_TIME_POINTS],
         knot_count: 0,
+        reserved_knots: 0,
         knot_spacing: 0.0,
         tubes: [[[0.0; L2C_MAX_TUBE_KNOTS]; 4]; L2C_TIME_POINTS],
         tube_bound: [[[0.0; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],

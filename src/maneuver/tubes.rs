@@ -123,6 +123,10 @@ pub fn fit_step_tubes(
             *tube = [v; L2C_MAX_TUBE_KNOTS];
         }
         *sources = [[L2C_SOURCE_NONE; L2C_MAX_TUBE_KNOTS]; 2];
+        if let Some(b) = out.tube_bound.get_mut(k) {
+            b[0] = [Real::INFINITY; L2C_MAX_TUBE_KNOTS];
+            b[1] = [Real::NEG_INFINITY; L2C_MAX_TUBE_KNOTS];
+        }
         return;
     }
     if let Some(sources) = out.tube_source.get_mut(k) {

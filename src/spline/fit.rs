@@ -309,6 +309,7 @@ fn fit_validated(
         extension_points: m as u32,
         fit_points: n_fit as u32,
         extension_direction: dir_src as u32,
+        reserved: 0,
         first_waypoint_p: first_p,
         first_waypoint_s: out.s_of_p(first_p),
         max_residual: max_res,

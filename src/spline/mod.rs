@@ -53,6 +53,8 @@ pub struct FitReport {
     /// Source of the extension direction, an `ExtensionDirection` value
     /// (0 ego heading, 1 first segment, 2 map +x axis).
     pub extension_direction: u32,
+    /// Always 0 (keeps the struct free of padding bytes).
+    pub reserved: u32,
     /// Progress p of the first sketch waypoint (Eq. 1, shifted into the domain).
     pub first_waypoint_p: Real,
     /// Arc length s of the first sketch waypoint along the baseline [m].
@@ -72,6 +74,7 @@ impl Default for FitReport {
             extension_points: 0,
             fit_points: 0,
             extension_direction: ExtensionDirection::FirstSegment as u32,
+            reserved: 0,
             first_waypoint_p: 0.0,
             first_waypoint_s: 0.0,
             max_residual: 0.0,
@@ -124,6 +127,8 @@ pub struct Baseline {
     /// Circle-approximation steps used by projections on this baseline
     /// (`projection_iterations` at fit time).
     pub projection_iterations: u32,
+    /// Internal: number of sample chunks.
+    pub n_chunks: u32,
     /// Internal: power-basis x coefficients per segment (knot interval).
     pub seg_x: [[Real; L2C_BASIS_FUNCTIONS]; L2C_MAX_SPLINE_UNITS],
     /// Internal: power-basis y coefficients per segment.
@@ -144,8 +149,6 @@ pub struct Baseline {
     pub sample_x: [Real; L2C_MAX_PROJECTION_SAMPLES],
     /// Internal: projection sample y [m].
     pub sample_y: [Real; L2C_MAX_PROJECTION_SAMPLES],
-    /// Internal: number of sample chunks.
-    pub n_chunks: u32,
     /// Internal: chunk bounding circles, (centre x [m], centre y [m], radius [m]).
     pub chunks: [[Real; 3]; L2C_MAX_PROJECTION_CHUNKS],
     /// Internal: scratch memory of the fit.
@@ -253,6 +256,7 @@ impl Baseline {
                 extension_points: 0,
                 fit_points: 0,
                 extension_direction: ExtensionDirection::FirstSegment as u32,
+                reserved: 0,
                 first_waypoint_p: 0.0,
                 first_waypoint_s: 0.0,
                 max_residual: 0.0,

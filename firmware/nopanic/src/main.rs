@@ -226,7 +226,7 @@ fn main() -> ! {
 
 const WS_ZERO: Workspace = Workspace {
     magic: 0,
-    params: Params::DEFAULT,
+    params: Params::defaults(),
     baseline: Baseline::zeroed(),
     maneuver: lab2car::maneuver::ManeuverScratch::ZEROED,
 };
