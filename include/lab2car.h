@@ -1048,6 +1048,10 @@ typedef struct {
    */
   uint32_t source[2][L2C_MAX_TUBE_KNOTS];
   /*
+   Arc lengths of map stations narrower than `min_tube_width`.
+   */
+  l2c_real narrow_s[L2C_MAX_RAY_SAMPLES];
+  /*
    Warm start per obstacle: (x, y, p) of its first vertex one step
    earlier (p = NaN: none yet).
    */

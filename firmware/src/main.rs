@@ -157,6 +157,33 @@ fn main() -> ! {
     hprintln!("STACK fit_baseline {}", fit_peak);
     hprintln!("STACK project {}", project_peak);
 
+    // The maneuver scene (extraction with map and obstacles), bits and stack.
+    let mem: &'static mut scenario::ManeuverMemory = match cortex_m::singleton!(: scenario::ManeuverMemory = scenario::ManeuverMemory::ZEROED)
+    {
+        Some(m) => m,
+        None => panic!("maneuver memory singleton taken twice"),
+    };
+    let (moutcome, used) = stack::measure(|| {
+        scenario::run_maneuver(black_box(&mut *mem), &mut |label, bits| {
+            hprintln!("BITS {} {:016x}", label, bits);
+        })
+    });
+    hprintln!(
+        "MANEUVER digest {:016x} emitted {} failures {}",
+        moutcome.digest,
+        moutcome.emitted,
+        moutcome.failures
+    );
+    if moutcome.failures != 0 {
+        ok = false;
+    }
+    // The measured closure includes the semihosting prints of the BITS lines;
+    // the extraction alone is measured below without them.
+    let _ = used;
+    let (_, extract_used) =
+        stack::measure(|| scenario::run_maneuver(black_box(&mut *mem), &mut |_, _| {}));
+    hprintln!("STACK extract_maneuver {}", extract_used);
+
     if !ok {
         panic!("self-checks failed (see MISMATCH / self-test lines above)");
     }

@@ -389,3 +389,159 @@ pub fn run(baseline: &mut Baseline, emit: &mut dyn FnMut(&str, u64)) -> Outcome 
         failures: sink.failures,
     }
 }
+
+/// Memory of the maneuver scenario: large, so the caller places it (a static
+/// on the MCU, a Box on the host).
+pub struct ManeuverMemory {
+    /// Baseline of the scene.
+    pub baseline: Baseline,
+    /// Extraction scratch.
+    pub scratch: lab2car::maneuver::ManeuverScratch,
+    /// The scene's obstacles.
+    pub obstacles: lab2car::obstacles::ObstacleSet,
+    /// The result.
+    pub maneuver: lab2car::maneuver::Maneuver,
+}
+
+impl ManeuverMemory {
+    /// All zero.
+    pub const ZEROED: ManeuverMemory = ManeuverMemory {
+        baseline: Baseline::zeroed(),
+        scratch: lab2car::maneuver::ManeuverScratch::ZEROED,
+        obstacles: lab2car::obstacles::ObstacleSet::EMPTY,
+        maneuver: lab2car::maneuver::Maneuver::ZEROED,
+    };
+}
+
+/// Raster of the maneuver scene: 96 x 40 cells of 1 m from (-8, -20); a
+/// 12 m road |y| < 6 with an island at x in [40, 43), y in [-6, -3).
+const SCENE_W: usize = 96;
+const SCENE_H: usize = 40;
+static SCENE_CELLS: [u8; SCENE_W * SCENE_H] = {
+    let mut c = [0u8; SCENE_W * SCENE_H];
+    let mut j = 0;
+    while j < SCENE_H {
+        let mut i = 0;
+        while i < SCENE_W {
+            let y = j as i64 - 20;
+            let x = i as i64 - 8;
+            let road = y >= -6 && y < 6;
+            let island = x >= 40 && x < 43 && y >= -6 && y < -3;
+            c[j * SCENE_W + i] = if road && !island { 1 } else { 0 };
+            i += 1;
+        }
+        j += 1;
+    }
+    c
+};
+
+/// A rectangle hull (4 points) centred at (cx, cy) with half sizes (hx, hy).
+fn scene_box(cx: f64, cy: f64, hx: f64, hy: f64) -> lab2car::obstacles::HullStep {
+    let mut h = lab2car::obstacles::HullStep::EMPTY;
+    h.count = 4;
+    h.points[0] = [cx - hx, cy - hy];
+    h.points[1] = [cx + hx, cy - hy];
+    h.points[2] = [cx + hx, cy + hy];
+    h.points[3] = [cx - hx, cy + hy];
+    h
+}
+
+/// The maneuver scene: the third case's sketch family rebuilt as a straight
+/// 10 m/s trajectory, a parked car ahead, a car passing in the left lane and
+/// a pedestrian crossing at steps 12..=24. Runs `extract_maneuver` with the
+/// default configuration (StayAhead) and emits the bounds, the references
+/// and digests of the four tubes per step.
+pub fn run_maneuver(mem: &mut ManeuverMemory, emit: &mut dyn FnMut(&str, u64)) -> Outcome {
+    use lab2car::maneuver::{extract_maneuver, EgoState, ManeuverInput};
+    let mut sink = Sink {
+        hash: Fnv1a::new(),
+        emitted: 0,
+        failures: 0,
+        emit,
+    };
+    let params = Params::default();
+    let mut pts = Points::new();
+    for k in 0..36 {
+        let x = 2.0 * k as f64;
+        pts.push(x, 0.25 * libm::sin(x / 20.0), 0.2 * k as f64);
+    }
+    let sketch = pts.sketch(true);
+    let status = fit_baseline(&mut mem.baseline, &params, &sketch, Some(0.0));
+    sink.failures += u32::from(status != Status::Ok);
+    mem.obstacles = lab2car::obstacles::ObstacleSet::EMPTY;
+    mem.obstacles.count = 3;
+    for k in 0..lab2car::config::L2C_TIME_POINTS {
+        let t = 0.2 * k as f64;
+        mem.obstacles.obstacles[0].steps[k] = scene_box(55.0, 0.3, 2.3, 0.95);
+        mem.obstacles.obstacles[1].steps[k] = scene_box(5.0 + 12.0 * t, 3.6, 2.3, 0.95);
+        if (12..=24).contains(&k) {
+            mem.obstacles.obstacles[2].steps[k] =
+                scene_box(30.0, -5.0 + 0.8 * (k - 12) as f64, 0.3, 0.3);
+        }
+    }
+    let map =
+        lab2car::raster::RasterView::new(&SCENE_CELLS, SCENE_W, SCENE_H, 1.0, -8.0, -20.0).ok();
+    sink.failures += u32::from(map.is_none());
+    let input = ManeuverInput {
+        ego: EgoState {
+            x: 0.0,
+            y: 0.0,
+            heading: 0.0,
+            v: 10.0,
+            a: 0.0,
+            steer: 0.0,
+        },
+        speed_limit: 15.0,
+        obstacles: &mem.obstacles,
+        map,
+    };
+    let st = extract_maneuver(
+        &mem.baseline,
+        &params,
+        &input,
+        &mut mem.scratch,
+        &mut mem.maneuver,
+    );
+    sink.failures += u32::from(st != Status::Ok);
+    let m = &mem.maneuver;
+    sink.int("maneuver", "status", st as u32 as u64);
+    sink.int("maneuver", "knots", m.knot_count as u64);
+    sink.int(
+        "maneuver",
+        "qp_iterations",
+        m.stats.tube_qp_iterations as u64,
+    );
+    sink.int(
+        "maneuver",
+        "lateral_samples",
+        m.stats.lateral_samples as u64,
+    );
+    for k in 0..lab2car::config::L2C_TIME_POINTS {
+        let mut step = Label::new("k");
+        step.push_2digits(k);
+        let name = step.as_str();
+        sink.real(name, "s_ref", m.s_ref[k]);
+        sink.real(name, "v_ref", m.v_ref[k]);
+        sink.real(name, "s_lower", m.s_lower[k]);
+        sink.real(name, "s_upper", m.s_upper[k]);
+        sink.int(
+            name,
+            "sources",
+            ((m.lower_source[k] as u64) << 32) | m.upper_source[k] as u64,
+        );
+        let mut th = Fnv1a::new();
+        for tube in m.tubes[k].iter() {
+            for v in tube.iter().take(m.knot_count as usize) {
+                th.word(v.to_bits());
+            }
+        }
+        sink.int(name, "tubes_fnv", th.finish());
+    }
+    let digest = sink.hash.finish();
+    (sink.emit)("maneuver_digest", digest);
+    Outcome {
+        digest,
+        emitted: sink.emitted + 1,
+        failures: sink.failures,
+    }
+}

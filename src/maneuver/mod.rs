@@ -186,6 +186,8 @@ pub struct ManeuverScratch {
     pub bound: [[Real; L2C_MAX_TUBE_KNOTS]; 2],
     /// Their sources.
     pub source: [[u32; L2C_MAX_TUBE_KNOTS]; 2],
+    /// Arc lengths of map stations narrower than `min_tube_width`.
+    pub narrow_s: [Real; crate::config::L2C_MAX_RAY_SAMPLES],
     /// Warm start per obstacle: (x, y, p) of its first vertex one step
     /// earlier (p = NaN: none yet).
     pub obstacle_warm: [[Real; 3]; L2C_MAX_OBSTACLES],
@@ -205,6 +207,7 @@ impl ManeuverScratch {
         map_bound: [[0.0; L2C_MAX_TUBE_KNOTS]; 2],
         bound: [[0.0; L2C_MAX_TUBE_KNOTS]; 2],
         source: [[0; L2C_MAX_TUBE_KNOTS]; 2],
+        narrow_s: [0.0; crate::config::L2C_MAX_RAY_SAMPLES],
         obstacle_warm: [[0.0; 3]; L2C_MAX_OBSTACLES],
         problem: TubeProblem::new(0, crate::tube_qp::BoundSide::Upper),
         solution: TubeSolution::zeroed(),
@@ -437,7 +440,6 @@ fn extract_validated(
 
     // Static bounds from the map rays (Sec. III-C).
     scratch.map_bound = [[Real::INFINITY; L2C_MAX_TUBE_KNOTS]; 2];
-    let mut narrow_map = [Real::NAN; crate::config::L2C_MAX_RAY_SAMPLES];
     let mut narrow_count = 0usize;
     if config.uses_map() {
         if let Some(map) = input.map.as_ref() {
@@ -462,7 +464,7 @@ fn extract_validated(
                 if l + r < mp.min_tube_width {
                     // Too narrow to pass: a longitudinal bound at this station
                     // (the tube is still bounded, so it never covers the cells).
-                    if let Some(slot) = narrow_map.get_mut(narrow_count) {
+                    if let Some(slot) = scratch.narrow_s.get_mut(narrow_count) {
                         *slot = s;
                         narrow_count += 1;
                     }
@@ -484,7 +486,8 @@ fn extract_validated(
         } else {
             (rear0, front0)
         };
-        for &s in narrow_map.iter().take(narrow_count) {
+        for i in 0..narrow_count {
+            let s = scratch.narrow_s.get(i).copied().unwrap_or(0.0);
             classify_longitudinal(
                 s,
                 rear,

@@ -37,6 +37,22 @@ fn main() {
         outcome.digest, outcome.emitted, outcome.failures
     )
     .expect("write stdout");
+    let mut mem = Box::new(scenario::ManeuverMemory::ZEROED);
+    let moutcome = scenario::run_maneuver(&mut mem, &mut |label, bits| {
+        let bits = if perturb.as_deref() == Some(label) {
+            perturbed = true;
+            bits ^ 1
+        } else {
+            bits
+        };
+        writeln!(out, "BITS {label} {bits:016x}").expect("write stdout");
+    });
+    writeln!(
+        out,
+        "MANEUVER digest {:016x} emitted {} failures {}",
+        moutcome.digest, moutcome.emitted, moutcome.failures
+    )
+    .expect("write stdout");
     out.flush().expect("flush stdout");
     if let Some(label) = perturb {
         if !perturbed {
