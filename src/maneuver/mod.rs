@@ -584,10 +584,17 @@ fn extract_validated(
                         knots,
                         source,
                     );
+                    // Plain comparisons (finite values; cheaper than f64::min/max).
                     let r = &mut range[side];
-                    r.0 = r.0.min(s);
-                    r.1 = r.1.max(s);
-                    r.2 = r.2.min(d);
+                    if s < r.0 {
+                        r.0 = s;
+                    }
+                    if s > r.1 {
+                        r.1 = s;
+                    }
+                    if d < r.2 {
+                        r.2 = d;
+                    }
                 }
                 // Every knot inside the obstacle's s-interval is constrained.
                 for (side, r) in range.iter().enumerate() {
