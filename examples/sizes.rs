@@ -4,8 +4,17 @@ fn main() {
     println!("l2c_params       {}", size_of::<lab2car::Params>());
     println!("l2c_sketch       {}", size_of::<lab2car::Sketch>());
     println!("l2c_baseline     {}", size_of::<lab2car::Baseline>());
-    println!("l2c_obstacle_set {}", size_of::<lab2car::obstacles::ObstacleSet>());
-    println!("l2c_maneuver     {}", size_of::<lab2car::maneuver::Maneuver>());
-    println!("l2c_workspace    {}", size_of::<lab2car::workspace::Workspace>());
+    println!(
+        "l2c_obstacle_set {}",
+        size_of::<lab2car::obstacles::ObstacleSet>()
+    );
+    println!(
+        "l2c_maneuver     {}",
+        size_of::<lab2car::maneuver::Maneuver>()
+    );
+    println!(
+        "l2c_workspace    {}",
+        size_of::<lab2car::workspace::Workspace>()
+    );
     println!("l2c_input        {}", size_of::<lab2car::ffi::PlanInput>());
 }

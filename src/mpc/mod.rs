@@ -7,6 +7,10 @@
 //! - [`model`]: state x = [s, n, omega, v, a, beta], control
 //!   u = [jerk, steer rate], continuous dynamics, their Jacobians, the RK4
 //!   step with its exact derivatives, and the map back to the map frame.
+//!
+//! No C function uses these modules yet, so their constants carry
+//! `cbindgen:ignore` and stay out of `include/lab2car.h`; drop the
+//! annotation (and regenerate the header) when `l2c_solve_mpc` exports them.
 
 pub mod curvature;
 pub mod model;
