@@ -38,6 +38,7 @@ extern crate std;
 pub mod config;
 pub mod frenet;
 pub mod maneuver;
+pub mod mpc;
 pub mod obstacles;
 pub mod raster;
 pub mod sketch;
