@@ -37,6 +37,7 @@ extern crate std;
 
 pub mod config;
 pub mod frenet;
+pub mod lqp;
 pub mod maneuver;
 pub mod mpc;
 pub mod obstacles;

@@ -128,8 +128,9 @@ fn kappa_derivative_bounds(b: &Baseline, lo: f64, hi: f64) -> (f64, f64) {
 /// - interval holding a knot (M2 = max |kappa''|, linear Taylor):
 ///   |e| <= (1/2 + 1/2 + 4/27) M2 h^2 < 1.15 M2 h^2,
 ///   |e'| <= (1 + 3/4 + 1) M2 h = 2.75 M2 h.
+///
 /// M2, M3 are finite-difference estimates (x 1.5 for their own error,
-/// + 1e-9 for rounding).
+/// plus 1e-9 for rounding).
 #[test]
 fn curvature_table_matches_spline() {
     let mut rng = Lcg(11);

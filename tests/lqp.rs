@@ -1,0 +1,806 @@
+//! LQP solver (src/lqp): the Riccati step against a dense KKT solve, ADMM
+//! against clarabel on random MPC-like problems, warm start, fixed
+//! iterations, and robustness to invalid input. The generator and the
+//! clarabel reference are shared with benches/lqp.rs.
+#![allow(clippy::needless_range_loop)]
+#![allow(dead_code)]
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
+};
+use lab2car::lqp::{
+    objective, solve, solve_lq, LqpProblem, LqpSettings, LqpStatus, LqpWorkspace, LQP_N, LQP_NC,
+    LQP_NU, LQP_NX,
+};
+
+const N: usize = LQP_N;
+const NX: usize = LQP_NX;
+const NU: usize = LQP_NU;
+/// Number of stacked variables x_0..x_N, u_0..u_{N-1}.
+const NV: usize = (N + 1) * NX + N * NU;
+
+/// Small deterministic generator (64-bit LCG, top 53 bits).
+pub struct Lcg(pub u64);
+impl Lcg {
+    pub fn uniform(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.uniform()
+    }
+    pub fn int(&mut self, lo: usize, hi: usize) -> usize {
+        (lo + (self.uniform() * (hi - lo + 1) as f64) as usize).min(hi)
+    }
+    pub fn chance(&mut self, p: f64) -> bool {
+        self.uniform() < p
+    }
+}
+
+fn xi(k: usize, i: usize) -> usize {
+    k * NX + i
+}
+fn ui(k: usize, a: usize) -> usize {
+    (N + 1) * NX + k * NU + a
+}
+
+/// A random MPC-like LQP: dynamics near identity + dt * random, a random PSD
+/// stage Hessian [[Q, S], [S', R]] (R + 0.1 I), a random PSD terminal Q_N,
+/// and `rows_per_stage` rows (0 = random 0..=10): control boxes, state
+/// boxes and general rows, with bounds placed around a random feasible
+/// trajectory (so the problem is feasible), often tight enough to be active;
+/// a few equality rows (involving u) and one-sided rows.
+pub fn random_problem(rng: &mut Lcg, rows_per_stage: usize) -> Box<LqpProblem> {
+    let mut p = Box::new(LqpProblem::zeroed());
+    let dt = 0.1;
+    for i in 0..NX {
+        p.x0[i] = rng.range(-1.0, 1.0);
+    }
+    for k in 0..=N {
+        let st = &mut p.stages[k];
+        // Stage Hessian G G' (PSD) of size NX + NU, rank sometimes deficient.
+        let rank = rng.int(2, NX + NU);
+        let mut g = [[0.0; NX + NU]; NX + NU];
+        for i in 0..NX + NU {
+            for j in 0..rank {
+                g[i][j] = rng.range(-1.0, 1.0);
+            }
+        }
+        let cross = rng.chance(0.5);
+        for i in 0..NX + NU {
+            for j in 0..NX + NU {
+                let mut h = 0.0;
+                for t in 0..NX + NU {
+                    h += g[i][t] * g[j][t];
+                }
+                h /= rank as f64;
+                if i < NX && j < NX {
+                    st.q[i][j] = h;
+                } else if i >= NX && j >= NX {
+                    st.r[i - NX][j - NX] = h + if i == j { 0.1 } else { 0.0 };
+                } else if i < NX && cross {
+                    st.s[i][j - NX] = h;
+                }
+            }
+        }
+        if !cross {
+            // Without the cross term the blocks alone must be PSD: they are
+            // (principal submatrices of a PSD matrix).
+        }
+        for i in 0..NX {
+            st.q_lin[i] = rng.range(-1.0, 1.0);
+            st.c[i] = dt * rng.range(-0.2, 0.2);
+            for j in 0..NX {
+                st.a[i][j] = if i == j { 1.0 } else { 0.0 } + dt * rng.range(-1.0, 1.0);
+            }
+            for a in 0..NU {
+                st.b[i][a] = dt * rng.range(-1.0, 1.0);
+            }
+        }
+        for a in 0..NU {
+            st.r_lin[a] = rng.range(-1.0, 1.0);
+        }
+    }
+    // A feasible trajectory.
+    let mut uf = [[0.0; NU]; N];
+    for k in 0..N {
+        for a in 0..NU {
+            uf[k][a] = rng.range(-0.5, 0.5);
+        }
+    }
+    let mut xf = [[0.0; NX]; N + 1];
+    xf[0] = p.x0;
+    for k in 0..N {
+        let st = &p.stages[k];
+        for i in 0..NX {
+            let mut v = st.c[i];
+            for j in 0..NX {
+                v += st.a[i][j] * xf[k][j];
+            }
+            for a in 0..NU {
+                v += st.b[i][a] * uf[k][a];
+            }
+            xf[k + 1][i] = v;
+        }
+    }
+    let tight = rng.range(0.02, 1.0);
+    for k in 0..=N {
+        let rows = if rows_per_stage > 0 {
+            rows_per_stage
+        } else {
+            rng.int(0, 10)
+        };
+        let st = &mut p.stages[k];
+        st.rows = rows as u32;
+        for i in 0..rows {
+            let kind = rng.int(0, 3);
+            let mut cx = [0.0; NX];
+            let mut du = [0.0; NU];
+            match kind {
+                0 if k < N => du[rng.int(0, NU - 1)] = 1.0,
+                0 | 1 => cx[rng.int(0, NX - 1)] = 1.0,
+                _ => {
+                    for j in 0..NX {
+                        cx[j] = rng.range(-1.0, 1.0);
+                    }
+                    if k < N {
+                        for a in 0..NU {
+                            du[a] = rng.range(-1.0, 1.0);
+                        }
+                    }
+                }
+            }
+            let mut v = 0.0;
+            for j in 0..NX {
+                v += cx[j] * xf[k][j];
+            }
+            if k < N {
+                for a in 0..NU {
+                    v += du[a] * uf[k][a];
+                }
+            }
+            let (mut lo, mut hi) = (
+                v - tight * rng.range(0.05, 1.0),
+                v + tight * rng.range(0.05, 1.0),
+            );
+            let r = rng.uniform();
+            if r < 0.1 {
+                lo = f64::NEG_INFINITY;
+            } else if r < 0.2 {
+                hi = f64::INFINITY;
+            } else if r < 0.23 && k < N && k > 0 && du.iter().any(|&d| d != 0.0) && i == 0 {
+                lo = v;
+                hi = v;
+            } else if r < 0.25 {
+                lo = f64::NEG_INFINITY;
+                hi = f64::INFINITY;
+            }
+            st.row_x[i] = cx;
+            st.row_u[i] = du;
+            st.lo[i] = lo;
+            st.hi[i] = hi;
+        }
+    }
+    p
+}
+
+/// Stacked (x, u) of a workspace.
+pub fn stack(ws: &LqpWorkspace) -> Vec<f64> {
+    let mut v = vec![0.0; NV];
+    for k in 0..=N {
+        for i in 0..NX {
+            v[xi(k, i)] = ws.x[k][i];
+        }
+    }
+    for k in 0..N {
+        for a in 0..NU {
+            v[ui(k, a)] = ws.u[k][a];
+        }
+    }
+    v
+}
+
+/// A state trajectory and a control trajectory.
+pub type Trajectory = (Box<[[f64; NX]; N + 1]>, Box<[[f64; NU]; N]>);
+
+pub fn unstack(v: &[f64]) -> Trajectory {
+    let mut x = Box::new([[0.0; NX]; N + 1]);
+    let mut u = Box::new([[0.0; NU]; N]);
+    for k in 0..=N {
+        for i in 0..NX {
+            x[k][i] = v[xi(k, i)];
+        }
+    }
+    for k in 0..N {
+        for a in 0..NU {
+            u[k][a] = v[ui(k, a)];
+        }
+    }
+    (x, u)
+}
+
+/// Dense Hessian (symmetric) and gradient of the stacked objective.
+fn dense_cost(p: &LqpProblem) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let mut h = vec![vec![0.0; NV]; NV];
+    let mut g = vec![0.0; NV];
+    for k in 0..=N {
+        let st = &p.stages[k];
+        for i in 0..NX {
+            g[xi(k, i)] = st.q_lin[i];
+            for j in 0..NX {
+                h[xi(k, i)][xi(k, j)] = 0.5 * (st.q[i][j] + st.q[j][i]);
+            }
+        }
+        if k < N {
+            for a in 0..NU {
+                g[ui(k, a)] = st.r_lin[a];
+                for b in 0..NU {
+                    h[ui(k, a)][ui(k, b)] = 0.5 * (st.r[a][b] + st.r[b][a]);
+                }
+                for i in 0..NX {
+                    h[xi(k, i)][ui(k, a)] = st.s[i][a];
+                    h[ui(k, a)][xi(k, i)] = st.s[i][a];
+                }
+            }
+        }
+    }
+    (h, g)
+}
+
+/// Equality rows E v = e: x_0 = x0, x_{k+1} - A x_k - B u_k = c_k.
+fn dense_dynamics(p: &LqpProblem) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let mut e = vec![];
+    let mut rhs = vec![];
+    for i in 0..NX {
+        let mut row = vec![0.0; NV];
+        row[xi(0, i)] = 1.0;
+        e.push(row);
+        rhs.push(p.x0[i]);
+    }
+    for k in 0..N {
+        let st = &p.stages[k];
+        for i in 0..NX {
+            let mut row = vec![0.0; NV];
+            row[xi(k + 1, i)] = 1.0;
+            for j in 0..NX {
+                row[xi(k, j)] -= st.a[i][j];
+            }
+            for a in 0..NU {
+                row[ui(k, a)] -= st.b[i][a];
+            }
+            e.push(row);
+            rhs.push(st.c[i]);
+        }
+    }
+    (e, rhs)
+}
+
+/// Inequality rows as (row over v, lo, hi).
+fn dense_rows(p: &LqpProblem) -> Vec<(Vec<f64>, f64, f64)> {
+    let mut out = vec![];
+    for k in 0..=N {
+        let st = &p.stages[k];
+        for i in 0..st.rows as usize {
+            let mut row = vec![0.0; NV];
+            for j in 0..NX {
+                row[xi(k, j)] = st.row_x[i][j];
+            }
+            if k < N {
+                for a in 0..NU {
+                    row[ui(k, a)] = st.row_u[i][a];
+                }
+            }
+            out.push((row, st.lo[i], st.hi[i]));
+        }
+    }
+    out
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Largest violation of dynamics and inequality rows at v.
+pub fn violation(p: &LqpProblem, v: &[f64]) -> f64 {
+    let (e, rhs) = dense_dynamics(p);
+    let mut m: f64 = 0.0;
+    for (row, r) in e.iter().zip(&rhs) {
+        m = m.max((dot(row, v) - r).abs());
+    }
+    for (row, lo, hi) in dense_rows(p) {
+        let a = dot(&row, v);
+        m = m.max(a - hi).max(lo - a);
+    }
+    m
+}
+
+/// Number of inequality rows active (within 1e-6) at v.
+pub fn active_rows(p: &LqpProblem, v: &[f64]) -> usize {
+    dense_rows(p)
+        .iter()
+        .filter(|(row, lo, hi)| {
+            let a = dot(row, v);
+            (a - lo).abs() < 1e-6 || (a - hi).abs() < 1e-6
+        })
+        .count()
+}
+
+/// Solve the dense system M s = rhs by Gaussian elimination with partial
+/// pivoting.
+fn gauss(mut m: Vec<Vec<f64>>, mut rhs: Vec<f64>) -> Vec<f64> {
+    let n = rhs.len();
+    for c in 0..n {
+        let piv = (c..n)
+            .max_by(|&a, &b| m[a][c].abs().partial_cmp(&m[b][c].abs()).unwrap())
+            .unwrap();
+        m.swap(c, piv);
+        rhs.swap(c, piv);
+        let d = m[c][c];
+        assert!(d.abs() > 1e-14, "singular KKT");
+        for r in c + 1..n {
+            let f = m[r][c] / d;
+            if f != 0.0 {
+                for j in c..n {
+                    m[r][j] -= f * m[c][j];
+                }
+                rhs[r] -= f * rhs[c];
+            }
+        }
+    }
+    let mut s = vec![0.0; n];
+    for r in (0..n).rev() {
+        let mut v = rhs[r];
+        for j in r + 1..n {
+            v -= m[r][j] * s[j];
+        }
+        s[r] = v / m[r][r];
+    }
+    s
+}
+
+/// The equality-constrained minimiser from the full KKT system
+/// [H E'; E 0] [v; mu] = [-g; e].
+fn dense_kkt(p: &LqpProblem) -> Vec<f64> {
+    let (h, g) = dense_cost(p);
+    let (e, rhs) = dense_dynamics(p);
+    let ne = rhs.len();
+    let n = NV + ne;
+    let mut m = vec![vec![0.0; n]; n];
+    let mut b = vec![0.0; n];
+    for i in 0..NV {
+        m[i][..NV].copy_from_slice(&h[i]);
+        b[i] = -g[i];
+    }
+    for (r, row) in e.iter().enumerate() {
+        for j in 0..NV {
+            m[NV + r][j] = row[j];
+            m[j][NV + r] = row[j];
+        }
+        b[NV + r] = rhs[r];
+    }
+    gauss(m, b)[..NV].to_vec()
+}
+
+fn csc(rows: &[Vec<f64>], ncols: usize, upper: bool) -> CscMatrix<f64> {
+    let (mut colptr, mut rowval, mut nzval) = (vec![0usize], vec![], vec![]);
+    for j in 0..ncols {
+        for (i, row) in rows.iter().enumerate() {
+            if upper && i > j {
+                break;
+            }
+            if row[j] != 0.0 {
+                rowval.push(i);
+                nzval.push(row[j]);
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    CscMatrix::new(rows.len(), ncols, colptr, rowval, nzval)
+}
+
+/// The clarabel problem data (built once, so that a benchmark can time the
+/// solve including setup).
+pub struct ClarabelData {
+    pub p: CscMatrix<f64>,
+    pub q: Vec<f64>,
+    pub a: CscMatrix<f64>,
+    pub b: Vec<f64>,
+    pub cones: Vec<clarabel::solver::SupportedConeT<f64>>,
+}
+
+/// Variables stacked x_0..x_N, u_0..u_{N-1}; ZeroConeT rows: x_0 = x0, the
+/// dynamics and equality rows (lo = hi); NonnegativeConeT rows: b - A v >= 0
+/// for every finite bound.
+pub fn clarabel_data(p: &LqpProblem) -> ClarabelData {
+    let (h, g) = dense_cost(p);
+    let (mut a, mut b) = dense_dynamics(p);
+    let rows = dense_rows(p);
+    for (row, lo, hi) in &rows {
+        if lo == hi {
+            a.push(row.clone());
+            b.push(*hi);
+        }
+    }
+    let neq = b.len();
+    for (row, lo, hi) in &rows {
+        if lo == hi {
+            continue;
+        }
+        if hi.is_finite() {
+            a.push(row.clone());
+            b.push(*hi);
+        }
+        if lo.is_finite() {
+            a.push(row.iter().map(|v| -v).collect());
+            b.push(-lo);
+        }
+    }
+    let nin = b.len() - neq;
+    let mut cones = vec![ZeroConeT(neq)];
+    if nin > 0 {
+        cones.push(NonnegativeConeT(nin));
+    }
+    ClarabelData {
+        p: csc(&h, NV, true),
+        q: g,
+        a: csc(&a, NV, false),
+        b,
+        cones,
+    }
+}
+
+pub fn clarabel_solve_data(d: &ClarabelData) -> (Vec<f64>, SolverStatus, u32) {
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(200)
+        .tol_gap_abs(1e-10)
+        .tol_gap_rel(1e-10)
+        .tol_feas(1e-10)
+        .build()
+        .unwrap();
+    let mut solver = DefaultSolver::new(&d.p, &d.q, &d.a, &d.b, &d.cones, settings).unwrap();
+    solver.solve();
+    (
+        solver.solution.x.clone(),
+        solver.solution.status,
+        solver.solution.iterations,
+    )
+}
+
+/// Settings of the accuracy tests: eps 1e-5 and polish.
+pub fn tight_settings() -> LqpSettings {
+    LqpSettings {
+        eps_abs: 1e-5,
+        eps_rel: 1e-5,
+        max_iterations: 20000,
+        ..LqpSettings::defaults()
+    }
+}
+
+#[test]
+fn riccati_matches_dense_kkt() {
+    let mut rng = Lcg(0x1a9);
+    let mut ws = Box::new(LqpWorkspace::new());
+    for case in 0..3 {
+        let mut p = random_problem(&mut rng, 0);
+        if case == 2 {
+            // Asymmetric Q and R: only the symmetric parts matter.
+            for st in p.stages.iter_mut() {
+                st.q[0][1] += 0.3;
+                st.q[1][0] -= 0.3;
+                st.r[0][1] += 0.2;
+                st.r[1][0] -= 0.2;
+            }
+        }
+        assert_eq!(solve_lq(&p, &mut ws), LqpStatus::Solved);
+        let ours = stack(&ws);
+        let dense = dense_kkt(&p);
+        let scale = dense.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        let err = ours
+            .iter()
+            .zip(&dense)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+            / scale;
+        println!("case {case}: Riccati vs dense KKT max rel error {err:.2e}");
+        assert!(err < 1e-9, "error {err}");
+        // ADMM with every row removed is the same problem.
+        for st in p.stages.iter_mut() {
+            st.rows = 0;
+        }
+        let info = solve(&p, &tight_settings(), &mut ws, false);
+        assert_eq!(info.status, LqpStatus::Solved);
+        let admm = stack(&ws);
+        let err2 = admm
+            .iter()
+            .zip(&dense)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+            / scale;
+        assert!(err2 < 1e-6, "ADMM without rows: error {err2}");
+    }
+}
+
+#[test]
+fn admm_matches_clarabel_on_random_problems() {
+    let mut rng = Lcg(0xc0ffee);
+    let mut ws = Box::new(LqpWorkspace::new());
+    let s = tight_settings();
+    let (mut worst_obj, mut worst_viol) = (0.0f64, 0.0f64);
+    let (mut with_active, mut iters, mut max_iters, mut polished, mut refac) = (0, 0u64, 0, 0, 0);
+    let mut total_active = 0usize;
+    let mut total_rows = 0usize;
+    let cases = 200;
+    for case in 0..cases {
+        let p = random_problem(&mut rng, 0);
+        let (xr, st, _) = clarabel_solve_data(&clarabel_data(&p));
+        assert_eq!(st, SolverStatus::Solved, "clarabel failed on case {case}");
+        let info = solve(&p, &s, &mut ws, false);
+        assert_eq!(info.status, LqpStatus::Solved, "case {case}: {info:?}");
+        let ours = stack(&ws);
+        let (xc, uc) = unstack(&xr);
+        let f_ref = objective(&p, &xc, &uc);
+        let f = objective(&p, &ws.x, &ws.u);
+        assert_eq!(f, info.objective);
+        let rel = (f - f_ref).abs() / f_ref.abs().max(1.0);
+        let viol = violation(&p, &ours);
+        worst_obj = worst_obj.max(rel);
+        worst_viol = worst_viol.max(viol);
+        let act = active_rows(&p, &xr);
+        total_active += act;
+        total_rows += dense_rows(&p).len();
+        with_active += (act > 0) as usize;
+        iters += info.iterations as u64;
+        max_iters = max_iters.max(info.iterations);
+        polished += info.polished as usize;
+        refac += info.refactorisations;
+        assert!(rel < 1e-6, "case {case}: objective {f} vs {f_ref}");
+        assert!(viol < 1e-6, "case {case}: violation {viol}");
+    }
+    println!(
+        "{cases} problems: worst objective rel error {worst_obj:.2e}, worst violation {worst_viol:.2e}, \
+         mean iterations {:.1}, max {max_iters}, polished {polished}, refactorisations {refac}, \
+         problems with active rows {with_active} ({:.0} %), active rows {total_active} / {total_rows}",
+        iters as f64 / cases as f64,
+        100.0 * with_active as f64 / cases as f64
+    );
+    assert!(with_active * 10 >= cases * 3);
+}
+
+#[test]
+fn default_tolerance_is_close_to_clarabel() {
+    let mut rng = Lcg(0xd1f);
+    let mut ws = Box::new(LqpWorkspace::new());
+    let mut no_polish = LqpSettings::defaults();
+    no_polish.polish = false;
+    for _ in 0..20 {
+        let p = random_problem(&mut rng, 10);
+        let (xr, _, _) = clarabel_solve_data(&clarabel_data(&p));
+        let (xc, uc) = unstack(&xr);
+        let f_ref = objective(&p, &xc, &uc);
+        let info = solve(&p, &no_polish, &mut ws, false);
+        assert_eq!(info.status, LqpStatus::Solved);
+        let rel = (info.objective - f_ref).abs() / f_ref.abs().max(1.0);
+        assert!(rel < 0.1, "{rel}");
+    }
+}
+
+#[test]
+fn warm_start_from_solution_converges_at_once() {
+    let mut rng = Lcg(0x3a3);
+    let mut ws = Box::new(LqpWorkspace::new());
+    let s = tight_settings();
+    let mut worst = 0;
+    for _ in 0..20 {
+        let p = random_problem(&mut rng, 10);
+        let cold = solve(&p, &s, &mut ws, false);
+        assert_eq!(cold.status, LqpStatus::Solved);
+        let f_cold = cold.objective;
+        let warm = solve(&p, &s, &mut ws, true);
+        assert_eq!(warm.status, LqpStatus::Solved);
+        // Within the tolerance (an unpolished cold solution moves a little).
+        assert!((warm.objective - f_cold).abs() <= 1e-4 * f_cold.abs().max(1.0));
+        assert!(warm.iterations * 5 <= cold.iterations.max(5));
+        worst = worst.max(warm.iterations);
+    }
+    println!("warm start from the solution: at most {worst} iterations");
+    assert!(worst <= 3);
+}
+
+#[test]
+fn fixed_iterations_runs_the_cap() {
+    let mut rng = Lcg(0xf1);
+    let mut ws = Box::new(LqpWorkspace::new());
+    let p = random_problem(&mut rng, 10);
+    let free = solve(&p, &LqpSettings::defaults(), &mut ws, false);
+    assert_eq!(free.status, LqpStatus::Solved);
+    for cap in [1, 7, free.iterations + 50] {
+        let s = LqpSettings {
+            max_iterations: cap,
+            fixed_iterations: true,
+            ..LqpSettings::defaults()
+        };
+        let info = solve(&p, &s, &mut ws, false);
+        assert_eq!(info.iterations, cap);
+        if cap > free.iterations + 10 {
+            assert_eq!(info.status, LqpStatus::Solved);
+        }
+    }
+    // Without the flag a cap below the need returns MaxIterations.
+    let s = LqpSettings {
+        max_iterations: 3,
+        ..LqpSettings::defaults()
+    };
+    let info = solve(&p, &s, &mut ws, false);
+    assert_eq!(
+        (info.status, info.iterations),
+        (LqpStatus::MaxIterations, 3)
+    );
+    assert!(info.objective.is_finite());
+}
+
+#[test]
+fn deterministic() {
+    let mut rng = Lcg(0xde7);
+    let p = random_problem(&mut rng, 10);
+    let mut a = Box::new(LqpWorkspace::new());
+    let mut b = Box::new(LqpWorkspace::new());
+    let ia = solve(&p, &LqpSettings::defaults(), &mut a, false);
+    let ib = solve(&p, &LqpSettings::defaults(), &mut b, false);
+    assert_eq!(ia.objective.to_bits(), ib.objective.to_bits());
+    assert_eq!(stack(&a), stack(&b));
+}
+
+#[test]
+fn infeasible_problem_is_detected() {
+    let mut rng = Lcg(0x1f);
+    let mut p = random_problem(&mut rng, 0);
+    // u_5[0] in [1, 2] and in [-2, -1].
+    let st = &mut p.stages[5];
+    st.rows = 2;
+    st.row_x[0] = [0.0; NX];
+    st.row_x[1] = [0.0; NX];
+    st.row_u[0] = [1.0, 0.0];
+    st.row_u[1] = [1.0, 0.0];
+    (st.lo[0], st.hi[0]) = (1.0, 2.0);
+    (st.lo[1], st.hi[1]) = (-2.0, -1.0);
+    let mut ws = Box::new(LqpWorkspace::new());
+    let info = solve(&p, &LqpSettings::defaults(), &mut ws, false);
+    assert_eq!(info.status, LqpStatus::PrimalInfeasible, "{info:?}");
+}
+
+#[test]
+fn invalid_inputs_give_statuses() {
+    let mut rng = Lcg(0xbad);
+    let base = random_problem(&mut rng, 10);
+    let s = LqpSettings::defaults();
+    let mut ws = Box::new(LqpWorkspace::new());
+    let check = |p: &LqpProblem, s: &LqpSettings, want: LqpStatus, ws: &mut LqpWorkspace| {
+        let info = solve(p, s, ws, false);
+        assert_eq!(info.status, want);
+    };
+    let mut p = base.clone();
+    p.x0[3] = f64::NAN;
+    check(&p, &s, LqpStatus::InvalidInput, &mut ws);
+    assert_eq!(solve_lq(&p, &mut ws), LqpStatus::InvalidInput);
+    let mut p = base.clone();
+    p.stages[7].a[1][2] = f64::INFINITY;
+    check(&p, &s, LqpStatus::InvalidInput, &mut ws);
+    let mut p = base.clone();
+    p.stages[3].lo[0] = 2.0;
+    p.stages[3].hi[0] = 1.0;
+    check(&p, &s, LqpStatus::InvalidInput, &mut ws);
+    let mut p = base.clone();
+    p.stages[3].hi[1] = f64::NAN;
+    check(&p, &s, LqpStatus::InvalidInput, &mut ws);
+    let mut p = base.clone();
+    p.stages[N].rows = LQP_NC as u32 + 1;
+    check(&p, &s, LqpStatus::InvalidInput, &mut ws);
+    let mut p = base.clone();
+    p.stages[9].r = [[0.0; NU]; NU];
+    p.stages[9].s = [[0.0; NU]; NX];
+    p.stages[9].b = [[0.0; NU]; NX];
+    for st in p.stages.iter_mut() {
+        st.rows = 0;
+    }
+    let bad_sigma = LqpSettings { sigma: 0.0, ..s };
+    check(&p, &bad_sigma, LqpStatus::NotConvex, &mut ws);
+    assert_eq!(solve_lq(&p, &mut ws), LqpStatus::NotConvex);
+    let mut p = base.clone();
+    p.stages[0].r[1][1] = -5.0;
+    check(&p, &s, LqpStatus::NotConvex, &mut ws);
+    for bad in [
+        LqpSettings { alpha: 2.0, ..s },
+        LqpSettings { rho: 0.0, ..s },
+        LqpSettings {
+            eps_abs: f64::NAN,
+            ..s
+        },
+        LqpSettings {
+            max_iterations: 0,
+            ..s
+        },
+        LqpSettings { sigma: -1.0, ..s },
+    ] {
+        check(&base, &bad, LqpStatus::InvalidInput, &mut ws);
+    }
+    ws.y[4][2] = f64::NAN;
+    assert_eq!(
+        solve(&base, &s, &mut ws, true).status,
+        LqpStatus::InvalidInput
+    );
+    // Huge data: some status, never a panic.
+    let mut p = base.clone();
+    p.stages[2].q_lin[0] = 1e300;
+    p.stages[2].q[0][0] = 1e300;
+    let info = solve(&p, &s, &mut ws, false);
+    println!("huge data: {:?}", info.status);
+}
+
+#[test]
+fn sizes() {
+    println!(
+        "size_of LqpProblem {} B, LqpWorkspace {} B",
+        std::mem::size_of::<LqpProblem>(),
+        std::mem::size_of::<LqpWorkspace>()
+    );
+}
+
+mod robustness {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn value() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            Just(f64::NAN),
+            Just(f64::INFINITY),
+            Just(f64::NEG_INFINITY),
+            Just(0.0),
+            Just(1e300),
+            Just(-1e300),
+            -1e6..1e6f64,
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        #[test]
+        fn arbitrary_values_never_panic(
+            seed in 0u64..1000,
+            edits in proptest::collection::vec((0usize..=N, 0usize..12, 0usize..16, 0usize..16, value()), 1..6),
+            rows in 0u32..20,
+            warm in any::<bool>(),
+        ) {
+            let mut rng = Lcg(seed);
+            let mut p = random_problem(&mut rng, 4);
+            p.stages[seed as usize % (N + 1)].rows = rows;
+            for (k, field, i, j, v) in edits {
+                let st = &mut p.stages[k];
+                let (i6, j6, i2, j2) = (i % NX, j % NX, i % NU, j % NU);
+                match field {
+                    0 => st.q[i6][j6] = v,
+                    1 => st.q_lin[i6] = v,
+                    2 => st.r[i2][j2] = v,
+                    3 => st.r_lin[i2] = v,
+                    4 => st.s[i6][j2] = v,
+                    5 => st.a[i6][j6] = v,
+                    6 => st.b[i6][j2] = v,
+                    7 => st.c[i6] = v,
+                    8 => st.row_x[i][j6] = v,
+                    9 => st.row_u[i][j2] = v,
+                    10 => st.lo[i] = v,
+                    _ => st.hi[i] = v,
+                }
+            }
+            let s = LqpSettings { max_iterations: 300, ..LqpSettings::defaults() };
+            let mut ws = Box::new(LqpWorkspace::new());
+            let info = solve(&p, &s, &mut ws, warm);
+            if info.status == LqpStatus::Solved {
+                prop_assert!(info.objective.is_finite());
+            }
+            let _ = solve_lq(&p, &mut ws);
+        }
+    }
+}
