@@ -2,7 +2,7 @@
 //!
 //! s(p) = integral from p_min to p of |C'(q)| dq. A table holds, at every
 //! 1/`L2C_ARC_SUBDIVISIONS` of progress, s (each sub-interval integrated by
-//! 4-point Gauss-Legendre, exact for degree 7; the integrand is the square
+//! 3-point Gauss-Legendre, exact for degree 5; the integrand is the square
 //! root of a degree-6 polynomial, smooth inside a knot interval, and every
 //! sub-interval lies inside one), ds/dp and d2s/dp2. Between entries s(p) is
 //! the quintic Hermite interpolant of those six values, so s(p) costs one
@@ -14,10 +14,11 @@ use crate::spline::segments::{slope, speed_and_rate};
 use crate::spline::Baseline;
 use crate::Real;
 
-/// Gauss-Legendre abscissae on [-1, 1] (positive half), 4 points.
-const GL_X: [Real; 2] = [0.339_981_043_584_856_3, 0.861_136_311_594_052_6];
-/// Gauss-Legendre weights matching `GL_X`.
-const GL_W: [Real; 2] = [0.652_145_154_862_546_1, 0.347_854_845_137_453_8];
+/// Gauss-Legendre abscissa on [-1, 1] of the outer pair, 3 points (the
+/// third is the midpoint): sqrt(3/5).
+const GL3_X: Real = 0.774_596_669_241_483_4;
+/// Gauss-Legendre weights: midpoint 8/9, outer pair 5/9.
+const GL3_W: [Real; 2] = [8.0 / 9.0, 5.0 / 9.0];
 
 /// Newton iteration cap of [`Baseline::p_of_s`].
 pub const P_OF_S_MAX_ITERATIONS: u32 = 12;
@@ -61,7 +62,7 @@ impl Hermite {
 impl Baseline {
     /// Fills the arc tables, `arc_table_len` and `length` from the segments:
     /// each knot interval (segment) is split into `L2C_ARC_SUBDIVISIONS`
-    /// sub-intervals integrated by 4-point Gauss-Legendre in its local u.
+    /// sub-intervals integrated by 3-point Gauss-Legendre in its local u.
     pub(crate) fn build_arc_table(&mut self) {
         let units = self.n().saturating_sub(4).min(L2C_MAX_SPLINE_UNITS);
         let len = (units * L2C_ARC_SUBDIVISIONS + 1).min(L2C_ARC_TABLE_LEN);
@@ -84,10 +85,8 @@ impl Baseline {
                     self.arc_rate[k] = r;
                 }
                 let mid = u0 + half;
-                let mut acc = 0.0;
-                for (x, w) in GL_X.iter().zip(GL_W.iter()) {
-                    acc += w * (speed(mid - half * x) + speed(mid + half * x));
-                }
+                let acc = GL3_W[0] * speed(mid)
+                    + GL3_W[1] * (speed(mid - half * GL3_X) + speed(mid + half * GL3_X));
                 s += acc * half;
                 k += 1;
             }
