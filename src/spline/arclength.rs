@@ -2,7 +2,7 @@
 //!
 //! s(p) = integral from p_min to p of |C'(q)| dq. A table holds, at every
 //! 1/`L2C_ARC_SUBDIVISIONS` of progress, s (each sub-interval integrated by
-//! 3-point Gauss-Legendre, exact for degree 5; the integrand is the square
+//! 4-point Gauss-Lobatto, exact for degree 5; the integrand is the square
 //! root of a degree-6 polynomial, smooth inside a knot interval, and every
 //! sub-interval lies inside one), ds/dp and d2s/dp2. Between entries s(p) is
 //! the quintic Hermite interpolant of those six values, so s(p) costs one
@@ -14,11 +14,10 @@ use crate::spline::segments::{slope, speed_and_rate};
 use crate::spline::Baseline;
 use crate::Real;
 
-/// Gauss-Legendre abscissa on [-1, 1] of the outer pair, 3 points (the
-/// third is the midpoint): sqrt(3/5).
-const GL3_X: Real = 0.774_596_669_241_483_4;
-/// Gauss-Legendre weights: midpoint 8/9, outer pair 5/9.
-const GL3_W: [Real; 2] = [8.0 / 9.0, 5.0 / 9.0];
+/// Interior Gauss-Lobatto abscissa on [-1, 1], 4 points: 1/sqrt(5).
+const LOBATTO_X: Real = 0.447_213_595_499_957_9;
+/// Gauss-Lobatto weights: end points 1/6, interior points 5/6.
+const LOBATTO_W: [Real; 2] = [1.0 / 6.0, 5.0 / 6.0];
 
 /// Newton iteration cap of [`Baseline::p_of_s`].
 pub const P_OF_S_MAX_ITERATIONS: u32 = 12;
@@ -62,7 +61,11 @@ impl Hermite {
 impl Baseline {
     /// Fills the arc tables, `arc_table_len` and `length` from the segments:
     /// each knot interval (segment) is split into `L2C_ARC_SUBDIVISIONS`
-    /// sub-intervals integrated by 3-point Gauss-Legendre in its local u.
+    /// sub-intervals integrated by 4-point Gauss-Lobatto in its local u
+    /// (nodes -1, -1/sqrt 5, 1/sqrt 5, 1 with weights 1/6, 5/6, 5/6, 1/6;
+    /// exact for degree 5, like 3-point Gauss-Legendre). Its end nodes are
+    /// the table's own ds/dp samples, so each sub-interval costs two new
+    /// speed evaluations besides the one at its end.
     pub(crate) fn build_arc_table(&mut self) {
         let units = self.n().saturating_sub(4).min(L2C_MAX_SPLINE_UNITS);
         let len = (units * L2C_ARC_SUBDIVISIONS + 1).min(L2C_ARC_TABLE_LEN);
@@ -76,28 +79,29 @@ impl Baseline {
                 let dy = slope(&cy, u);
                 libm::sqrt(dx * dx + dy * dy)
             };
+            // Entries at segment starts use this segment's u = 0.
+            let mut start = speed_and_rate(&cx, &cy, 0.0);
             for m in 0..L2C_ARC_SUBDIVISIONS {
                 let u0 = m as Real * ARC_STEP;
                 if k < len {
-                    let (v, r) = speed_and_rate(&cx, &cy, u0);
                     self.arc_table[k] = s;
-                    self.arc_speed[k] = v;
-                    self.arc_rate[k] = r;
+                    self.arc_speed[k] = start.0;
+                    self.arc_rate[k] = start.1;
                 }
+                let end = speed_and_rate(&cx, &cy, u0 + ARC_STEP);
                 let mid = u0 + half;
-                let acc = GL3_W[0] * speed(mid)
-                    + GL3_W[1] * (speed(mid - half * GL3_X) + speed(mid + half * GL3_X));
+                let acc = LOBATTO_W[0] * (start.0 + end.0)
+                    + LOBATTO_W[1]
+                        * (speed(mid - half * LOBATTO_X) + speed(mid + half * LOBATTO_X));
                 s += acc * half;
+                start = end;
                 k += 1;
             }
-        }
-        // The end of the domain: u = 1 on the last segment.
-        if let Some(j) = units.checked_sub(1) {
-            let (v, r) = speed_and_rate(&self.seg_x[j], &self.seg_y[j], 1.0);
-            if k < len {
+            // The end of the domain: u = 1 on the last segment.
+            if j + 1 == units && k < len {
                 self.arc_table[k] = s;
-                self.arc_speed[k] = v;
-                self.arc_rate[k] = r;
+                self.arc_speed[k] = start.0;
+                self.arc_rate[k] = start.1;
             }
         }
         self.arc_table_len = len as u32;

@@ -128,10 +128,23 @@ pub fn eval_basis(p: Real, n_ctrl: usize) -> BasisEval {
 }
 
 /// Basis values only (no derivatives), for the least-squares assembly.
+///
+/// Written out from the uniform quartic basis matrix (see
+/// `spline::segments`): 24 N_0 = (1 - u)^4, 24 N_4 = u^4,
+/// 24 N_1 = 11 - 12u - 6u^2 + 12u^3 - 4u^4, 24 N_3 = 1 + 4u + 6u^2 + 4u^3 - 4u^4,
+/// and N_2 = 1 - N_0 - N_1 - N_3 - N_4 would cancel, so it is written out
+/// too: 24 N_2 = 11 + 12u - 6u^2 - 12u^3 + 6u^4.
 pub fn eval_values(p: Real, n_ctrl: usize) -> (usize, [Real; ACTIVE]) {
     let (first, u) = locate(p, n_ctrl);
-    let tri = triangle(u);
-    (first, tri[DEGREE])
+    let k = 1.0 / 24.0;
+    let v = 1.0 - u;
+    let (v2, u2) = (v * v, u * u);
+    let n0 = v2 * v2 * k;
+    let n4 = u2 * u2 * k;
+    let n1 = (11.0 + u * (-12.0 + u * (-6.0 + u * (12.0 - 4.0 * u)))) * k;
+    let n2 = (11.0 + u * (12.0 + u * (-6.0 + u * (-12.0 + 6.0 * u)))) * k;
+    let n3 = (1.0 + u * (4.0 + u * (6.0 + u * (4.0 - 4.0 * u)))) * k;
+    (first, [n0, n1, n2, n3, n4])
 }
 
 #[cfg(test)]
@@ -203,6 +216,21 @@ mod tests {
                 }
             }
             p += 0.0713;
+        }
+    }
+
+    #[test]
+    fn written_out_values_equal_the_recursion() {
+        let n = 12;
+        let mut p = 1.5;
+        while p <= n as Real - 2.5 {
+            let (first, v) = eval_values(p, n);
+            let b = eval_basis(p, n);
+            assert_eq!(first, b.first);
+            for r in 0..ACTIVE {
+                assert!((v[r] - b.value[r]).abs() < 1e-15, "p={p} r={r}");
+            }
+            p += 0.0173;
         }
     }
 

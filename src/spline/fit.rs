@@ -276,13 +276,12 @@ fn fit_validated(
 
     // 6. Store the spline and its precomputed tables.
     out.n_ctrl = n_ctrl as u32;
-    out.ctrl_x = [0.0; L2C_MAX_CONTROL_POINTS];
-    out.ctrl_y = [0.0; L2C_MAX_CONTROL_POINTS];
-    for (dst, &v) in out.ctrl_x.iter_mut().zip(cx.iter()) {
-        *dst = v + ox;
+    // Every entry written: the solution, then zeros past N.
+    for (i, dst) in out.ctrl_x.iter_mut().enumerate() {
+        *dst = cx.get(i).map_or(0.0, |&v| v + ox);
     }
-    for (dst, &v) in out.ctrl_y.iter_mut().zip(cy.iter()) {
-        *dst = v + oy;
+    for (i, dst) in out.ctrl_y.iter_mut().enumerate() {
+        *dst = cy.get(i).map_or(0.0, |&v| v + oy);
     }
     out.p_min = P_MIN;
     out.p_max = p_max;
