@@ -699,3 +699,107 @@ fn warm_started_hull_samples_match_cold_projections() {
     assert!(count > 500);
     assert!(worst_s < 1e-6 && worst_n < 1e-6);
 }
+
+mod arbitrary_input {
+    use super::*;
+    use proptest::prelude::*;
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+
+    fn any_f64() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            6 => -60.0f64..60.0,
+            1 => any::<u64>().prop_map(f64::from_bits),
+            1 => Just(f64::NAN),
+            1 => Just(f64::INFINITY),
+            1 => -1e9f64..1e9,
+        ]
+    }
+
+    /// Arbitrary obstacles, maps, ego states and configurations: a status,
+    /// never a panic; a valid maneuver has finite bounds and no NaN in its
+    /// tubes. Counts the successful extractions so that the generator
+    /// provably reaches the main path, not only the validation errors.
+    #[test]
+    fn extraction_never_panics() {
+        let hull = (
+            prop_oneof![4 => 0u32..=8, 1 => 0u32..=12],
+            prop_oneof![
+                4 => proptest::collection::vec((-60.0f64..60.0, -60.0f64..60.0), 8),
+                1 => proptest::collection::vec((any_f64(), any_f64()), 8),
+            ],
+        );
+        let strategy = (
+            proptest::collection::vec(hull, 0..6),
+            prop_oneof![Just(0u32), 0u32..40],
+            prop_oneof![
+                4 => (-1.0f64..1.0, -1.0f64..1.0, -0.5f64..0.5, 0.0f64..20.0),
+                1 => (any_f64(), any_f64(), any_f64(), any_f64()),
+            ],
+            0u32..7,
+            (
+                0usize..40,
+                0usize..40,
+                prop_oneof![3 => 0.2f64..2.0, 1 => any_f64()],
+            ),
+            proptest::collection::vec(any::<u8>(), 1600),
+            prop_oneof![4 => 0.0f64..30.0, 1 => any_f64()],
+        );
+        let mut runner = TestRunner::deterministic();
+        let mut ok_runs = 0;
+        for _ in 0..96 {
+            let (hulls, count_extra, ego, config, (w, h, res), cells, speed_limit) =
+                strategy.new_tree(&mut runner).unwrap().current();
+            let mut sc = scene(&straight_sketch(10.0, true), Configuration::StayAhead);
+            sc.params.maneuver.configuration = config;
+            for (i, (count, pts)) in hulls.iter().enumerate() {
+                let mut ob = Obstacle::EMPTY;
+                ob.id = i as u32;
+                for k in 0..L2C_TIME_POINTS {
+                    let mut hs = HullStep::EMPTY;
+                    hs.count = *count;
+                    for (dst, &(x, y)) in hs.points.iter_mut().zip(pts.iter()) {
+                        *dst = [x + k as f64 * 0.3, y];
+                    }
+                    ob.steps[k] = hs;
+                }
+                sc.obstacles.obstacles[i] = ob;
+            }
+            sc.obstacles.count =
+                hulls.len() as u32 + if count_extra > 32 { count_extra } else { 0 };
+            sc.ego = EgoState {
+                x: ego.0,
+                y: ego.1,
+                heading: ego.2,
+                v: ego.3.abs().min(1e3),
+                ..Default::default()
+            };
+            sc.cells = cells;
+            let view = RasterView::new(&sc.cells, w, h, res, -10.0, -20.0).ok();
+            let mut out = Box::new(Maneuver::ZEROED);
+            let mut scratch = Box::new(ManeuverScratch::ZEROED);
+            let input = ManeuverInput {
+                ego: sc.ego,
+                speed_limit,
+                obstacles: &sc.obstacles,
+                map: view,
+            };
+            let st = extract_maneuver(&sc.baseline, &sc.params, &input, &mut scratch, &mut out);
+            if st == Status::Ok {
+                ok_runs += 1;
+                assert_eq!(out.valid, 1);
+                for k in 0..L2C_TIME_POINTS {
+                    assert!(out.s_lower[k].is_finite() && out.s_upper[k].is_finite());
+                    for j in 0..out.knot_count as usize {
+                        assert!(!out.tubes[k][L2C_TUBE_LEFT_HARD][j].is_nan());
+                        assert!(!out.tubes[k][L2C_TUBE_RIGHT_HARD][j].is_nan());
+                    }
+                }
+            } else {
+                assert_eq!(out.valid, 0);
+            }
+        }
+        println!("{ok_runs} of 96 arbitrary inputs extracted successfully");
+        assert!(ok_runs >= 15, "only {ok_runs} successful extractions");
+    }
+}
