@@ -154,6 +154,19 @@ pub fn fit_step_tubes(
             Some(b) => b,
             None => continue,
         };
+        // Nothing below the cap: the minimiser is gamma = cap at every knot
+        // (zero fit and smoothing terms), no QP needed.
+        if bounds.iter().take(knots).all(|&b| b >= cap) {
+            if let Some(w) = scratch.warm.get_mut(tube) {
+                *w = [0; L2C_MAX_TUBE_KNOTS];
+            }
+            if let Some(row) = out.tubes.get_mut(k).and_then(|t| t.get_mut(tube)) {
+                for (j, v) in row.iter_mut().enumerate() {
+                    *v = if j < knots { sign * cap } else { 0.0 };
+                }
+            }
+            continue;
+        }
         problem.weight = [1.0; L2C_MAX_TUBE_KNOTS];
         problem.target = [cap; L2C_MAX_TUBE_KNOTS];
         problem.bound = *bounds;
