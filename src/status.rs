@@ -1,5 +1,7 @@
 //! Status codes returned by every fallible operation (DESIGN.md, "The C contract").
 
+use core::ffi::CStr;
+
 /// Outcome of a lab2car call.
 ///
 /// `L2C_OK` is zero. Codes below `L2C_ERR_NULL_POINTER` (100) are outcomes
@@ -49,25 +51,76 @@ impl Status {
         (self as u32) < 100
     }
 
-    /// A static, NUL-free, human readable description.
-    pub const fn as_str(self) -> &'static str {
+    /// A static, human readable description (the text of `l2c_status_str`).
+    pub fn as_str(self) -> &'static str {
+        // Every text is ASCII, so the conversion never fails.
+        self.as_cstr().to_str().unwrap_or_default()
+    }
+
+    /// The same description as a NUL-terminated C string: the one table of
+    /// status texts, shared by Rust callers and `l2c_status_str`.
+    pub const fn as_cstr(self) -> &'static CStr {
         match self {
-            Status::Ok => "ok",
+            Status::Ok => c"ok",
             Status::StationarySketch => {
-                "stationary sketch: straight baseline produced, plan will stop"
+                c"stationary sketch: straight baseline produced, plan will stop"
             }
-            Status::ErrNullPointer => "a required pointer argument is NULL",
-            Status::ErrInvalidParams => "a parameter is out of range",
-            Status::ErrNonFinite => "an input value is NaN or infinite",
-            Status::ErrEmptySketch => "the sketch has no waypoints",
-            Status::ErrTooManyWaypoints => "the sketch has more waypoints than L2C_MAX_WAYPOINTS",
-            Status::ErrUnsortedTimestamps => "sketch timestamps are not strictly increasing",
-            Status::ErrInvalidBaseline => "the baseline is not a valid fitted baseline",
-            Status::ErrOutOfDomain => "the query lies outside the baseline's valid domain",
-            Status::ErrNumerical => "the least-squares system is numerically singular",
-            Status::ErrInvalidArgument => "a count or flag argument is out of range",
-            Status::ErrOutOfRange => "a coordinate or timestamp exceeds its documented magnitude",
-            Status::ErrNotInitialised => "the workspace was not initialised by l2c_init",
+            Status::ErrNullPointer => c"a required pointer argument is NULL",
+            Status::ErrInvalidParams => c"a parameter is out of range",
+            Status::ErrNonFinite => c"an input value is NaN or infinite",
+            Status::ErrEmptySketch => c"the sketch has no waypoints",
+            Status::ErrTooManyWaypoints => c"the sketch has more waypoints than L2C_MAX_WAYPOINTS",
+            Status::ErrUnsortedTimestamps => c"sketch timestamps are not strictly increasing",
+            Status::ErrInvalidBaseline => c"the baseline is not a valid fitted baseline",
+            Status::ErrOutOfDomain => c"the query lies outside the baseline's valid domain",
+            Status::ErrNumerical => c"the least-squares system is numerically singular",
+            Status::ErrInvalidArgument => c"a count or flag argument is out of range",
+            Status::ErrOutOfRange => c"a coordinate or timestamp exceeds its documented magnitude",
+            Status::ErrNotInitialised => c"the workspace was not initialised by l2c_init",
         }
+    }
+
+    /// The status with numeric value `v` (as received from C), if any.
+    pub const fn from_u32(v: u32) -> Option<Status> {
+        Some(match v {
+            0 => Status::Ok,
+            1 => Status::StationarySketch,
+            100 => Status::ErrNullPointer,
+            101 => Status::ErrInvalidParams,
+            102 => Status::ErrNonFinite,
+            103 => Status::ErrEmptySketch,
+            104 => Status::ErrTooManyWaypoints,
+            105 => Status::ErrUnsortedTimestamps,
+            106 => Status::ErrInvalidBaseline,
+            107 => Status::ErrOutOfDomain,
+            108 => Status::ErrNumerical,
+            109 => Status::ErrInvalidArgument,
+            110 => Status::ErrOutOfRange,
+            111 => Status::ErrNotInitialised,
+            _ => return None,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_code_round_trips_and_has_a_distinct_text() {
+        let mut seen = 0;
+        for v in 0..1000u32 {
+            if let Some(st) = Status::from_u32(v) {
+                assert_eq!(st as u32, v);
+                assert!(!st.as_str().is_empty());
+                for w in 0..v {
+                    if let Some(other) = Status::from_u32(w) {
+                        assert_ne!(other.as_str(), st.as_str());
+                    }
+                }
+                seen += 1;
+            }
+        }
+        assert_eq!(seen, 14);
     }
 }

@@ -500,8 +500,8 @@ pub unsafe extern "C" fn l2c_extract_maneuver(
 /// Unknown codes give "unknown status".
 #[no_mangle]
 pub extern "C" fn l2c_status_str(status: u32) -> *const c_char {
-    let s: &'static core::ffi::CStr = match status_from_u32(status) {
-        Some(st) => status_cstr(st),
+    let s: &'static core::ffi::CStr = match Status::from_u32(status) {
+        Some(st) => st.as_cstr(),
         None => c"unknown status",
     };
     s.as_ptr()
@@ -519,60 +519,3 @@ const VERSION_CSTR: &core::ffi::CStr =
         Ok(c) => c,
         Err(_) => c"unknown",
     };
-
-fn status_from_u32(v: u32) -> Option<Status> {
-    const ALL: [Status; 14] = [
-        Status::Ok,
-        Status::StationarySketch,
-        Status::ErrNullPointer,
-        Status::ErrInvalidParams,
-        Status::ErrNonFinite,
-        Status::ErrEmptySketch,
-        Status::ErrTooManyWaypoints,
-        Status::ErrUnsortedTimestamps,
-        Status::ErrInvalidBaseline,
-        Status::ErrOutOfDomain,
-        Status::ErrNumerical,
-        Status::ErrInvalidArgument,
-        Status::ErrOutOfRange,
-        Status::ErrNotInitialised,
-    ];
-    ALL.iter().copied().find(|s| *s as u32 == v)
-}
-
-fn status_cstr(s: Status) -> &'static core::ffi::CStr {
-    match s {
-        Status::Ok => c"ok",
-        Status::StationarySketch => {
-            c"stationary sketch: straight baseline produced, plan will stop"
-        }
-        Status::ErrNullPointer => c"a required pointer argument is NULL",
-        Status::ErrInvalidParams => c"a parameter is out of range",
-        Status::ErrNonFinite => c"an input value is NaN or infinite",
-        Status::ErrEmptySketch => c"the sketch has no waypoints",
-        Status::ErrTooManyWaypoints => c"the sketch has more waypoints than L2C_MAX_WAYPOINTS",
-        Status::ErrUnsortedTimestamps => c"sketch timestamps are not strictly increasing",
-        Status::ErrInvalidBaseline => c"the baseline is not a valid fitted baseline",
-        Status::ErrOutOfDomain => c"the query lies outside the baseline's valid domain",
-        Status::ErrNumerical => c"the least-squares system is numerically singular",
-        Status::ErrInvalidArgument => c"a count or flag argument is out of range",
-        Status::ErrOutOfRange => c"a coordinate or timestamp exceeds its documented magnitude",
-        Status::ErrNotInitialised => c"the workspace was not initialised by l2c_init",
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_status_round_trips_and_has_the_rust_text() {
-        for v in 0..256u32 {
-            if let Some(st) = status_from_u32(v) {
-                assert_eq!(st as u32, v);
-                assert_eq!(status_cstr(st).to_str().unwrap(), st.as_str());
-            }
-        }
-        assert_eq!(status_from_u32(12345), None);
-    }
-}

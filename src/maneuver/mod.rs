@@ -478,6 +478,7 @@ fn extract_validated(
 
     scratch.obstacle_warm = [[0.0, 0.0, Real::NAN]; L2C_MAX_OBSTACLES];
     scratch.warm = [[0; L2C_MAX_TUBE_KNOTS]; 4];
+    tubes::prepare_problem(params, knots, scratch);
     for k in 0..L2C_TIME_POINTS {
         // Deciding footprint: initial (stay-behind) or at the reference (stay-ahead).
         let (rear, front) = if stay_ahead {

@@ -95,6 +95,16 @@ pub fn bound_range(
     }
 }
 
+/// Sets the parts of the tube QP that are the same for every tube of one
+/// extraction: unit weights, the cap as target, the smoothing, the knots.
+pub fn prepare_problem(params: &Params, knots: usize, scratch: &mut ManeuverScratch) {
+    let problem = &mut scratch.problem;
+    problem.n = knots as u32;
+    problem.smoothing = params.maneuver.tube_smoothing;
+    problem.weight = [1.0; L2C_MAX_TUBE_KNOTS];
+    problem.target = [params.maneuver.lateral_threshold; L2C_MAX_TUBE_KNOTS];
+}
+
 /// Fits the four tubes of step k from `scratch.bound` into `out.tubes[k]`
 /// (or sets them to +-INFINITY when nothing constrains laterally).
 pub fn fit_step_tubes(
@@ -148,8 +158,6 @@ pub fn fit_step_tubes(
     ];
     for (tube, side, sign) in jobs {
         let problem = &mut scratch.problem;
-        problem.n = knots as u32;
-        problem.smoothing = mp.tube_smoothing;
         let bounds = match scratch.bound.get(side) {
             Some(b) => b,
             None => continue,
@@ -167,8 +175,8 @@ pub fn fit_step_tubes(
             }
             continue;
         }
-        problem.weight = [1.0; L2C_MAX_TUBE_KNOTS];
-        problem.target = [cap; L2C_MAX_TUBE_KNOTS];
+        // Weights and targets are the same for every tube of the cycle:
+        // `extract_maneuver` sets them once (see `prepare_problem`).
         problem.bound = *bounds;
         // Right tubes are fitted as distances to the right (upper bounds on
         // -n), so both sides share one formulation. Warm start from the same

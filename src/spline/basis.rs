@@ -63,17 +63,6 @@ pub fn locate(p: Real, n_ctrl: usize) -> (usize, Real) {
     (j - DEGREE, u)
 }
 
-/// NaN-propagating clamp that never panics (unlike `f64::clamp` with bad bounds).
-pub fn clamp(x: Real, lo: Real, hi: Real) -> Real {
-    if x < lo {
-        lo
-    } else if x > hi {
-        hi
-    } else {
-        x
-    }
-}
-
 /// Basis values of degree 0..=4 on one knot interval by the uniform Cox-de
 /// Boor recursion: with k the index of the function within the interval,
 /// N^d_k(u) = ((u + d - k) N^{d-1}_{k-1}(u) + (k + 1 - u) N^{d-1}_k(u)) / d.
