@@ -283,6 +283,8 @@ static void test_status_str(void)
     static const l2c_status codes[] = {
         L2C_OK,
         L2C_STATIONARY_SKETCH,
+        L2C_CONSTRAINT_VIOLATED,
+        L2C_FALLBACK,
         L2C_ERR_NULL_POINTER,
         L2C_ERR_INVALID_PARAMS,
         L2C_ERR_NON_FINITE,
@@ -299,11 +301,12 @@ static void test_status_str(void)
     const size_t n = sizeof codes / sizeof codes[0];
 
     /* The documented numeric values of the contract. */
-    CHECK(L2C_OK == 0 && L2C_STATIONARY_SKETCH == 1);
+    CHECK(L2C_OK == 0 && L2C_STATIONARY_SKETCH == 1 && L2C_CONSTRAINT_VIOLATED == 2 &&
+          L2C_FALLBACK == 3);
     CHECK(L2C_ERR_NULL_POINTER == 100 && L2C_ERR_INVALID_ARGUMENT == 109 &&
               L2C_ERR_OUT_OF_RANGE == 110);
-    for (size_t i = 2; i < n; i++) {
-        CHECK(codes[i] == 100u + (l2c_status)(i - 2));
+    for (size_t i = 4; i < n; i++) {
+        CHECK(codes[i] == 100u + (l2c_status)(i - 4));
     }
 
     for (size_t i = 0; i < n; i++) {
@@ -322,7 +325,7 @@ static void test_status_str(void)
     }
     CHECK(strcmp(l2c_status_str(L2C_OK), "ok") == 0);
 
-    static const uint32_t unknown[] = {2u, 99u, 112u, 255u, 9999u, 0x7fffffffu, UINT32_MAX};
+    static const uint32_t unknown[] = {4u, 99u, 112u, 255u, 9999u, 0x7fffffffu, UINT32_MAX};
     for (size_t i = 0; i < sizeof unknown / sizeof unknown[0]; i++) {
         const char *s = l2c_status_str(unknown[i]);
         CHECK(s != NULL && strcmp(s, "unknown status") == 0);

@@ -262,9 +262,11 @@ void test_version_and_status()
     CHECK(v != nullptr);
     CHECK(v != nullptr && std::string_view(v) == "0.1.0");
 
-    constexpr std::array<l2c_status, 14> codes{
+    constexpr std::array<l2c_status, 16> codes{
         L2C_OK,
         L2C_STATIONARY_SKETCH,
+        L2C_CONSTRAINT_VIOLATED,
+        L2C_FALLBACK,
         L2C_ERR_NULL_POINTER,
         L2C_ERR_INVALID_PARAMS,
         L2C_ERR_NON_FINITE,
@@ -293,7 +295,7 @@ void test_version_and_status()
     CHECK(texts.size() == codes.size());  // all distinct
     CHECK(std::string_view(l2c_status_str(L2C_OK)) == "ok");
 
-    for (std::uint32_t unknown : {2u, 99u, 112u, 9999u, std::numeric_limits<std::uint32_t>::max()}) {
+    for (std::uint32_t unknown : {4u, 99u, 112u, 9999u, std::numeric_limits<std::uint32_t>::max()}) {
         const char *s = l2c_status_str(unknown);
         CHECK(s != nullptr && std::string_view(s) == "unknown status");
     }

@@ -161,6 +161,92 @@
 #define L2C_TUBE_RIGHT_SOFT 3
 
 /*
+ Solve outcome: the SQP converged (step below `sqp_tolerance`).
+ */
+#define L2C_OUTCOME_CONVERGED 0
+
+/*
+ Solve outcome: the SQP iteration cap was reached; the best iterate is returned.
+ */
+#define L2C_OUTCOME_MAX_ITERATIONS 1
+
+/*
+ Solve outcome: a hard constraint needed slack above `violation_tolerance`;
+ the trajectory obeys the dynamics and limits but is not safe.
+ */
+#define L2C_OUTCOME_CONSTRAINT_VIOLATED 2
+
+/*
+ Solve outcome: the solve failed; the trajectory is the braking fallback.
+ */
+#define L2C_OUTCOME_FALLBACK 3
+
+/*
+ Solve outcome: the sketch is stationary; the trajectory is a stop.
+ */
+#define L2C_OUTCOME_STOP 4
+
+/*
+ Deviation cause: nothing constrained this step.
+ */
+#define L2C_CAUSE_NONE 0
+
+/*
+ Deviation cause: a jerk limit.
+ */
+#define L2C_CAUSE_JERK_LIMIT 1
+
+/*
+ Deviation cause: the steering-rate limit.
+ */
+#define L2C_CAUSE_STEER_RATE_LIMIT 2
+
+/*
+ Deviation cause: an acceleration limit.
+ */
+#define L2C_CAUSE_ACCEL_LIMIT 3
+
+/*
+ Deviation cause: the steering-angle limit.
+ */
+#define L2C_CAUSE_STEER_LIMIT 4
+
+/*
+ Deviation cause: the speed limit, or v >= 0.
+ */
+#define L2C_CAUSE_SPEED 5
+
+/*
+ Deviation cause: the lateral-acceleration limit.
+ */
+#define L2C_CAUSE_LATERAL_ACCEL_LIMIT 6
+
+/*
+ Deviation cause: the Frenet factor 1 - kappa n >= 0.1 (near the baseline's centre of curvature).
+ */
+#define L2C_CAUSE_FRENET 7
+
+/*
+ Deviation cause: the upper longitudinal bound (stay behind; `source` says whose).
+ */
+#define L2C_CAUSE_UPPER_BOUND 8
+
+/*
+ Deviation cause: the lower longitudinal bound (stay ahead; `source` says whose).
+ */
+#define L2C_CAUSE_LOWER_BOUND 9
+
+/*
+ Deviation cause: the left tube (`source` says what shaped it).
+ */
+#define L2C_CAUSE_TUBE_LEFT 10
+
+/*
+ Deviation cause: the right tube (`source` says what shaped it).
+ */
+#define L2C_CAUSE_TUBE_RIGHT 11
+
+/*
  Maximum number of spline-space samples of one obstacle at one step; a
  hull whose perimeter needs more at `hull_spacing` is sampled more coarsely.
  */
@@ -185,6 +271,11 @@
 #define L2C_WORKSPACE_MAGIC 1278362369
 
 /*
+ 8-byte words reserved for the MPC's memory inside `l2c_workspace`.
+ */
+#define L2C_MPC_STORAGE_WORDS 28800
+
+/*
  Outcome of a lab2car call.
 
  `L2C_OK` is zero. Codes below `L2C_ERR_NULL_POINTER` (100) are outcomes
@@ -207,6 +298,18 @@ enum l2c_status
    was produced; the planner turns this into a stop.
    */
   L2C_STATIONARY_SKETCH = 1,
+  /*
+   The plan needed slack above `violation_tolerance` on a hard
+   constraint (tube, longitudinal bound, v >= 0, lateral acceleration):
+   the trajectory is written and obeys the dynamics and actuator limits,
+   but it is NOT safe; `l2c_output.deviation` says which constraint.
+   */
+  L2C_CONSTRAINT_VIOLATED = 2,
+  /*
+   The solve failed on a valid input; the trajectory is the braking
+   fallback (a controlled stop from the current state).
+   */
+  L2C_FALLBACK = 3,
   /*
    A required pointer argument was NULL.
    */
@@ -562,6 +665,146 @@ typedef struct {
 } l2c_maneuver_params;
 
 /*
+ Weights of the MPC cost (Sec. IV). The cost is the sum over the stages
+ of 1/2 sum_i w_i r_i^2 (residuals r_i below); see `src/mpc/ocp.rs`.
+ */
+typedef struct {
+  /*
+   (s - s_ref(t_k)) [1/m^2], when the configuration tracks.
+   */
+  l2c_real progress;
+  /*
+   (v - v_ref(t_k)) [s^2/m^2], when the configuration tracks.
+   */
+  l2c_real speed_ref;
+  /*
+   (a - a_ref(t_k)), when the configuration tracks.
+   */
+  l2c_real accel_ref;
+  /*
+   (v - speed limit), when the configuration does not track (the paper's
+   Baseline: "allowed to accelerate to the speed limit").
+   */
+  l2c_real cruise;
+  /*
+   Quadratic penalty on speed above the limit.
+   */
+  l2c_real speed_limit;
+  /*
+   Lateral offset n from the baseline.
+   */
+  l2c_real lateral;
+  /*
+   Heading omega relative to the baseline.
+   */
+  l2c_real heading;
+  /*
+   Acceleration a (comfort).
+   */
+  l2c_real accel;
+  /*
+   Jerk (comfort), > 0.
+   */
+  l2c_real jerk;
+  /*
+   Steering angle beta.
+   */
+  l2c_real steer;
+  /*
+   Steering rate (comfort), > 0.
+   */
+  l2c_real steer_rate;
+  /*
+   Lateral acceleration v^2 tan(beta) / L (comfort).
+   */
+  l2c_real lateral_accel;
+  /*
+   Factor on the state terms at the last time step (terminal cost), >= 0.
+   */
+  l2c_real terminal;
+  /*
+   Exact (L1) penalty per metre of slack on hard constraints (tubes,
+   bumpers, v >= 0, lateral acceleration, 1 - kappa n >= 0.1); large
+   enough that slack is used only when nothing else is feasible.
+   */
+  l2c_real hard_slack;
+  /*
+   Quadratic penalty on entering the soft clearance inside a hard tube.
+   */
+  l2c_real soft_tube;
+} l2c_mpc_weights;
+
+/*
+ MPC limits, weights and solver settings (Sec. IV; issue "MPC and the whole plan").
+ */
+typedef struct {
+  /*
+   Cost weights.
+   */
+  l2c_mpc_weights weights;
+  /*
+   Jerk lower limit [m/s^3], in [-50, 0).
+   */
+  l2c_real jerk_min;
+  /*
+   Jerk upper limit [m/s^3], in (0, 50].
+   */
+  l2c_real jerk_max;
+  /*
+   Steering-rate limit [rad/s], in (0, 5].
+   */
+  l2c_real steer_rate_max;
+  /*
+   Steering-angle limit [rad], in (0, 1.2].
+   */
+  l2c_real steer_max;
+  /*
+   Acceleration lower limit [m/s^2], in [-15, 0).
+   */
+  l2c_real accel_min;
+  /*
+   Acceleration upper limit [m/s^2], in (0, 10].
+   */
+  l2c_real accel_max;
+  /*
+   Lateral-acceleration limit [m/s^2], in (0, 15].
+   */
+  l2c_real lateral_accel_max;
+  /*
+   Deceleration of the fallback trajectory [m/s^2], in [accel_min, 0).
+   */
+  l2c_real fallback_accel;
+  /*
+   ADMM tolerance eps_abs = eps_rel, in [1e-9, 1e-1].
+   */
+  l2c_real admm_tolerance;
+  /*
+   SQP stops when max |delta u| falls below this, in [1e-9, 1].
+   */
+  l2c_real sqp_tolerance;
+  /*
+   Slack of a hard constraint above this is a violation [m], in [1e-6, 1].
+   */
+  l2c_real violation_tolerance;
+  /*
+   SQP iteration cap, 1..=50.
+   */
+  uint32_t sqp_max_iterations;
+  /*
+   ADMM iteration cap per QP, 1..=10000.
+   */
+  uint32_t admm_max_iterations;
+  /*
+   RK4 substeps per time step, 1..=16.
+   */
+  uint32_t rk4_substeps;
+  /*
+   1: run every iteration cap in full (constant-time mode), 0: stop early.
+   */
+  uint32_t fixed_iterations;
+} l2c_mpc_params;
+
+/*
  All run-time parameters. Fill with `l2c_params_default`, change what you
  need, check with `l2c_params_validate`.
  */
@@ -578,6 +821,10 @@ typedef struct {
    Maneuver extraction.
    */
   l2c_maneuver_params maneuver;
+  /*
+   MPC (Sec. IV).
+   */
+  l2c_mpc_params mpc;
 } l2c_params;
 
 /*
@@ -1071,167 +1318,6 @@ typedef struct {
 } l2c_maneuver_scratch;
 
 /*
- All memory of one planner instance. Treat as opaque: initialise with
- `l2c_init`, then pass to the other functions. All-zero bytes are a valid
- (uninitialised) value.
- */
-typedef struct {
-  /*
-   `L2C_WORKSPACE_MAGIC` once initialised.
-   */
-  uint32_t magic;
-  /*
-   The validated parameters given to `l2c_init`.
-   */
-  l2c_params params;
-  /*
-   The baseline of the last cycle.
-   */
-  l2c_baseline baseline;
-  /*
-   Scratch of the maneuver extraction.
-   */
-  l2c_maneuver_scratch maneuver;
-} l2c_workspace;
-
-/*
- The ego state in the map frame, reference point at the rear axle.
- */
-typedef struct {
-  /*
-   Rear axle x [m].
-   */
-  l2c_real x;
-  /*
-   Rear axle y [m].
-   */
-  l2c_real y;
-  /*
-   Heading [rad], counter-clockwise from +x.
-   */
-  l2c_real heading;
-  /*
-   Longitudinal speed [m/s], >= 0.
-   */
-  l2c_real v;
-  /*
-   Longitudinal acceleration [m/s^2].
-   */
-  l2c_real a;
-  /*
-   Steering angle [rad].
-   */
-  l2c_real steer;
-} l2c_ego_state;
-
-/*
- An obstacle's convex hull at one time step.
- */
-typedef struct {
-  /*
-   Number of valid points, 0..=`L2C_MAX_HULL_POINTS` (0: absent at this step).
-   */
-  uint32_t count;
-  /*
-   Hull points in the map frame [m], as (x, y), in order around the hull.
-   */
-  l2c_real points[L2C_MAX_HULL_POINTS][2];
-} l2c_hull_step;
-
-/*
- One obstacle's prediction over the time grid t_k = k dt, k = 0..=`L2C_HORIZON`.
- */
-typedef struct {
-  /*
-   Caller's identifier, reported back in the maneuver's constraint sources.
-   */
-  uint32_t id;
-  /*
-   An `ObstacleClass` value (0..=3).
-   */
-  uint32_t class_;
-  /*
-   Hull per time step.
-   */
-  l2c_hull_step steps[L2C_TIME_POINTS];
-} l2c_obstacle;
-
-/*
- All dynamic obstacles of one planning cycle.
- */
-typedef struct {
-  /*
-   Number of valid obstacles, 0..=`L2C_MAX_OBSTACLES`.
-   */
-  uint32_t count;
-  /*
-   Obstacles `[0, count)`.
-   */
-  l2c_obstacle obstacles[L2C_MAX_OBSTACLES];
-} l2c_obstacle_set;
-
-/*
- Raster of the drivable map, borrowed for the duration of a call.
-
- `cells`: `width * height` bytes, row-major, row 0 at `origin_y`; nonzero
- means drivable, 0 non-drivable, outside the raster is non-drivable. The
- caller owns the memory; the library never copies or keeps it. NULL
- `cells` (with `width = height = 0`) means "no map".
- */
-typedef struct {
-  /*
-   Cell bytes, or NULL for no map.
-   */
-  const uint8_t *cells;
-  /*
-   Columns (x).
-   */
-  uint32_t width;
-  /*
-   Rows (y).
-   */
-  uint32_t height;
-  /*
-   Cell edge [m], > 0.
-   */
-  l2c_real resolution;
-  /*
-   Map-frame x of the lower-left corner of cell (0, 0) [m].
-   */
-  l2c_real origin_x;
-  /*
-   Map-frame y of the lower-left corner of cell (0, 0) [m].
-   */
-  l2c_real origin_y;
-} l2c_map_input;
-
-/*
- Everything one planning cycle reads (also the unit of record and replay).
- */
-typedef struct {
-  /*
-   The ego state at t = 0, rear axle, map frame.
-   */
-  l2c_ego_state ego;
-  /*
-   Speed limit [m/s], in [0, 100].
-   */
-  l2c_real speed_limit;
-  /*
-   The experimental planner's sketch.
-   */
-  l2c_sketch sketch;
-  /*
-   Obstacle predictions on the time grid t_k = k dt.
-   */
-  l2c_obstacle_set obstacles;
-  /*
-   The drivable map.
-   */
-  l2c_map_input map;
-} l2c_input;
-
-/*
  Counters of what the extraction did.
  */
 typedef struct {
@@ -1393,6 +1479,351 @@ typedef struct {
    */
   l2c_maneuver_stats stats;
 } l2c_maneuver;
+
+/*
+ Storage of the MPC's memory (an `MpcScratch`, whose layout is private):
+ opaque 64-bit words to C (so 8-byte aligned); all-zero is its initial value.
+ */
+typedef struct {
+  /*
+   Opaque contents.
+   */
+  uint64_t words[L2C_MPC_STORAGE_WORDS];
+} l2c_mpc_storage;
+
+/*
+ All memory of one planner instance. Treat as opaque: initialise with
+ `l2c_init`, then pass to the other functions. All-zero bytes are a valid
+ (uninitialised) value.
+ */
+typedef struct {
+  /*
+   `L2C_WORKSPACE_MAGIC` once initialised.
+   */
+  uint32_t magic;
+  /*
+   The validated parameters given to `l2c_init`.
+   */
+  l2c_params params;
+  /*
+   The baseline of the last cycle.
+   */
+  l2c_baseline baseline;
+  /*
+   Scratch of the maneuver extraction.
+   */
+  l2c_maneuver_scratch maneuver;
+  /*
+   The maneuver of the last `l2c_plan` (for drawing; valid = 1 after a plan).
+   */
+  l2c_maneuver last_maneuver;
+  /*
+   MPC memory (opaque to C; see `MpcStorage`).
+   */
+  l2c_mpc_storage mpc;
+} l2c_workspace;
+
+/*
+ The ego state in the map frame, reference point at the rear axle.
+ */
+typedef struct {
+  /*
+   Rear axle x [m].
+   */
+  l2c_real x;
+  /*
+   Rear axle y [m].
+   */
+  l2c_real y;
+  /*
+   Heading [rad], counter-clockwise from +x.
+   */
+  l2c_real heading;
+  /*
+   Longitudinal speed [m/s], >= 0.
+   */
+  l2c_real v;
+  /*
+   Longitudinal acceleration [m/s^2].
+   */
+  l2c_real a;
+  /*
+   Steering angle [rad].
+   */
+  l2c_real steer;
+} l2c_ego_state;
+
+/*
+ An obstacle's convex hull at one time step.
+ */
+typedef struct {
+  /*
+   Number of valid points, 0..=`L2C_MAX_HULL_POINTS` (0: absent at this step).
+   */
+  uint32_t count;
+  /*
+   Hull points in the map frame [m], as (x, y), in order around the hull.
+   */
+  l2c_real points[L2C_MAX_HULL_POINTS][2];
+} l2c_hull_step;
+
+/*
+ One obstacle's prediction over the time grid t_k = k dt, k = 0..=`L2C_HORIZON`.
+ */
+typedef struct {
+  /*
+   Caller's identifier, reported back in the maneuver's constraint sources.
+   */
+  uint32_t id;
+  /*
+   An `ObstacleClass` value (0..=3).
+   */
+  uint32_t class_;
+  /*
+   Hull per time step.
+   */
+  l2c_hull_step steps[L2C_TIME_POINTS];
+} l2c_obstacle;
+
+/*
+ All dynamic obstacles of one planning cycle.
+ */
+typedef struct {
+  /*
+   Number of valid obstacles, 0..=`L2C_MAX_OBSTACLES`.
+   */
+  uint32_t count;
+  /*
+   Obstacles `[0, count)`.
+   */
+  l2c_obstacle obstacles[L2C_MAX_OBSTACLES];
+} l2c_obstacle_set;
+
+/*
+ Raster of the drivable map, borrowed for the duration of a call.
+
+ `cells`: `width * height` bytes, row-major, row 0 at `origin_y`; nonzero
+ means drivable, 0 non-drivable, outside the raster is non-drivable. The
+ caller owns the memory; the library never copies or keeps it. NULL
+ `cells` (with `width = height = 0`) means "no map".
+ */
+typedef struct {
+  /*
+   Cell bytes, or NULL for no map.
+   */
+  const uint8_t *cells;
+  /*
+   Columns (x).
+   */
+  uint32_t width;
+  /*
+   Rows (y).
+   */
+  uint32_t height;
+  /*
+   Cell edge [m], > 0.
+   */
+  l2c_real resolution;
+  /*
+   Map-frame x of the lower-left corner of cell (0, 0) [m].
+   */
+  l2c_real origin_x;
+  /*
+   Map-frame y of the lower-left corner of cell (0, 0) [m].
+   */
+  l2c_real origin_y;
+} l2c_map_input;
+
+/*
+ Everything one planning cycle reads (also the unit of record and replay).
+ */
+typedef struct {
+  /*
+   The ego state at t = 0, rear axle, map frame.
+   */
+  l2c_ego_state ego;
+  /*
+   Speed limit [m/s], in [0, 100].
+   */
+  l2c_real speed_limit;
+  /*
+   The experimental planner's sketch.
+   */
+  l2c_sketch sketch;
+  /*
+   Obstacle predictions on the time grid t_k = k dt.
+   */
+  l2c_obstacle_set obstacles;
+  /*
+   The drivable map.
+   */
+  l2c_map_input map;
+  /*
+   Time of the ego state [s] (any clock, |time| <= `L2C_MAX_ABS_TIME`):
+   the plan's points are at time + k dt, and the previous cycle's plan
+   is shifted by the elapsed time to warm-start this one.
+   */
+  l2c_real time;
+} l2c_input;
+
+/*
+ One point of the planned trajectory (rear axle, map frame).
+ */
+typedef struct {
+  /*
+   Time [s]: the input's `time` plus k dt.
+   */
+  l2c_real t;
+  /*
+   Rear axle x [m].
+   */
+  l2c_real x;
+  /*
+   Rear axle y [m].
+   */
+  l2c_real y;
+  /*
+   Heading [rad], counter-clockwise from +x, in [-pi, pi].
+   */
+  l2c_real yaw;
+  /*
+   Speed [m/s].
+   */
+  l2c_real v;
+  /*
+   Longitudinal acceleration [m/s^2].
+   */
+  l2c_real a;
+  /*
+   Steering angle [rad].
+   */
+  l2c_real steer;
+  /*
+   Jerk held from t to t + dt [m/s^3] (0 at the last point).
+   */
+  l2c_real jerk;
+  /*
+   Steering rate held from t to t + dt [rad/s] (0 at the last point).
+   */
+  l2c_real steer_rate;
+  /*
+   Path curvature tan(steer) / wheelbase [1/m].
+   */
+  l2c_real curvature;
+  /*
+   Arc length along the baseline [m].
+   */
+  l2c_real s;
+  /*
+   Lateral offset from the baseline [m], > 0 left.
+   */
+  l2c_real n;
+} l2c_trajectory_point;
+
+/*
+ How far one trajectory point departs from the sketch, and why.
+ */
+typedef struct {
+  /*
+   n minus the sketch's lateral offset at the same arc length
+   (interpolated between the projected waypoints) [m].
+   */
+  l2c_real lateral;
+  /*
+   s minus the tracking reference s_ref(t) [m]; NaN for a path sketch.
+   */
+  l2c_real longitudinal;
+  /*
+   v minus the speed reference v_ref(t) [m/s]; NaN for a path sketch.
+   */
+  l2c_real speed;
+  /*
+   The constraint with the largest multiplier at this step
+   (`L2C_CAUSE_*`), `L2C_CAUSE_NONE` when none is active.
+   */
+  uint32_t cause;
+  /*
+   For bounds and tubes, the maneuver's source code (`L2C_SOURCE_*`:
+   map, domain end, narrow tube, or `L2C_SOURCE_OBSTACLE` + index); 0 otherwise.
+   */
+  uint32_t source;
+} l2c_deviation;
+
+/*
+ Solve statistics.
+ */
+typedef struct {
+  /*
+   SQP iterations.
+   */
+  uint32_t sqp_iterations;
+  /*
+   ADMM iterations summed over all QPs.
+   */
+  uint32_t admm_iterations;
+  /*
+   Primal residual of the last QP.
+   */
+  l2c_real primal_residual;
+  /*
+   Dual residual of the last QP.
+   */
+  l2c_real dual_residual;
+  /*
+   Largest hard-constraint slack over the horizon (m for tubes and bounds).
+   */
+  l2c_real max_violation;
+  /*
+   Sum of hard-constraint slacks.
+   */
+  l2c_real slack;
+  /*
+   Cost J of the returned trajectory (without penalties).
+   */
+  l2c_real cost;
+  /*
+   Merit: cost plus constraint penalties.
+   */
+  l2c_real merit;
+} l2c_solve_stats;
+
+/*
+ The result of `l2c_plan` / `l2c_solve_mpc`. Caller-owned (about 11 KB).
+ */
+typedef struct {
+  /*
+   1 when `points` hold a trajectory (every success and outcome code), 0 after an error.
+   */
+  uint32_t valid;
+  /*
+   `L2C_OUTCOME_*`.
+   */
+  uint32_t outcome;
+  /*
+   Number of points, `L2C_TIME_POINTS` when valid.
+   */
+  uint32_t count;
+  /*
+   Always 0 (keeps the struct free of padding bytes).
+   */
+  uint32_t reserved;
+  /*
+   Time step [s].
+   */
+  l2c_real dt;
+  /*
+   The trajectory at t_k = time + k dt, k = 0..`L2C_HORIZON`.
+   */
+  l2c_trajectory_point points[L2C_TIME_POINTS];
+  /*
+   The deviation report per point.
+   */
+  l2c_deviation deviation[L2C_TIME_POINTS];
+  /*
+   Statistics.
+   */
+  l2c_solve_stats stats;
+} l2c_output;
 
 /*
  Largest accepted magnitude of a map-frame coordinate or lateral offset
@@ -1571,6 +2002,48 @@ l2c_status l2c_init(l2c_workspace *ws, const l2c_params *params);
  `ws`, `input` and `out`; not used by another thread during the call.
  */
 l2c_status l2c_extract_maneuver(l2c_workspace *ws, const l2c_input *input, l2c_maneuver *out);
+
+/*
+ Runs one whole planning cycle (Sec. III and IV): fits the baseline to
+ `input->sketch`, extracts the maneuver, solves the MPC, and writes the
+ trajectory at `input->time + k dt` (k = 0..`L2C_HORIZON`), the solve
+ statistics and the deviation report into `*out`.
+
+ `ws`: initialised workspace; it keeps the last maneuver and the plan
+ (warm start of the next call). `out`: caller-owned `l2c_output`.
+ Returns:
+ - `L2C_OK`: `out` holds a plan that satisfies every constraint (SQP
+   converged, or stopped at its iteration cap with an admissible plan:
+   see `out->outcome`);
+ - `L2C_STATIONARY_SKETCH`: the sketch does not move; `out` is a stop;
+ - `L2C_CONSTRAINT_VIOLATED`: `out` obeys the dynamics and limits but a
+   tube, bound or limit needed slack above `violation_tolerance`;
+ - `L2C_FALLBACK`: the solve failed; `out` is a braking trajectory;
+ - an `L2C_ERR_*` code (as for `l2c_extract_maneuver`, and
+   `L2C_ERR_NON_FINITE` / `L2C_ERR_OUT_OF_RANGE` for `time`): `out` is untouched.
+
+ # Safety
+ As for `l2c_extract_maneuver`; `out` points to a writable `l2c_output`.
+ */
+l2c_status l2c_plan(l2c_workspace *ws, const l2c_input *input, l2c_output *out);
+
+/*
+ Solves the MPC (Sec. IV) on a given maneuver: `maneuver` must come from
+ `l2c_extract_maneuver` on this workspace, with its current baseline;
+ `ego` is the state it was extracted for (its v, a and steer start the
+ plan) and `time` [s] the time of that state. Writes `*out` as
+ `l2c_plan` does and returns the same codes (`L2C_ERR_INVALID_ARGUMENT`
+ for a maneuver that is not valid).
+
+ # Safety
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ no overlap; not used by another thread during the call.
+ */
+l2c_status l2c_solve_mpc(l2c_workspace *ws,
+                         const l2c_maneuver *maneuver,
+                         const l2c_ego_state *ego,
+                         l2c_real time,
+                         l2c_output *out);
 
 /*
  Static description of a status code (NUL-terminated, never freed).

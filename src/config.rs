@@ -102,6 +102,53 @@ pub const DEFAULT_SOFT_CLEARANCE: Real = 0.5;
 pub const DEFAULT_RAY_SPACING: Real = 0.5;
 /// Default largest spacing of densified hull points [m].
 pub const DEFAULT_HULL_SPACING: Real = 0.25;
+/// Default jerk lower limit [m/s^3].
+pub const DEFAULT_JERK_MIN: Real = -6.0;
+/// Default jerk upper limit [m/s^3].
+pub const DEFAULT_JERK_MAX: Real = 4.0;
+/// Default steering-rate limit [rad/s] (symmetric).
+pub const DEFAULT_STEER_RATE_MAX: Real = 0.5;
+/// Default steering-angle limit [rad] (symmetric).
+pub const DEFAULT_STEER_MAX: Real = 0.6;
+/// Default acceleration lower limit (strongest braking) [m/s^2].
+pub const DEFAULT_ACCEL_MIN: Real = -6.0;
+/// Default acceleration upper limit [m/s^2].
+pub const DEFAULT_ACCEL_MAX: Real = 3.0;
+/// Default lateral-acceleration limit [m/s^2] (symmetric).
+pub const DEFAULT_LATERAL_ACCEL_MAX: Real = 4.0;
+/// Default deceleration of the fallback (braking) trajectory [m/s^2], negative.
+pub const DEFAULT_FALLBACK_ACCEL: Real = -4.0;
+/// Default SQP iteration cap.
+pub const DEFAULT_SQP_MAX_ITERATIONS: u32 = 8;
+/// Default ADMM iteration cap per QP.
+pub const DEFAULT_ADMM_MAX_ITERATIONS: u32 = 400;
+/// Default RK4 substeps per time step of the MPC model.
+pub const DEFAULT_RK4_SUBSTEPS: u32 = 2;
+/// Default ADMM tolerance (absolute and relative).
+pub const DEFAULT_ADMM_TOLERANCE: Real = 1e-4;
+/// Default SQP step tolerance: max |delta u| over the horizon [control units].
+pub const DEFAULT_SQP_TOLERANCE: Real = 1e-3;
+/// Default hard-constraint slack above which a plan reports a violated constraint [m].
+pub const DEFAULT_VIOLATION_TOLERANCE: Real = 1e-3;
+/// Default weights of the MPC cost (Sec. IV; see `MpcParams`).
+pub const DEFAULT_MPC_WEIGHTS: MpcWeights = MpcWeights {
+    progress: 0.5,
+    speed_ref: 1.0,
+    accel_ref: 0.1,
+    cruise: 0.5,
+    speed_limit: 50.0,
+    lateral: 0.2,
+    heading: 2.0,
+    accel: 0.5,
+    jerk: 0.2,
+    steer: 1.0,
+    steer_rate: 5.0,
+    lateral_accel: 0.2,
+    terminal: 5.0,
+    hard_slack: 1e3,
+    soft_tube: 20.0,
+};
+
 /// Default iteration cap of one tube QP.
 pub const DEFAULT_TUBE_QP_MAX_ITERATIONS: u32 = 64;
 
@@ -206,6 +253,84 @@ pub struct ManeuverParams {
     pub hull_spacing: Real,
 }
 
+/// Weights of the MPC cost (Sec. IV). The cost is the sum over the stages
+/// of 1/2 sum_i w_i r_i^2 (residuals r_i below); see `src/mpc/ocp.rs`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MpcWeights {
+    /// (s - s_ref(t_k)) [1/m^2], when the configuration tracks.
+    pub progress: Real,
+    /// (v - v_ref(t_k)) [s^2/m^2], when the configuration tracks.
+    pub speed_ref: Real,
+    /// (a - a_ref(t_k)), when the configuration tracks.
+    pub accel_ref: Real,
+    /// (v - speed limit), when the configuration does not track (the paper's
+    /// Baseline: "allowed to accelerate to the speed limit").
+    pub cruise: Real,
+    /// Quadratic penalty on speed above the limit.
+    pub speed_limit: Real,
+    /// Lateral offset n from the baseline.
+    pub lateral: Real,
+    /// Heading omega relative to the baseline.
+    pub heading: Real,
+    /// Acceleration a (comfort).
+    pub accel: Real,
+    /// Jerk (comfort), > 0.
+    pub jerk: Real,
+    /// Steering angle beta.
+    pub steer: Real,
+    /// Steering rate (comfort), > 0.
+    pub steer_rate: Real,
+    /// Lateral acceleration v^2 tan(beta) / L (comfort).
+    pub lateral_accel: Real,
+    /// Factor on the state terms at the last time step (terminal cost), >= 0.
+    pub terminal: Real,
+    /// Exact (L1) penalty per metre of slack on hard constraints (tubes,
+    /// bumpers, v >= 0, lateral acceleration, 1 - kappa n >= 0.1); large
+    /// enough that slack is used only when nothing else is feasible.
+    pub hard_slack: Real,
+    /// Quadratic penalty on entering the soft clearance inside a hard tube.
+    pub soft_tube: Real,
+}
+
+/// MPC limits, weights and solver settings (Sec. IV; issue "MPC and the whole plan").
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MpcParams {
+    /// Cost weights.
+    pub weights: MpcWeights,
+    /// Jerk lower limit [m/s^3], in [-50, 0).
+    pub jerk_min: Real,
+    /// Jerk upper limit [m/s^3], in (0, 50].
+    pub jerk_max: Real,
+    /// Steering-rate limit [rad/s], in (0, 5].
+    pub steer_rate_max: Real,
+    /// Steering-angle limit [rad], in (0, 1.2].
+    pub steer_max: Real,
+    /// Acceleration lower limit [m/s^2], in [-15, 0).
+    pub accel_min: Real,
+    /// Acceleration upper limit [m/s^2], in (0, 10].
+    pub accel_max: Real,
+    /// Lateral-acceleration limit [m/s^2], in (0, 15].
+    pub lateral_accel_max: Real,
+    /// Deceleration of the fallback trajectory [m/s^2], in [accel_min, 0).
+    pub fallback_accel: Real,
+    /// ADMM tolerance eps_abs = eps_rel, in [1e-9, 1e-1].
+    pub admm_tolerance: Real,
+    /// SQP stops when max |delta u| falls below this, in [1e-9, 1].
+    pub sqp_tolerance: Real,
+    /// Slack of a hard constraint above this is a violation [m], in [1e-6, 1].
+    pub violation_tolerance: Real,
+    /// SQP iteration cap, 1..=50.
+    pub sqp_max_iterations: u32,
+    /// ADMM iteration cap per QP, 1..=10000.
+    pub admm_max_iterations: u32,
+    /// RK4 substeps per time step, 1..=16.
+    pub rk4_substeps: u32,
+    /// 1: run every iteration cap in full (constant-time mode), 0: stop early.
+    pub fixed_iterations: u32,
+}
+
 /// Vehicle geometry. The reference point is the rear axle (DESIGN.md).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -254,6 +379,8 @@ pub struct Params {
     pub baseline: BaselineParams,
     /// Maneuver extraction.
     pub maneuver: ManeuverParams,
+    /// MPC (Sec. IV).
+    pub mpc: MpcParams,
 }
 
 impl Default for Params {
@@ -293,6 +420,24 @@ impl Params {
                 soft_clearance: DEFAULT_SOFT_CLEARANCE,
                 ray_spacing: DEFAULT_RAY_SPACING,
                 hull_spacing: DEFAULT_HULL_SPACING,
+            },
+            mpc: MpcParams {
+                weights: DEFAULT_MPC_WEIGHTS,
+                jerk_min: DEFAULT_JERK_MIN,
+                jerk_max: DEFAULT_JERK_MAX,
+                steer_rate_max: DEFAULT_STEER_RATE_MAX,
+                steer_max: DEFAULT_STEER_MAX,
+                accel_min: DEFAULT_ACCEL_MIN,
+                accel_max: DEFAULT_ACCEL_MAX,
+                lateral_accel_max: DEFAULT_LATERAL_ACCEL_MAX,
+                fallback_accel: DEFAULT_FALLBACK_ACCEL,
+                admm_tolerance: DEFAULT_ADMM_TOLERANCE,
+                sqp_tolerance: DEFAULT_SQP_TOLERANCE,
+                violation_tolerance: DEFAULT_VIOLATION_TOLERANCE,
+                sqp_max_iterations: DEFAULT_SQP_MAX_ITERATIONS,
+                admm_max_iterations: DEFAULT_ADMM_MAX_ITERATIONS,
+                rk4_substeps: DEFAULT_RK4_SUBSTEPS,
+                fixed_iterations: 0,
             },
         }
     }
@@ -361,6 +506,77 @@ impl Params {
             && within(m.ray_spacing, 0.05, 10.0)
             && within(m.hull_spacing, 0.01, 2.0)
             && (1..=1000).contains(&m.tube_qp_max_iterations);
+        if !ok {
+            return Status::ErrInvalidParams;
+        }
+        self.mpc.validate()
+    }
+}
+
+impl MpcParams {
+    /// Checks every field against its documented range (`Status::ErrNonFinite`
+    /// for NaN or infinite values, `Status::ErrInvalidParams` otherwise).
+    pub fn validate(&self) -> Status {
+        let w = &self.weights;
+        let weights = [
+            w.progress,
+            w.speed_ref,
+            w.accel_ref,
+            w.cruise,
+            w.speed_limit,
+            w.lateral,
+            w.heading,
+            w.accel,
+            w.jerk,
+            w.steer,
+            w.steer_rate,
+            w.lateral_accel,
+            w.terminal,
+            w.hard_slack,
+            w.soft_tube,
+        ];
+        let reals = [
+            self.jerk_min,
+            self.jerk_max,
+            self.steer_rate_max,
+            self.steer_max,
+            self.accel_min,
+            self.accel_max,
+            self.lateral_accel_max,
+            self.fallback_accel,
+            self.admm_tolerance,
+            self.sqp_tolerance,
+            self.violation_tolerance,
+        ];
+        if weights.iter().chain(reals.iter()).any(|x| !x.is_finite()) {
+            return Status::ErrNonFinite;
+        }
+        let ok = weights.iter().all(|&x| within(x, 0.0, 1e6))
+            && w.jerk > 0.0
+            && w.steer_rate > 0.0
+            && within(self.jerk_min, -50.0, 0.0)
+            && self.jerk_min < 0.0
+            && within(self.jerk_max, 0.0, 50.0)
+            && self.jerk_max > 0.0
+            && within(self.steer_rate_max, 0.0, 5.0)
+            && self.steer_rate_max > 0.0
+            && within(self.steer_max, 0.0, 1.2)
+            && self.steer_max > 0.0
+            && within(self.accel_min, -15.0, 0.0)
+            && self.accel_min < 0.0
+            && within(self.accel_max, 0.0, 10.0)
+            && self.accel_max > 0.0
+            && within(self.lateral_accel_max, 0.0, 15.0)
+            && self.lateral_accel_max > 0.0
+            && within(self.fallback_accel, self.accel_min, 0.0)
+            && self.fallback_accel < 0.0
+            && within(self.admm_tolerance, 1e-9, 1e-1)
+            && within(self.sqp_tolerance, 1e-9, 1.0)
+            && within(self.violation_tolerance, 1e-6, 1.0)
+            && (1..=50).contains(&self.sqp_max_iterations)
+            && (1..=10_000).contains(&self.admm_max_iterations)
+            && (1..=16).contains(&self.rk4_substeps)
+            && self.fixed_iterations <= 1;
         if ok {
             Status::Ok
         } else {

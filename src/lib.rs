@@ -41,6 +41,7 @@ pub mod lqp;
 pub mod maneuver;
 pub mod mpc;
 pub mod obstacles;
+pub mod plan;
 pub mod raster;
 pub mod sketch;
 pub mod spline;

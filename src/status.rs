@@ -17,6 +17,14 @@ pub enum Status {
     /// straight baseline through it (along the ego heading, else the +x axis)
     /// was produced; the planner turns this into a stop.
     StationarySketch = 1,
+    /// The plan needed slack above `violation_tolerance` on a hard
+    /// constraint (tube, longitudinal bound, v >= 0, lateral acceleration):
+    /// the trajectory is written and obeys the dynamics and actuator limits,
+    /// but it is NOT safe; `l2c_output.deviation` says which constraint.
+    ConstraintViolated = 2,
+    /// The solve failed on a valid input; the trajectory is the braking
+    /// fallback (a controlled stop from the current state).
+    Fallback = 3,
     /// A required pointer argument was NULL.
     ErrNullPointer = 100,
     /// A parameter is out of its documented range (see `l2c_params_validate`).
@@ -65,6 +73,10 @@ impl Status {
             Status::StationarySketch => {
                 c"stationary sketch: straight baseline produced, plan will stop"
             }
+            Status::ConstraintViolated => {
+                c"a hard constraint is violated: the trajectory is feasible but not safe"
+            }
+            Status::Fallback => c"the solve failed: the trajectory is the braking fallback",
             Status::ErrNullPointer => c"a required pointer argument is NULL",
             Status::ErrInvalidParams => c"a parameter is out of range",
             Status::ErrNonFinite => c"an input value is NaN or infinite",
@@ -85,6 +97,8 @@ impl Status {
         Some(match v {
             0 => Status::Ok,
             1 => Status::StationarySketch,
+            2 => Status::ConstraintViolated,
+            3 => Status::Fallback,
             100 => Status::ErrNullPointer,
             101 => Status::ErrInvalidParams,
             102 => Status::ErrNonFinite,
@@ -121,6 +135,6 @@ mod tests {
                 seen += 1;
             }
         }
-        assert_eq!(seen, 14);
+        assert_eq!(seen, 16);
     }
 }

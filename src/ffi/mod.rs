@@ -12,13 +12,16 @@ use core::ffi::c_char;
 use crate::config::{coordinate_in_range, Params};
 use crate::frenet::FrenetPoint;
 use crate::maneuver::{extract_maneuver, EgoState, Maneuver, ManeuverInput};
+use crate::mpc::output::Output;
+use crate::mpc::solve::{solve_maneuver, MpcScratch};
 use crate::obstacles::ObstacleSet;
+use crate::plan::{plan, PlanBuffers};
 use crate::raster::RasterView;
 use crate::sketch::Sketch;
 use crate::spline::fit::fit_baseline;
 use crate::spline::{Baseline, SplinePoint};
 use crate::status::Status;
-use crate::workspace::{Workspace, L2C_WORKSPACE_MAGIC};
+use crate::workspace::{MpcStorage, Workspace, L2C_WORKSPACE_MAGIC};
 use crate::Real;
 
 /// Borrows `*ptr` when it is non-NULL and aligned.
@@ -324,6 +327,10 @@ pub struct PlanInput {
     pub obstacles: ObstacleSet,
     /// The drivable map.
     pub map: MapInput,
+    /// Time of the ego state [s] (any clock, |time| <= `L2C_MAX_ABS_TIME`):
+    /// the plan's points are at time + k dt, and the previous cycle's plan
+    /// is shifted by the elapsed time to warm-start this one.
+    pub time: Real,
 }
 
 /// Initialises a workspace in place with validated parameters.
@@ -494,6 +501,126 @@ pub unsafe extern "C" fn l2c_extract_maneuver(
     } else {
         st
     }
+}
+
+/// Borrows the MPC memory inside a workspace.
+fn mpc_scratch(storage: &mut MpcStorage) -> &mut MpcScratch {
+    let ptr = storage.words.as_mut_ptr().cast::<MpcScratch>();
+    // SAFETY: `MpcStorage` is an array of u64 (8-byte aligned) of at least
+    // `size_of::<MpcScratch>()` bytes (const assertion in `workspace`), and
+    // `MpcScratch` needs at most 8-byte alignment. Its fields are numbers,
+    // arrays of numbers and `usize`s (no `bool`, enum or reference), so
+    // every bit pattern, in particular the zeros written by `l2c_init`, is
+    // a valid `MpcScratch`. The returned borrow is tied to `storage`'s exclusive borrow.
+    unsafe { &mut *ptr }
+}
+
+/// Runs one whole planning cycle (Sec. III and IV): fits the baseline to
+/// `input->sketch`, extracts the maneuver, solves the MPC, and writes the
+/// trajectory at `input->time + k dt` (k = 0..`L2C_HORIZON`), the solve
+/// statistics and the deviation report into `*out`.
+///
+/// `ws`: initialised workspace; it keeps the last maneuver and the plan
+/// (warm start of the next call). `out`: caller-owned `l2c_output`.
+/// Returns:
+/// - `L2C_OK`: `out` holds a plan that satisfies every constraint (SQP
+///   converged, or stopped at its iteration cap with an admissible plan:
+///   see `out->outcome`);
+/// - `L2C_STATIONARY_SKETCH`: the sketch does not move; `out` is a stop;
+/// - `L2C_CONSTRAINT_VIOLATED`: `out` obeys the dynamics and limits but a
+///   tube, bound or limit needed slack above `violation_tolerance`;
+/// - `L2C_FALLBACK`: the solve failed; `out` is a braking trajectory;
+/// - an `L2C_ERR_*` code (as for `l2c_extract_maneuver`, and
+///   `L2C_ERR_NON_FINITE` / `L2C_ERR_OUT_OF_RANGE` for `time`): `out` is untouched.
+///
+/// # Safety
+/// As for `l2c_extract_maneuver`; `out` points to a writable `l2c_output`.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_plan(
+    ws: *mut Workspace,
+    input: *const PlanInput,
+    out: *mut Output,
+) -> Status {
+    // SAFETY: caller contract.
+    let ws = match unsafe { workspace(ws) } {
+        Ok(w) => w,
+        Err(e) => return e,
+    };
+    // SAFETY: caller contract.
+    let input = match unsafe { borrow(input) } {
+        Some(i) => i,
+        None => return Status::ErrNullPointer,
+    };
+    if !writable(out) {
+        return Status::ErrNullPointer;
+    }
+    // SAFETY: caller contract on the map cells.
+    let map = match unsafe { map_view(&input.map) } {
+        Ok(m) => m,
+        Err(e) => return e,
+    };
+    // SAFETY: checked writable; plain numbers, written only after validation.
+    let out = match unsafe { out.as_mut() } {
+        Some(o) => o,
+        None => return Status::ErrNullPointer,
+    };
+    let minput = ManeuverInput {
+        ego: input.ego,
+        speed_limit: input.speed_limit,
+        obstacles: &input.obstacles,
+        map,
+    };
+    let params = ws.params;
+    let mut buffers = PlanBuffers {
+        params: &params,
+        baseline: &mut ws.baseline,
+        maneuver_scratch: &mut ws.maneuver,
+        maneuver: &mut ws.last_maneuver,
+        mpc: mpc_scratch(&mut ws.mpc),
+    };
+    plan(&mut buffers, &input.sketch, &minput, input.time, out)
+}
+
+/// Solves the MPC (Sec. IV) on a given maneuver: `maneuver` must come from
+/// `l2c_extract_maneuver` on this workspace, with its current baseline;
+/// `ego` is the state it was extracted for (its v, a and steer start the
+/// plan) and `time` [s] the time of that state. Writes `*out` as
+/// `l2c_plan` does and returns the same codes (`L2C_ERR_INVALID_ARGUMENT`
+/// for a maneuver that is not valid).
+///
+/// # Safety
+/// Each pointer is NULL or points to a valid, aligned object of its type;
+/// no overlap; not used by another thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_solve_mpc(
+    ws: *mut Workspace,
+    maneuver: *const Maneuver,
+    ego: *const EgoState,
+    time: Real,
+    out: *mut Output,
+) -> Status {
+    // SAFETY: caller contract.
+    let ws = match unsafe { workspace(ws) } {
+        Ok(w) => w,
+        Err(e) => return e,
+    };
+    // SAFETY: caller contract.
+    let (maneuver, ego) = match unsafe { (borrow(maneuver), borrow(ego)) } {
+        (Some(m), Some(e)) => (m, e),
+        _ => return Status::ErrNullPointer,
+    };
+    if !writable(out) {
+        return Status::ErrNullPointer;
+    }
+    // SAFETY: checked writable; written only after validation.
+    let out = match unsafe { out.as_mut() } {
+        Some(o) => o,
+        None => return Status::ErrNullPointer,
+    };
+    let params = ws.params;
+    let mpc = mpc_scratch(&mut ws.mpc);
+    mpc.sketch_count = 0;
+    solve_maneuver(&ws.baseline, &params, maneuver, ego, time, false, mpc, out)
 }
 
 /// Static description of a status code (NUL-terminated, never freed).

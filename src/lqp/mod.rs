@@ -51,7 +51,7 @@ pub const LQP_NX: usize = 6;
 /// Number of controls n_u.
 pub const LQP_NU: usize = 2;
 /// Capacity of inequality rows per stage.
-pub const LQP_NC: usize = 16;
+pub const LQP_NC: usize = 21;
 /// Horizon N (stages 0..N-1 have (x_k, u_k), x_N is terminal).
 pub const LQP_N: usize = L2C_HORIZON;
 
@@ -127,6 +127,14 @@ pub struct LqpStage {
     pub lo: [Real; NC],
     /// Upper bounds hi_k (may be +inf).
     pub hi: [Real; NC],
+    /// Soft box lower ends (row penalty, see the module documentation).
+    pub soft_lo: [Real; NC],
+    /// Soft box upper ends.
+    pub soft_hi: [Real; NC],
+    /// Exact-penalty weights (+inf: hard row).
+    pub weight_l1: [Real; NC],
+    /// Quadratic soft-box weights.
+    pub weight_l2: [Real; NC],
 }
 
 impl LqpStage {
@@ -146,6 +154,10 @@ impl LqpStage {
             row_u: [[0.0; NU]; NC],
             lo: [0.0; NC],
             hi: [0.0; NC],
+            soft_lo: [Real::NEG_INFINITY; NC],
+            soft_hi: [Real::INFINITY; NC],
+            weight_l1: [Real::INFINITY; NC],
+            weight_l2: [0.0; NC],
         }
     }
 }

@@ -31,11 +31,18 @@ pub fn tracking_references(
     }
     let pts = sketch.valid_points();
     let mut wp_s = [0.0; crate::config::L2C_MAX_WAYPOINTS];
-    let mut p = baseline.report.first_waypoint_p;
     let iterations = baseline.projection_iterations.max(1);
+    // Each waypoint starts from the previous one moved along the tangent
+    // (`project_near`): waypoints metres apart (16 at 2 Hz at speed) are
+    // reached in one linear step, which the limited circle steps of a
+    // plain `refine` would not do.
+    let mut from: Option<(Real, Real, Real)> = None;
     for (dst, w) in wp_s.iter_mut().zip(pts) {
-        let f = baseline.refine(w.x, w.y, p, iterations);
-        p = f.p;
+        let f = match from {
+            Some(prev) => baseline.project_near(w.x, w.y, prev, iterations),
+            None => baseline.refine(w.x, w.y, baseline.report.first_waypoint_p, iterations),
+        };
+        from = Some((w.x, w.y, f.p));
         *dst = f.s;
     }
     let n = pts.len().min(wp_s.len());

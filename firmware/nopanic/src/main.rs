@@ -22,10 +22,11 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::debug::{self, EXIT_FAILURE, EXIT_SUCCESS};
 use lab2car::ffi::{
     l2c_extract_maneuver, l2c_fit_baseline, l2c_init, l2c_params_default, l2c_params_validate,
-    l2c_spline_eval, l2c_spline_project, l2c_spline_to_cartesian, l2c_status_str, l2c_version,
-    MapInput, PlanInput,
+    l2c_plan, l2c_solve_mpc, l2c_spline_eval, l2c_spline_project, l2c_spline_to_cartesian,
+    l2c_status_str, l2c_version, MapInput, PlanInput,
 };
 use lab2car::maneuver::{EgoState, Maneuver};
+use lab2car::mpc::output::Output;
 use lab2car::obstacles::{HullStep, Obstacle, ObstacleSet};
 use lab2car::workspace::Workspace;
 use lab2car::{Baseline, FrenetPoint, Params, Sketch, SplinePoint, Status, Waypoint};
@@ -209,6 +210,25 @@ fn main() -> ! {
             black_box(man as *mut Maneuver),
         );
         ok &= st == Status::Ok && man.valid == 1;
+
+        let out: &'static mut Output = match cortex_m::singleton!(: Output = Output::ZEROED) {
+            Some(o) => o,
+            None => fail(),
+        };
+        let st = l2c_plan(
+            wp,
+            black_box(input as *const PlanInput),
+            black_box(out as *mut Output),
+        );
+        ok &= st.is_success() && out.valid == 1;
+        let st = l2c_solve_mpc(
+            wp,
+            black_box(man as *const Maneuver),
+            black_box(&input.ego as *const EgoState),
+            vol(&QUERY_S),
+            black_box(out as *mut Output),
+        );
+        ok &= st.is_success() && out.valid == 1;
     }
 
     #[cfg(feature = "canary")]
@@ -229,6 +249,10 @@ const WS_ZERO: Workspace = Workspace {
     params: Params::defaults(),
     baseline: Baseline::zeroed(),
     maneuver: lab2car::maneuver::ManeuverScratch::ZEROED,
+    last_maneuver: Maneuver::ZEROED,
+    mpc: lab2car::workspace::MpcStorage {
+        words: [0; lab2car::workspace::L2C_MPC_STORAGE_WORDS],
+    },
 };
 const INPUT_ZERO: PlanInput = PlanInput {
     ego: EgoState {
@@ -258,6 +282,7 @@ const INPUT_ZERO: PlanInput = PlanInput {
         origin_x: 0.0,
         origin_y: 0.0,
     },
+    time: 0.0,
 };
 #[allow(dead_code)]
 const _UNUSED: (HullStep, Obstacle) = (HullStep::EMPTY, Obstacle::EMPTY);

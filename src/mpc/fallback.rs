@@ -1,0 +1,118 @@
+//! The fallback trajectory: a controlled stop from the current state,
+//! returned when the input is valid but the SQP fails (issue "MPC and the
+//! whole plan", Outcomes), and for a stationary sketch.
+//!
+//! Steering: the steering angle beta is held (steer rate 0), so the stop
+//! starts from the current n, omega and beta and follows the current arc.
+//! Longitudinal: on the exact integrator chain v' = a, a' = jerk (the RK4
+//! model integrates it exactly), each step either brakes towards
+//! `fallback_accel` (jerk limited) or releases the brake so that v and a
+//! reach 0 together at a grid point. A release over m >= 2 steps uses one
+//! jerk j_A on its first step and a constant j_B on the other m - 1 (length
+//! T = (m - 1) dt): from (v, a), after the first step a_1 = a + j_A dt and
+//! v_1 = v + a dt + j_A dt^2 / 2, and a constant jerk j_B = -a_1 / T stops
+//! both exactly when a_1 = -2 v_1 / T, which gives
+//! j_A = (-a - 2 (v + a dt) / T) / (dt (1 + dt / T)).
+//! The stop brakes while a release stays possible after the braking step
+//! (j_A within the jerk limits, 0 <= j_B <= jerk_max for some m), and then
+//! releases with the smallest such m. Once stopped, jerk 0 holds v = a = 0.
+
+use super::model::{Control, IDX_A, IDX_JERK, IDX_V, L2C_MPC_CONTROLS};
+use super::ocp::OcpContext;
+use crate::config::L2C_HORIZON;
+use crate::Real;
+
+const N: usize = L2C_HORIZON;
+
+/// The two-phase release of m steps from (v, a): (j_A, j_B) when within
+/// the jerk limits.
+fn release(
+    v: Real,
+    a: Real,
+    m: usize,
+    dt: Real,
+    jerk_min: Real,
+    jerk_max: Real,
+) -> Option<(Real, Real)> {
+    if m < 2 {
+        return None;
+    }
+    let t = (m - 1) as Real * dt;
+    let ja = (-a - 2.0 * (v + a * dt) / t) / (dt * (1.0 + dt / t));
+    let a1 = a + ja * dt;
+    let jb = -a1 / t;
+    let ok = ja >= jerk_min && ja <= jerk_max && jb >= 0.0 && jb <= jerk_max;
+    if ok {
+        Some((ja, jb))
+    } else {
+        None
+    }
+}
+
+/// Smallest m in 2..=limit with a feasible release.
+fn first_release(
+    v: Real,
+    a: Real,
+    limit: usize,
+    dt: Real,
+    jmin: Real,
+    jmax: Real,
+) -> Option<(usize, Real)> {
+    (2..=limit.max(2)).find_map(|m| release(v, a, m, dt, jmin, jmax).map(|(ja, _)| (m, ja)))
+}
+
+/// Writes the stop's controls into `u` (steer rate 0). Longest release
+/// considered: 4 N steps beyond the horizon's end, so the plan keeps
+/// braking smoothly when the stop lies beyond the horizon.
+pub fn braking_controls(ctx: &OcpContext, u: &mut [Control; N]) {
+    let p = &ctx.params.mpc;
+    let dt = ctx.maneuver.dt;
+    let (jmin, jmax) = (p.jerk_min, p.jerk_max);
+    let mut v = ctx.x0[IDX_V];
+    let mut a = ctx.x0[IDX_A];
+    let horizon = 5 * N;
+    for uk in u.iter_mut() {
+        *uk = [0.0; L2C_MPC_CONTROLS];
+        let stopped = v <= 1e-9 && a.abs() <= 1e-9;
+        let j = if stopped {
+            0.0
+        } else {
+            let brake = clip((p.fallback_accel - a) / dt, jmin, jmax);
+            let (vb, ab) = (v + a * dt + 0.5 * brake * dt * dt, a + brake * dt);
+            let can_brake = vb > 0.0 && first_release(vb, ab, horizon, dt, jmin, jmax).is_some();
+            if can_brake {
+                brake
+            } else if let Some((_, ja)) = first_release(v, a, horizon, dt, jmin, jmax) {
+                ja
+            } else if v + a * dt + 0.5 * jmax * dt * dt <= 0.0 || a < 0.0 {
+                // No exact release (state already braking too hard for its
+                // speed): release as fast as the limit allows.
+                jmax.min(-a / dt).max(0.0)
+            } else {
+                clip(-a / dt, jmin, jmax)
+            }
+        };
+        uk[IDX_JERK] = j;
+        v += a * dt + 0.5 * j * dt * dt;
+        a += j * dt;
+        if v.abs() < 1e-12 {
+            v = 0.0;
+        }
+        if a.abs() < 1e-12 {
+            a = 0.0;
+        }
+    }
+}
+
+#[inline]
+fn clip(v: Real, lo: Real, hi: Real) -> Real {
+    if v < lo {
+        lo
+    } else if v > hi {
+        hi
+    } else if v.is_nan() {
+        0.0
+    } else {
+        v
+    }
+}

@@ -1,0 +1,604 @@
+//! The optimal control problem of Sec. IV on a maneuver: stage cost,
+//! constraint rows and their exact first derivatives, evaluated at one
+//! stage (x_k, u_k). The SQP ([`super::sqp`]) linearises these around its
+//! iterate; the same functions evaluate the nonlinear merit on a rollout,
+//! so the merit and the QP model agree to first order by construction.
+//!
+//! # Cost
+//!
+//! J = sum_{k=0}^{N} 1/2 sum_i w_i r_i(x_k, u_k)^2 with the residuals
+//! (weights `MpcWeights`, N = `L2C_HORIZON`):
+//!
+//! ```text
+//! stages k = 1..=N (state terms; x_0 is given):
+//!   tracking configurations with references:  s - s_ref(t_k), v - v_ref(t_k), a - a_ref(t_k)
+//!   otherwise:                                v - v_limit          (cruise to the speed limit)
+//!   always:  n, omega, a, beta, v^2 tan(beta) / L                  (lateral, heading, comfort)
+//! stages k = 0..N-1 (control terms):  jerk, steer rate
+//! ```
+//!
+//! At k = N every state weight is multiplied by `terminal` (the terminal
+//! cost l_f). The lateral-acceleration term is nonlinear; the SQP uses its
+//! Gauss-Newton Hessian.
+//!
+//! # Constraint rows (`ROWS` = 21 per stage, order fixed by `Row*` indices)
+//!
+//! Each row i is a scalar g_i(x_k, u_k) with a hard box [lo, hi], a soft box
+//! [soft_lo, soft_hi] and the penalty (the LQP's row cost)
+//! psi(g) = w2/2 dist(g, soft box)^2 + w1 dist(g, hard box), w1 = +inf
+//! meaning "must hold". Exact-penalty slack (finite w1 = `hard_slack`)
+//! keeps every QP feasible (DESIGN.md): a plan whose slack exceeds
+//! `violation_tolerance` is reported as violated, never as success.
+//!
+//! ```text
+//! jerk           (k < N)  jerk in [jerk_min, jerk_max]                       w1 = inf
+//! steer rate     (k < N)  |steer rate| <= steer_rate_max                     w1 = inf
+//! accel          (k >= 1) a in [A_lo(k), A_hi(k)]                            w1 = inf
+//! steer          (k >= 1) beta in [B_lo(k), B_hi(k)]                         w1 = inf
+//! speed          (k >= 1) v >= 0 (hard, slack), v <= v_limit (soft, w2 = speed_limit)
+//! lateral accel  (k >= 1) |v^2 tan(beta) / L| <= lateral_accel_max           slack
+//! frenet factor  (k >= 1) kappa(s) n <= 1 - MIN_FRENET_FACTOR                slack
+//! front bumper   (k >= 1) s + FL cos(omega) <= s_upper(t_k)                  slack
+//!                (k = N: + v^2 / (2 b), b = -fallback_accel: the bumper can
+//!                 still stop before the bound, a terminal safe set)
+//!                (s_upper from the domain end: s <= s_upper, the rear axle)
+//! rear bumper    (k >= 1) s - RL cos(omega) >= s_lower(t_k)                  slack
+//! tube left  j   (k >= 1) n + d_j sin(omega) - gamma_l(s + d_j cos(omega)) <= -W/2
+//!                         (soft: <= -W/2 - soft_clearance, w2 = soft_tube)    slack
+//! tube right j   (k >= 1) n + d_j sin(omega) - gamma_r(s + d_j cos(omega)) >= W/2
+//!                         (soft: >= W/2 + soft_clearance)                    slack
+//! ```
+//!
+//! The tube rows are DESIGN.md's statement of the supplement's C(x) (the
+//! printed version omits n and has sign slips) at the body offsets
+//! d_j = -RL + j (FL + RL) / (m - 1), j < m, with m = `body_points`: both
+//! bumpers and at most 1 m apart for vehicles up to 5 m long
+//! (`MAX_BODY_POINTS` = 6; longer bodies get proportionally wider spacing).
+//! gamma are the maneuver's piecewise-linear hard tubes of step k; an
+//! infinite tube value makes its row free.
+//!
+//! Acceleration and steering limits are linear in u under the exact
+//! integrator chain a_{k+1} = a_k + dt jerk_k (RK4 is exact on it), so
+//! they stay hard. Their boxes are widened only as far as the initial state
+//! forces: A_hi(k) = max(accel_max, a_0 + k dt jerk_min) and
+//! A_lo(k) = min(accel_min, a_0 + k dt jerk_max) (likewise B with the steer
+//! rate), so the QP is feasible from any measured state and the limits hold
+//! from the first step at which they can be reached.
+
+use super::curvature::CurvatureTable;
+use super::model::{
+    Control, State, IDX_A, IDX_BETA, IDX_JERK, IDX_N, IDX_OMEGA, IDX_S, IDX_STEER_RATE, IDX_V,
+    L2C_MPC_CONTROLS, L2C_MPC_STATES, MIN_FRENET_FACTOR,
+};
+use crate::config::{MpcParams, Params, L2C_HORIZON, L2C_MAX_TUBE_KNOTS};
+use crate::maneuver::{Maneuver, L2C_SOURCE_DOMAIN};
+use crate::Real;
+
+/// Largest number of body points at which the tubes are checked.
+///
+/// cbindgen:ignore
+pub const MAX_BODY_POINTS: usize = 6;
+
+/// Row index: jerk bounds.
+///
+/// cbindgen:ignore
+pub const ROW_JERK: usize = 0;
+/// Row index: steering-rate bounds.
+///
+/// cbindgen:ignore
+pub const ROW_STEER_RATE: usize = 1;
+/// Row index: acceleration bounds.
+///
+/// cbindgen:ignore
+pub const ROW_ACCEL: usize = 2;
+/// Row index: steering-angle bounds.
+///
+/// cbindgen:ignore
+pub const ROW_STEER: usize = 3;
+/// Row index: speed (v >= 0 hard, v <= limit soft).
+///
+/// cbindgen:ignore
+pub const ROW_SPEED: usize = 4;
+/// Row index: lateral acceleration.
+///
+/// cbindgen:ignore
+pub const ROW_LATERAL_ACCEL: usize = 5;
+/// Row index: Frenet factor 1 - kappa n >= 0.1.
+///
+/// cbindgen:ignore
+pub const ROW_FRENET: usize = 6;
+/// Row index: front bumper <= s_upper.
+///
+/// cbindgen:ignore
+pub const ROW_FRONT: usize = 7;
+/// Row index: rear bumper >= s_lower.
+///
+/// cbindgen:ignore
+pub const ROW_REAR: usize = 8;
+/// Row index of the first tube row: left tube at body point j is
+/// `ROW_TUBE + 2 j`, right tube `ROW_TUBE + 2 j + 1`.
+///
+/// cbindgen:ignore
+pub const ROW_TUBE: usize = 9;
+/// Rows per stage.
+///
+/// cbindgen:ignore
+pub const ROWS: usize = ROW_TUBE + 2 * MAX_BODY_POINTS;
+
+/// One linearised constraint row: value g at the evaluation point, its
+/// gradient, boxes and weights (module documentation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Row {
+    /// g(x, u).
+    pub value: Real,
+    /// dg/dx.
+    pub dx: [Real; L2C_MPC_STATES],
+    /// dg/du.
+    pub du: [Real; L2C_MPC_CONTROLS],
+    /// Hard box.
+    pub lo: Real,
+    /// Hard box.
+    pub hi: Real,
+    /// Soft box.
+    pub soft_lo: Real,
+    /// Soft box.
+    pub soft_hi: Real,
+    /// Exact-penalty weight (+inf: hard).
+    pub w1: Real,
+    /// Quadratic weight of the soft box.
+    pub w2: Real,
+}
+
+impl Row {
+    /// A free row (no constraint, no penalty).
+    pub const FREE: Row = Row {
+        value: 0.0,
+        dx: [0.0; L2C_MPC_STATES],
+        du: [0.0; L2C_MPC_CONTROLS],
+        lo: Real::NEG_INFINITY,
+        hi: Real::INFINITY,
+        soft_lo: Real::NEG_INFINITY,
+        soft_hi: Real::INFINITY,
+        w1: Real::INFINITY,
+        w2: 0.0,
+    };
+
+    /// True when the row constrains or penalises anything.
+    pub fn is_active(&self) -> bool {
+        self.lo > Real::NEG_INFINITY
+            || self.hi < Real::INFINITY
+            || (self.w2 > 0.0
+                && (self.soft_lo > Real::NEG_INFINITY || self.soft_hi < Real::INFINITY))
+    }
+
+    /// Distance of `g` from the hard box (the slack it needs).
+    pub fn slack(&self, g: Real) -> Real {
+        dist(g, self.lo, self.hi)
+    }
+
+    /// The row penalty psi(g) (+inf for a violated hard row).
+    pub fn penalty(&self, g: Real) -> Real {
+        let soft = dist(g, self.soft_lo, self.soft_hi);
+        let hard = dist(g, self.lo, self.hi);
+        let mut p = 0.5 * self.w2 * soft * soft;
+        if hard > 0.0 {
+            p += if self.w1 == Real::INFINITY {
+                Real::INFINITY
+            } else {
+                self.w1 * hard
+            };
+        }
+        p
+    }
+}
+
+/// Distance of g from [lo, hi] (0 inside; NaN propagates).
+#[inline]
+pub fn dist(g: Real, lo: Real, hi: Real) -> Real {
+    if g < lo {
+        lo - g
+    } else if g > hi {
+        g - hi
+    } else if g.is_nan() {
+        Real::NAN
+    } else {
+        0.0
+    }
+}
+
+/// Gauss-Newton blocks of one stage's cost: 1/2 sum w r^2 has gradient
+/// sum w r J and Hessian approximation sum w J'J.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StageCost {
+    /// The cost value 1/2 sum w r^2.
+    pub value: Real,
+    /// Hessian block d2/dx2 (`nx x nx`).
+    pub qxx: [[Real; L2C_MPC_STATES]; L2C_MPC_STATES],
+    /// Hessian block d2/du2 (`nu x nu`).
+    pub ruu: [[Real; L2C_MPC_CONTROLS]; L2C_MPC_CONTROLS],
+    /// Cross block d2/dxdu (`nx x nu`).
+    pub sxu: [[Real; L2C_MPC_CONTROLS]; L2C_MPC_STATES],
+    /// Gradient in x.
+    pub gx: [Real; L2C_MPC_STATES],
+    /// Gradient in u.
+    pub gu: [Real; L2C_MPC_CONTROLS],
+}
+
+impl StageCost {
+    const ZERO: StageCost = StageCost {
+        value: 0.0,
+        qxx: [[0.0; L2C_MPC_STATES]; L2C_MPC_STATES],
+        ruu: [[0.0; L2C_MPC_CONTROLS]; L2C_MPC_CONTROLS],
+        sxu: [[0.0; L2C_MPC_CONTROLS]; L2C_MPC_STATES],
+        gx: [0.0; L2C_MPC_STATES],
+        gu: [0.0; L2C_MPC_CONTROLS],
+    };
+
+    /// Adds w/2 r^2 for a residual r with gradient (jx, ju).
+    fn add(
+        &mut self,
+        w: Real,
+        r: Real,
+        jx: &[Real; L2C_MPC_STATES],
+        ju: &[Real; L2C_MPC_CONTROLS],
+    ) {
+        if w == 0.0 {
+            return;
+        }
+        self.value += 0.5 * w * r * r;
+        for i in 0..L2C_MPC_STATES {
+            self.gx[i] += w * r * jx[i];
+            for j in 0..L2C_MPC_STATES {
+                self.qxx[i][j] += w * jx[i] * jx[j];
+            }
+            for j in 0..L2C_MPC_CONTROLS {
+                self.sxu[i][j] += w * jx[i] * ju[j];
+            }
+        }
+        for i in 0..L2C_MPC_CONTROLS {
+            self.gu[i] += w * r * ju[i];
+            for j in 0..L2C_MPC_CONTROLS {
+                self.ruu[i][j] += w * ju[i] * ju[j];
+            }
+        }
+    }
+
+    /// Adds w/2 (x_idx - target)^2.
+    fn add_state(&mut self, w: Real, x: &State, idx: usize, target: Real) {
+        let mut jx = [0.0; L2C_MPC_STATES];
+        if let Some(e) = jx.get_mut(idx) {
+            *e = 1.0;
+        }
+        let r = x.get(idx).copied().unwrap_or(0.0) - target;
+        self.add(w, r, &jx, &[0.0; L2C_MPC_CONTROLS]);
+    }
+
+    /// Adds w/2 (u_idx)^2.
+    fn add_control(&mut self, w: Real, u: &Control, idx: usize) {
+        let mut ju = [0.0; L2C_MPC_CONTROLS];
+        if let Some(e) = ju.get_mut(idx) {
+            *e = 1.0;
+        }
+        let r = u.get(idx).copied().unwrap_or(0.0);
+        self.add(w, r, &[0.0; L2C_MPC_STATES], &ju);
+    }
+}
+
+/// Everything the stage functions read: the maneuver, the curvature table,
+/// the parameters and the initial state (for the widened limit boxes).
+#[derive(Clone, Copy)]
+pub struct OcpContext<'a> {
+    /// The maneuver being solved.
+    pub maneuver: &'a Maneuver,
+    /// kappa(s) of its baseline.
+    pub curvature: &'a CurvatureTable,
+    /// All parameters (vehicle, maneuver, MPC).
+    pub params: &'a Params,
+    /// x_0.
+    pub x0: State,
+    /// Number of body points m used for the tube rows.
+    pub body_points: usize,
+}
+
+impl<'a> OcpContext<'a> {
+    /// The context for a maneuver and initial state.
+    pub fn new(
+        maneuver: &'a Maneuver,
+        curvature: &'a CurvatureTable,
+        params: &'a Params,
+        x0: State,
+    ) -> OcpContext<'a> {
+        OcpContext {
+            maneuver,
+            curvature,
+            params,
+            x0,
+            body_points: body_points(params),
+        }
+    }
+
+    /// True when the tracking cost terms are on (configuration tracks and
+    /// the sketch had timestamps).
+    pub fn tracks(&self) -> bool {
+        self.maneuver.tracking != 0 && self.maneuver.has_references != 0
+    }
+
+    /// Body offset d_j [m] of body point j (rear bumper -RL to front bumper FL).
+    pub fn body_offset(&self, j: usize) -> Real {
+        let v = &self.params.vehicle;
+        let m = self.body_points.max(2);
+        -v.rear_length + (v.front_length + v.rear_length) * (j as Real) / ((m - 1) as Real)
+    }
+
+    /// Stage cost of (x_k, u_k) at time step k (u ignored at k = N).
+    pub fn stage_cost(&self, k: usize, x: &State, u: &Control) -> StageCost {
+        let w = &self.params.mpc.weights;
+        let mut c = StageCost::ZERO;
+        if k >= 1 {
+            let f = if k >= L2C_HORIZON { w.terminal } else { 1.0 };
+            let m = self.maneuver;
+            let kk = k.min(L2C_HORIZON);
+            if self.tracks() {
+                let s_ref = m.s_ref.get(kk).copied().unwrap_or(0.0);
+                let v_ref = m.v_ref.get(kk).copied().unwrap_or(0.0);
+                let a_ref = m.a_ref.get(kk).copied().unwrap_or(0.0);
+                c.add_state(f * w.progress, x, IDX_S, s_ref);
+                c.add_state(f * w.speed_ref, x, IDX_V, v_ref);
+                c.add_state(f * w.accel_ref, x, IDX_A, a_ref);
+            } else {
+                c.add_state(f * w.cruise, x, IDX_V, m.speed_limit);
+            }
+            c.add_state(f * w.lateral, x, IDX_N, 0.0);
+            c.add_state(f * w.heading, x, IDX_OMEGA, 0.0);
+            c.add_state(f * w.accel, x, IDX_A, 0.0);
+            c.add_state(f * w.steer, x, IDX_BETA, 0.0);
+            let (r, jx) = self.lateral_accel(x);
+            c.add(f * w.lateral_accel, r, &jx, &[0.0; L2C_MPC_CONTROLS]);
+        }
+        if k < L2C_HORIZON {
+            c.add_control(w.jerk, u, IDX_JERK);
+            c.add_control(w.steer_rate, u, IDX_STEER_RATE);
+        }
+        c
+    }
+
+    /// v^2 tan(beta) / L and its gradient in x.
+    pub fn lateral_accel(&self, x: &State) -> (Real, [Real; L2C_MPC_STATES]) {
+        let l = self.params.vehicle.wheelbase;
+        let v = x[IDX_V];
+        let t = libm::tan(x[IDX_BETA]);
+        let mut jx = [0.0; L2C_MPC_STATES];
+        jx[IDX_V] = 2.0 * v * t / l;
+        jx[IDX_BETA] = v * v * (1.0 + t * t) / l;
+        (v * v * t / l, jx)
+    }
+
+    /// The widened acceleration box of step k (module documentation).
+    pub fn accel_box(&self, k: usize) -> (Real, Real) {
+        let p: &MpcParams = &self.params.mpc;
+        let t = k as Real * self.maneuver.dt;
+        let a0 = self.x0[IDX_A];
+        (
+            min(p.accel_min, a0 + t * p.jerk_max),
+            max(p.accel_max, a0 + t * p.jerk_min),
+        )
+    }
+
+    /// The widened steering box of step k (module documentation).
+    pub fn steer_box(&self, k: usize) -> (Real, Real) {
+        let p: &MpcParams = &self.params.mpc;
+        let t = k as Real * self.maneuver.dt;
+        let b0 = self.x0[IDX_BETA];
+        (
+            min(-p.steer_max, b0 + t * p.steer_rate_max),
+            max(p.steer_max, b0 - t * p.steer_rate_max),
+        )
+    }
+
+    /// All rows of stage k at (x, u), with gradients. Rows that do not
+    /// apply at k (state rows at k = 0, control rows at k = N, unused body
+    /// points, infinite tubes or bounds) are [`Row::FREE`].
+    pub fn stage_rows(&self, k: usize, x: &State, u: &Control, rows: &mut [Row; ROWS]) {
+        *rows = [Row::FREE; ROWS];
+        let p = &self.params.mpc;
+        let w = &p.weights;
+        let veh = &self.params.vehicle;
+        if k < L2C_HORIZON {
+            let r = &mut rows[ROW_JERK];
+            r.value = u[IDX_JERK];
+            r.du[IDX_JERK] = 1.0;
+            r.lo = p.jerk_min;
+            r.hi = p.jerk_max;
+            let r = &mut rows[ROW_STEER_RATE];
+            r.value = u[IDX_STEER_RATE];
+            r.du[IDX_STEER_RATE] = 1.0;
+            r.lo = -p.steer_rate_max;
+            r.hi = p.steer_rate_max;
+        }
+        if k == 0 {
+            return;
+        }
+        let kk = k.min(L2C_HORIZON);
+        let (s, n, omega) = (x[IDX_S], x[IDX_N], x[IDX_OMEGA]);
+        let (sin_o, cos_o) = (libm::sin(omega), libm::cos(omega));
+
+        let (lo, hi) = self.accel_box(kk);
+        let r = &mut rows[ROW_ACCEL];
+        r.value = x[IDX_A];
+        r.dx[IDX_A] = 1.0;
+        r.lo = lo;
+        r.hi = hi;
+
+        let (lo, hi) = self.steer_box(kk);
+        let r = &mut rows[ROW_STEER];
+        r.value = x[IDX_BETA];
+        r.dx[IDX_BETA] = 1.0;
+        r.lo = lo;
+        r.hi = hi;
+
+        let r = &mut rows[ROW_SPEED];
+        r.value = x[IDX_V];
+        r.dx[IDX_V] = 1.0;
+        r.lo = 0.0;
+        r.w1 = w.hard_slack;
+        r.soft_hi = self.maneuver.speed_limit;
+        r.w2 = w.speed_limit;
+
+        let (g, jx) = self.lateral_accel(x);
+        let r = &mut rows[ROW_LATERAL_ACCEL];
+        r.value = g;
+        r.dx = jx;
+        r.lo = -p.lateral_accel_max;
+        r.hi = p.lateral_accel_max;
+        r.w1 = w.hard_slack;
+
+        let (kappa, dkappa) = self.curvature.eval(s);
+        let r = &mut rows[ROW_FRENET];
+        r.value = kappa * n;
+        r.dx[IDX_S] = dkappa * n;
+        r.dx[IDX_N] = kappa;
+        r.hi = 1.0 - MIN_FRENET_FACTOR;
+        r.w1 = w.hard_slack;
+
+        let upper = self
+            .maneuver
+            .s_upper
+            .get(kk)
+            .copied()
+            .unwrap_or(Real::INFINITY);
+        let source = self.maneuver.upper_source.get(kk).copied().unwrap_or(0);
+        if upper.is_finite() {
+            let r = &mut rows[ROW_FRONT];
+            r.hi = upper;
+            r.w1 = w.hard_slack;
+            r.dx[IDX_S] = 1.0;
+            if source == L2C_SOURCE_DOMAIN {
+                // The end of the valid domain bounds the model's reference
+                // point (the rear axle), where s must stay defined.
+                r.value = s;
+            } else {
+                r.value = s + veh.front_length * cos_o;
+                r.dx[IDX_OMEGA] = -veh.front_length * sin_o;
+                if k >= L2C_HORIZON {
+                    // Terminal safe set: the front bumper can still stop
+                    // before the bound at the fallback deceleration b.
+                    let b = -p.fallback_accel;
+                    let v = x[IDX_V];
+                    r.value += v * v / (2.0 * b);
+                    r.dx[IDX_V] = v / b;
+                }
+            }
+        }
+        let lower = self
+            .maneuver
+            .s_lower
+            .get(kk)
+            .copied()
+            .unwrap_or(Real::NEG_INFINITY);
+        if lower.is_finite() {
+            let r = &mut rows[ROW_REAR];
+            r.value = s - veh.rear_length * cos_o;
+            r.dx[IDX_S] = 1.0;
+            r.dx[IDX_OMEGA] = veh.rear_length * sin_o;
+            r.lo = lower;
+            r.w1 = w.hard_slack;
+        }
+
+        let half_w = 0.5 * veh.width;
+        let clearance = self.params.maneuver.soft_clearance;
+        for j in 0..self.body_points.min(MAX_BODY_POINTS) {
+            let d = self.body_offset(j);
+            let at = s + d * cos_o;
+            let lateral = n + d * sin_o;
+            for side in 0..2 {
+                let (gamma, slope) = self.tube(kk, side, at);
+                if !gamma.is_finite() {
+                    continue;
+                }
+                let Some(r) = rows.get_mut(ROW_TUBE + 2 * j + side) else {
+                    continue;
+                };
+                r.value = lateral - gamma;
+                r.dx[IDX_S] = -slope;
+                r.dx[IDX_N] = 1.0;
+                r.dx[IDX_OMEGA] = d * cos_o + slope * d * sin_o;
+                r.w1 = w.hard_slack;
+                r.w2 = w.soft_tube;
+                if side == 0 {
+                    r.hi = -half_w;
+                    r.soft_hi = -half_w - clearance;
+                } else {
+                    r.lo = half_w;
+                    r.soft_lo = half_w + clearance;
+                }
+            }
+        }
+    }
+
+    /// Hard tube `side` (0 left, 1 right) of step k at arc length s: the
+    /// piecewise-linear interpolant of the knots and its slope (0 beyond
+    /// the knot range, where the end value is held). Infinite when either
+    /// knot of the segment is infinite (unconstrained).
+    pub fn tube(&self, k: usize, side: usize, s: Real) -> (Real, Real) {
+        let m = self.maneuver;
+        let count = (m.knot_count as usize).min(L2C_MAX_TUBE_KNOTS);
+        let Some(row) = m.tubes.get(k).and_then(|t| t.get(side)) else {
+            return (Real::INFINITY, 0.0);
+        };
+        let h = m.knot_spacing;
+        if count == 0 || !(h > 0.0) || !s.is_finite() {
+            return (Real::INFINITY, 0.0);
+        }
+        if count == 1 {
+            return (row.first().copied().unwrap_or(Real::INFINITY), 0.0);
+        }
+        let pos = s / h;
+        let last = (count - 1) as Real;
+        let (j, t, inside) = if pos <= 0.0 {
+            (0usize, 0.0, false)
+        } else if pos >= last {
+            (count - 2, 1.0, false)
+        } else {
+            let j = (pos as usize).min(count - 2);
+            (j, pos - j as Real, true)
+        };
+        let a = row.get(j).copied().unwrap_or(Real::INFINITY);
+        let b = row.get(j + 1).copied().unwrap_or(Real::INFINITY);
+        if !a.is_finite() || !b.is_finite() {
+            return (Real::INFINITY, 0.0);
+        }
+        let slope = if inside { (b - a) / h } else { 0.0 };
+        (a + (b - a) * t, slope)
+    }
+}
+
+/// Number of body points for the vehicle: both bumpers and at most 1 m
+/// apart, capped at `MAX_BODY_POINTS`.
+pub fn body_points(params: &Params) -> usize {
+    let len = params.vehicle.front_length + params.vehicle.rear_length;
+    let intervals = libm::ceil(len / 1.0);
+    let m = if intervals.is_finite() && intervals >= 1.0 {
+        intervals as usize + 1
+    } else {
+        2
+    };
+    m.clamp(2, MAX_BODY_POINTS)
+}
+
+#[inline]
+fn min(a: Real, b: Real) -> Real {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+#[inline]
+fn max(a: Real, b: Real) -> Real {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}

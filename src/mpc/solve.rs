@@ -1,0 +1,390 @@
+//! The MPC stage of the pipeline: from a maneuver and the ego state to the
+//! output trajectory (Sec. IV). Builds the curvature table, warm-starts
+//! from the previous cycle, runs the SQP, falls back to a controlled stop
+//! when the solve fails, and writes the trajectory, statistics and
+//! deviation report.
+//!
+//! Warm start across cycles: the SQP's iterate is the control sequence
+//! (jerk, steer rate), which does not depend on the baseline's frame, so
+//! the previous cycle's plan is carried over by interpolating its controls
+//! in time (the planning cycle need not equal dt) and rolling them out from
+//! the new state on the new baseline; the states of the previous plan are
+//! thereby re-expressed on the new baseline exactly, not approximately.
+
+use super::curvature::CurvatureTable;
+use super::fallback::braking_controls;
+use super::model::{
+    cartesian_pose, Control, State, IDX_A, IDX_BETA, IDX_JERK, IDX_N, IDX_OMEGA, IDX_S,
+    IDX_STEER_RATE, IDX_V, L2C_MPC_CONTROLS,
+};
+use super::ocp::{
+    OcpContext, ROWS, ROW_ACCEL, ROW_FRENET, ROW_FRONT, ROW_JERK, ROW_LATERAL_ACCEL, ROW_REAR,
+    ROW_SPEED, ROW_STEER, ROW_STEER_RATE, ROW_TUBE,
+};
+use super::output::*;
+use super::sqp::{self, rollout, SqpOutcome, SqpScratch};
+use crate::config::{Params, L2C_HORIZON, L2C_MAX_ABS_TIME, L2C_MAX_WAYPOINTS};
+use crate::maneuver::{EgoState, Maneuver};
+use crate::mpc::model::FrenetBicycle;
+use crate::sketch::Sketch;
+use crate::spline::Baseline;
+use crate::status::Status;
+use crate::Real;
+
+const N: usize = L2C_HORIZON;
+
+/// The previous cycle's controls, for the warm start.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WarmStart {
+    /// 1 when `u` holds a plan (a u32, not a bool, so that every bit
+    /// pattern of the workspace's opaque MPC storage is a valid value).
+    pub valid: u32,
+    /// Time of its first point [s].
+    pub time: Real,
+    /// Its time step [s].
+    pub dt: Real,
+    /// Its controls.
+    pub u: [Control; N],
+}
+
+/// Memory of the MPC stage (part of the workspace).
+#[derive(Clone, Debug)]
+pub struct MpcScratch {
+    /// The SQP and its QP.
+    pub sqp: SqpScratch,
+    /// kappa(s) of the current baseline.
+    pub curvature: CurvatureTable,
+    /// The previous cycle's plan.
+    pub warm: WarmStart,
+    /// The sketch's waypoints in spline space (s, n), for the deviation report.
+    pub sketch_sn: [[Real; 2]; L2C_MAX_WAYPOINTS],
+    /// Number of entries of `sketch_sn` (0: no sketch, lateral deviation = n).
+    pub sketch_count: usize,
+}
+
+impl MpcScratch {
+    /// Empty scratch, no warm start.
+    pub const fn new() -> MpcScratch {
+        MpcScratch {
+            sqp: SqpScratch::new(),
+            curvature: CurvatureTable::zeroed(),
+            warm: WarmStart {
+                valid: 0,
+                time: 0.0,
+                dt: 0.0,
+                u: [[0.0; L2C_MPC_CONTROLS]; N],
+            },
+            sketch_sn: [[0.0; 2]; L2C_MAX_WAYPOINTS],
+            sketch_count: 0,
+        }
+    }
+
+    /// Projects the sketch's waypoints onto `baseline` for the deviation report.
+    pub fn set_sketch(&mut self, baseline: &Baseline, sketch: &Sketch) {
+        let it = baseline.projection_iterations.max(1);
+        let mut count = 0;
+        for (w, slot) in sketch.valid_points().iter().zip(self.sketch_sn.iter_mut()) {
+            let q = baseline.project(w.x, w.y, it);
+            *slot = [q.s, q.n];
+            count += 1;
+        }
+        self.sketch_count = count;
+    }
+}
+
+/// The sketch's lateral offset at arc length s (piecewise linear between
+/// consecutive waypoints `pts` = (s, n), held beyond the ends); 0 without a sketch.
+fn sketch_n(pts: &[[Real; 2]], s: Real) -> Real {
+    {
+        let (Some(first), Some(last)) = (pts.first(), pts.last()) else {
+            return 0.0;
+        };
+        if s <= first[0] {
+            return first[1];
+        }
+        for w in pts.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            if s >= a[0] && s <= b[0] {
+                let len = b[0] - a[0];
+                return if len > 1e-12 {
+                    a[1] + (b[1] - a[1]) * (s - a[0]) / len
+                } else {
+                    a[1]
+                };
+            }
+        }
+        last[1]
+    }
+}
+
+impl Default for MpcScratch {
+    fn default() -> Self {
+        MpcScratch::new()
+    }
+}
+
+/// The initial guess: the previous plan's controls shifted by the elapsed
+/// time (zero-order hold sampled at each new step's midpoint; beyond its
+/// end, jerk and steer rate 0), or zeros.
+fn initial_controls(warm: &WarmStart, time: Real, dt: Real, u: &mut [Control; N]) {
+    *u = [[0.0; L2C_MPC_CONTROLS]; N];
+    if warm.valid == 0 || !(warm.dt > 0.0) {
+        return;
+    }
+    let elapsed = time - warm.time;
+    if !(elapsed >= 0.0) || elapsed > N as Real * warm.dt {
+        return;
+    }
+    for (k, uk) in u.iter_mut().enumerate() {
+        let t = elapsed + (k as Real + 0.5) * dt;
+        let idx = libm::floor(t / warm.dt);
+        if idx >= 0.0 && idx < N as Real {
+            if let Some(p) = warm.u.get(idx as usize) {
+                *uk = *p;
+            }
+        }
+    }
+}
+
+/// Solves the MPC on `maneuver` (extracted on `baseline`) from `ego` at
+/// `time` [s] and writes `out`. `stationary`: the sketch was stationary,
+/// the plan is a stop. On an input error `out` is untouched.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_maneuver(
+    baseline: &Baseline,
+    params: &Params,
+    maneuver: &Maneuver,
+    ego: &EgoState,
+    time: Real,
+    stationary: bool,
+    scratch: &mut MpcScratch,
+    out: &mut Output,
+) -> Status {
+    let st = params.validate();
+    if st != Status::Ok {
+        return st;
+    }
+    if maneuver.valid != 1 || !baseline.is_valid() || !(maneuver.dt > 0.0) {
+        return Status::ErrInvalidArgument;
+    }
+    let st = ego.validate();
+    if st != Status::Ok {
+        return st;
+    }
+    if !time.is_finite() {
+        return Status::ErrNonFinite;
+    }
+    if time.abs() > L2C_MAX_ABS_TIME {
+        return Status::ErrOutOfRange;
+    }
+    let st = scratch.curvature.build(baseline);
+    if st != Status::Ok {
+        return st;
+    }
+    let x0: State = [
+        maneuver.ego.s,
+        maneuver.ego.n,
+        maneuver.ego_heading_error,
+        ego.v,
+        ego.a,
+        ego.steer,
+    ];
+    if !x0.iter().all(|v| v.is_finite()) {
+        return Status::ErrNonFinite;
+    }
+    let ctx = OcpContext::new(maneuver, &scratch.curvature, params, x0);
+    let model = FrenetBicycle::new(&params.vehicle);
+    let sq = &mut scratch.sqp;
+    let sketch_pts = scratch.sketch_sn.get(..scratch.sketch_count).unwrap_or(&[]);
+    let (outcome, info) = if stationary {
+        braking_controls(&ctx, &mut sq.u);
+        (L2C_OUTCOME_STOP, None)
+    } else {
+        initial_controls(&scratch.warm, time, maneuver.dt, &mut sq.u);
+        let info = sqp::solve(&ctx, sq);
+        let finite = sq.x.iter().all(|x| x.iter().all(|v| v.is_finite()))
+            && sq.u.iter().all(|u| u.iter().all(|v| v.is_finite()));
+        if info.outcome == SqpOutcome::Failed || !finite || !info.merit.is_finite() {
+            braking_controls(&ctx, &mut sq.u);
+            (L2C_OUTCOME_FALLBACK, Some(info))
+        } else if info.max_violation > params.mpc.violation_tolerance {
+            (L2C_OUTCOME_CONSTRAINT_VIOLATED, Some(info))
+        } else if info.outcome == SqpOutcome::Converged {
+            (L2C_OUTCOME_CONVERGED, Some(info))
+        } else {
+            (L2C_OUTCOME_MAX_ITERATIONS, Some(info))
+        }
+    };
+    if matches!(outcome, L2C_OUTCOME_STOP | L2C_OUTCOME_FALLBACK) {
+        // The stop's controls satisfy the limits by construction; its
+        // rollout is finite for finite inputs (1 - kappa n is guarded).
+        rollout(&ctx, &model, &sq.u, &mut sq.x);
+    }
+    let (cost, penalty, worst, total) = sqp::merit(&ctx, &sq.x, &sq.u);
+
+    // Output (all inputs validated: from here on `out` is written in full).
+    out.valid = 1;
+    out.outcome = outcome;
+    out.count = (N + 1) as u32;
+    out.reserved = 0;
+    out.dt = maneuver.dt;
+    let wheelbase = params.vehicle.wheelbase;
+    let use_multipliers = matches!(
+        outcome,
+        L2C_OUTCOME_CONVERGED | L2C_OUTCOME_MAX_ITERATIONS | L2C_OUTCOME_CONSTRAINT_VIOLATED
+    );
+    for k in 0..=N {
+        let x = sq.x[k];
+        let u = sq.u.get(k).copied().unwrap_or([0.0; L2C_MPC_CONTROLS]);
+        let (px, py, yaw) = pose(baseline, &x);
+        if let Some(p) = out.points.get_mut(k) {
+            *p = TrajectoryPoint {
+                t: time + k as Real * maneuver.dt,
+                x: px,
+                y: py,
+                yaw,
+                v: x[IDX_V],
+                a: x[IDX_A],
+                steer: x[IDX_BETA],
+                jerk: u[IDX_JERK],
+                steer_rate: u[IDX_STEER_RATE],
+                curvature: libm::tan(x[IDX_BETA]) / wheelbase,
+                s: x[IDX_S],
+                n: x[IDX_N],
+            };
+        }
+        let refs = maneuver.has_references != 0;
+        let (cause, source) = if use_multipliers {
+            cause_of(&ctx, &sq.lqp.y, k, &x)
+        } else {
+            (L2C_CAUSE_NONE, 0)
+        };
+        if let Some(d) = out.deviation.get_mut(k) {
+            *d = Deviation {
+                lateral: x[IDX_N] - sketch_n(sketch_pts, x[IDX_S]),
+                longitudinal: if refs {
+                    x[IDX_S] - maneuver.s_ref.get(k).copied().unwrap_or(Real::NAN)
+                } else {
+                    Real::NAN
+                },
+                speed: if refs {
+                    x[IDX_V] - maneuver.v_ref.get(k).copied().unwrap_or(Real::NAN)
+                } else {
+                    Real::NAN
+                },
+                cause,
+                source,
+            };
+        }
+    }
+    out.stats = SolveStats {
+        sqp_iterations: info.map_or(0, |i| i.iterations),
+        admm_iterations: info.map_or(0, |i| i.admm_iterations),
+        primal_residual: info.map_or(0.0, |i| i.primal_residual),
+        dual_residual: info.map_or(0.0, |i| i.dual_residual),
+        max_violation: worst,
+        slack: total,
+        cost,
+        merit: cost + penalty,
+    };
+    scratch.warm = WarmStart {
+        valid: u32::from(!matches!(outcome, L2C_OUTCOME_STOP | L2C_OUTCOME_FALLBACK)),
+        time,
+        dt: maneuver.dt,
+        u: sq.u,
+    };
+    match outcome {
+        L2C_OUTCOME_CONSTRAINT_VIOLATED => Status::ConstraintViolated,
+        L2C_OUTCOME_FALLBACK => Status::Fallback,
+        L2C_OUTCOME_STOP => Status::StationarySketch,
+        _ => Status::Ok,
+    }
+}
+
+/// Map-frame pose of a Frenet state; beyond the baseline's ends the end
+/// tangent is extended (a violated plan can run past s_end).
+fn pose(baseline: &Baseline, x: &State) -> (Real, Real, Real) {
+    if let Some(p) = cartesian_pose(baseline, x) {
+        return p;
+    }
+    let len = baseline.length;
+    let s_end = if x[IDX_S] > len { len } else { 0.0 };
+    let mut y = *x;
+    y[IDX_S] = s_end;
+    match cartesian_pose(baseline, &y) {
+        Some((px, py, yaw)) => {
+            let ds = x[IDX_S] - s_end;
+            let heading = yaw - x[IDX_OMEGA];
+            (
+                px + ds * libm::cos(heading),
+                py + ds * libm::sin(heading),
+                yaw,
+            )
+        }
+        None => (Real::NAN, Real::NAN, Real::NAN),
+    }
+}
+
+/// The row with the largest multiplier at step k (1e-6 threshold) as a cause code and source.
+fn cause_of(
+    ctx: &OcpContext,
+    y: &[[Real; crate::lqp::LQP_NC]; N + 1],
+    k: usize,
+    x: &State,
+) -> (u32, u32) {
+    let Some(yk) = y.get(k) else {
+        return (L2C_CAUSE_NONE, 0);
+    };
+    let mut best = 1e-6;
+    let mut row = usize::MAX;
+    for (i, v) in yk.iter().enumerate().take(ROWS) {
+        if v.abs() > best {
+            best = v.abs();
+            row = i;
+        }
+    }
+    let m = ctx.maneuver;
+    let kk = k.min(N);
+    match row {
+        ROW_JERK => (L2C_CAUSE_JERK_LIMIT, 0),
+        ROW_STEER_RATE => (L2C_CAUSE_STEER_RATE_LIMIT, 0),
+        ROW_ACCEL => (L2C_CAUSE_ACCEL_LIMIT, 0),
+        ROW_STEER => (L2C_CAUSE_STEER_LIMIT, 0),
+        ROW_SPEED => (L2C_CAUSE_SPEED, 0),
+        ROW_LATERAL_ACCEL => (L2C_CAUSE_LATERAL_ACCEL_LIMIT, 0),
+        ROW_FRENET => (L2C_CAUSE_FRENET, 0),
+        ROW_FRONT => (
+            L2C_CAUSE_UPPER_BOUND,
+            m.upper_source.get(kk).copied().unwrap_or(0),
+        ),
+        ROW_REAR => (
+            L2C_CAUSE_LOWER_BOUND,
+            m.lower_source.get(kk).copied().unwrap_or(0),
+        ),
+        r if (ROW_TUBE..ROWS).contains(&r) => {
+            let j = (r - ROW_TUBE) / 2;
+            let side = (r - ROW_TUBE) % 2;
+            let d = ctx.body_offset(j);
+            let at = x[IDX_S] + d * libm::cos(x[IDX_OMEGA]);
+            let h = m.knot_spacing;
+            let knot = if h > 0.0 && at > 0.0 {
+                libm::round(at / h) as usize
+            } else {
+                0
+            };
+            let source = m
+                .tube_source
+                .get(kk)
+                .and_then(|t| t.get(side))
+                .and_then(|t| t.get(knot.min(crate::config::L2C_MAX_TUBE_KNOTS - 1)))
+                .map_or(0, |&v| v);
+            let cause = if side == 0 {
+                L2C_CAUSE_TUBE_LEFT
+            } else {
+                L2C_CAUSE_TUBE_RIGHT
+            };
+            (cause, source)
+        }
+        _ => (L2C_CAUSE_NONE, 0),
+    }
+}

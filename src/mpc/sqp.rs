@@ -1,0 +1,457 @@
+//! Sequential quadratic programming on the OCP of [`super::ocp`] (Sec. IV):
+//! Gauss-Newton Hessian, QPs solved by the LQP solver (ADMM with a Riccati
+//! primal step, [`crate::lqp`]), globalised by a backtracking line search on
+//! the exact-penalty merit function.
+//!
+//! # Iteration (single shooting in the controls)
+//!
+//! The iterate is the control sequence u_0..u_{N-1}; the states are always
+//! its nonlinear rollout x_{k+1} = F(x_k, u_k) (RK4 with `rk4_substeps`
+//! substeps, [`super::model`]), so every iterate, and the returned plan,
+//! obeys the dynamics exactly. Per iteration:
+//!
+//! 1. Linearise at (x, u): A_k, B_k (exact derivatives of the RK4 map), the
+//!    Gauss-Newton cost blocks and the constraint rows of every stage.
+//! 2. Solve the QP in the deltas (dx_0 = 0, dx_{k+1} = A_k dx_k + B_k du_k,
+//!    rows g + G d within their boxes, row penalties psi): the LQP, warm-
+//!    started with the previous multipliers.
+//! 3. Line search: u(alpha) = P(u + alpha du), alpha = 1, 1/2, ...
+//!    (`LINE_SEARCH_STEPS`), P the limit projection below; accept the first
+//!    alpha with phi(u(alpha)) <= phi(u) + `ARMIJO` alpha (m(du) - m(0)),
+//!    where phi is the merit (cost + row penalties of the rollout) and m the
+//!    QP's model of it.
+//! 4. Stop when max |alpha du| < `sqp_tolerance`, the model predicts no
+//!    decrease, or the iteration cap is reached (`fixed_iterations` runs
+//!    every cap in full).
+//!
+//! # Limit projection P
+//!
+//! Jerk and steer-rate limits and the (widened) acceleration and steering
+//! boxes are linear in u on the exact integrator chains a_{k+1} = a_k +
+//! dt jerk_k, beta_{k+1} = beta_k + dt rate_k. P clips each control, in
+//! time order, to the interval that keeps the next a (beta) in its box; the
+//! interval is never empty by the widening of [`super::ocp`]. Every trial
+//! point is projected, so every iterate satisfies these rows exactly and
+//! the merit leaves them out.
+
+use super::model::{
+    Control, FrenetBicycle, State, IDX_A, IDX_BETA, IDX_JERK, IDX_STEER_RATE, L2C_MPC_CONTROLS,
+    L2C_MPC_STATES,
+};
+use super::ocp::{OcpContext, Row, ROWS, ROW_ACCEL, ROW_JERK, ROW_STEER, ROW_STEER_RATE};
+use crate::config::L2C_HORIZON;
+use crate::lqp::{self, LqpInfo, LqpProblem, LqpSettings, LqpStatus, LqpWorkspace, LQP_NC};
+use crate::Real;
+
+const N: usize = L2C_HORIZON;
+const NX: usize = L2C_MPC_STATES;
+const NU: usize = L2C_MPC_CONTROLS;
+
+/// Backtracking steps of the line search (alpha down to 2^-7).
+pub const LINE_SEARCH_STEPS: u32 = 8;
+/// Armijo fraction of the predicted decrease.
+pub const ARMIJO: Real = 1e-4;
+
+const _: () = assert!(ROWS <= LQP_NC, "the LQP must hold every OCP row");
+
+/// Outcome of [`solve`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SqpOutcome {
+    /// The step fell below the tolerance (or no further decrease is possible).
+    Converged,
+    /// The SQP iteration cap was reached first; the best (last accepted)
+    /// iterate is returned.
+    MaxIterations,
+    /// A QP failed or a value became non-finite; the iterate is not usable.
+    Failed,
+}
+
+/// Statistics of one SQP solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SqpInfo {
+    /// Outcome.
+    pub outcome: SqpOutcome,
+    /// SQP iterations run.
+    pub iterations: u32,
+    /// ADMM iterations summed over the QPs.
+    pub admm_iterations: u32,
+    /// Primal residual of the last QP.
+    pub primal_residual: Real,
+    /// Dual residual of the last QP.
+    pub dual_residual: Real,
+    /// Cost J of the returned iterate (without penalties).
+    pub cost: Real,
+    /// Merit (cost + penalties) of the returned iterate.
+    pub merit: Real,
+    /// Largest slack of a hard row (distance outside its hard box) [m or
+    /// row units] over the horizon.
+    pub max_violation: Real,
+    /// Sum of the slacks of the hard rows.
+    pub slack: Real,
+    /// Last LQP status.
+    pub last_qp: LqpStatus,
+}
+
+/// The SQP's memory (part of the workspace; all-zero-equivalent values
+/// from [`SqpScratch::new`]).
+#[derive(Clone, Debug)]
+pub struct SqpScratch {
+    /// The QP of the current iteration.
+    pub problem: LqpProblem,
+    /// Its solver memory (multipliers carry over as the warm start).
+    pub lqp: LqpWorkspace,
+    /// Current iterate: states.
+    pub x: [State; N + 1],
+    /// Current iterate: controls.
+    pub u: [Control; N],
+    /// Line-search trial: states.
+    pub x_trial: [State; N + 1],
+    /// Line-search trial: controls.
+    pub u_trial: [Control; N],
+}
+
+impl SqpScratch {
+    /// Zero iterate.
+    pub const fn new() -> SqpScratch {
+        SqpScratch {
+            problem: LqpProblem::zeroed(),
+            lqp: LqpWorkspace::new(),
+            x: [[0.0; NX]; N + 1],
+            u: [[0.0; NU]; N],
+            x_trial: [[0.0; NX]; N + 1],
+            u_trial: [[0.0; NU]; N],
+        }
+    }
+}
+
+impl Default for SqpScratch {
+    fn default() -> Self {
+        SqpScratch::new()
+    }
+}
+
+/// The LQP settings of the SQP's QPs, from the MPC parameters.
+pub fn qp_settings(ctx: &OcpContext) -> LqpSettings {
+    let p = &ctx.params.mpc;
+    let mut s = LqpSettings::defaults();
+    s.max_iterations = p.admm_max_iterations;
+    s.eps_abs = p.admm_tolerance;
+    s.eps_rel = p.admm_tolerance;
+    s.fixed_iterations = p.fixed_iterations != 0;
+    s
+}
+
+/// Clips `u` in place so that the linear limit rows hold exactly (module
+/// documentation, "Limit projection").
+pub fn project_limits(ctx: &OcpContext, u: &mut [Control; N]) {
+    let p = &ctx.params.mpc;
+    let dt = ctx.maneuver.dt;
+    let mut a = ctx.x0[IDX_A];
+    let mut beta = ctx.x0[IDX_BETA];
+    for (k, uk) in u.iter_mut().enumerate() {
+        let (a_lo, a_hi) = ctx.accel_box(k + 1);
+        let (b_lo, b_hi) = ctx.steer_box(k + 1);
+        let j_lo = max(p.jerk_min, (a_lo - a) / dt);
+        let j_hi = min(p.jerk_max, (a_hi - a) / dt);
+        let r_lo = max(-p.steer_rate_max, (b_lo - beta) / dt);
+        let r_hi = min(p.steer_rate_max, (b_hi - beta) / dt);
+        uk[IDX_JERK] = clip(uk[IDX_JERK], j_lo, j_hi);
+        uk[IDX_STEER_RATE] = clip(uk[IDX_STEER_RATE], r_lo, r_hi);
+        a += dt * uk[IDX_JERK];
+        beta += dt * uk[IDX_STEER_RATE];
+    }
+}
+
+/// x_0 and the rollout of `u` into `x`. Returns false when a state is not finite.
+pub fn rollout(
+    ctx: &OcpContext,
+    model: &FrenetBicycle,
+    u: &[Control; N],
+    x: &mut [State; N + 1],
+) -> bool {
+    let dt = ctx.maneuver.dt;
+    let sub = ctx.params.mpc.rk4_substeps;
+    x[0] = ctx.x0;
+    let mut ok = ctx.x0.iter().all(|v| v.is_finite());
+    for k in 0..N {
+        let next = model.step_substeps(&x[k], &u[k], dt, sub, ctx.curvature);
+        ok &= next.iter().all(|v| v.is_finite());
+        x[k + 1] = next;
+    }
+    ok
+}
+
+/// True for the rows the limit projection enforces (left out of the merit).
+fn projected_row(i: usize) -> bool {
+    matches!(i, ROW_JERK | ROW_STEER_RATE | ROW_ACCEL | ROW_STEER)
+}
+
+/// Merit parts of a rollout: (cost, penalty, max slack, slack sum) over
+/// the rows not enforced by the projection.
+pub fn merit(ctx: &OcpContext, x: &[State; N + 1], u: &[Control; N]) -> (Real, Real, Real, Real) {
+    let mut cost = 0.0;
+    let mut penalty = 0.0;
+    let mut worst: Real = 0.0;
+    let mut total = 0.0;
+    let mut rows = [Row::FREE; ROWS];
+    for k in 0..=N {
+        let uk = u.get(k).copied().unwrap_or([0.0; NU]);
+        cost += ctx.stage_cost(k, &x[k], &uk).value;
+        ctx.stage_rows(k, &x[k], &uk, &mut rows);
+        for (i, r) in rows.iter().enumerate() {
+            if projected_row(i) || !r.is_active() {
+                continue;
+            }
+            penalty += r.penalty(r.value);
+            let sl = r.slack(r.value);
+            if r.w1 < Real::INFINITY {
+                total += sl;
+                if sl > worst || sl.is_nan() {
+                    worst = sl;
+                }
+            }
+        }
+    }
+    (cost, penalty, worst, total)
+}
+
+/// Fills the QP in the deltas at the iterate (scratch.x, scratch.u).
+fn linearise(ctx: &OcpContext, model: &FrenetBicycle, scratch: &mut SqpScratch) {
+    let dt = ctx.maneuver.dt;
+    let sub = ctx.params.mpc.rk4_substeps;
+    let mut rows = [Row::FREE; ROWS];
+    scratch.problem.x0 = [0.0; NX];
+    for k in 0..=N {
+        let xk = scratch.x[k];
+        let uk = scratch.u.get(k).copied().unwrap_or([0.0; NU]);
+        let c = ctx.stage_cost(k, &xk, &uk);
+        ctx.stage_rows(k, &xk, &uk, &mut rows);
+        let st = &mut scratch.problem.stages[k];
+        st.q = c.qxx;
+        st.q_lin = c.gx;
+        st.r = c.ruu;
+        st.r_lin = c.gu;
+        st.s = c.sxu;
+        if k < N {
+            let (_, a, b) = model.step_substeps_with_jacobians(&xk, &uk, dt, sub, ctx.curvature);
+            st.a = a;
+            st.b = b;
+        } else {
+            st.a = [[0.0; NX]; NX];
+            st.b = [[0.0; NU]; NX];
+        }
+        st.c = [0.0; NX];
+        st.rows = ROWS as u32;
+        for (i, r) in rows.iter().enumerate() {
+            let active = r.is_active();
+            st.row_x[i] = if active { r.dx } else { [0.0; NX] };
+            st.row_u[i] = if active && k < N { r.du } else { [0.0; NU] };
+            // Bounds on the delta: box - g (infinities stay infinite).
+            st.lo[i] = r.lo - r.value;
+            st.hi[i] = r.hi - r.value;
+            st.soft_lo[i] = r.soft_lo - r.value;
+            st.soft_hi[i] = r.soft_hi - r.value;
+            st.weight_l1[i] = r.w1;
+            st.weight_l2[i] = r.w2;
+            if !active {
+                st.lo[i] = Real::NEG_INFINITY;
+                st.hi[i] = Real::INFINITY;
+                st.soft_lo[i] = Real::NEG_INFINITY;
+                st.soft_hi[i] = Real::INFINITY;
+                st.weight_l1[i] = Real::INFINITY;
+                st.weight_l2[i] = 0.0;
+            }
+            if projected_row(i) && active {
+                // The iterate satisfies these exactly up to rounding: keep
+                // the shifted box containing 0 so the QP stays feasible.
+                st.lo[i] = min(st.lo[i], 0.0);
+                st.hi[i] = max(st.hi[i], 0.0);
+            }
+        }
+    }
+}
+
+/// The QP model's predicted merit change m(d) - m(0) for the solution in
+/// `scratch.lqp` (rows enforced by the projection left out, as in the merit).
+fn predicted_change(scratch: &SqpScratch) -> Real {
+    let p = &scratch.problem;
+    let w = &scratch.lqp;
+    let mut change = lqp::objective(p, &w.x, &w.u);
+    for k in 0..=N {
+        let st = &p.stages[k];
+        let dx = &w.x[k];
+        let du = w.u.get(k).copied().unwrap_or([0.0; NU]);
+        for i in 0..ROWS {
+            if projected_row(i) {
+                continue;
+            }
+            let mut g = 0.0;
+            for j in 0..NX {
+                g += st.row_x[i][j] * dx[j];
+            }
+            for j in 0..NU {
+                g += st.row_u[i][j] * du[j];
+            }
+            let row = Row {
+                value: 0.0,
+                dx: [0.0; NX],
+                du: [0.0; NU],
+                lo: st.lo[i],
+                hi: st.hi[i],
+                soft_lo: st.soft_lo[i],
+                soft_hi: st.soft_hi[i],
+                w1: st.weight_l1[i],
+                w2: st.weight_l2[i],
+            };
+            if row.is_active() {
+                change += row.penalty(g) - row.penalty(0.0);
+            }
+        }
+    }
+    change
+}
+
+/// Runs the SQP from the initial controls in `scratch.u` (projected first).
+/// On return `scratch.x`, `scratch.u` hold the best iterate (a rollout).
+pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch) -> SqpInfo {
+    let model = FrenetBicycle::new(&ctx.params.vehicle);
+    let settings = qp_settings(ctx);
+    let fixed = ctx.params.mpc.fixed_iterations != 0;
+    let tol = ctx.params.mpc.sqp_tolerance;
+    let mut info = SqpInfo {
+        outcome: SqpOutcome::Failed,
+        iterations: 0,
+        admm_iterations: 0,
+        primal_residual: Real::NAN,
+        dual_residual: Real::NAN,
+        cost: Real::NAN,
+        merit: Real::NAN,
+        max_violation: Real::NAN,
+        slack: Real::NAN,
+        last_qp: LqpStatus::InvalidInput,
+    };
+    project_limits(ctx, &mut scratch.u);
+    if !rollout(ctx, &model, &scratch.u, &mut scratch.x) {
+        return info;
+    }
+    let (mut cost, pen, mut worst, mut total) = merit(ctx, &scratch.x, &scratch.u);
+    let mut phi = cost + pen;
+    if !phi.is_finite() {
+        return info;
+    }
+    let mut converged = false;
+    let mut warm = false;
+    for it in 0..ctx.params.mpc.sqp_max_iterations {
+        info.iterations = it + 1;
+        linearise(ctx, &model, scratch);
+        scratch.lqp.u = [[0.0; NU]; N];
+        let qp: LqpInfo = lqp::solve(&scratch.problem, &settings, &mut scratch.lqp, warm);
+        warm = true;
+        info.admm_iterations = info.admm_iterations.saturating_add(qp.iterations);
+        info.primal_residual = qp.primal_residual;
+        info.dual_residual = qp.dual_residual;
+        info.last_qp = qp.status;
+        if !matches!(qp.status, LqpStatus::Solved | LqpStatus::MaxIterations) {
+            if it == 0 {
+                return info;
+            }
+            break;
+        }
+        let predicted = predicted_change(scratch);
+        if !predicted.is_finite() {
+            break;
+        }
+        if predicted >= -1e-12 * (1.0 + phi.abs()) {
+            converged = true;
+            if !fixed {
+                break;
+            }
+            continue;
+        }
+        let mut alpha = 1.0;
+        let mut accepted: Option<(Real, Real, Real, Real, Real)> = None;
+        for _ in 0..LINE_SEARCH_STEPS {
+            for k in 0..N {
+                for j in 0..NU {
+                    scratch.u_trial[k][j] = scratch.u[k][j] + alpha * scratch.lqp.u[k][j];
+                }
+            }
+            project_limits(ctx, &mut scratch.u_trial);
+            if rollout(ctx, &model, &scratch.u_trial, &mut scratch.x_trial) {
+                let (c, p, w, t) = merit(ctx, &scratch.x_trial, &scratch.u_trial);
+                let trial = c + p;
+                if trial.is_finite() && trial <= phi + ARMIJO * alpha * predicted {
+                    accepted = Some((alpha, c, p, w, t));
+                    break;
+                }
+            }
+            alpha *= 0.5;
+        }
+        let Some((alpha, c, p, w, t)) = accepted else {
+            // No decrease along the QP direction: the iterate is (numerically) stationary.
+            converged = true;
+            if !fixed {
+                break;
+            }
+            continue;
+        };
+        let mut step: Real = 0.0;
+        for k in 0..N {
+            for j in 0..NU {
+                let d = (scratch.u_trial[k][j] - scratch.u[k][j]).abs();
+                if d > step {
+                    step = d;
+                }
+            }
+        }
+        scratch.u = scratch.u_trial;
+        scratch.x = scratch.x_trial;
+        (cost, worst, total) = (c, w, t);
+        phi = c + p;
+        converged = alpha == 1.0 && step < tol;
+        if converged && !fixed {
+            break;
+        }
+    }
+    info.outcome = if converged {
+        SqpOutcome::Converged
+    } else {
+        SqpOutcome::MaxIterations
+    };
+    info.cost = cost;
+    info.merit = phi;
+    info.max_violation = worst;
+    info.slack = total;
+    info
+}
+
+#[inline]
+fn clip(v: Real, lo: Real, hi: Real) -> Real {
+    if v < lo {
+        lo
+    } else if v > hi {
+        hi
+    } else if v.is_nan() {
+        0.0
+    } else {
+        v
+    }
+}
+
+#[inline]
+fn min(a: Real, b: Real) -> Real {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+#[inline]
+fn max(a: Real, b: Real) -> Real {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
