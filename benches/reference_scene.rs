@@ -52,24 +52,7 @@ pub fn reference() -> Reference {
         })
         .collect();
     let sketch = Sketch::from_points(&pts, true).unwrap();
-    let mut obstacles = Box::new(ObstacleSet::EMPTY);
-    for i in 0..16 {
-        let mut ob = Obstacle::EMPTY;
-        ob.id = i;
-        let lane = [-3.5, 3.5, 0.0, 6.0][i as usize % 4];
-        let x0 = 8.0 + 9.0 * i as f64;
-        let v = [6.0, -8.0, 4.0, 0.0][i as usize % 4];
-        for k in 0..L2C_TIME_POINTS {
-            let t = 0.2 * k as f64;
-            ob.steps[k] = car(
-                x0 + v * t,
-                lane,
-                if v < 0.0 { std::f64::consts::PI } else { 0.0 },
-            );
-        }
-        obstacles.obstacles[i as usize] = ob;
-    }
-    obstacles.count = 16;
+    let obstacles = reference_obstacles_at(0.0);
     let (w, h, res, x0, y0) = (800usize, 160usize, 0.25, -50.0, -20.0);
     let mut cells = vec![0u8; w * h];
     for j in 0..h {
@@ -92,4 +75,27 @@ pub fn reference() -> Reference {
             ..Default::default()
         },
     }
+}
+
+/// The reference obstacles' predictions from time `t0` [s] on (step k at t0 + 0.2 k).
+pub fn reference_obstacles_at(t0: f64) -> Box<ObstacleSet> {
+    let mut obstacles = Box::new(ObstacleSet::EMPTY);
+    for i in 0..16 {
+        let mut ob = Obstacle::EMPTY;
+        ob.id = i;
+        let lane = [-3.5, 3.5, 0.0, 6.0][i as usize % 4];
+        let x0 = 8.0 + 9.0 * i as f64;
+        let v = [6.0, -8.0, 4.0, 0.0][i as usize % 4];
+        for k in 0..L2C_TIME_POINTS {
+            let t = t0 + 0.2 * k as f64;
+            ob.steps[k] = car(
+                x0 + v * t,
+                lane,
+                if v < 0.0 { std::f64::consts::PI } else { 0.0 },
+            );
+        }
+        obstacles.obstacles[i as usize] = ob;
+    }
+    obstacles.count = 16;
+    obstacles
 }

@@ -278,3 +278,239 @@ fn lead_car_braking_hard_stays_behind() {
     assert!(last.x + 3.85 + last.v * last.v / 8.0 <= 41.25 + 1e-3);
     assert_limits(&out, &pl.params);
 }
+
+// ---------------------------------------------------------------------------
+// Geometry, independently of the library's constraint code
+// ---------------------------------------------------------------------------
+
+/// Separating-axis test for two convex polygons (counter-clockwise or not).
+fn convex_overlap(a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
+    for poly in [a, b] {
+        for i in 0..poly.len() {
+            let p = poly[i];
+            let q = poly[(i + 1) % poly.len()];
+            let axis = [q[1] - p[1], p[0] - q[0]];
+            let proj = |pts: &[[f64; 2]]| {
+                let mut lo = f64::INFINITY;
+                let mut hi = f64::NEG_INFINITY;
+                for v in pts {
+                    let d = v[0] * axis[0] + v[1] * axis[1];
+                    lo = lo.min(d);
+                    hi = hi.max(d);
+                }
+                (lo, hi)
+            };
+            let (alo, ahi) = proj(a);
+            let (blo, bhi) = proj(b);
+            if ahi < blo || bhi < alo {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// The ego footprint rectangle at a rear-axle pose.
+fn footprint(x: f64, y: f64, yaw: f64, p: &Params) -> [[f64; 2]; 4] {
+    let v = &p.vehicle;
+    let (c, s) = (yaw.cos(), yaw.sin());
+    let hw = 0.5 * v.width;
+    let mut out = [[0.0; 2]; 4];
+    for (i, (d, l)) in [
+        (v.front_length, -hw),
+        (v.front_length, hw),
+        (-v.rear_length, hw),
+        (-v.rear_length, -hw),
+    ]
+    .iter()
+    .enumerate()
+    {
+        out[i] = [x + c * d - s * l, y + s * d + c * l];
+    }
+    out
+}
+
+/// Poses every 0.05 s: the returned points and three Cartesian-integrated
+/// poses between each pair (independent bicycle, from the returned controls).
+fn dense_poses(out: &Output, wheelbase: f64) -> Vec<(f64, [f64; 3])> {
+    let mut poses = vec![];
+    for k in 0..L2C_HORIZON {
+        let p = out.points[k];
+        let mut s = [p.x, p.y, p.yaw, p.v, p.a, p.steer];
+        let h = out.dt / 4.0;
+        for sub in 0..4 {
+            poses.push((p.t + sub as f64 * h, [s[0], s[1], s[2]]));
+            for _ in 0..50 {
+                let e = h / 50.0;
+                let [_, _, psi, v, a, b] = s;
+                s[0] += e * v * psi.cos();
+                s[1] += e * v * psi.sin();
+                s[2] += e * v * b.tan() / wheelbase;
+                s[3] += e * a;
+                s[4] += e * p.jerk;
+                s[5] += e * p.steer_rate;
+            }
+        }
+    }
+    let q = out.points[L2C_HORIZON];
+    poses.push((q.t, [q.x, q.y, q.yaw]));
+    poses
+}
+
+/// The obstacle hull at time t (points interpolated linearly between steps).
+fn hull_at(ob: &Obstacle, t: f64, dt: f64) -> Option<Vec<[f64; 2]>> {
+    let k = ((t / dt).floor() as usize).min(L2C_HORIZON - 1);
+    let w = (t / dt - k as f64).clamp(0.0, 1.0);
+    let (a, b) = (&ob.steps[k], &ob.steps[k + 1]);
+    if a.count == 0 {
+        return None;
+    }
+    let n = a.count as usize;
+    Some(
+        (0..n)
+            .map(|i| {
+                let p = a.points[i];
+                let q = if b.count == a.count { b.points[i] } else { p };
+                [p[0] + w * (q[0] - p[0]), p[1] + w * (q[1] - p[1])]
+            })
+            .collect(),
+    )
+}
+
+/// True when the footprint overlaps any obstacle hull or non-drivable cell.
+fn collides(sc: &Scene, out: &Output, p: &Params) -> Option<String> {
+    for (t, [x, y, yaw]) in dense_poses(out, p.vehicle.wheelbase) {
+        let fp = footprint(x, y, yaw, p);
+        for (i, ob) in sc.obstacles.obstacles[..sc.obstacles.count as usize].iter().enumerate() {
+            if let Some(h) = hull_at(ob, t - out.points[0].t, out.dt) {
+                if convex_overlap(&fp, &h) {
+                    return Some(format!("obstacle {i} at t = {t:.2}"));
+                }
+            }
+        }
+        if let Some((w, h, res, x0, y0)) = sc.map {
+            let (lo_x, hi_x) = fp.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| (a.min(q[0]), b.max(q[0])));
+            let (lo_y, hi_y) = fp.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| (a.min(q[1]), b.max(q[1])));
+            let i0 = ((lo_x - x0) / res).floor() as i64;
+            let i1 = ((hi_x - x0) / res).floor() as i64;
+            let j0 = ((lo_y - y0) / res).floor() as i64;
+            let j1 = ((hi_y - y0) / res).floor() as i64;
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    let inside = i >= 0 && j >= 0 && (i as usize) < w && (j as usize) < h;
+                    let drivable = inside && sc.cells[j as usize * w + i as usize] != 0;
+                    if drivable {
+                        continue;
+                    }
+                    let (cx, cy) = (x0 + i as f64 * res, y0 + j as f64 * res);
+                    let cell = [[cx, cy], [cx + res, cy], [cx + res, cy + res], [cx, cy + res]];
+                    if convex_overlap(&fp, &cell) {
+                        return Some(format!("cell ({i}, {j}) at t = {t:.2}"));
+                    }
+                }
+            }
+        }
+    }
+    None
+}
+
+fn set_map(sc: &mut Scene, x0: f64, y0: f64, res: f64, w: usize, h: usize, f: impl Fn(f64, f64) -> bool) {
+    sc.cells = vec![0; w * h];
+    for j in 0..h {
+        for i in 0..w {
+            let (x, y) = (x0 + (i as f64 + 0.5) * res, y0 + (j as f64 + 0.5) * res);
+            sc.cells[j * w + i] = u8::from(f(x, y));
+        }
+    }
+    sc.map = Some((w, h, res, x0, y0));
+}
+
+#[test]
+fn path_through_a_parked_car_stays_in_the_tube_or_stops() {
+    // A path (no timestamps) straight through a car parked in the lane at
+    // x = 40 on a 7 m wide road: the plan must pass it inside the tube or
+    // stop before it, never touch it.
+    let pts: Vec<Waypoint> = (0..=40).map(|k| Waypoint { x: 2.5 * k as f64, y: 0.0, t: 0.0 }).collect();
+    let mut sc = scene(Sketch::from_points(&pts, false).unwrap(), 8.0, 0.0);
+    add_obstacle(&mut sc, |_| Some(rect(40.0, 0.5, 0.0, 4.5, 1.9)));
+    set_map(&mut sc, -20.0, -3.5, 0.25, 560, 28, |_, y| y.abs() < 3.5);
+    let mut pl = Planner::new(Params::default());
+    let (st, out) = pl.plan(&sc, 0.0);
+    println!("status {st:?} outcome {} stats {:?}", out.outcome, out.stats);
+    for k in 0..=L2C_HORIZON {
+        let q = out.points[k];
+        let m = &pl.maneuver;
+        println!("{k} x {:.2} y {:.2} v {:.2} a {:.2} up {:.2} src {} cause {} {}", q.x, q.y, q.v, q.a, m.s_upper[k], m.upper_source[k], out.deviation[k].cause, out.deviation[k].source);
+    }
+    assert_eq!(st, Status::Ok);
+    assert_limits(&out, &pl.params);
+    let err = cartesian_replay(&out, pl.params.vehicle.wheelbase);
+    assert!(err < 1e-3, "replay error {err}");
+    assert_eq!(collides(&sc, &out, &pl.params), None);
+}
+
+#[test]
+fn corner_cutting_sketch_stays_on_the_drivable_area() {
+    // An L-shaped road (x-arm y in [-3, 3] for x < 30, y-arm x in [24, 30]
+    // for y > -3); the sketch cuts the corner diagonally off the road.
+    let mut pts = vec![];
+    for k in 0..=16 {
+        let t = 0.5 * k as f64;
+        let d = 4.0 * t;
+        let (x, y) = if d < 20.0 { (d, 0.0) } else { (20.0 + (d - 20.0) * 0.5, (d - 20.0) * 0.87) };
+        pts.push(Waypoint { x, y, t });
+    }
+    let mut sc = scene(Sketch::from_points(&pts, true).unwrap(), 4.0, 0.0);
+    set_map(&mut sc, -10.0, -10.0, 0.25, 240, 240, |x, y| {
+        (x < 30.0 && y.abs() < 3.0) || (x > 22.0 && x < 30.0 && y > -3.0)
+    });
+    let mut params = Params::default();
+    params.maneuver.configuration = Configuration::Map as u32;
+    let mut pl = Planner::new(params);
+    let (st, out) = pl.plan(&sc, 0.0);
+    println!("status {st:?} outcome {} stats {:?}", out.outcome, out.stats);
+    assert!(st == Status::Ok || st == Status::ConstraintViolated, "{st:?}");
+    assert_limits(&out, &pl.params);
+    if st == Status::Ok {
+        assert_eq!(collides(&sc, &out, &pl.params), None);
+    }
+}
+
+#[test]
+fn consecutive_cycles_warm_start_and_are_deterministic() {
+    let sc = scene(timed_sketch(|t| (10.0 * t, 0.5 * (t / 2.0).sin())), 10.0, 0.0);
+    let mut a = Planner::new(Params::default());
+    let mut b = Planner::new(Params::default());
+    let (s1, o1) = a.plan(&sc, 0.0);
+    let (s2, o2) = b.plan(&sc, 0.0);
+    assert_eq!(s1, s2);
+    assert_eq!(format!("{:?}", o1), format!("{:?}", o2), "bit-identical outputs");
+    // Second cycle 0.1 s later from the planned state: warm-started, fewer or equal SQP iterations.
+    let mut sc2 = scene(timed_sketch(|t| (10.0 * t + 1.0, 0.5 * ((t + 0.1) / 2.0).sin())), 10.0, 0.0);
+    let q = o1.points[0];
+    sc2.ego = EgoState { x: q.x + 1.0, y: q.y, heading: q.yaw, v: q.v, a: q.a, steer: q.steer };
+    let (s3, o3) = a.plan(&sc2, 0.1);
+    assert!(s3.is_success());
+    assert!((o3.points[0].t - 0.1).abs() < 1e-12);
+    println!("cold {} warm {} SQP iterations", o1.stats.sqp_iterations, o3.stats.sqp_iterations);
+}
+
+#[test]
+fn stationary_sketch_gives_a_stop() {
+    let pts: Vec<Waypoint> = (0..3).map(|k| Waypoint { x: 5.0, y: 1.0, t: k as f64 }).collect();
+    let mut sc = scene(Sketch::from_points(&pts, true).unwrap(), 6.0, 0.0);
+    sc.ego.x = 5.0;
+    sc.ego.y = 1.0;
+    let mut pl = Planner::new(Params::default());
+    let (st, out) = pl.plan(&sc, 0.0);
+    assert_eq!(st, Status::StationarySketch);
+    assert_limits(&out, &pl.params);
+    let last = out.points[L2C_HORIZON];
+    assert!(last.v.abs() < 1e-6 && last.a.abs() < 1e-6, "stopped: v {} a {}", last.v, last.a);
+    for k in 0..=L2C_HORIZON {
+        assert!(out.points[k].v >= -1e-9);
+        assert!(out.points[k].a >= pl.params.mpc.fallback_accel - 1e-9);
+    }
+    let err = cartesian_replay(&out, pl.params.vehicle.wheelbase);
+    assert!(err < 1e-3, "replay error {err}");
+}

@@ -35,10 +35,12 @@
 //! the merit leaves them out.
 
 use super::model::{
-    Control, FrenetBicycle, State, IDX_A, IDX_BETA, IDX_JERK, IDX_STEER_RATE, L2C_MPC_CONTROLS,
+    Control, FrenetBicycle, State, IDX_A, IDX_BETA, IDX_JERK, IDX_STEER_RATE, IDX_V, L2C_MPC_CONTROLS,
     L2C_MPC_STATES,
 };
-use super::ocp::{OcpContext, Row, ROWS, ROW_ACCEL, ROW_JERK, ROW_STEER, ROW_STEER_RATE};
+use super::ocp::{
+    OcpContext, Row, ROWS, ROW_ACCEL, ROW_FRONT, ROW_JERK, ROW_STEER, ROW_STEER_RATE,
+};
 use crate::config::L2C_HORIZON;
 use crate::lqp::{self, LqpInfo, LqpProblem, LqpSettings, LqpStatus, LqpWorkspace, LQP_NC};
 use crate::Real;
@@ -228,6 +230,18 @@ fn linearise(ctx: &OcpContext, model: &FrenetBicycle, scratch: &mut SqpScratch) 
         ctx.stage_rows(k, &xk, &uk, &mut rows);
         let st = &mut scratch.problem.stages[k];
         st.q = c.qxx;
+        if k == N {
+            // Curvature of the terminal safe-set row (s_front + v^2 / (2 b)
+            // <= s_upper, `ocp`): its multiplier from the previous QP times
+            // d2g/dv2 = 1 / b. Convex (y >= 0 at an upper bound), so the
+            // Hessian stays PSD; without it the SQP converges only linearly
+            // on that curved constraint.
+            let y = scratch.lqp.y[N][ROW_FRONT];
+            let b = -ctx.params.mpc.fallback_accel;
+            if y > 0.0 && y.is_finite() && rows[ROW_FRONT].dx[IDX_V] != 0.0 {
+                st.q[IDX_V][IDX_V] += y / b;
+            }
+        }
         st.q_lin = c.gx;
         st.r = c.ruu;
         st.r_lin = c.gu;

@@ -1,0 +1,153 @@
+//! `l2c_plan` benchmark: the reference problem (16-waypoint sketch,
+//! 16 obstacles x 41 steps x 8 hull points, 800 x 160 raster at 0.25 m) in
+//! a closed loop of 300 cycles at 10 Hz (three 10 s runs, the raster being
+//! 200 m long): each cycle re-sketches from the ego, shifts the obstacle
+//! predictions to the current time, plans, and advances the ego along the
+//! plan by 0.1 s. Prints the median and p99 of the whole plan and of each
+//! stage (fit, extraction, MPC), the SQP / ADMM iteration counts and the
+//! outcomes. Wall-clock figures on a shared machine; the worst case is
+//! measured as an instruction count (`benches/instructions.sh`).
+//!
+//! Run: `cargo bench --bench plan`.
+
+use lab2car::config::L2C_TIME_POINTS;
+use lab2car::maneuver::{extract_maneuver, EgoState, Maneuver, ManeuverInput, ManeuverScratch};
+use lab2car::mpc::output::Output;
+use lab2car::mpc::solve::{solve_maneuver, MpcScratch};
+use lab2car::raster::RasterView;
+use lab2car::{fit_baseline, Baseline, Sketch, Status, Waypoint};
+use std::hint::black_box;
+use std::time::Instant;
+
+#[path = "reference_scene.rs"]
+mod reference_scene;
+use reference_scene::{reference, reference_obstacles_at};
+
+/// The reference sketch shape from the ego's x forward: 16 waypoints at 2 Hz, 10 m/s.
+fn sketch_from(x0: f64) -> Sketch {
+    let pts: Vec<Waypoint> = (0..16)
+        .map(|k| {
+            let t = 0.5 * k as f64;
+            let x = x0 + 10.0 * t;
+            Waypoint {
+                x,
+                y: 1.5 * (x / 40.0).sin(),
+                t,
+            }
+        })
+        .collect();
+    Sketch::from_points(&pts, true).unwrap()
+}
+
+/// The ego state 0.1 s into the plan (linear interpolation between points).
+fn advance(out: &Output, dt_cycle: f64) -> EgoState {
+    let dt = out.dt;
+    let k = ((dt_cycle / dt) as usize).min(L2C_TIME_POINTS - 2);
+    let w = (dt_cycle - k as f64 * dt) / dt;
+    let (a, b) = (out.points[k], out.points[k + 1]);
+    let lerp = |p: f64, q: f64| p + w * (q - p);
+    let mut dyaw = b.yaw - a.yaw;
+    dyaw -= (dyaw / std::f64::consts::TAU).round() * std::f64::consts::TAU;
+    EgoState {
+        x: lerp(a.x, b.x),
+        y: lerp(a.y, b.y),
+        heading: a.yaw + w * dyaw,
+        v: lerp(a.v, b.v).max(0.0),
+        a: lerp(a.a, b.a),
+        steer: lerp(a.steer, b.steer),
+    }
+}
+
+fn percentile(v: &mut [f64], q: f64) -> f64 {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    v[((v.len() as f64 - 1.0) * q).round() as usize]
+}
+
+fn main() {
+    let r = reference();
+    let map = RasterView::new(&r.cells, 800, 160, 0.25, -50.0, -20.0).unwrap();
+    let mut baseline = Box::new(Baseline::zeroed());
+    let mut scratch = Box::new(ManeuverScratch::ZEROED);
+    let mut maneuver = Box::new(Maneuver::ZEROED);
+    let mut mpc = Box::new(MpcScratch::new());
+    let mut out = Box::new(Output::ZEROED);
+    let params = r.params;
+    let (mut t_fit, mut t_ext, mut t_mpc, mut t_all) = (vec![], vec![], vec![], vec![]);
+    let (mut sqp_it, mut admm_it) = (vec![], vec![]);
+    let mut outcomes = [0usize; 5];
+    let mut errors = 0;
+    for run in 0..3 {
+        let mut ego = r.ego;
+        *mpc = MpcScratch::new();
+        for cycle in 0..100 {
+            let time = run as f64 * 100.0 + 0.1 * cycle as f64;
+            let sketch = sketch_from(ego.x);
+            let obstacles = reference_obstacles_at(0.1 * cycle as f64);
+            let input = ManeuverInput {
+                ego,
+                speed_limit: 15.0,
+                obstacles: &obstacles,
+                map: Some(map),
+            };
+            let t0 = Instant::now();
+            let fit = fit_baseline(&mut baseline, &params, black_box(&sketch), Some(ego.heading));
+            let t1 = Instant::now();
+            let st = extract_maneuver(&baseline, &params, &input, &mut scratch, &mut maneuver);
+            let t2 = Instant::now();
+            mpc.set_sketch(&baseline, &sketch);
+            let st2 = solve_maneuver(
+                &baseline,
+                &params,
+                &maneuver,
+                &ego,
+                time,
+                fit == Status::StationarySketch,
+                &mut mpc,
+                &mut out,
+            );
+            let t3 = Instant::now();
+            if !fit.is_success() || st != Status::Ok || !st2.is_success() {
+                errors += 1;
+                break;
+            }
+            t_fit.push((t1 - t0).as_secs_f64() * 1e6);
+            t_ext.push((t2 - t1).as_secs_f64() * 1e6);
+            t_mpc.push((t3 - t2).as_secs_f64() * 1e6);
+            t_all.push((t3 - t0).as_secs_f64() * 1e6);
+            sqp_it.push(out.stats.sqp_iterations as f64);
+            admm_it.push(out.stats.admm_iterations as f64);
+            outcomes[(out.outcome as usize).min(4)] += 1;
+            ego = advance(&out, 0.1);
+        }
+    }
+    let n = t_all.len();
+    println!("plan closed loop: {n} cycles ({errors} errors)");
+    for (name, v) in [
+        ("l2c_plan (whole)", &mut t_all),
+        ("  fit_baseline", &mut t_fit),
+        ("  extract_maneuver", &mut t_ext),
+        ("  mpc (sqp + output)", &mut t_mpc),
+    ] {
+        let med = percentile(v, 0.5);
+        let p99 = percentile(v, 0.99);
+        let max = percentile(v, 1.0);
+        println!("{name:<22} median {med:8.1} us   p99 {p99:8.1} us   max {max:8.1} us");
+    }
+    println!(
+        "SQP iterations median {} max {}; ADMM iterations median {} max {}",
+        percentile(&mut sqp_it, 0.5),
+        percentile(&mut sqp_it, 1.0),
+        percentile(&mut admm_it, 0.5),
+        percentile(&mut admm_it, 1.0)
+    );
+    println!(
+        "outcomes: converged {} max_iterations {} violated {} fallback {} stop {}",
+        outcomes[0], outcomes[1], outcomes[2], outcomes[3], outcomes[4]
+    );
+    let budget = 1000.0;
+    println!(
+        "target: median <= {budget} us (ratio {:.2}); workspace {} B",
+        percentile(&mut t_all, 0.5) / budget,
+        std::mem::size_of::<lab2car::workspace::Workspace>()
+    );
+}
