@@ -1,7 +1,9 @@
-# The C example of the lab2car API.
+# The C and C++ examples of the lab2car API.
 #
-#   make -C c_examples        build liblab2car.a (cargo, release) and build/minimal
-#   make -C c_examples run    ... and run it
+#   make -C c_examples        build liblab2car.a (cargo, release), build/minimal
+#                             (C11) and build/plan_loop (C++17)
+#   make -C c_examples run    ... and run them: minimal, then the 10 Hz loop
+#                             with both of its planners (IDM, constant speed)
 #   make -C c_examples clean  remove c_examples/build/
 #
 # Linking a C program against liblab2car.a needs the system libraries of the
@@ -14,6 +16,7 @@ BUILD := $(SRC)/build
 
 CARGO ?= cargo
 CC    ?= cc
+CXX   ?= c++
 
 # Cargo's target directory (honours CARGO_TARGET_DIR and .cargo/config.toml).
 TARGET_DIR ?= $(shell cd '$(ROOT)' && '$(CARGO)' metadata --format-version 1 --no-deps 2>/dev/null \
@@ -25,13 +28,18 @@ LIB := $(TARGET_DIR)/release/liblab2car.a
 
 NATIVE_LIBS := -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc
 CFLAGS_EX   := -std=c11 -Wall -Wextra -Werror -pedantic -O2 -I$(ROOT)/include $(EXTRA_CFLAGS)
+CXXFLAGS_EX := -std=c++17 -Wall -Wextra -Werror -pedantic -O2 -I$(ROOT)/include $(EXTRA_CFLAGS)
 
 .PHONY: all run clean FORCE
 
-all: $(BUILD)/minimal
+all: $(BUILD)/minimal $(BUILD)/plan_loop
 
-run: $(BUILD)/minimal
+run: $(BUILD)/minimal $(BUILD)/plan_loop
 	'$(BUILD)/minimal'
+	@echo
+	'$(BUILD)/plan_loop' idm
+	@echo
+	'$(BUILD)/plan_loop' constant
 
 # Always ask cargo: it knows whether the library is up to date.
 $(LIB): FORCE
@@ -42,6 +50,9 @@ $(BUILD):
 
 $(BUILD)/minimal: $(SRC)/minimal.c $(ROOT)/include/lab2car.h $(LIB) $(SRC)/Makefile | $(BUILD)
 	$(CC) $(CFLAGS_EX) -o '$@' '$(SRC)/minimal.c' '$(LIB)' $(NATIVE_LIBS)
+
+$(BUILD)/plan_loop: $(SRC)/plan_loop.cpp $(ROOT)/include/lab2car.h $(LIB) $(SRC)/Makefile | $(BUILD)
+	$(CXX) $(CXXFLAGS_EX) -o '$@' '$(SRC)/plan_loop.cpp' '$(LIB)' $(NATIVE_LIBS)
 
 clean:
 	rm -rf '$(BUILD)'

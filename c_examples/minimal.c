@@ -8,6 +8,10 @@
  *
  * Build and run:   make -C c_examples run
  *
+ * Then the whole pipeline on the same sketch: l2c_plan fits the baseline,
+ * extracts the maneuver and solves the MPC, and returns a trajectory the
+ * car can drive (see c_examples/plan_loop.cpp for a 10 Hz loop).
+ *
  * Conventions of the whole API (see include/lab2car.h):
  *   - every function returns an l2c_status: L2C_OK (0) on success, values
  *     below 100 are successful outcomes worth knowing about, values >= 100
@@ -25,6 +29,13 @@
 /* A fitted baseline is a large struct (tens of KiB, see sizeof below). Give
  * it static storage; never put it on a small stack (think of an MCU). */
 static l2c_baseline baseline;
+
+/* The same for the planner: the workspace (hundreds of KiB, it holds every
+ * buffer of the pipeline and the warm start of the next cycle) and the
+ * input (~180 KiB, mostly obstacle predictions) belong in static storage. */
+static l2c_workspace workspace;
+static l2c_input input;
+static l2c_output output;
 
 /* Returns 1 when `st` is a success, printing any noteworthy outcome (such as
  * L2C_STATIONARY_SKETCH); prints the error and returns 0 otherwise. */
@@ -142,6 +153,43 @@ int main(void)
 
     /* Errors are values, not crashes: e.g. an s past the end of the baseline. */
     l2c_status st = l2c_spline_to_cartesian(&baseline, baseline.length + 1.0, 0.0, &x, &y);
-    printf("s = length + 1 m -> status %u: %s\n", (unsigned)st, l2c_status_str(st));
-    return st == L2C_ERR_OUT_OF_DOMAIN ? EXIT_SUCCESS : EXIT_FAILURE;
+    printf("s = length + 1 m -> status %u: %s\n\n", (unsigned)st, l2c_status_str(st));
+    if (st != L2C_ERR_OUT_OF_DOMAIN) {
+        return EXIT_FAILURE;
+    }
+
+    /* 7. The whole plan. A workspace is initialised once with the
+     *    parameters; each cycle then fills an l2c_input (ego state, sketch,
+     *    obstacle predictions, map) and calls l2c_plan. Here: no obstacles
+     *    and no map, the ego at the first waypoint at the sketch's speed.
+     *    Sketch timestamps are relative to the ego state; `time` is the
+     *    clock of the ego state, and the plan's points are at time + k dt. */
+    if (!ok(l2c_init(&workspace, &params), "l2c_init")) {
+        return EXIT_FAILURE;
+    }
+    input.ego.x = sketch.points[0].x;
+    input.ego.y = sketch.points[0].y;
+    input.ego.heading = ego_heading;
+    input.ego.v = speed;
+    input.speed_limit = 13.9;
+    input.sketch = sketch;
+    input.obstacles.count = 0;
+    input.map.cells = NULL; /* no map */
+    input.time = 100.0;
+    st = l2c_plan(&workspace, &input, &output);
+    if (!ok(st, "l2c_plan")) {
+        return EXIT_FAILURE;
+    }
+    printf("l2c_plan: status %u (%s), outcome %u, %u points every %.2f s, "
+           "%u SQP / %u ADMM iterations\n",
+           (unsigned)st, l2c_status_str(st), (unsigned)output.outcome, (unsigned)output.count,
+           output.dt, (unsigned)output.stats.sqp_iterations,
+           (unsigned)output.stats.admm_iterations);
+    printf("      t [s]   x [m]   y [m] yaw [rad] v [m/s] a [m/s2] steer [rad]\n");
+    for (uint32_t k = 0; k < output.count; k += 5) {
+        const l2c_trajectory_point *q = &output.points[k];
+        printf("    %7.2f %7.3f %7.3f %9.4f %7.3f %8.3f %11.4f\n", q->t, q->x, q->y, q->yaw, q->v,
+               q->a, q->steer);
+    }
+    return output.valid == 1 && output.count == L2C_TIME_POINTS ? EXIT_SUCCESS : EXIT_FAILURE;
 }

@@ -340,16 +340,28 @@ std::string first_deviation(const l2c_output &out)
 
 int main(int argc, char **argv)
 {
-    // "idm" (default): the sketch follows the lead car; "constant": the sketch
-    // ignores it and keeps the current speed, so lab2car alone must stop.
+    // Planner: "idm" (default), whose sketch follows the lead car, or
+    // "constant", whose sketch ignores it and keeps the current speed, so
+    // that lab2car alone has to stop the car.
+    // Configuration: "stay-ahead" (the library's default) or "stay-behind";
+    // by default stay-ahead for idm and stay-behind for constant. In
+    // stay-ahead lab2car takes the sketch's word for whether to end up
+    // behind or ahead of an actor, so a sketch that drives through the
+    // stopped lead car is not a stay-ahead use case (try
+    // `plan_loop constant stay-ahead`).
     const std::string mode = argc > 1 ? argv[1] : "idm";
-    if (argc > 2 || (mode != "idm" && mode != "constant")) {
-        std::fprintf(stderr, "usage: %s [idm|constant]\n", argv[0]);
+    const std::string config =
+        argc > 2 ? argv[2] : (mode == "constant" ? "stay-behind" : "stay-ahead");
+    if (argc > 3 || (mode != "idm" && mode != "constant") ||
+        (config != "stay-ahead" && config != "stay-behind")) {
+        std::fprintf(stderr, "usage: %s [idm|constant] [stay-ahead|stay-behind]\n", argv[0]);
         return EXIT_FAILURE;
     }
 
     l2c_params params{};
     l2c_params_default(&params);
+    params.maneuver.configuration =
+        config == "stay-ahead" ? L2C_CONFIG_STAY_AHEAD : L2C_CONFIG_STAY_BEHIND;
     if (l2c_params_validate(&params) != L2C_OK) {
         return EXIT_FAILURE;
     }
@@ -379,10 +391,10 @@ int main(int argc, char **argv)
     ego.heading = 0.0;
     ego.v = 12.0;
 
-    std::printf("lab2car %s: 10 Hz loop, %d cycles, %s planner; the lead car brakes at "
+    std::printf("lab2car %s: 10 Hz loop, %d cycles, %s planner, %s; the lead car brakes at "
                 "%.1f m/s^2 at t = %.1f s\n",
-                l2c_version(), kCycles, mode == "idm" ? "IDM" : "constant-speed", lead.decel,
-                lead.brake_time);
+                l2c_version(), kCycles, mode == "idm" ? "IDM" : "constant-speed",
+                config.c_str(), lead.decel, lead.brake_time);
     std::printf("sizeof: l2c_workspace %zu, l2c_input %zu, l2c_output %zu bytes\n\n",
                 sizeof(l2c_workspace), sizeof(l2c_input), sizeof(l2c_output));
     std::printf("%6s %8s %7s %7s %4s  %-34s %s\n", "t [s]", "x [m]", "v [m/s]", "gap [m]",

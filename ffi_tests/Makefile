@@ -1,13 +1,15 @@
 # C and C++ tests of the lab2car C ABI.
 #
 #   make -C ffi_tests check    build liblab2car.a (cargo, release), build the
-#                              four tests (test_ffi.c/.cpp: baseline API;
+#                              six tests (test_ffi.c/.cpp: baseline API;
 #                              test_maneuver.c/.cpp: l2c_init and
-#                              l2c_extract_maneuver) with ASan + UBSan, run all
+#                              l2c_extract_maneuver; test_plan.c/.cpp: l2c_plan
+#                              and l2c_solve_mpc) with ASan + UBSan, run all
 #   make -C ffi_tests clean    remove ffi_tests/build/
 #
 # Variables: CARGO (set by `cargo test`, else `cargo`), CC, CXX,
-# EXTRA_CFLAGS (e.g. -DNDEBUG), TARGET_DIR (cargo's
+# EXTRA_CFLAGS (e.g. -DNDEBUG; -DL2C_OPEN_DEFECTS_FAIL turns the NOTE lines
+# of test_plan's open library defects into failures), TARGET_DIR (cargo's
 # target directory; by default asked from `cargo metadata`, so that
 # CARGO_TARGET_DIR and .cargo/config.toml are honoured).
 
@@ -44,7 +46,7 @@ export ASAN_OPTIONS UBSAN_OPTIONS
 
 .PHONY: check lib clean FORCE
 
-TESTS := test_ffi_c test_ffi_cpp test_maneuver_c test_maneuver_cpp
+TESTS := test_ffi_c test_ffi_cpp test_maneuver_c test_maneuver_cpp test_plan_c test_plan_cpp
 
 check: $(addprefix $(BUILD)/,$(TESTS))
 	@echo "== C11 test (test_ffi.c) =="
@@ -56,6 +58,10 @@ check: $(addprefix $(BUILD)/,$(TESTS))
 	'$(BUILD)/test_maneuver_c' || { echo "test_maneuver_c FAILED (exit $$?)"; status=1; }; \
 	echo "== C++17 test (test_maneuver.cpp) =="; \
 	'$(BUILD)/test_maneuver_cpp' || { echo "test_maneuver_cpp FAILED (exit $$?)"; status=1; }; \
+	echo "== C11 test (test_plan.c) =="; \
+	'$(BUILD)/test_plan_c' || { echo "test_plan_c FAILED (exit $$?)"; status=1; }; \
+	echo "== C++17 test (test_plan.cpp) =="; \
+	'$(BUILD)/test_plan_cpp' || { echo "test_plan_cpp FAILED (exit $$?)"; status=1; }; \
 	exit $$status
 
 lib: $(LIB)
@@ -78,6 +84,12 @@ $(BUILD)/test_maneuver_c: $(SRC)/test_maneuver.c $(HEADER) $(LIB) $(SRC)/Makefil
 
 $(BUILD)/test_maneuver_cpp: $(SRC)/test_maneuver.cpp $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
 	$(CXX) $(CXXFLAGS_T) -o '$@' '$(SRC)/test_maneuver.cpp' '$(LIB)' $(NATIVE_LIBS)
+
+$(BUILD)/test_plan_c: $(SRC)/test_plan.c $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
+	$(CC) $(CFLAGS_T) -o '$@' '$(SRC)/test_plan.c' '$(LIB)' $(NATIVE_LIBS)
+
+$(BUILD)/test_plan_cpp: $(SRC)/test_plan.cpp $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
+	$(CXX) $(CXXFLAGS_T) -o '$@' '$(SRC)/test_plan.cpp' '$(LIB)' $(NATIVE_LIBS)
 
 clean:
 	rm -rf '$(BUILD)'

@@ -1788,7 +1788,7 @@ typedef struct {
 } l2c_solve_stats;
 
 /*
- The result of `l2c_plan` / `l2c_solve_mpc`. Caller-owned (about 11 KB).
+ The result of `l2c_plan` / `l2c_solve_mpc`. Caller-owned (about 5.3 KB).
  */
 typedef struct {
   /*
@@ -1969,7 +1969,7 @@ l2c_status l2c_spline_to_cartesian(const l2c_baseline *baseline,
  Initialises a workspace in place with validated parameters.
 
  `ws`: caller-owned `l2c_workspace` (any contents; place it in static
- storage: it is about 90 KB). Returns `L2C_OK`, a parameter error
+ storage: it is about 520 KB, at most 512 KiB). Returns `L2C_OK`, a parameter error
  (then `ws` is untouched), or `L2C_ERR_NULL_POINTER`.
 
  # Safety

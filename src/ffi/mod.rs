@@ -336,7 +336,7 @@ pub struct PlanInput {
 /// Initialises a workspace in place with validated parameters.
 ///
 /// `ws`: caller-owned `l2c_workspace` (any contents; place it in static
-/// storage: it is about 90 KB). Returns `L2C_OK`, a parameter error
+/// storage: it is about 520 KB, at most 512 KiB). Returns `L2C_OK`, a parameter error
 /// (then `ws` is untouched), or `L2C_ERR_NULL_POINTER`.
 ///
 /// # Safety

@@ -114,7 +114,7 @@ pub struct SolveStats {
     pub merit: Real,
 }
 
-/// The result of `l2c_plan` / `l2c_solve_mpc`. Caller-owned (about 11 KB).
+/// The result of `l2c_plan` / `l2c_solve_mpc`. Caller-owned (about 5.3 KB).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Output {

@@ -221,6 +221,15 @@ pub fn solve_maneuver(
         rollout(&ctx, &model, &sq.u, &mut sq.x);
     }
     let (cost, penalty, worst, total) = sqp::merit(&ctx, &sq.x, &sq.u);
+    // A stop or fallback that still needs slack (e.g. a stop overrunning a
+    // short baseline) is never reported as success.
+    let outcome = if matches!(outcome, L2C_OUTCOME_STOP)
+        && !(stop_violation(&ctx, &sq.x, &sq.u) <= params.mpc.violation_tolerance)
+    {
+        L2C_OUTCOME_CONSTRAINT_VIOLATED
+    } else {
+        outcome
+    };
 
     // Output (all inputs validated: from here on `out` is written in full).
     out.valid = 1;
@@ -243,7 +252,13 @@ pub fn solve_maneuver(
                 x: px,
                 y: py,
                 yaw,
-                v: x[IDX_V],
+                // The stop's rollout can end at v = -5e-15: rounding, not
+                // reversing; report 0 so the state can be fed back as input.
+                v: if x[IDX_V] < 0.0 && x[IDX_V] > -1e-9 {
+                    0.0
+                } else {
+                    x[IDX_V]
+                },
                 a: x[IDX_A],
                 steer: x[IDX_BETA],
                 jerk: u[IDX_JERK],
@@ -387,4 +402,29 @@ fn cause_of(
         }
         _ => (L2C_CAUSE_NONE, 0),
     }
+}
+
+/// Largest hard-row slack of a stop, leaving out the domain-end bound: a
+/// stationary sketch's baseline is a short stub, and a stop from speed
+/// may run past its end without meeting anything (tubes and obstacle
+/// bounds still count).
+fn stop_violation(ctx: &OcpContext, x: &[State; N + 1], u: &[Control; N]) -> Real {
+    let mut worst: Real = 0.0;
+    let mut rows = [super::ocp::Row::FREE; ROWS];
+    for k in 1..=N {
+        let uk = u.get(k).copied().unwrap_or([0.0; L2C_MPC_CONTROLS]);
+        ctx.stage_rows(k, &x[k], &uk, &mut rows);
+        let domain =
+            ctx.maneuver.upper_source.get(k).copied() == Some(crate::maneuver::L2C_SOURCE_DOMAIN);
+        for (i, r) in rows.iter().enumerate() {
+            if r.w1 == Real::INFINITY || (i == ROW_FRONT && domain) {
+                continue;
+            }
+            let sl = r.slack(r.value);
+            if sl > worst || sl.is_nan() {
+                worst = sl;
+            }
+        }
+    }
+    worst
 }

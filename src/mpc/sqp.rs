@@ -35,8 +35,8 @@
 //! the merit leaves them out.
 
 use super::model::{
-    Control, FrenetBicycle, State, IDX_A, IDX_BETA, IDX_JERK, IDX_STEER_RATE, IDX_V, L2C_MPC_CONTROLS,
-    L2C_MPC_STATES,
+    Control, FrenetBicycle, State, IDX_A, IDX_BETA, IDX_JERK, IDX_STEER_RATE, IDX_V,
+    L2C_MPC_CONTROLS, L2C_MPC_STATES,
 };
 use super::ocp::{
     OcpContext, Row, ROWS, ROW_ACCEL, ROW_FRONT, ROW_JERK, ROW_STEER, ROW_STEER_RATE,
