@@ -34,5 +34,5 @@ fn main() {
             &mut out,
         );
     }
-    println!("{}", out.stats.projected_samples);
+    println!("{:?}", out.stats);
 }

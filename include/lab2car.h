@@ -1040,22 +1040,14 @@ typedef struct {
    */
   l2c_real map_bound[2][L2C_MAX_TUBE_KNOTS];
   /*
-   Per-knot upper bounds of one step, (left, right distance) [m].
+   Per-knot bounds (left, right distance) [m] of the latest step whose
+   tubes were fitted (a step with equal bounds reuses its tubes).
    */
-  l2c_real bound[2][L2C_MAX_TUBE_KNOTS];
-  /*
-   Their sources.
-   */
-  uint32_t source[2][L2C_MAX_TUBE_KNOTS];
+  l2c_real previous_bound[2][L2C_MAX_TUBE_KNOTS];
   /*
    Arc lengths of map stations narrower than `min_tube_width`.
    */
   l2c_real narrow_s[L2C_MAX_RAY_SAMPLES];
-  /*
-   Warm start per obstacle: (x, y, p) of its first vertex one step
-   earlier (p = NaN: none yet).
-   */
-  l2c_real obstacle_warm[L2C_MAX_OBSTACLES][3];
   /*
    The QP of one tube.
    */
@@ -1283,6 +1275,16 @@ typedef struct {
    Tube QPs that did not report `Solved`.
    */
   uint32_t tube_qp_failures;
+  /*
+   Obstacle-steps whose hull equals the same obstacle's at the step
+   before (bit for bit), whose projection was reused.
+   */
+  uint32_t reused_obstacle_steps;
+  /*
+   Hard tubes whose bounds equal the step before's (bit for bit), whose
+   fit was reused (no QP).
+   */
+  uint32_t reused_tubes;
 } l2c_maneuver_stats;
 
 /*

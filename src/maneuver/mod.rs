@@ -12,11 +12,12 @@ pub mod references;
 pub mod tubes;
 
 use crate::config::{
-    coordinate_in_range, Configuration, Params, L2C_MAX_OBSTACLES, L2C_MAX_TUBE_KNOTS,
-    L2C_TIME_POINTS,
+    coordinate_in_range, Configuration, Params, L2C_MAX_TUBE_KNOTS, L2C_TIME_POINTS,
 };
 use crate::frenet::FrenetPoint;
-use crate::obstacles::{distance_lower_bound, project_hull, ObstacleSamples, ObstacleSet};
+use crate::obstacles::{
+    distance_lower_bound, project_hull, HullStep, ObstacleSamples, ObstacleSet,
+};
 use crate::raster::{cast_baseline_rays, RasterView, RaySamples};
 use crate::spline::Baseline;
 use crate::status::Status;
@@ -100,6 +101,12 @@ pub struct ManeuverStats {
     pub tube_qp_iterations: u32,
     /// Tube QPs that did not report `Solved`.
     pub tube_qp_failures: u32,
+    /// Obstacle-steps whose hull equals the same obstacle's at the step
+    /// before (bit for bit), whose projection was reused.
+    pub reused_obstacle_steps: u32,
+    /// Hard tubes whose bounds equal the step before's (bit for bit), whose
+    /// fit was reused (no QP).
+    pub reused_tubes: u32,
 }
 
 /// Index of the four tubes in the per-step arrays.
@@ -182,15 +189,11 @@ pub struct ManeuverScratch {
     pub rays: RaySamples,
     /// Static per-knot bounds from the map, (left distance, right distance) [m].
     pub map_bound: [[Real; L2C_MAX_TUBE_KNOTS]; 2],
-    /// Per-knot upper bounds of one step, (left, right distance) [m].
-    pub bound: [[Real; L2C_MAX_TUBE_KNOTS]; 2],
-    /// Their sources.
-    pub source: [[u32; L2C_MAX_TUBE_KNOTS]; 2],
+    /// Per-knot bounds (left, right distance) [m] of the latest step whose
+    /// tubes were fitted (a step with equal bounds reuses its tubes).
+    pub previous_bound: [[Real; L2C_MAX_TUBE_KNOTS]; 2],
     /// Arc lengths of map stations narrower than `min_tube_width`.
     pub narrow_s: [Real; crate::config::L2C_MAX_RAY_SAMPLES],
-    /// Warm start per obstacle: (x, y, p) of its first vertex one step
-    /// earlier (p = NaN: none yet).
-    pub obstacle_warm: [[Real; 3]; L2C_MAX_OBSTACLES],
     /// The QP of one tube.
     pub problem: TubeProblem,
     /// Its solution.
@@ -205,10 +208,8 @@ impl ManeuverScratch {
         samples: ObstacleSamples::EMPTY,
         rays: RaySamples::zeroed(),
         map_bound: [[0.0; L2C_MAX_TUBE_KNOTS]; 2],
-        bound: [[0.0; L2C_MAX_TUBE_KNOTS]; 2],
-        source: [[0; L2C_MAX_TUBE_KNOTS]; 2],
+        previous_bound: [[0.0; L2C_MAX_TUBE_KNOTS]; 2],
         narrow_s: [0.0; crate::config::L2C_MAX_RAY_SAMPLES],
-        obstacle_warm: [[0.0; 3]; L2C_MAX_OBSTACLES],
         problem: TubeProblem::new(0, crate::tube_qp::BoundSide::Upper),
         solution: TubeSolution::zeroed(),
         warm: [[0; L2C_MAX_TUBE_KNOTS]; 4],
@@ -260,6 +261,8 @@ impl Maneuver {
             crossed_bounds: 0,
             tube_qp_iterations: 0,
             tube_qp_failures: 0,
+            reused_obstacle_steps: 0,
+            reused_tubes: 0,
         },
     };
 
@@ -476,17 +479,39 @@ fn extract_validated(
         }
     }
 
-    scratch.obstacle_warm = [[0.0, 0.0, Real::NAN]; L2C_MAX_OBSTACLES];
-    scratch.warm = [[0; L2C_MAX_TUBE_KNOTS]; 4];
-    tubes::prepare_problem(params, knots, scratch);
-    for k in 0..L2C_TIME_POINTS {
-        // Deciding footprint: initial (stay-behind) or at the reference (stay-ahead).
-        let (rear, front) = if stay_ahead {
+    // Per-knot bounds of every step start from the cap and the map; they
+    // are distances (side 0 left, side 1 right, both >= 0) until the step's
+    // tubes are fitted, which stores the right side signed.
+    for (bounds, sources) in out.tube_bound.iter_mut().zip(out.tube_source.iter_mut()) {
+        for side in 0..2 {
+            for j in 0..L2C_MAX_TUBE_KNOTS {
+                let m = scratch.map_bound[side][j];
+                let (b, src) = if m < cap {
+                    (m, L2C_SOURCE_MAP)
+                } else {
+                    (cap, L2C_SOURCE_NONE)
+                };
+                bounds[side][j] = b;
+                sources[side][j] = src;
+            }
+        }
+    }
+    // Deciding footprint at step k: initial (stay-behind) or at the
+    // reference (stay-ahead).
+    let footprint = |k: usize, out: &Maneuver| {
+        if stay_ahead {
             let s = out.s_ref.get(k).copied().unwrap_or(ego.s);
             (s - veh.rear_length, s + veh.front_length)
         } else {
             (rear0, front0)
-        };
+        }
+    };
+    // Every step sees the bounds in the same order as a step-by-step pass
+    // would apply them (narrow map stations, then the obstacles in input
+    // order, then the narrow tube knots); ties keep the first source, so the
+    // result does not depend on the loop order.
+    for k in 0..L2C_TIME_POINTS {
+        let (rear, front) = footprint(k, out);
         for i in 0..narrow_count {
             let s = scratch.narrow_s.get(i).copied().unwrap_or(0.0);
             classify_longitudinal(
@@ -499,127 +524,75 @@ fn extract_validated(
                 out,
             );
         }
+    }
 
-        // Per-knot bounds of this step start from the cap and the map.
-        for side in 0..2 {
-            for j in 0..L2C_MAX_TUBE_KNOTS {
-                let m = scratch.map_bound[side][j];
-                let (b, src) = if m < cap {
-                    (m, L2C_SOURCE_MAP)
-                } else {
-                    (cap, L2C_SOURCE_NONE)
-                };
-                scratch.bound[side][j] = b;
-                scratch.source[side][j] = src;
-            }
-        }
-
-        if config.uses_obstacles() {
-            for (i, ob) in input.obstacles.valid().iter().enumerate() {
-                let hull = match ob.steps.get(k) {
-                    Some(h) if h.count > 0 => h,
-                    _ => continue,
-                };
-                let source = L2C_SOURCE_OBSTACLE + i as u32;
-                // Cheap rejection: hull centre and radius against the sample chunks.
-                let pts = hull.valid_points();
-                let inv = 1.0 / pts.len() as Real;
-                let cx = pts.iter().map(|p| p[0]).sum::<Real>() * inv;
-                let cy = pts.iter().map(|p| p[1]).sum::<Real>() * inv;
-                let radius = pts
-                    .iter()
-                    .map(|p| libm::sqrt((p[0] - cx) * (p[0] - cx) + (p[1] - cy) * (p[1] - cy)))
-                    .fold(0.0, Real::max);
-                if distance_lower_bound(baseline, cx, cy) - radius > cap {
-                    out.stats.rejected_far += 1;
+    if config.uses_obstacles() {
+        for (i, ob) in input.obstacles.valid().iter().enumerate() {
+            let source = L2C_SOURCE_OBSTACLE + i as u32;
+            // Warm start: (x, y, p) of the first vertex at the latest step
+            // this obstacle was projected.
+            let mut warm: Option<(Real, Real, Real)> = None;
+            // The previous step's hull and what became of it: a hull equal
+            // (bit for bit) to the previous step's gives the same rejection
+            // decision and the same samples, which are still in
+            // `scratch.samples` (static obstacles are projected once).
+            let mut previous: Option<(&HullStep, HullOutcome)> = None;
+            for (k, hull) in ob.steps.iter().enumerate() {
+                if hull.count == 0 {
+                    previous = None;
                     continue;
                 }
-                let warm = scratch
-                    .obstacle_warm
-                    .get(i)
-                    .filter(|w| w[2].is_finite())
-                    .map(|w| (w[0], w[1], w[2]));
-                project_hull(
-                    baseline,
-                    hull,
-                    mp.hull_spacing,
-                    (mp.longitudinal_threshold, cap),
-                    warm,
-                    &mut scratch.samples,
-                );
-                if let Some(slot) = scratch.obstacle_warm.get_mut(i) {
-                    let xy = scratch.samples.first_xy;
-                    *slot = [xy[0], xy[1], scratch.samples.first_p];
-                }
-                let samples = &scratch.samples;
-                out.stats.projected_samples += samples.count as u32;
-                if samples.min_abs_n > cap {
-                    out.stats.ignored_beyond_threshold += 1;
-                    continue;
-                }
-                out.stats.considered += 1;
-                // Per side: s-range and smallest |n| of the lateral samples.
-                let mut range = [(Real::INFINITY, Real::NEG_INFINITY, Real::INFINITY); 2];
-                for (s, n) in samples.pairs() {
-                    if n.abs() < mp.longitudinal_threshold {
-                        classify_longitudinal(
-                            s,
-                            rear,
-                            front,
-                            mp.longitudinal_margin,
-                            k,
-                            source,
-                            out,
-                        );
+                let outcome = match previous {
+                    Some((h, o)) if same_hull(h, hull) => {
+                        out.stats.reused_obstacle_steps += 1;
+                        o
+                    }
+                    _ => {
+                        let o =
+                            project_obstacle_step(baseline, hull, mp, warm, &mut scratch.samples);
+                        if o != HullOutcome::Rejected {
+                            let xy = scratch.samples.first_xy;
+                            warm = Some((xy[0], xy[1], scratch.samples.first_p));
+                            out.stats.projected_samples += scratch.samples.count as u32;
+                        }
+                        o
+                    }
+                };
+                previous = Some((hull, outcome));
+                match outcome {
+                    HullOutcome::Rejected => {
+                        out.stats.rejected_far += 1;
                         continue;
                     }
-                    let side = usize::from(n < 0.0);
-                    let d = n.abs();
-                    out.stats.lateral_samples += 1;
-                    tubes::bound_window_sourced(
-                        &mut scratch.bound[side],
-                        &mut scratch.source[side],
-                        s,
-                        d,
-                        spacing,
-                        knots,
-                        source,
-                    );
-                    // Plain comparisons (finite values; cheaper than f64::min/max).
-                    let r = &mut range[side];
-                    if s < r.0 {
-                        r.0 = s;
+                    HullOutcome::Beyond => {
+                        out.stats.ignored_beyond_threshold += 1;
+                        continue;
                     }
-                    if s > r.1 {
-                        r.1 = s;
-                    }
-                    if d < r.2 {
-                        r.2 = d;
-                    }
+                    HullOutcome::Considered => out.stats.considered += 1,
                 }
-                // Every knot inside the obstacle's s-interval is constrained.
-                for (side, r) in range.iter().enumerate() {
-                    if r.0 <= r.1 {
-                        tubes::bound_range(
-                            &mut scratch.bound[side],
-                            &mut scratch.source[side],
-                            r.0,
-                            r.1,
-                            r.2,
-                            spacing,
-                            knots,
-                            source,
-                        );
-                    }
-                }
+                let (rear, front) = footprint(k, out);
+                apply_samples(
+                    &scratch.samples,
+                    mp,
+                    (rear, front),
+                    (spacing, knots),
+                    k,
+                    source,
+                    out,
+                );
             }
         }
+    }
 
-        let constrained = config.uses_map() || config.uses_obstacles();
+    let constrained = config.uses_map() || config.uses_obstacles();
+    scratch.warm = [[0; L2C_MAX_TUBE_KNOTS]; 4];
+    tubes::prepare_problem(params, knots, scratch);
+    for k in 0..L2C_TIME_POINTS {
         tubes::fit_step_tubes(params, constrained, knots, k, scratch, out);
 
         // Tubes narrower than the minimum become longitudinal bounds.
         if constrained {
+            let (rear, front) = footprint(k, out);
             let tube = match out.tubes.get(k) {
                 Some(t) => *t,
                 None => continue,
@@ -644,6 +617,118 @@ fn extract_validated(
         if let (Some(l), Some(u)) = (out.s_lower.get(k), out.s_upper.get(k)) {
             if l > u {
                 out.stats.crossed_bounds += 1;
+            }
+        }
+    }
+}
+
+/// What became of one obstacle at one step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum HullOutcome {
+    /// Rejected by the cheap distance bound (not projected).
+    Rejected,
+    /// Projected; every sample lies beyond the lateral threshold.
+    Beyond,
+    /// Projected; the samples constrain the maneuver.
+    Considered,
+}
+
+/// Whether two hulls have the same points, bit for bit.
+fn same_hull(a: &HullStep, b: &HullStep) -> bool {
+    let (pa, pb) = (a.valid_points(), b.valid_points());
+    pa.len() == pb.len()
+        && pa
+            .iter()
+            .zip(pb)
+            .all(|(p, q)| p[0].to_bits() == q[0].to_bits() && p[1].to_bits() == q[1].to_bits())
+}
+
+/// Rejects a hull by the cheap distance bound or projects it into `samples`.
+fn project_obstacle_step(
+    baseline: &Baseline,
+    hull: &HullStep,
+    mp: &crate::config::ManeuverParams,
+    warm: Option<(Real, Real, Real)>,
+    samples: &mut ObstacleSamples,
+) -> HullOutcome {
+    let cap = mp.lateral_threshold;
+    // Cheap rejection: hull centre and radius against the sample chunks.
+    let pts = hull.valid_points();
+    let inv = 1.0 / pts.len() as Real;
+    let cx = pts.iter().map(|p| p[0]).sum::<Real>() * inv;
+    let cy = pts.iter().map(|p| p[1]).sum::<Real>() * inv;
+    let radius = pts
+        .iter()
+        .map(|p| libm::sqrt((p[0] - cx) * (p[0] - cx) + (p[1] - cy) * (p[1] - cy)))
+        .fold(0.0, Real::max);
+    if distance_lower_bound(baseline, cx, cy) - radius > cap {
+        return HullOutcome::Rejected;
+    }
+    project_hull(
+        baseline,
+        hull,
+        mp.hull_spacing,
+        (mp.longitudinal_threshold, cap),
+        warm,
+        samples,
+    );
+    if samples.min_abs_n > cap {
+        HullOutcome::Beyond
+    } else {
+        HullOutcome::Considered
+    }
+}
+
+/// Applies one obstacle's samples at step k: lateral samples bound the tube
+/// knots of step k (`out.tube_bound[k]`, as distances), longitudinal ones the
+/// bumpers, decided by the footprint (rear, front).
+fn apply_samples(
+    samples: &ObstacleSamples,
+    mp: &crate::config::ManeuverParams,
+    footprint: (Real, Real),
+    grid: (Real, usize),
+    k: usize,
+    source: u32,
+    out: &mut Maneuver,
+) {
+    let (rear, front) = footprint;
+    let (spacing, knots) = grid;
+    // Per side: s-range and smallest |n| of the lateral samples.
+    let mut range = [(Real::INFINITY, Real::NEG_INFINITY, Real::INFINITY); 2];
+    for (s, n) in samples.pairs() {
+        if n.abs() < mp.longitudinal_threshold {
+            classify_longitudinal(s, rear, front, mp.longitudinal_margin, k, source, out);
+            continue;
+        }
+        let side = usize::from(n < 0.0);
+        let d = n.abs();
+        out.stats.lateral_samples += 1;
+        if let (Some(b), Some(o)) = (
+            out.tube_bound.get_mut(k).and_then(|b| b.get_mut(side)),
+            out.tube_source.get_mut(k).and_then(|o| o.get_mut(side)),
+        ) {
+            tubes::bound_window_sourced(b, o, s, d, spacing, knots, source);
+        }
+        // Plain comparisons (finite values; cheaper than f64::min/max).
+        let r = &mut range[side];
+        if s < r.0 {
+            r.0 = s;
+        }
+        if s > r.1 {
+            r.1 = s;
+        }
+        if d < r.2 {
+            r.2 = d;
+        }
+    }
+    // Every knot inside the obstacle's s-interval is constrained.
+    for (side, r) in range.iter().enumerate() {
+        if r.0 <= r.1 {
+            if let (Some(b), Some(o)) = (
+                out.tube_bound.get_mut(k).and_then(|b| b.get_mut(side)),
+                out.tube_source.get_mut(k).and_then(|o| o.get_mut(side)),
+            ) {
+                tubes::bound_range(b, o, r.0, r.1, r.2, spacing, knots, source);
             }
         }
     }

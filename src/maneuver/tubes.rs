@@ -105,8 +105,13 @@ pub fn prepare_problem(params: &Params, knots: usize, scratch: &mut ManeuverScra
     problem.target = [params.maneuver.lateral_threshold; L2C_MAX_TUBE_KNOTS];
 }
 
-/// Fits the four tubes of step k from `scratch.bound` into `out.tubes[k]`
-/// (or sets them to +-INFINITY when nothing constrains laterally).
+/// Fits the four tubes of step k from the per-knot distance bounds in
+/// `out.tube_bound[k]` (side 0 left, side 1 right, both as distances >= 0)
+/// into `out.tubes[k]`, and stores the right bounds signed (<= 0) as
+/// documented; or sets everything to +-INFINITY when nothing constrains
+/// laterally. A side whose bounds equal the previous step's bit for bit
+/// (the QP data are the same for every step) takes the previous step's tube:
+/// the same problem's exact minimiser.
 pub fn fit_step_tubes(
     params: &Params,
     constrained: bool,
@@ -139,15 +144,6 @@ pub fn fit_step_tubes(
         }
         return;
     }
-    if let Some(sources) = out.tube_source.get_mut(k) {
-        *sources = scratch.source;
-    }
-    if let Some(b) = out.tube_bound.get_mut(k) {
-        b[0] = scratch.bound[0];
-        for (dst, &d) in b[1].iter_mut().zip(scratch.bound[1].iter()) {
-            *dst = -d;
-        }
-    }
     let cap = mp.lateral_threshold;
     // The hard tubes are fitted; the soft tubes keep `soft_clearance` inside
     // them (never crossing: where the hard tube is narrower than twice the
@@ -157,14 +153,31 @@ pub fn fit_step_tubes(
         (L2C_TUBE_RIGHT_HARD, 1, -1.0),
     ];
     for (tube, side, sign) in jobs {
-        let problem = &mut scratch.problem;
-        let bounds = match scratch.bound.get(side) {
+        let bounds = match out.tube_bound.get(k).and_then(|b| b.get(side)) {
             Some(b) => b,
             None => continue,
         };
-        // Nothing below the cap: the minimiser is gamma = cap at every knot
-        // (zero fit and smoothing terms), no QP needed.
-        if bounds.iter().take(knots).all(|&b| b >= cap) {
+        let (previous, problem) = match scratch.previous_bound.get_mut(side) {
+            Some(p) => (p, &mut scratch.problem),
+            None => continue,
+        };
+        let same = k > 0
+            && bounds
+                .iter()
+                .zip(previous.iter())
+                .take(knots)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+        if same {
+            out.stats.reused_tubes += 1;
+            if let Some([before, now]) = out.tubes.get_mut(k - 1..=k) {
+                if let (Some(b), Some(n)) = (before.get(tube), now.get_mut(tube)) {
+                    *n = *b;
+                }
+            }
+        } else if bounds.iter().take(knots).all(|&b| b >= cap) {
+            // Nothing below the cap: the minimiser is gamma = cap at every
+            // knot (zero fit and smoothing terms), no QP needed.
+            *previous = *bounds;
             if let Some(w) = scratch.warm.get_mut(tube) {
                 *w = [0; L2C_MAX_TUBE_KNOTS];
             }
@@ -173,38 +186,45 @@ pub fn fit_step_tubes(
                     *v = if j < knots { sign * cap } else { 0.0 };
                 }
             }
-            continue;
-        }
-        // Weights and targets are the same for every tube of the cycle:
-        // `extract_maneuver` sets them once (see `prepare_problem`).
-        problem.bound = *bounds;
-        // Right tubes are fitted as distances to the right (upper bounds on
-        // -n), so both sides share one formulation. Warm start from the same
-        // tube one step earlier (neighbouring steps see nearly the same
-        // obstacles; a wrong entry costs iterations only).
-        let warm = scratch.warm.get(tube);
-        let status = solve_tube(
-            problem,
-            BoundSide::Upper,
-            if k == 0 { None } else { warm },
-            mp.tube_qp_max_iterations,
-            &mut scratch.solution,
-        );
-        if let Some(w) = scratch.warm.get_mut(tube) {
-            *w = scratch.solution.active;
-        }
-        out.stats.tube_qp_iterations += scratch.solution.iterations;
-        if status != TubeStatus::Solved {
-            out.stats.tube_qp_failures += 1;
-        }
-        if let Some(row) = out.tubes.get_mut(k).and_then(|t| t.get_mut(tube)) {
-            for j in 0..L2C_MAX_TUBE_KNOTS {
-                row[j] = if j < knots {
-                    sign * scratch.solution.gamma[j]
-                } else {
-                    0.0
-                };
+        } else {
+            *previous = *bounds;
+            // Weights and targets are the same for every tube of the cycle:
+            // `extract_maneuver` sets them once (see `prepare_problem`).
+            problem.bound = *bounds;
+            // Right tubes are fitted as distances to the right (upper bounds
+            // on -n), so both sides share one formulation. Warm start from
+            // the same tube one step earlier (neighbouring steps see nearly
+            // the same obstacles; a wrong entry costs iterations only).
+            let warm = scratch.warm.get(tube);
+            let status = solve_tube(
+                problem,
+                BoundSide::Upper,
+                if k == 0 { None } else { warm },
+                mp.tube_qp_max_iterations,
+                &mut scratch.solution,
+            );
+            if let Some(w) = scratch.warm.get_mut(tube) {
+                *w = scratch.solution.active;
             }
+            out.stats.tube_qp_iterations += scratch.solution.iterations;
+            if status != TubeStatus::Solved {
+                out.stats.tube_qp_failures += 1;
+            }
+            if let Some(row) = out.tubes.get_mut(k).and_then(|t| t.get_mut(tube)) {
+                for (j, (v, &g)) in row
+                    .iter_mut()
+                    .zip(scratch.solution.gamma.iter())
+                    .enumerate()
+                {
+                    *v = if j < knots { sign * g } else { 0.0 };
+                }
+            }
+        }
+    }
+    // The right bounds as documented: signed (negative to the right).
+    if let Some(b) = out.tube_bound.get_mut(k) {
+        for d in b[1].iter_mut() {
+            *d = -*d;
         }
     }
     let clearance = mp.soft_clearance;
