@@ -273,8 +273,8 @@ static const field_span k_fields[] = {
     SPAN(ego_heading_error), SPAN(speed_limit), SPAN(has_references), SPAN(tracking),
     SPAN(s_ref),          SPAN(v_ref),         SPAN(a_ref),        SPAN(s_lower),
     SPAN(s_upper),        SPAN(lower_source),  SPAN(upper_source), SPAN(knot_count),
-    SPAN(knot_spacing),   SPAN(tubes),         SPAN(tube_bound),   SPAN(tube_source),
-    SPAN(stats),
+    SPAN(knot_spacing),   SPAN(soft_clearance), SPAN(tubes),       SPAN(tube_bound),
+    SPAN(tube_source),    SPAN(stats),
 };
 
 /* The name of the first field (other than `skip`, if not NULL) in which a
@@ -292,6 +292,18 @@ static const char *first_different_field(const l2c_maneuver *a, const l2c_maneuv
         }
     }
     return NULL;
+}
+
+/* The soft tubes as the header documents them at l2c_maneuver.tubes: the
+ * hard tube moved soft_clearance inwards, never past its midline (fmax/fmin
+ * ignore the NaN midline of an unconstrained knot, so infinities stay). */
+static double soft_tube(const l2c_maneuver *m, int k, int tube, int j)
+{
+    const double l = m->tubes[k][L2C_TUBE_LEFT_HARD][j];
+    const double r = m->tubes[k][L2C_TUBE_RIGHT_HARD][j];
+    const double mid = 0.5 * (l + r);
+    return tube == L2C_TUBE_LEFT_SOFT ? fmax(l - m->soft_clearance, mid)
+                                      : fmin(r + m->soft_clearance, mid);
 }
 
 /* ------------------------------------------------------------------------ */
@@ -537,11 +549,12 @@ static void test_straight_free(void)
      * threshold, the soft ones soft_clearance inside, all sources NONE. */
     const int nk = (int)m->knot_count;
     const double soft = cap - p.maneuver.soft_clearance;
+    CHECK(m->soft_clearance == p.maneuver.soft_clearance);
     for (int k = 0; k < L2C_TIME_POINTS; k += 8) {
         CHECK_ALL(j, nk, fabs(m->tubes[k][L2C_TUBE_LEFT_HARD][j] - cap) <= 1e-9);
         CHECK_ALL(j, nk, fabs(m->tubes[k][L2C_TUBE_RIGHT_HARD][j] + cap) <= 1e-9);
-        CHECK_ALL(j, nk, fabs(m->tubes[k][L2C_TUBE_LEFT_SOFT][j] - soft) <= 1e-9);
-        CHECK_ALL(j, nk, fabs(m->tubes[k][L2C_TUBE_RIGHT_SOFT][j] + soft) <= 1e-9);
+        CHECK_ALL(j, nk, fabs(soft_tube(m, k, L2C_TUBE_LEFT_SOFT, j) - soft) <= 1e-9);
+        CHECK_ALL(j, nk, fabs(soft_tube(m, k, L2C_TUBE_RIGHT_SOFT, j) + soft) <= 1e-9);
         CHECK_ALL(j, nk, m->tube_bound[k][0][j] == cap && m->tube_bound[k][1][j] == -cap);
         CHECK_ALL(j, nk, m->tube_source[k][0][j] == L2C_SOURCE_NONE &&
                              m->tube_source[k][1][j] == L2C_SOURCE_NONE);
@@ -620,8 +633,8 @@ static void test_configurations(void)
             /* "+-INFINITY when unconstrained" */
             CHECK_ALL(j, nk, m->tubes[0][L2C_TUBE_LEFT_HARD][j] == INFINITY &&
                                  m->tubes[0][L2C_TUBE_RIGHT_HARD][j] == -INFINITY &&
-                                 m->tubes[0][L2C_TUBE_LEFT_SOFT][j] == INFINITY &&
-                                 m->tubes[0][L2C_TUBE_RIGHT_SOFT][j] == -INFINITY);
+                                 soft_tube(m, 0, L2C_TUBE_LEFT_SOFT, j) == INFINITY &&
+                                 soft_tube(m, 0, L2C_TUBE_RIGHT_SOFT, j) == -INFINITY);
             CHECK_ALL(j, nk, m->tube_source[0][0][j] == L2C_SOURCE_NONE &&
                                  m->tube_source[0][1][j] == L2C_SOURCE_NONE);
         }
@@ -669,8 +682,6 @@ static void test_map_band(void)
     for (int k = 0; k < L2C_TIME_POINTS; k++) {
         const double *lh = m->tubes[k][L2C_TUBE_LEFT_HARD];
         const double *rh = m->tubes[k][L2C_TUBE_RIGHT_HARD];
-        const double *ls = m->tubes[k][L2C_TUBE_LEFT_SOFT];
-        const double *rs = m->tubes[k][L2C_TUBE_RIGHT_SOFT];
         if (k % 10 == 0) {
             /* never beyond the band, at any knot */
             CHECK_ALL(j, nk, lh[j] <= 3.0 && rh[j] >= -3.0);
@@ -684,8 +695,8 @@ static void test_map_band(void)
             /* the hard tubes respect their bounds; soft tubes keep the clearance */
             CHECK_ALL(j, nk, lh[j] <= m->tube_bound[k][0][j] + 1e-9 &&
                                  rh[j] >= m->tube_bound[k][1][j] - 1e-9);
-            CHECK_ALL(j, nk, fabs(lh[j] - ls[j] - clearance) <= 1e-9 &&
-                                 fabs(rs[j] - rh[j] - clearance) <= 1e-9);
+            CHECK_ALL(j, nk, fabs(lh[j] - soft_tube(m, k, L2C_TUBE_LEFT_SOFT, j) - clearance) <= 1e-9 &&
+                                 fabs(soft_tube(m, k, L2C_TUBE_RIGHT_SOFT, j) - rh[j] - clearance) <= 1e-9);
         }
         /* 5.5 m or more of drivable width: never narrow. */
         if (m->s_upper[k] < g_ws.baseline.length - 1e-6 || m->s_lower[k] != 0.0) {

@@ -68,11 +68,13 @@ static_assert(std::extent_v<decltype(l2c_obstacle_set::obstacles)> == L2C_MAX_OB
 static_assert(std::extent_v<decltype(l2c_maneuver::s_ref)> == L2C_TIME_POINTS);
 static_assert(std::extent_v<decltype(l2c_maneuver::upper_source)> == L2C_TIME_POINTS);
 static_assert(std::extent_v<decltype(l2c_maneuver::tubes)> == L2C_TIME_POINTS);
-static_assert(std::extent_v<decltype(l2c_maneuver::tubes), 1> == 4);
+static_assert(std::extent_v<decltype(l2c_maneuver::tubes), 1> == 2); // hard tubes only
 static_assert(std::extent_v<decltype(l2c_maneuver::tubes), 2> == L2C_MAX_TUBE_KNOTS);
 static_assert(std::extent_v<decltype(l2c_maneuver::tube_bound), 1> == 2);
 static_assert(std::extent_v<decltype(l2c_maneuver::tube_source), 2> == L2C_MAX_TUBE_KNOTS);
-static_assert(std::is_same_v<decltype(l2c_maneuver::tube_source[0][0][0]), std::uint32_t &>);
+static_assert(std::is_same_v<decltype(l2c_maneuver::tube_source[0][0][0]), std::uint16_t &>);
+static_assert(L2C_SOURCE_OBSTACLE + L2C_MAX_OBSTACLES < 65536, "source codes fit tube_source");
+static_assert(std::is_same_v<decltype(l2c_maneuver::soft_clearance), l2c_real>);
 static_assert(std::is_same_v<decltype(l2c_map_input::cells), const std::uint8_t *>);
 static_assert(std::is_same_v<decltype(l2c_maneuver_params::configuration), std::uint32_t>);
 
@@ -242,6 +244,7 @@ const char *first_different_field(const l2c_maneuver &a, const l2c_maneuver &b,
     L2C_FIELD(upper_source);
     L2C_FIELD(knot_count);
     L2C_FIELD(knot_spacing);
+    L2C_FIELD(soft_clearance);
     L2C_FIELD(tubes);
     if (!skip_tube_bound) {
         L2C_FIELD(tube_bound);
@@ -551,9 +554,11 @@ void test_map_band()
             return t[L2C_TUBE_LEFT_HARD][j + 1] >= lo && t[L2C_TUBE_RIGHT_HARD][j + 1] <= -lo;
         });
         CHECK_ALL(nk, [&](int j) {
-            return t[L2C_TUBE_LEFT_SOFT][j] < t[L2C_TUBE_LEFT_HARD][j] &&
-                   t[L2C_TUBE_RIGHT_SOFT][j] > t[L2C_TUBE_RIGHT_HARD][j] &&
-                   t[L2C_TUBE_LEFT_SOFT][j] > t[L2C_TUBE_RIGHT_SOFT][j];
+            // The soft tubes as documented at l2c_maneuver::tubes.
+            const double l = t[L2C_TUBE_LEFT_HARD][j], r = t[L2C_TUBE_RIGHT_HARD][j];
+            const double ls = std::fmax(l - m.soft_clearance, 0.5 * (l + r));
+            const double rs = std::fmin(r + m.soft_clearance, 0.5 * (l + r));
+            return ls < l && rs > r && ls > rs;
         });
         CHECK_ALL(nk, [&](int j) {
             return m.tube_source[k][0][j] == L2C_SOURCE_MAP && m.tube_source[k][1][j] == L2C_SOURCE_MAP;

@@ -141,22 +141,24 @@
 #define L2C_SOURCE_OBSTACLE 100
 
 /*
- Index of the four tubes in the per-step arrays.
+ Index of the four tubes: the left hard tube, row 0 of `tubes` in
+ `l2c_maneuver` (indices 2 and 3, the soft tubes, are derived from rows 0
+ and 1 as documented there).
  */
 #define L2C_TUBE_LEFT_HARD 0
 
 /*
- Right hard tube.
+ Right hard tube, row 1 of `tubes`.
  */
 #define L2C_TUBE_RIGHT_HARD 1
 
 /*
- Left soft tube.
+ Left soft tube (not stored: derived from the hard tubes, see `tubes`).
  */
 #define L2C_TUBE_LEFT_SOFT 2
 
 /*
- Right soft tube.
+ Right soft tube (not stored: derived from the hard tubes).
  */
 #define L2C_TUBE_RIGHT_SOFT 3
 
@@ -1375,11 +1377,25 @@ typedef struct {
    */
   l2c_real knot_spacing;
   /*
-   Tubes `[k][tube][j]`: lateral offset n [m] of the left hard, right
-   hard, left soft and right soft boundary (`TUBE_*` indices). Right
-   tubes are signed (negative to the right). +-INFINITY when unconstrained.
+   Clearance of the soft tubes inside the hard ones [m] (the parameter
+   `soft_clearance` used for this maneuver).
    */
-  l2c_real tubes[L2C_TIME_POINTS][4][L2C_MAX_TUBE_KNOTS];
+  l2c_real soft_clearance;
+  /*
+   Hard tubes `[k][tube][j]`: lateral offset n [m] of the left
+   (`L2C_TUBE_LEFT_HARD`) and right (`L2C_TUBE_RIGHT_HARD`) boundary at
+   knot j; the right tube is signed (negative to the right);
+   +-INFINITY when unconstrained. Entries from `knot_count` on are 0.
+
+   The soft tubes are not stored: they are the hard tubes moved
+   `soft_clearance` inwards, but never past the hard tube's midline
+   m = (left + right) / 2: at knot j, left soft = max(left - c, m),
+   right soft = min(right + c, m), c = `soft_clearance`. Infinite hard
+   values stay infinite (an unconstrained side's soft tube is
+   +-INFINITY). From C, apply this formula; in Rust, `Maneuver::tube_at`
+   and `Maneuver::tube_knot` evaluate all four tubes.
+   */
+  l2c_real tubes[L2C_TIME_POINTS][2][L2C_MAX_TUBE_KNOTS];
   /*
    The per-knot bounds the hard tubes were fitted to `[k][side][j]`
    (side 0 left: n <= bound; side 1 right: n >= bound, signed): the
@@ -1387,9 +1403,11 @@ typedef struct {
    */
   l2c_real tube_bound[L2C_TIME_POINTS][2][L2C_MAX_TUBE_KNOTS];
   /*
-   Source code of the hard tube bound at each knot `[k][side][j]`, side 0 left, 1 right.
+   Source code (`L2C_SOURCE_*`) of the hard tube bound at each knot
+   `[k][side][j]`, side 0 left, 1 right. Every code fits 16 bits:
+   `L2C_SOURCE_OBSTACLE + L2C_MAX_OBSTACLES` < 65536.
    */
-  uint32_t tube_source[L2C_TIME_POINTS][2][L2C_MAX_TUBE_KNOTS];
+  uint16_t tube_source[L2C_TIME_POINTS][2][L2C_MAX_TUBE_KNOTS];
   /*
    Counters.
    */
@@ -1552,11 +1570,12 @@ l2c_status l2c_init(l2c_workspace *ws, const l2c_params *params);
 /*
  Fits the baseline to `input->sketch` (extension along the ego heading)
  and extracts the maneuver (Sec. III of the paper) into `*out`: tracking
- references, longitudinal bounds, the four tubes per time step, and the
- source of every bound, for drawing and debugging.
+ references, longitudinal bounds, the hard tubes per time step (the soft
+ tubes follow from them, see `l2c_maneuver.tubes`), and the source of
+ every bound, for drawing and debugging.
 
  `ws`: initialised workspace (its baseline is refitted). `out`:
- caller-owned `l2c_maneuver` (~300 KB: static storage); on any error it is
+ caller-owned `l2c_maneuver` (~190 KB: static storage); on any error it is
  left untouched. After an input error (NULL, NaN, counts, ranges) the
  workspace's previous baseline is kept; after `L2C_ERR_NUMERICAL` in the
  fit it is marked invalid. Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`

@@ -8,6 +8,7 @@ use lab2car::config::{Configuration, L2C_TIME_POINTS};
 use lab2car::maneuver::{
     extract_maneuver, EgoState, Maneuver, ManeuverInput, ManeuverScratch, L2C_SOURCE_DOMAIN,
     L2C_SOURCE_OBSTACLE, L2C_TUBE_LEFT_HARD, L2C_TUBE_LEFT_SOFT, L2C_TUBE_RIGHT_HARD,
+    L2C_TUBE_RIGHT_SOFT,
 };
 use lab2car::obstacles::{HullStep, Obstacle, ObstacleSet};
 use lab2car::raster::RasterView;
@@ -139,8 +140,11 @@ fn straight_road_gives_tubes_at_half_width() {
                     "W={width} k={k} j={j}: left {l}"
                 );
                 assert!(-r <= half + 1e-9 && -r >= half - 0.25, "right {r}");
-                let soft = m.tubes[k][L2C_TUBE_LEFT_SOFT][j];
+                let soft = m.tube_at(k, L2C_TUBE_LEFT_SOFT, m.knot_s(j));
                 assert!((soft - (l - sc.params.maneuver.soft_clearance)).abs() < 1e-9);
+                let soft = m.tube_at(k, L2C_TUBE_RIGHT_SOFT, m.knot_s(j));
+                assert!((soft - (r + sc.params.maneuver.soft_clearance)).abs() < 1e-9);
+                assert_eq!(m.soft_clearance, sc.params.maneuver.soft_clearance);
             }
         }
     }

@@ -530,9 +530,10 @@ pub fn run_maneuver(mem: &mut ManeuverMemory, emit: &mut dyn FnMut(&str, u64)) -
             ((m.lower_source[k] as u64) << 32) | m.upper_source[k] as u64,
         );
         let mut th = Fnv1a::new();
-        for tube in m.tubes[k].iter() {
-            for v in tube.iter().take(m.knot_count as usize) {
-                th.word(v.to_bits());
+        // The two stored hard tubes and the two soft tubes derived from them.
+        for tube in 0..4 {
+            for j in 0..m.knot_count as usize {
+                th.word(m.tube_knot(k, tube, j).unwrap_or(f64::NAN).to_bits());
             }
         }
         sink.int(name, "tubes_fnv", th.finish());

@@ -420,11 +420,12 @@ unsafe fn map_view<'a>(map: &MapInput) -> Result<Option<RasterView<'a>>, Status>
 
 /// Fits the baseline to `input->sketch` (extension along the ego heading)
 /// and extracts the maneuver (Sec. III of the paper) into `*out`: tracking
-/// references, longitudinal bounds, the four tubes per time step, and the
-/// source of every bound, for drawing and debugging.
+/// references, longitudinal bounds, the hard tubes per time step (the soft
+/// tubes follow from them, see `l2c_maneuver.tubes`), and the source of
+/// every bound, for drawing and debugging.
 ///
 /// `ws`: initialised workspace (its baseline is refitted). `out`:
-/// caller-owned `l2c_maneuver` (~300 KB: static storage); on any error it is
+/// caller-owned `l2c_maneuver` (~190 KB: static storage); on any error it is
 /// left untouched. After an input error (NULL, NaN, counts, ranges) the
 /// workspace's previous baseline is kept; after `L2C_ERR_NUMERICAL` in the
 /// fit it is marked invalid. Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`

@@ -12,7 +12,8 @@ pub mod references;
 pub mod tubes;
 
 use crate::config::{
-    coordinate_in_range, Configuration, Params, L2C_MAX_TUBE_KNOTS, L2C_TIME_POINTS,
+    coordinate_in_range, Configuration, Params, L2C_MAX_OBSTACLES, L2C_MAX_TUBE_KNOTS,
+    L2C_TIME_POINTS,
 };
 use crate::frenet::FrenetPoint;
 use crate::obstacles::{
@@ -34,6 +35,9 @@ pub const L2C_SOURCE_DOMAIN: u32 = 2;
 pub const L2C_SOURCE_NARROW_TUBE: u32 = 3;
 /// Source code of obstacle i is `L2C_SOURCE_OBSTACLE + i` (i = index in the input).
 pub const L2C_SOURCE_OBSTACLE: u32 = 100;
+
+// Every source code fits the `uint16_t` of `Maneuver::tube_source`.
+const _: () = assert!(L2C_SOURCE_OBSTACLE as usize + L2C_MAX_OBSTACLES < 1 << 16);
 
 /// The ego state in the map frame, reference point at the rear axle.
 #[repr(C)]
@@ -109,13 +113,15 @@ pub struct ManeuverStats {
     pub reused_tubes: u32,
 }
 
-/// Index of the four tubes in the per-step arrays.
+/// Index of the four tubes: the left hard tube, row 0 of `tubes` in
+/// `l2c_maneuver` (indices 2 and 3, the soft tubes, are derived from rows 0
+/// and 1 as documented there).
 pub const L2C_TUBE_LEFT_HARD: usize = 0;
-/// Right hard tube.
+/// Right hard tube, row 1 of `tubes`.
 pub const L2C_TUBE_RIGHT_HARD: usize = 1;
-/// Left soft tube.
+/// Left soft tube (not stored: derived from the hard tubes, see `tubes`).
 pub const L2C_TUBE_LEFT_SOFT: usize = 2;
-/// Right soft tube.
+/// Right soft tube (not stored: derived from the hard tubes).
 pub const L2C_TUBE_RIGHT_SOFT: usize = 3;
 
 /// The maneuver the MPC solves, as returned by `l2c_extract_maneuver`.
@@ -165,16 +171,30 @@ pub struct Maneuver {
     pub reserved_knots: u32,
     /// Knot spacing [m].
     pub knot_spacing: Real,
-    /// Tubes `[k][tube][j]`: lateral offset n [m] of the left hard, right
-    /// hard, left soft and right soft boundary (`TUBE_*` indices). Right
-    /// tubes are signed (negative to the right). +-INFINITY when unconstrained.
-    pub tubes: [[[Real; L2C_MAX_TUBE_KNOTS]; 4]; L2C_TIME_POINTS],
+    /// Clearance of the soft tubes inside the hard ones [m] (the parameter
+    /// `soft_clearance` used for this maneuver).
+    pub soft_clearance: Real,
+    /// Hard tubes `[k][tube][j]`: lateral offset n [m] of the left
+    /// (`L2C_TUBE_LEFT_HARD`) and right (`L2C_TUBE_RIGHT_HARD`) boundary at
+    /// knot j; the right tube is signed (negative to the right);
+    /// +-INFINITY when unconstrained. Entries from `knot_count` on are 0.
+    ///
+    /// The soft tubes are not stored: they are the hard tubes moved
+    /// `soft_clearance` inwards, but never past the hard tube's midline
+    /// m = (left + right) / 2: at knot j, left soft = max(left - c, m),
+    /// right soft = min(right + c, m), c = `soft_clearance`. Infinite hard
+    /// values stay infinite (an unconstrained side's soft tube is
+    /// +-INFINITY). From C, apply this formula; in Rust, `Maneuver::tube_at`
+    /// and `Maneuver::tube_knot` evaluate all four tubes.
+    pub tubes: [[[Real; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],
     /// The per-knot bounds the hard tubes were fitted to `[k][side][j]`
     /// (side 0 left: n <= bound; side 1 right: n >= bound, signed): the
     /// lateral threshold, the map and the obstacle samples, before the QP.
     pub tube_bound: [[[Real; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],
-    /// Source code of the hard tube bound at each knot `[k][side][j]`, side 0 left, 1 right.
-    pub tube_source: [[[u32; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],
+    /// Source code (`L2C_SOURCE_*`) of the hard tube bound at each knot
+    /// `[k][side][j]`, side 0 left, 1 right. Every code fits 16 bits:
+    /// `L2C_SOURCE_OBSTACLE + L2C_MAX_OBSTACLES` < 65536.
+    pub tube_source: [[[u16; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],
     /// Counters.
     pub stats: ManeuverStats,
 }
@@ -245,7 +265,8 @@ impl Maneuver {
         knot_count: 0,
         reserved_knots: 0,
         knot_spacing: 0.0,
-        tubes: [[[0.0; L2C_MAX_TUBE_KNOTS]; 4]; L2C_TIME_POINTS],
+        soft_clearance: 0.0,
+        tubes: [[[0.0; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],
         tube_bound: [[[0.0; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],
         tube_source: [[[0; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],
         stats: ManeuverStats {
@@ -271,22 +292,42 @@ impl Maneuver {
         j as Real * self.knot_spacing
     }
 
-    /// Piecewise-linear tube value at arc length s [m] (clamped to the knot range).
+    /// Value at knot j of tube `tube` (`L2C_TUBE_*`) at step k: a stored hard
+    /// tube, or a soft tube derived as documented at `tubes`. None when k, j
+    /// or `tube` is out of range.
+    pub fn tube_knot(&self, k: usize, tube: usize, j: usize) -> Option<Real> {
+        let rows = self.tubes.get(k)?;
+        let l = *rows.get(L2C_TUBE_LEFT_HARD)?.get(j)?;
+        let r = *rows.get(L2C_TUBE_RIGHT_HARD)?.get(j)?;
+        // (f64::max / min ignore the NaN midline of an unconstrained knot,
+        // +INFINITY and -INFINITY: the soft tube stays infinite.)
+        match tube {
+            L2C_TUBE_LEFT_HARD => Some(l),
+            L2C_TUBE_RIGHT_HARD => Some(r),
+            L2C_TUBE_LEFT_SOFT => Some((l - self.soft_clearance).max(0.5 * (l + r))),
+            L2C_TUBE_RIGHT_SOFT => Some((r + self.soft_clearance).min(0.5 * (l + r))),
+            _ => None,
+        }
+    }
+
+    /// Piecewise-linear value of tube `tube` (`L2C_TUBE_*`, hard or soft) at
+    /// step k and arc length s [m] (clamped to the knot range); 0 when k or
+    /// `tube` is out of range. Between two equal knot values (also two
+    /// infinite ones) the value is that value.
     pub fn tube_at(&self, k: usize, tube: usize, s: Real) -> Real {
         let n = (self.knot_count as usize).min(L2C_MAX_TUBE_KNOTS);
-        let row = match self.tubes.get(k).and_then(|t| t.get(tube)) {
-            Some(r) => r,
-            None => return 0.0,
-        };
-        if n == 0 || !(self.knot_spacing > 0.0) {
+        if n == 0 || !(self.knot_spacing > 0.0) || tube > L2C_TUBE_RIGHT_SOFT {
             return 0.0;
         }
         let pos = (s / self.knot_spacing).clamp(0.0, (n - 1) as Real);
         let j = (pos as usize).min(n.saturating_sub(2));
         let w = pos - j as Real;
-        let a = row.get(j).copied().unwrap_or(0.0);
-        let b = row.get(j + 1).copied().unwrap_or(a);
-        if w == 0.0 {
+        let a = match self.tube_knot(k, tube, j) {
+            Some(a) => a,
+            None => return 0.0,
+        };
+        let b = self.tube_knot(k, tube, j + 1).unwrap_or(a);
+        if w == 0.0 || a == b {
             a
         } else {
             a + (b - a) * w
@@ -393,6 +434,7 @@ fn extract_validated(
     out.configuration = config as u32;
     out.dt = mp.dt;
     out.speed_limit = input.speed_limit;
+    out.soft_clearance = mp.soft_clearance;
     let iterations = baseline.projection_iterations.max(1);
 
     // Ego in spline space: from the first waypoint's progress, where the fit
@@ -492,7 +534,7 @@ fn extract_validated(
                     (cap, L2C_SOURCE_NONE)
                 };
                 bounds[side][j] = b;
-                sources[side][j] = src;
+                sources[side][j] = source16(src);
             }
         }
     }
@@ -622,6 +664,13 @@ fn extract_validated(
     }
 }
 
+/// A source code as stored in `Maneuver::tube_source` (every code fits: see
+/// the assertion at `L2C_SOURCE_OBSTACLE`; obstacle indices are below
+/// `L2C_MAX_OBSTACLES`).
+fn source16(source: u32) -> u16 {
+    u16::try_from(source).unwrap_or(u16::MAX)
+}
+
 /// What became of one obstacle at one step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum HullOutcome {
@@ -707,7 +756,7 @@ fn apply_samples(
             out.tube_bound.get_mut(k).and_then(|b| b.get_mut(side)),
             out.tube_source.get_mut(k).and_then(|o| o.get_mut(side)),
         ) {
-            tubes::bound_window_sourced(b, o, s, d, spacing, knots, source);
+            tubes::bound_window_sourced(b, o, s, d, spacing, knots, source16(source));
         }
         // Plain comparisons (finite values; cheaper than f64::min/max).
         let r = &mut range[side];
@@ -728,7 +777,7 @@ fn apply_samples(
                 out.tube_bound.get_mut(k).and_then(|b| b.get_mut(side)),
                 out.tube_source.get_mut(k).and_then(|o| o.get_mut(side)),
             ) {
-                tubes::bound_range(b, o, r.0, r.1, r.2, spacing, knots, source);
+                tubes::bound_range(b, o, r.0, r.1, r.2, spacing, knots, source16(source));
             }
         }
     }

@@ -9,12 +9,12 @@
 //! least-squares sense, minimise 1/2 sum (gamma_j - cap)^2 + lambda/2 sum
 //! (gamma_{j+1} - gamma_j)^2 subject to gamma_j <= bound_j (the supplement's
 //! first-difference R as regulariser), solved exactly by `tube_qp`. The
-//! soft tubes keep `soft_clearance` inside the hard ones.
+//! soft tubes are not fitted: they are the hard tubes moved
+//! `soft_clearance` inwards (see `Maneuver::tubes`).
 
 use crate::config::{Params, L2C_MAX_TUBE_KNOTS};
 use crate::maneuver::{
-    Maneuver, ManeuverScratch, L2C_SOURCE_NONE, L2C_TUBE_LEFT_HARD, L2C_TUBE_LEFT_SOFT,
-    L2C_TUBE_RIGHT_HARD, L2C_TUBE_RIGHT_SOFT,
+    Maneuver, ManeuverScratch, L2C_SOURCE_NONE, L2C_TUBE_LEFT_HARD, L2C_TUBE_RIGHT_HARD,
 };
 use crate::tube_qp::{solve_tube, BoundSide, TubeStatus};
 use crate::Real;
@@ -49,12 +49,12 @@ pub fn bound_window(
 /// Bounds the two knots around s by d and records the source where it tightens.
 pub fn bound_window_sourced(
     bound: &mut [Real; L2C_MAX_TUBE_KNOTS],
-    source: &mut [u32; L2C_MAX_TUBE_KNOTS],
+    source: &mut [u16; L2C_MAX_TUBE_KNOTS],
     s: Real,
     d: Real,
     spacing: Real,
     knots: usize,
-    src: u32,
+    src: u16,
 ) {
     let j = interval(s, spacing, knots);
     for (b, o) in bound.iter_mut().zip(source.iter_mut()).skip(j).take(2) {
@@ -69,13 +69,13 @@ pub fn bound_window_sourced(
 #[allow(clippy::too_many_arguments)]
 pub fn bound_range(
     bound: &mut [Real; L2C_MAX_TUBE_KNOTS],
-    source: &mut [u32; L2C_MAX_TUBE_KNOTS],
+    source: &mut [u16; L2C_MAX_TUBE_KNOTS],
     s_min: Real,
     s_max: Real,
     d: Real,
     spacing: Real,
     knots: usize,
-    src: u32,
+    src: u16,
 ) {
     let first = libm::ceil(s_min / spacing).max(0.0) as usize;
     for (j, (b, o)) in bound
@@ -129,15 +129,9 @@ pub fn fit_step_tubes(
             (Some(t), Some(s)) => (t, s),
             _ => return,
         };
-        for (t, tube) in tubes.iter_mut().enumerate() {
-            let v = if t == L2C_TUBE_LEFT_HARD || t == L2C_TUBE_LEFT_SOFT {
-                Real::INFINITY
-            } else {
-                Real::NEG_INFINITY
-            };
-            *tube = [v; L2C_MAX_TUBE_KNOTS];
-        }
-        *sources = [[L2C_SOURCE_NONE; L2C_MAX_TUBE_KNOTS]; 2];
+        tubes[L2C_TUBE_LEFT_HARD] = [Real::INFINITY; L2C_MAX_TUBE_KNOTS];
+        tubes[L2C_TUBE_RIGHT_HARD] = [Real::NEG_INFINITY; L2C_MAX_TUBE_KNOTS];
+        *sources = [[L2C_SOURCE_NONE as u16; L2C_MAX_TUBE_KNOTS]; 2];
         if let Some(b) = out.tube_bound.get_mut(k) {
             b[0] = [Real::INFINITY; L2C_MAX_TUBE_KNOTS];
             b[1] = [Real::NEG_INFINITY; L2C_MAX_TUBE_KNOTS];
@@ -145,9 +139,8 @@ pub fn fit_step_tubes(
         return;
     }
     let cap = mp.lateral_threshold;
-    // The hard tubes are fitted; the soft tubes keep `soft_clearance` inside
-    // them (never crossing: where the hard tube is narrower than twice the
-    // clearance, both soft edges meet at its midline).
+    // The hard tubes are fitted; the soft tubes follow from them (see
+    // `Maneuver::tubes`).
     let jobs = [
         (L2C_TUBE_LEFT_HARD, 0usize, 1.0),
         (L2C_TUBE_RIGHT_HARD, 1, -1.0),
@@ -226,16 +219,5 @@ pub fn fit_step_tubes(
         for d in b[1].iter_mut() {
             *d = -*d;
         }
-    }
-    let clearance = mp.soft_clearance;
-    let tubes = match out.tubes.get_mut(k) {
-        Some(t) => t,
-        None => return,
-    };
-    for j in 0..L2C_MAX_TUBE_KNOTS {
-        let (l, r) = (tubes[L2C_TUBE_LEFT_HARD][j], tubes[L2C_TUBE_RIGHT_HARD][j]);
-        let mid = 0.5 * (l + r);
-        tubes[L2C_TUBE_LEFT_SOFT][j] = (l - clearance).max(mid);
-        tubes[L2C_TUBE_RIGHT_SOFT][j] = (r + clearance).min(mid);
     }
 }
