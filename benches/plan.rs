@@ -90,7 +90,12 @@ fn main() {
                 map: Some(map),
             };
             let t0 = Instant::now();
-            let fit = fit_baseline(&mut baseline, &params, black_box(&sketch), Some(ego.heading));
+            let fit = fit_baseline(
+                &mut baseline,
+                &params,
+                black_box(&sketch),
+                Some(ego.heading),
+            );
             let t1 = Instant::now();
             let st = extract_maneuver(&baseline, &params, &input, &mut scratch, &mut maneuver);
             let t2 = Instant::now();

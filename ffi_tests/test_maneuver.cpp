@@ -592,7 +592,6 @@ void test_obstacles()
 {
     g_section = "obstacles";
     const double ext = default_params().baseline.extension_behind;
-    const double length = 100.0 + ext;
 
     // (c) Parked car on the lane, StayBehind.
     const l2c_params pb = params_with(L2C_CONFIG_STAY_BEHIND);
@@ -615,32 +614,23 @@ void test_obstacles()
     }
 
     // The same car, StayAhead: decided at the reference position s_ref(t_k)
-    // = 10 t_k + ext. While the front bumper at the reference is behind
-    // the car, stay behind it; once the rear bumper is past it, stay ahead.
+    // = 10 t_k + ext when its points first constrain (k = 0: the reference
+    // footprint is behind the car), and that decision holds for every later
+    // step, although the reference drives through the car (an in-lane
+    // obstacle cannot be passed): upper bounds at every step.
     const l2c_params pa = params_with(L2C_CONFIG_STAY_AHEAD);
-    const double fl = pa.vehicle.front_length, rl = pa.vehicle.rear_length;
     CHECK_STATUS(l2c_init(&g_ws, &pa), L2C_OK);
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, g_in.get(), g_out.get()), L2C_OK);
     {
         const l2c_maneuver &m = *g_out;
         CHECK(m.stay_ahead == 1);
-        int behind = 0, ahead = 0;
-        for (int k = 0; k < L2C_TIME_POINTS; ++k) {
-            const double s_ref = 10.0 * k * pa.maneuver.dt + ext;
-            if (s_ref + fl <= car_s_min) {
-                ++behind;
-                CHECK_NEAR(m.s_upper[k], car_s_min - margin, 1e-6);
-                CHECK(m.upper_source[k] == L2C_SOURCE_OBSTACLE);
-                CHECK(m.s_lower[k] == 0.0 && m.lower_source[k] == L2C_SOURCE_DOMAIN);
-            } else if (s_ref - rl >= car_s_max) {
-                ++ahead;
-                CHECK_NEAR(m.s_lower[k], car_s_max + margin, 1e-6);
-                CHECK(m.lower_source[k] == L2C_SOURCE_OBSTACLE);
-                CHECK_NEAR(m.s_upper[k], length, 1e-6);
-                CHECK(m.upper_source[k] == L2C_SOURCE_DOMAIN);
-            }
-        }
-        CHECK(behind == 17 && ahead == 19);  // k <= 16 and k >= 22
+        CHECK_ALL(L2C_TIME_POINTS, [&](int k) {
+            return std::fabs(m.s_upper[k] - (car_s_min - margin)) <= 1e-6 &&
+                   m.upper_source[k] == L2C_SOURCE_OBSTACLE + 0;
+        });
+        CHECK_ALL(L2C_TIME_POINTS, [&](int k) {
+            return m.s_lower[k] == 0.0 && m.lower_source[k] == L2C_SOURCE_DOMAIN;
+        });
     }
 
     // A car beside the lane (y in [2.25, 4.15], beyond the longitudinal

@@ -50,8 +50,7 @@ pub struct MpcStorage {
 
 const _: () = assert!(core::mem::size_of::<MpcScratch>() <= 8 * L2C_MPC_STORAGE_WORDS);
 const _: () = assert!(core::mem::align_of::<MpcScratch>() <= 8);
-// BUDGET-ASSERT (re-enabled once the Maneuver shrink lands)
-// const _: () = assert!(core::mem::size_of::<Workspace>() <= WORKSPACE_BUDGET_BYTES);
+const _: () = assert!(core::mem::size_of::<Workspace>() <= WORKSPACE_BUDGET_BYTES);
 
 impl Workspace {
     /// True once `l2c_init` succeeded on this workspace.

@@ -381,7 +381,10 @@ fn hull_at(ob: &Obstacle, t: f64, dt: f64) -> Option<Vec<[f64; 2]>> {
 fn collides(sc: &Scene, out: &Output, p: &Params) -> Option<String> {
     for (t, [x, y, yaw]) in dense_poses(out, p.vehicle.wheelbase) {
         let fp = footprint(x, y, yaw, p);
-        for (i, ob) in sc.obstacles.obstacles[..sc.obstacles.count as usize].iter().enumerate() {
+        for (i, ob) in sc.obstacles.obstacles[..sc.obstacles.count as usize]
+            .iter()
+            .enumerate()
+        {
             if let Some(h) = hull_at(ob, t - out.points[0].t, out.dt) {
                 if convex_overlap(&fp, &h) {
                     return Some(format!("obstacle {i} at t = {t:.2}"));
@@ -389,8 +392,16 @@ fn collides(sc: &Scene, out: &Output, p: &Params) -> Option<String> {
             }
         }
         if let Some((w, h, res, x0, y0)) = sc.map {
-            let (lo_x, hi_x) = fp.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| (a.min(q[0]), b.max(q[0])));
-            let (lo_y, hi_y) = fp.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| (a.min(q[1]), b.max(q[1])));
+            let (lo_x, hi_x) = fp
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+                    (a.min(q[0]), b.max(q[0]))
+                });
+            let (lo_y, hi_y) = fp
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+                    (a.min(q[1]), b.max(q[1]))
+                });
             let i0 = ((lo_x - x0) / res).floor() as i64;
             let i1 = ((hi_x - x0) / res).floor() as i64;
             let j0 = ((lo_y - y0) / res).floor() as i64;
@@ -403,7 +414,12 @@ fn collides(sc: &Scene, out: &Output, p: &Params) -> Option<String> {
                         continue;
                     }
                     let (cx, cy) = (x0 + i as f64 * res, y0 + j as f64 * res);
-                    let cell = [[cx, cy], [cx + res, cy], [cx + res, cy + res], [cx, cy + res]];
+                    let cell = [
+                        [cx, cy],
+                        [cx + res, cy],
+                        [cx + res, cy + res],
+                        [cx, cy + res],
+                    ];
                     if convex_overlap(&fp, &cell) {
                         return Some(format!("cell ({i}, {j}) at t = {t:.2}"));
                     }
@@ -414,7 +430,15 @@ fn collides(sc: &Scene, out: &Output, p: &Params) -> Option<String> {
     None
 }
 
-fn set_map(sc: &mut Scene, x0: f64, y0: f64, res: f64, w: usize, h: usize, f: impl Fn(f64, f64) -> bool) {
+fn set_map(
+    sc: &mut Scene,
+    x0: f64,
+    y0: f64,
+    res: f64,
+    w: usize,
+    h: usize,
+    f: impl Fn(f64, f64) -> bool,
+) {
     sc.cells = vec![0; w * h];
     for j in 0..h {
         for i in 0..w {
@@ -430,17 +454,36 @@ fn path_through_a_parked_car_stays_in_the_tube_or_stops() {
     // A path (no timestamps) straight through a car parked in the lane at
     // x = 40 on a 7 m wide road: the plan must pass it inside the tube or
     // stop before it, never touch it.
-    let pts: Vec<Waypoint> = (0..=40).map(|k| Waypoint { x: 2.5 * k as f64, y: 0.0, t: 0.0 }).collect();
+    let pts: Vec<Waypoint> = (0..=40)
+        .map(|k| Waypoint {
+            x: 2.5 * k as f64,
+            y: 0.0,
+            t: 0.0,
+        })
+        .collect();
     let mut sc = scene(Sketch::from_points(&pts, false).unwrap(), 8.0, 0.0);
     add_obstacle(&mut sc, |_| Some(rect(40.0, 0.5, 0.0, 4.5, 1.9)));
     set_map(&mut sc, -20.0, -3.5, 0.25, 560, 28, |_, y| y.abs() < 3.5);
     let mut pl = Planner::new(Params::default());
     let (st, out) = pl.plan(&sc, 0.0);
-    println!("status {st:?} outcome {} stats {:?}", out.outcome, out.stats);
+    println!(
+        "status {st:?} outcome {} stats {:?}",
+        out.outcome, out.stats
+    );
     for k in 0..=L2C_HORIZON {
         let q = out.points[k];
         let m = &pl.maneuver;
-        println!("{k} x {:.2} y {:.2} v {:.2} a {:.2} up {:.2} src {} cause {} {}", q.x, q.y, q.v, q.a, m.s_upper[k], m.upper_source[k], out.deviation[k].cause, out.deviation[k].source);
+        println!(
+            "{k} x {:.2} y {:.2} v {:.2} a {:.2} up {:.2} src {} cause {} {}",
+            q.x,
+            q.y,
+            q.v,
+            q.a,
+            m.s_upper[k],
+            m.upper_source[k],
+            out.deviation[k].cause,
+            out.deviation[k].source
+        );
     }
     assert_eq!(st, Status::Ok);
     assert_limits(&out, &pl.params);
@@ -457,7 +500,11 @@ fn corner_cutting_sketch_stays_on_the_drivable_area() {
     for k in 0..=16 {
         let t = 0.5 * k as f64;
         let d = 4.0 * t;
-        let (x, y) = if d < 20.0 { (d, 0.0) } else { (20.0 + (d - 20.0) * 0.5, (d - 20.0) * 0.87) };
+        let (x, y) = if d < 20.0 {
+            (d, 0.0)
+        } else {
+            (20.0 + (d - 20.0) * 0.5, (d - 20.0) * 0.87)
+        };
         pts.push(Waypoint { x, y, t });
     }
     let mut sc = scene(Sketch::from_points(&pts, true).unwrap(), 4.0, 0.0);
@@ -468,8 +515,14 @@ fn corner_cutting_sketch_stays_on_the_drivable_area() {
     params.maneuver.configuration = Configuration::Map as u32;
     let mut pl = Planner::new(params);
     let (st, out) = pl.plan(&sc, 0.0);
-    println!("status {st:?} outcome {} stats {:?}", out.outcome, out.stats);
-    assert!(st == Status::Ok || st == Status::ConstraintViolated, "{st:?}");
+    println!(
+        "status {st:?} outcome {} stats {:?}",
+        out.outcome, out.stats
+    );
+    assert!(
+        st == Status::Ok || st == Status::ConstraintViolated,
+        "{st:?}"
+    );
     assert_limits(&out, &pl.params);
     if st == Status::Ok {
         assert_eq!(collides(&sc, &out, &pl.params), None);
@@ -478,26 +531,54 @@ fn corner_cutting_sketch_stays_on_the_drivable_area() {
 
 #[test]
 fn consecutive_cycles_warm_start_and_are_deterministic() {
-    let sc = scene(timed_sketch(|t| (10.0 * t, 0.5 * (t / 2.0).sin())), 10.0, 0.0);
+    let sc = scene(
+        timed_sketch(|t| (10.0 * t, 0.5 * (t / 2.0).sin())),
+        10.0,
+        0.0,
+    );
     let mut a = Planner::new(Params::default());
     let mut b = Planner::new(Params::default());
     let (s1, o1) = a.plan(&sc, 0.0);
     let (s2, o2) = b.plan(&sc, 0.0);
     assert_eq!(s1, s2);
-    assert_eq!(format!("{:?}", o1), format!("{:?}", o2), "bit-identical outputs");
+    assert_eq!(
+        format!("{:?}", o1),
+        format!("{:?}", o2),
+        "bit-identical outputs"
+    );
     // Second cycle 0.1 s later from the planned state: warm-started, fewer or equal SQP iterations.
-    let mut sc2 = scene(timed_sketch(|t| (10.0 * t + 1.0, 0.5 * ((t + 0.1) / 2.0).sin())), 10.0, 0.0);
+    let mut sc2 = scene(
+        timed_sketch(|t| (10.0 * t + 1.0, 0.5 * ((t + 0.1) / 2.0).sin())),
+        10.0,
+        0.0,
+    );
     let q = o1.points[0];
-    sc2.ego = EgoState { x: q.x + 1.0, y: q.y, heading: q.yaw, v: q.v, a: q.a, steer: q.steer };
+    sc2.ego = EgoState {
+        x: q.x + 1.0,
+        y: q.y,
+        heading: q.yaw,
+        v: q.v,
+        a: q.a,
+        steer: q.steer,
+    };
     let (s3, o3) = a.plan(&sc2, 0.1);
     assert!(s3.is_success());
     assert!((o3.points[0].t - 0.1).abs() < 1e-12);
-    println!("cold {} warm {} SQP iterations", o1.stats.sqp_iterations, o3.stats.sqp_iterations);
+    println!(
+        "cold {} warm {} SQP iterations",
+        o1.stats.sqp_iterations, o3.stats.sqp_iterations
+    );
 }
 
 #[test]
 fn stationary_sketch_gives_a_stop() {
-    let pts: Vec<Waypoint> = (0..3).map(|k| Waypoint { x: 5.0, y: 1.0, t: k as f64 }).collect();
+    let pts: Vec<Waypoint> = (0..3)
+        .map(|k| Waypoint {
+            x: 5.0,
+            y: 1.0,
+            t: k as f64,
+        })
+        .collect();
     let mut sc = scene(Sketch::from_points(&pts, true).unwrap(), 6.0, 0.0);
     sc.ego.x = 5.0;
     sc.ego.y = 1.0;
@@ -506,7 +587,12 @@ fn stationary_sketch_gives_a_stop() {
     assert_eq!(st, Status::StationarySketch);
     assert_limits(&out, &pl.params);
     let last = out.points[L2C_HORIZON];
-    assert!(last.v.abs() < 1e-6 && last.a.abs() < 1e-6, "stopped: v {} a {}", last.v, last.a);
+    assert!(
+        last.v.abs() < 1e-6 && last.a.abs() < 1e-6,
+        "stopped: v {} a {}",
+        last.v,
+        last.a
+    );
     for k in 0..=L2C_HORIZON {
         assert!(out.points[k].v >= -1e-9);
         assert!(out.points[k].a >= pl.params.mpc.fallback_accel - 1e-9);

@@ -348,6 +348,27 @@ pub struct ManeuverInput<'a> {
     pub map: Option<RasterView<'a>>,
 }
 
+/// The side an obstacle's longitudinal points put the ego on (stay-ahead).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum LongitudinalSide {
+    /// Not decided yet.
+    Undecided,
+    /// The ego stays behind: upper bounds.
+    Behind,
+    /// The ego stays ahead: lower bounds.
+    Ahead,
+}
+
+/// How longitudinal obstacle points are decided at one step.
+struct LongitudinalRule {
+    /// The deciding footprint (rear, front) at this step.
+    footprint: (Real, Real),
+    /// The ego's initial footprint (rear, front).
+    initial: (Real, Real),
+    /// Stay-ahead regime.
+    stay_ahead: bool,
+}
+
 /// Where a longitudinal sample at arc length s lies relative to a footprint.
 fn classify_longitudinal(
     s: Real,
@@ -579,6 +600,9 @@ fn extract_validated(
             // decision and the same samples, which are still in
             // `scratch.samples` (static obstacles are projected once).
             let mut previous: Option<(&HullStep, HullOutcome)> = None;
+            // Stay-ahead: the side (ahead / behind) this obstacle's
+            // longitudinal points were first decided on (see `apply_samples`).
+            let mut side = LongitudinalSide::Undecided;
             for (k, hull) in ob.steps.iter().enumerate() {
                 if hull.count == 0 {
                     previous = None;
@@ -613,10 +637,16 @@ fn extract_validated(
                     HullOutcome::Considered => out.stats.considered += 1,
                 }
                 let (rear, front) = footprint(k, out);
+                let rule = LongitudinalRule {
+                    footprint: (rear, front),
+                    initial: (rear0, front0),
+                    stay_ahead,
+                };
                 apply_samples(
                     &scratch.samples,
                     mp,
-                    (rear, front),
+                    &rule,
+                    &mut side,
                     (spacing, knots),
                     k,
                     source,
@@ -731,22 +761,56 @@ fn project_obstacle_step(
 /// Applies one obstacle's samples at step k: lateral samples bound the tube
 /// knots of step k (`out.tube_bound[k]`, as distances), longitudinal ones the
 /// bumpers, decided by the footprint (rear, front).
+#[allow(clippy::too_many_arguments)]
 fn apply_samples(
     samples: &ObstacleSamples,
     mp: &crate::config::ManeuverParams,
-    footprint: (Real, Real),
+    rule: &LongitudinalRule,
+    side_state: &mut LongitudinalSide,
     grid: (Real, usize),
     k: usize,
     source: u32,
     out: &mut Maneuver,
 ) {
-    let (rear, front) = footprint;
+    let (rear, front) = rule.footprint;
     let (spacing, knots) = grid;
     // Per side: s-range and smallest |n| of the lateral samples.
     let mut range = [(Real::INFINITY, Real::NEG_INFINITY, Real::INFINITY); 2];
     for (s, n) in samples.pairs() {
         if n.abs() < mp.longitudinal_threshold {
-            classify_longitudinal(s, rear, front, mp.longitudinal_margin, k, source, out);
+            if !rule.stay_ahead {
+                classify_longitudinal(s, rear, front, mp.longitudinal_margin, k, source, out);
+                continue;
+            }
+            // Stay-ahead: the first decision of an obstacle holds for all
+            // its later points, so that a reference passing through an
+            // in-lane obstacle cannot turn "behind it" into "ahead of it"
+            // (the ego cannot pass an obstacle within the longitudinal
+            // threshold). A point overlapping the reference footprint is
+            // decided by the initial footprint instead, and dropped only
+            // when it overlaps that too.
+            if *side_state == LongitudinalSide::Undecided {
+                let decide = |(r, f): (Real, Real)| {
+                    if s >= f {
+                        LongitudinalSide::Behind
+                    } else if s <= r {
+                        LongitudinalSide::Ahead
+                    } else {
+                        LongitudinalSide::Undecided
+                    }
+                };
+                *side_state = match decide(rule.footprint) {
+                    LongitudinalSide::Undecided => decide(rule.initial),
+                    d => d,
+                };
+            }
+            let (r, f) = match *side_state {
+                // Bound as an upper (lower) bound whatever the footprint.
+                LongitudinalSide::Behind => (Real::NEG_INFINITY, Real::NEG_INFINITY),
+                LongitudinalSide::Ahead => (Real::INFINITY, Real::INFINITY),
+                LongitudinalSide::Undecided => (Real::NEG_INFINITY, Real::INFINITY),
+            };
+            classify_longitudinal(s, r, f, mp.longitudinal_margin, k, source, out);
             continue;
         }
         let side = usize::from(n < 0.0);

@@ -223,9 +223,9 @@ pub fn solve_maneuver(
     let (cost, penalty, worst, total) = sqp::merit(&ctx, &sq.x, &sq.u);
     // A stop or fallback that still needs slack (e.g. a stop overrunning a
     // short baseline) is never reported as success.
-    let outcome = if matches!(outcome, L2C_OUTCOME_STOP)
-        && !(stop_violation(&ctx, &sq.x, &sq.u) <= params.mpc.violation_tolerance)
-    {
+    let stop_worst = stop_violation(&ctx, &sq.x, &sq.u);
+    let is_stop = outcome == L2C_OUTCOME_STOP;
+    let outcome = if is_stop && !(stop_worst <= params.mpc.violation_tolerance) {
         L2C_OUTCOME_CONSTRAINT_VIOLATED
     } else {
         outcome
@@ -297,7 +297,8 @@ pub fn solve_maneuver(
         admm_iterations: info.map_or(0, |i| i.admm_iterations),
         primal_residual: info.map_or(0.0, |i| i.primal_residual),
         dual_residual: info.map_or(0.0, |i| i.dual_residual),
-        max_violation: worst,
+        // For a stop, without the stub baseline's domain end (`stop_violation`).
+        max_violation: if is_stop { stop_worst } else { worst },
         slack: total,
         cost,
         merit: cost + penalty,
@@ -392,7 +393,7 @@ fn cause_of(
                 .get(kk)
                 .and_then(|t| t.get(side))
                 .and_then(|t| t.get(knot.min(crate::config::L2C_MAX_TUBE_KNOTS - 1)))
-                .map_or(0, |&v| v);
+                .map_or(0, |&v| u32::from(v));
             let cause = if side == 0 {
                 L2C_CAUSE_TUBE_LEFT
             } else {
