@@ -275,7 +275,7 @@
 /*
  8-byte words reserved for the MPC's memory inside `l2c_workspace`.
  */
-#define L2C_MPC_STORAGE_WORDS 28800
+#define L2C_MPC_STORAGE_WORDS 29120
 
 /*
  Outcome of a lab2car call.

@@ -184,6 +184,34 @@ fn main() -> ! {
         stack::measure(|| scenario::run_maneuver(black_box(&mut *mem), &mut |_, _| {}));
     hprintln!("STACK extract_maneuver {}", extract_used);
 
+    // A whole plan (fit, extraction, MPC; two warm-started cycles) on the
+    // same scene: bits, digest and peak stack.
+    let pm: &'static mut scenario::PlanMemory = match cortex_m::singleton!(: scenario::PlanMemory = scenario::PlanMemory::ZEROED)
+    {
+        Some(m) => m,
+        None => panic!("plan memory singleton taken twice"),
+    };
+    let poutcome = scenario::run_plan(
+        black_box(&mut *mem),
+        black_box(&mut *pm),
+        &mut |label, bits| {
+            hprintln!("BITS {} {:016x}", label, bits);
+        },
+    );
+    hprintln!(
+        "PLAN digest {:016x} emitted {} failures {}",
+        poutcome.digest,
+        poutcome.emitted,
+        poutcome.failures
+    );
+    if poutcome.failures != 0 {
+        ok = false;
+    }
+    let (_, plan_used) = stack::measure(|| {
+        scenario::run_plan(black_box(&mut *mem), black_box(&mut *pm), &mut |_, _| {})
+    });
+    hprintln!("STACK plan {}", plan_used);
+
     if !ok {
         panic!("self-checks failed (see MISMATCH / self-test lines above)");
     }

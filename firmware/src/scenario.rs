@@ -452,7 +452,7 @@ fn scene_box(cx: f64, cy: f64, hx: f64, hy: f64) -> lab2car::obstacles::HullStep
 /// default configuration (StayAhead) and emits the bounds, the references
 /// and digests of the four tubes per step.
 pub fn run_maneuver(mem: &mut ManeuverMemory, emit: &mut dyn FnMut(&str, u64)) -> Outcome {
-    use lab2car::maneuver::{extract_maneuver, EgoState, ManeuverInput};
+    use lab2car::maneuver::{extract_maneuver, ManeuverInput};
     let mut sink = Sink {
         hash: Fnv1a::new(),
         emitted: 0,
@@ -460,37 +460,12 @@ pub fn run_maneuver(mem: &mut ManeuverMemory, emit: &mut dyn FnMut(&str, u64)) -
         emit,
     };
     let params = Params::default();
-    let mut pts = Points::new();
-    for k in 0..36 {
-        let x = 2.0 * k as f64;
-        pts.push(x, 0.25 * libm::sin(x / 20.0), 0.2 * k as f64);
-    }
-    let sketch = pts.sketch(true);
+    let (sketch, map, ego) = build_scene(&mut mem.obstacles);
     let status = fit_baseline(&mut mem.baseline, &params, &sketch, Some(0.0));
     sink.failures += u32::from(status != Status::Ok);
-    mem.obstacles = lab2car::obstacles::ObstacleSet::EMPTY;
-    mem.obstacles.count = 3;
-    for k in 0..lab2car::config::L2C_TIME_POINTS {
-        let t = 0.2 * k as f64;
-        mem.obstacles.obstacles[0].steps[k] = scene_box(55.0, 0.3, 2.3, 0.95);
-        mem.obstacles.obstacles[1].steps[k] = scene_box(5.0 + 12.0 * t, 3.6, 2.3, 0.95);
-        if (12..=24).contains(&k) {
-            mem.obstacles.obstacles[2].steps[k] =
-                scene_box(30.0, -5.0 + 0.8 * (k - 12) as f64, 0.3, 0.3);
-        }
-    }
-    let map =
-        lab2car::raster::RasterView::new(&SCENE_CELLS, SCENE_W, SCENE_H, 1.0, -8.0, -20.0).ok();
     sink.failures += u32::from(map.is_none());
     let input = ManeuverInput {
-        ego: EgoState {
-            x: 0.0,
-            y: 0.0,
-            heading: 0.0,
-            v: 10.0,
-            a: 0.0,
-            steer: 0.0,
-        },
+        ego,
         speed_limit: 15.0,
         obstacles: &mem.obstacles,
         map,
@@ -540,6 +515,162 @@ pub fn run_maneuver(mem: &mut ManeuverMemory, emit: &mut dyn FnMut(&str, u64)) -
     }
     let digest = sink.hash.finish();
     (sink.emit)("maneuver_digest", digest);
+    Outcome {
+        digest,
+        emitted: sink.emitted + 1,
+        failures: sink.failures,
+    }
+}
+
+/// The maneuver scene's sketch, obstacles (written into `obstacles`), map
+/// and ego state (shared by [`run_maneuver`] and [`run_plan`]).
+fn build_scene(
+    obstacles: &mut lab2car::obstacles::ObstacleSet,
+) -> (
+    Sketch,
+    Option<lab2car::raster::RasterView<'static>>,
+    lab2car::maneuver::EgoState,
+) {
+    let mut pts = Points::new();
+    for k in 0..36 {
+        let x = 2.0 * k as f64;
+        pts.push(x, 0.25 * libm::sin(x / 20.0), 0.2 * k as f64);
+    }
+    let sketch = pts.sketch(true);
+    *obstacles = lab2car::obstacles::ObstacleSet::EMPTY;
+    obstacles.count = 3;
+    for k in 0..lab2car::config::L2C_TIME_POINTS {
+        let t = 0.2 * k as f64;
+        obstacles.obstacles[0].steps[k] = scene_box(55.0, 0.3, 2.3, 0.95);
+        obstacles.obstacles[1].steps[k] = scene_box(5.0 + 12.0 * t, 3.6, 2.3, 0.95);
+        if (12..=24).contains(&k) {
+            obstacles.obstacles[2].steps[k] =
+                scene_box(30.0, -5.0 + 0.8 * (k - 12) as f64, 0.3, 0.3);
+        }
+    }
+    let map =
+        lab2car::raster::RasterView::new(&SCENE_CELLS, SCENE_W, SCENE_H, 1.0, -8.0, -20.0).ok();
+    let ego = lab2car::maneuver::EgoState {
+        x: 0.0,
+        y: 0.0,
+        heading: 0.0,
+        v: 10.0,
+        a: 0.0,
+        steer: 0.0,
+    };
+    (sketch, map, ego)
+}
+
+/// Memory of [`run_plan`] besides the maneuver scene's (static storage on the firmware).
+pub struct PlanMemory {
+    /// MPC memory.
+    pub mpc: lab2car::mpc::solve::MpcScratch,
+    /// The plan.
+    pub output: lab2car::mpc::output::Output,
+}
+
+impl PlanMemory {
+    /// Initial value.
+    pub const ZEROED: PlanMemory = PlanMemory {
+        mpc: lab2car::mpc::solve::MpcScratch::new(),
+        output: lab2car::mpc::output::Output::ZEROED,
+    };
+}
+
+/// A whole `plan` (fit, extraction, MPC) on the maneuver scene, two cycles
+/// 0.1 s apart (the second warm-started from the first); emits every
+/// trajectory value of the second and a digest.
+pub fn run_plan(
+    mem: &mut ManeuverMemory,
+    pm: &mut PlanMemory,
+    emit: &mut dyn FnMut(&str, u64),
+) -> Outcome {
+    use lab2car::maneuver::ManeuverInput;
+    use lab2car::plan::{plan, PlanBuffers};
+    let mut sink = Sink {
+        hash: Fnv1a::new(),
+        emitted: 0,
+        failures: 0,
+        emit,
+    };
+    let params = Params::default();
+    let (sketch, map, mut ego) = build_scene(&mut mem.obstacles);
+    let mut statuses = 0u64;
+    for cycle in 0..2 {
+        let input = ManeuverInput {
+            ego,
+            speed_limit: 15.0,
+            obstacles: &mem.obstacles,
+            map,
+        };
+        let mut buffers = PlanBuffers {
+            params: &params,
+            baseline: &mut mem.baseline,
+            maneuver_scratch: &mut mem.scratch,
+            maneuver: &mut mem.maneuver,
+            mpc: &mut pm.mpc,
+        };
+        let st = plan(
+            &mut buffers,
+            &sketch,
+            &input,
+            0.1 * cycle as f64,
+            &mut pm.output,
+        );
+        sink.failures += u32::from(!st.is_success());
+        statuses = (statuses << 16) | st as u32 as u64;
+        // Next cycle: the plan's state 0.1 s in (halfway to point 1).
+        let (a, b) = (pm.output.points[0], pm.output.points[1]);
+        ego.x = 0.5 * (a.x + b.x);
+        ego.y = 0.5 * (a.y + b.y);
+        ego.heading = 0.5 * (a.yaw + b.yaw);
+        ego.v = 0.5 * (a.v + b.v);
+        ego.a = 0.5 * (a.a + b.a);
+        ego.steer = 0.5 * (a.steer + b.steer);
+    }
+    let o = &pm.output;
+    sink.int("plan", "statuses", statuses);
+    sink.int("plan", "outcome", o.outcome as u64);
+    sink.int(
+        "plan",
+        "iterations",
+        ((o.stats.sqp_iterations as u64) << 32) | o.stats.admm_iterations as u64,
+    );
+    sink.real("plan", "cost", o.stats.cost);
+    sink.real("plan", "max_violation", o.stats.max_violation);
+    for k in 0..lab2car::config::L2C_TIME_POINTS {
+        let mut step = Label::new("p");
+        step.push_2digits(k);
+        let name = step.as_str();
+        let q = &o.points[k];
+        let mut th = Fnv1a::new();
+        for v in [
+            q.t,
+            q.x,
+            q.y,
+            q.yaw,
+            q.v,
+            q.a,
+            q.steer,
+            q.jerk,
+            q.steer_rate,
+            q.curvature,
+            q.s,
+            q.n,
+        ] {
+            th.word(v.to_bits());
+        }
+        sink.real(name, "x", q.x);
+        sink.real(name, "y", q.y);
+        sink.int(name, "point_fnv", th.finish());
+        sink.int(
+            name,
+            "cause",
+            ((o.deviation[k].cause as u64) << 32) | o.deviation[k].source as u64,
+        );
+    }
+    let digest = sink.hash.finish();
+    (sink.emit)("plan_digest", digest);
     Outcome {
         digest,
         emitted: sink.emitted + 1,

@@ -110,6 +110,9 @@ pub struct SqpScratch {
     pub x_trial: [State; N + 1],
     /// Line-search trial: controls.
     pub u_trial: [Control; N],
+    /// One stage's rows during the linearisation (here, not on the stack:
+    /// the stack budget is 16 KiB on the MCU).
+    pub rows: [Row; ROWS],
 }
 
 impl SqpScratch {
@@ -122,6 +125,7 @@ impl SqpScratch {
             u: [[0.0; NU]; N],
             x_trial: [[0.0; NX]; N + 1],
             u_trial: [[0.0; NU]; N],
+            rows: [Row::FREE; ROWS],
         }
     }
 }
@@ -221,13 +225,13 @@ pub fn merit(ctx: &OcpContext, x: &[State; N + 1], u: &[Control; N]) -> (Real, R
 fn linearise(ctx: &OcpContext, model: &FrenetBicycle, scratch: &mut SqpScratch) {
     let dt = ctx.maneuver.dt;
     let sub = ctx.params.mpc.rk4_substeps;
-    let mut rows = [Row::FREE; ROWS];
+    let rows = &mut scratch.rows;
     scratch.problem.x0 = [0.0; NX];
     for k in 0..=N {
         let xk = scratch.x[k];
         let uk = scratch.u.get(k).copied().unwrap_or([0.0; NU]);
         let c = ctx.stage_cost(k, &xk, &uk);
-        ctx.stage_rows(k, &xk, &uk, &mut rows);
+        ctx.stage_rows(k, &xk, &uk, rows);
         let st = &mut scratch.problem.stages[k];
         st.q = c.qxx;
         if k == N {

@@ -53,6 +53,22 @@ fn main() {
         moutcome.digest, moutcome.emitted, moutcome.failures
     )
     .expect("write stdout");
+    let mut pm = Box::new(scenario::PlanMemory::ZEROED);
+    let poutcome = scenario::run_plan(&mut mem, &mut pm, &mut |label, bits| {
+        let bits = if perturb.as_deref() == Some(label) {
+            perturbed = true;
+            bits ^ 1
+        } else {
+            bits
+        };
+        writeln!(out, "BITS {label} {bits:016x}").expect("write stdout");
+    });
+    writeln!(
+        out,
+        "PLAN digest {:016x} emitted {} failures {}",
+        poutcome.digest, poutcome.emitted, poutcome.failures
+    )
+    .expect("write stdout");
     out.flush().expect("flush stdout");
     if let Some(label) = perturb {
         if !perturbed {
