@@ -34,5 +34,23 @@ fn main() {
             &mut out,
         );
     }
-    println!("{:?}", out.stats);
+    // A digest of the result (bounds and tubes, bit for bit), to check that
+    // a speed-up changes nothing.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut word = |w: u64| {
+        h ^= w;
+        h = h.wrapping_mul(0x100_0000_01b3);
+    };
+    for k in 0..out.s_lower.len() {
+        word(out.s_lower[k].to_bits());
+        word(out.s_upper[k].to_bits());
+        for side in 0..2 {
+            for j in 0..out.knot_count as usize {
+                word(out.tubes[k][side][j].to_bits());
+                word(out.tube_bound[k][side][j].to_bits());
+                word(u64::from(out.tube_source[k][side][j]));
+            }
+        }
+    }
+    println!("{:?}\ndigest {h:016x}", out.stats);
 }

@@ -21,6 +21,26 @@ pub const L2C_PROJECTION_CHUNK: usize = 16;
 pub const L2C_MAX_PROJECTION_CHUNKS: usize =
     (L2C_MAX_PROJECTION_SAMPLES + L2C_PROJECTION_CHUNK - 1) / L2C_PROJECTION_CHUNK;
 
+/// The baseline's position and first two derivatives (with respect to p)
+/// at progress p: what one circle step needs (internal).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct LocalFrame {
+    /// Progress p (in the valid domain).
+    pub p: Real,
+    /// C(p), x.
+    pub x: Real,
+    /// C(p), y.
+    pub y: Real,
+    /// C'(p), x.
+    pub dx: Real,
+    /// C'(p), y.
+    pub dy: Real,
+    /// C''(p), x.
+    pub ddx: Real,
+    /// C''(p), y.
+    pub ddy: Real,
+}
+
 /// Where a projected point fell relative to the valid domain.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -236,8 +256,36 @@ impl Baseline {
     /// Closest point on the baseline to (qx, qy): Alg. 1 from the sampled
     /// argmin. Non-finite queries give p_min with n = NaN; callers validate.
     pub fn project(&self, qx: Real, qy: Real, iterations: u32) -> FrenetPoint {
+        self.project_framed(qx, qy, iterations).0
+    }
+
+    /// [`Baseline::project`], also returning the local frame at the result.
+    pub(crate) fn project_framed(
+        &self,
+        qx: Real,
+        qy: Real,
+        iterations: u32,
+    ) -> (FrenetPoint, LocalFrame) {
         let k = self.nearest_sample(qx, qy);
-        self.refine(qx, qy, self.sample_p(k), iterations)
+        let mut at = self.local_frame(self.clamp_p(self.sample_p(k)));
+        (self.refine_from(qx, qy, &mut at, iterations), at)
+    }
+
+    /// Position and first two derivatives at progress p (in the valid domain).
+    #[inline]
+    pub(crate) fn local_frame(&self, p: Real) -> LocalFrame {
+        let (sx, sy, u) = self.segment_at(p);
+        let (x, dx, ddx) = value_slope_curve(sx, u);
+        let (y, dy, ddy) = value_slope_curve(sy, u);
+        LocalFrame {
+            p,
+            x,
+            y,
+            dx,
+            dy,
+            ddx,
+            ddy,
+        }
     }
 
     /// Alg. 1 lines 5-9 from a given starting progress (a warm start): each
@@ -250,13 +298,42 @@ impl Baseline {
     /// delta_s = atan2(kappa a, 1 - kappa b) / kappa away (delta_s = a on a
     /// straight line); delta_p = delta_s / |C'(p)|.
     pub fn refine(&self, qx: Real, qy: Real, p_start: Real, iterations: u32) -> FrenetPoint {
+        let mut at = self.local_frame(self.clamp_p(p_start));
+        self.refine_from(qx, qy, &mut at, iterations)
+    }
+
+    /// [`Baseline::refine`] from the local frame `at`, already evaluated at
+    /// its progress (which must lie in the valid domain); on return `at` is
+    /// the frame at the result's progress. A chain of nearby points (a
+    /// densified hull edge) passes one point's frame on to the next, which
+    /// saves one evaluation per point and gives the same bits as `refine`
+    /// from the previous result's p.
+    pub(crate) fn refine_from(
+        &self,
+        qx: Real,
+        qy: Real,
+        at: &mut LocalFrame,
+        iterations: u32,
+    ) -> FrenetPoint {
         let max_step = MAX_STEP_SAMPLES * self.sample_step;
-        let mut p = self.clamp_p(p_start);
+        let mut p = at.p;
+        // Whether `at` is the frame at p.
+        let mut fresh = true;
         let iterations = iterations.min(crate::config::L2C_MAX_PROJECTION_ITERATIONS);
         for _ in 0..iterations {
-            let (sx, sy, u) = self.segment_at(p);
-            let (x, dx, ddx) = value_slope_curve(sx, u);
-            let (y, dy, ddy) = value_slope_curve(sy, u);
+            if !fresh {
+                *at = self.local_frame(p);
+                fresh = true;
+            }
+            let LocalFrame {
+                x,
+                y,
+                dx,
+                dy,
+                ddx,
+                ddy,
+                ..
+            } = *at;
             let speed2 = dx * dx + dy * dy;
             if !(speed2 > 0.0) {
                 break;
@@ -275,10 +352,12 @@ impl Baseline {
                 dp = -max_step;
             }
             p = self.clamp_p(p + dp);
+            fresh = false;
         }
-        let (sx, sy, u) = self.segment_at(p);
-        let (x, y) = (value(sx, u), value(sy, u));
-        let (dx, dy) = (slope(sx, u), slope(sy, u));
+        if !fresh {
+            *at = self.local_frame(p);
+        }
+        let (x, y, dx, dy) = (at.x, at.y, at.dx, at.dy);
         let speed = libm::sqrt(dx * dx + dy * dy);
         let (tx, ty) = if speed > 0.0 {
             (dx / speed, dy / speed)
@@ -317,6 +396,17 @@ impl Baseline {
         from: (Real, Real, Real),
         iterations: u32,
     ) -> FrenetPoint {
+        self.project_near_framed(qx, qy, from, iterations).0
+    }
+
+    /// [`Baseline::project_near`], also returning the local frame at the result.
+    pub(crate) fn project_near_framed(
+        &self,
+        qx: Real,
+        qy: Real,
+        from: (Real, Real, Real),
+        iterations: u32,
+    ) -> (FrenetPoint, LocalFrame) {
         let (x0, y0, p0) = from;
         let (sx, sy, u) = self.segment_at(p0);
         let (dx, dy) = (slope(sx, u), slope(sy, u));
@@ -326,7 +416,8 @@ impl Baseline {
         } else {
             p0
         };
-        self.refine(qx, qy, guess, iterations)
+        let mut at = self.local_frame(self.clamp_p(guess));
+        (self.refine_from(qx, qy, &mut at, iterations), at)
     }
 
     /// Spline space to Cartesian: the point at arc length s [m] (clamped to

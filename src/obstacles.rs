@@ -9,7 +9,7 @@
 //! cheap lower bound on the distance has rejected obstacles that are too far.
 
 use crate::config::{coordinate_in_range, L2C_MAX_HULL_POINTS, L2C_MAX_OBSTACLES, L2C_TIME_POINTS};
-use crate::frenet::DomainFlag;
+use crate::frenet::{DomainFlag, LocalFrame};
 use crate::spline::Baseline;
 use crate::status::Status;
 use crate::Real;
@@ -280,9 +280,10 @@ pub fn project_hull(
         }
     };
     // 1. Vertices.
-    let mut vp = [0.0; L2C_MAX_HULL_POINTS];
     let mut vs = [0.0; L2C_MAX_HULL_POINTS];
     let mut vn = [0.0; L2C_MAX_HULL_POINTS];
+    // The local frame at each vertex's result, where its edge's chain starts.
+    let mut frames = [LocalFrame::default(); L2C_MAX_HULL_POINTS];
     let mut from = warm;
     for (i, pt) in pts.iter().enumerate() {
         // Warm only from a point near enough for the tangent step and the
@@ -291,16 +292,18 @@ pub fn project_hull(
             let (dx, dy) = (pt[0] - w.0, pt[1] - w.1);
             dx * dx + dy * dy <= WARM_START_RADIUS * WARM_START_RADIUS
         });
-        let f = match near {
-            Some(w) => baseline.project_near(pt[0], pt[1], w, iterations),
-            None => baseline.project(pt[0], pt[1], iterations),
+        let (f, at) = match near {
+            Some(w) => baseline.project_near_framed(pt[0], pt[1], w, iterations),
+            None => baseline.project_framed(pt[0], pt[1], iterations),
         };
+        if let Some(slot) = frames.get_mut(i) {
+            *slot = at;
+        }
         if i == 0 {
             out.first_p = f.p;
             out.first_xy = *pt;
         }
-        if let (Some(a), Some(b), Some(c)) = (vp.get_mut(i), vn.get_mut(i), vs.get_mut(i)) {
-            *a = f.p;
+        if let (Some(b), Some(c)) = (vn.get_mut(i), vs.get_mut(i)) {
             *b = f.n;
             *c = f.s;
         }
@@ -323,10 +326,11 @@ pub fn project_hull(
     };
     for e in 0..edges {
         let j = (e + 1) % m;
-        let (a, b, pa, na, nb) = match (pts.get(e), pts.get(j), vp.get(e), vn.get(e), vn.get(j)) {
-            (Some(a), Some(b), Some(&pa), Some(&na), Some(&nb)) => (*a, *b, pa, na, nb),
-            _ => continue,
-        };
+        let (a, b, start, na, nb) =
+            match (pts.get(e), pts.get(j), frames.get(e), vn.get(e), vn.get(j)) {
+                (Some(a), Some(b), Some(&start), Some(&na), Some(&nb)) => (*a, *b, start, na, nb),
+                _ => continue,
+            };
         let same_side = (na > 0.0) == (nb > 0.0);
         let beyond = same_side && na.abs() > lateral && nb.abs() > lateral;
         let inside_band = same_side && na.abs() < longitudinal && nb.abs() < longitudinal;
@@ -339,17 +343,17 @@ pub fn project_hull(
         let len = libm::sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]));
         let pieces =
             libm::ceil(len / spacing).clamp(1.0, L2C_MAX_OBSTACLE_SAMPLES as Real) as usize;
-        let mut p_prev = pa;
+        // Each point starts from its neighbour's result (and its local frame).
+        let mut at = start;
         for i in 1..pieces {
             let t = i as Real / pieces as Real;
             // Neighbours are at most `spacing` apart: one circle step suffices.
-            let f = baseline.refine(
+            let f = baseline.refine_from(
                 a[0] + (b[0] - a[0]) * t,
                 a[1] + (b[1] - a[1]) * t,
-                p_prev,
+                &mut at,
                 1,
             );
-            p_prev = f.p;
             record(f, out);
         }
     }

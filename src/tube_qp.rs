@@ -278,9 +278,24 @@ struct Signed<'a> {
     p: &'a TubeProblem,
     s: Real,
     n: usize,
+    /// The signed bounds u_j, computed once per solve (+inf from n on).
+    u: [Real; CAP],
 }
 
-impl Signed<'_> {
+impl<'a> Signed<'a> {
+    fn new(p: &'a TubeProblem, s: Real, n: usize) -> Signed<'a> {
+        let mut u = [Real::INFINITY; CAP];
+        for (u, &b) in u.iter_mut().zip(p.bound.iter()).take(n) {
+            let v = s * b;
+            *u = if v > L2C_MAX_ABS_COORDINATE {
+                Real::INFINITY
+            } else {
+                v
+            };
+        }
+        Signed { p, s, n, u }
+    }
+
     #[inline(always)]
     fn g(&self, j: usize) -> Real {
         self.s * self.p.target[j]
@@ -288,12 +303,7 @@ impl Signed<'_> {
 
     #[inline(always)]
     fn u(&self, j: usize) -> Real {
-        let u = self.s * self.p.bound[j];
-        if u > L2C_MAX_ABS_COORDINATE {
-            Real::INFINITY
-        } else {
-            u
-        }
+        self.u[j]
     }
 
     /// -(H gamma + c)_j, i.e. mu_j = w_j (g_j - gamma_j) +
@@ -356,7 +366,7 @@ const CHANGED: u8 = CHANGED_F | CHANGED_B;
 /// caller's `gamma` and `multiplier` arrays until the end of the solve, which
 /// keeps the stack at two arrays.
 struct Filters<'a> {
-    q: Signed<'a>,
+    q: &'a Signed<'a>,
     /// Working-set flags (FIXED, CHANGED) per knot.
     active: &'a mut [u8; CAP],
     /// P^F_j, the forward prior precision at knot j.
@@ -551,7 +561,7 @@ pub const fn default_max_iterations(n: u32) -> u32 {
 /// [`TubeSolution::iterations`], 0 for [`default_max_iterations`] (never
 /// reached).
 ///
-/// Allocation-free, panic-free and deterministic; about 2 KiB of stack.
+/// Allocation-free, panic-free and deterministic; about 3 KiB of stack.
 /// Writes `out` (see [`TubeSolution`]) and returns its status.
 pub fn solve_tube(
     problem: &TubeProblem,
@@ -570,7 +580,7 @@ pub fn solve_tube(
         return TubeStatus::InvalidInput;
     }
     let n = (problem.n as usize).min(CAP);
-    let q = Signed { p: problem, s, n };
+    let q = Signed::new(problem, s, n);
     let cap = if max_iterations == 0 {
         default_max_iterations(problem.n)
     } else {
@@ -580,23 +590,24 @@ pub fn solve_tube(
     // Initial working set: the warm start restricted to bounded knots, all
     // flagged CHANGED so that the first update is a full pass.
     // (Entries from n on stay 0; the others are all written by the solve.)
-    for j in 0..CAP {
-        let fixed = j < n && q.u(j) < Real::INFINITY && warm_start.is_some_and(|w| w[j] != 0);
-        out.active[j] = if j >= n {
-            0
-        } else if fixed {
-            FIXED | CHANGED
-        } else {
-            CHANGED
-        };
+    for j in 0..n {
+        let fixed = q.u(j) < Real::INFINITY && warm_start.is_some_and(|w| w[j] != 0);
+        out.active[j] = if fixed { FIXED | CHANGED } else { CHANGED };
         out.gamma[j] = 0.0;
         out.multiplier[j] = 0.0;
+    }
+    for a in out.active.iter_mut().skip(n) {
+        *a = 0;
+    }
+    for (g, m) in out.gamma.iter_mut().zip(out.multiplier.iter_mut()).skip(n) {
+        *g = 0.0;
+        *m = 0.0;
     }
     // No prior beyond the ends (weight 0; the mean is any finite value).
     let end = n.saturating_sub(1); // n >= 1 (validated)
     let (first, last) = (q.g(0), q.g(end));
     let mut f = Filters {
-        q,
+        q: &q,
         active: &mut out.active,
         fp: [0.0; CAP],
         fm: &mut out.gamma,
@@ -665,7 +676,6 @@ pub fn solve_tube(
         f.fm[j] = x;
         f.bm[j] = mu;
     }
-    let q = Signed { p: problem, s, n };
     if stale {
         // The multipliers of this set need another solve; those from the
         // differences of gamma are reported.

@@ -199,6 +199,24 @@ pub struct Maneuver {
     pub stats: ManeuverStats,
 }
 
+// No padding bytes: the size is the sum of the fields' sizes.
+const _: () = {
+    use core::mem::size_of;
+    const T: usize = L2C_TIME_POINTS;
+    const J: usize = L2C_MAX_TUBE_KNOTS;
+    let real = size_of::<Real>();
+    let fields = 4 * 4 // valid, configuration, stay_ahead, reserved
+        + real + size_of::<FrenetPoint>() + 2 * real // dt, ego, heading error, speed limit
+        + 2 * 4 // has_references, tracking
+        + 5 * T * real + 2 * T * 4 // references, bounds, sources
+        + 2 * 4 + 2 * real // knot_count, reserved_knots, knot_spacing, soft_clearance
+        + 2 * (T * 2 * J * real) // tubes, tube_bound
+        + T * 2 * J * 2 // tube_source
+        + size_of::<ManeuverStats>();
+    assert!(size_of::<Maneuver>() == fields);
+    assert!(size_of::<ManeuverStats>() == 14 * 4);
+};
+
 /// Scratch memory of the extraction (internal; all-zero bytes are a valid value).
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
