@@ -410,6 +410,36 @@ impl Baseline {
         let (x0, y0, p0) = from;
         let (sx, sy, u) = self.segment_at(p0);
         let (dx, dy) = (slope(sx, u), slope(sy, u));
+        self.project_near_tangent(qx, qy, (x0, y0, p0), (dx, dy), iterations)
+    }
+
+    /// [`Baseline::project_near_framed`] from a point (x0, y0) whose result's
+    /// local frame is `frame` (its p and tangent, the same bits as
+    /// evaluating them again).
+    pub(crate) fn project_near_frame(
+        &self,
+        qx: Real,
+        qy: Real,
+        from: (Real, Real),
+        frame: &LocalFrame,
+        iterations: u32,
+    ) -> (FrenetPoint, LocalFrame) {
+        let start = (from.0, from.1, frame.p);
+        self.project_near_tangent(qx, qy, start, (frame.dx, frame.dy), iterations)
+    }
+
+    /// The tangent step from (x0, y0) at progress p0 with C'(p0) = (dx, dy),
+    /// then the circle steps.
+    fn project_near_tangent(
+        &self,
+        qx: Real,
+        qy: Real,
+        from: (Real, Real, Real),
+        tangent: (Real, Real),
+        iterations: u32,
+    ) -> (FrenetPoint, LocalFrame) {
+        let (x0, y0, p0) = from;
+        let (dx, dy) = tangent;
         let speed2 = dx * dx + dy * dy;
         let guess = if speed2 > 0.0 {
             p0 + ((qx - x0) * dx + (qy - y0) * dy) / speed2

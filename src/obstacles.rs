@@ -292,9 +292,15 @@ pub fn project_hull(
             let (dx, dy) = (pt[0] - w.0, pt[1] - w.1);
             dx * dx + dy * dy <= WARM_START_RADIUS * WARM_START_RADIUS
         });
-        let (f, at) = match near {
-            Some(w) => baseline.project_near_framed(pt[0], pt[1], w, iterations),
-            None => baseline.project_framed(pt[0], pt[1], iterations),
+        // The previous vertex's frame is at its result's p (i > 0): its
+        // tangent is the one `project_near` would evaluate there.
+        let previous = if i > 0 { frames.get(i - 1) } else { None };
+        let (f, at) = match (near, previous) {
+            (Some(w), Some(frame)) => {
+                baseline.project_near_frame(pt[0], pt[1], (w.0, w.1), frame, iterations)
+            }
+            (Some(w), None) => baseline.project_near_framed(pt[0], pt[1], w, iterations),
+            (None, _) => baseline.project_framed(pt[0], pt[1], iterations),
         };
         if let Some(slot) = frames.get_mut(i) {
             *slot = at;

@@ -570,6 +570,31 @@ pub fn solve_tube(
     max_iterations: u32,
     out: &mut TubeSolution,
 ) -> TubeStatus {
+    solve(problem, side, warm_start, max_iterations, out, true)
+}
+
+/// [`solve_tube`] without the final KKT check and objective: the same
+/// `status`, `iterations`, `active_count`, `gamma`, `multiplier` and
+/// `active`, bit for bit, but `objective` and `kkt_residual` are NaN (not
+/// computed). For callers that use only the minimiser (the maneuver's tubes).
+pub(crate) fn solve_tube_unreported(
+    problem: &TubeProblem,
+    side: BoundSide,
+    warm_start: Option<&[u8; CAP]>,
+    max_iterations: u32,
+    out: &mut TubeSolution,
+) -> TubeStatus {
+    solve(problem, side, warm_start, max_iterations, out, false)
+}
+
+fn solve(
+    problem: &TubeProblem,
+    side: BoundSide,
+    warm_start: Option<&[u8; CAP]>,
+    max_iterations: u32,
+    out: &mut TubeSolution,
+    report: bool,
+) -> TubeStatus {
     let s = side.sign();
     if !valid(problem, s) {
         out.status = TubeStatus::InvalidInput;
@@ -686,6 +711,20 @@ pub fn solve_tube(
         }
     }
 
+    if !report {
+        let mut count: u32 = 0;
+        for (x, &a) in out.gamma.iter_mut().zip(out.active.iter()).take(n) {
+            count += u32::from(a != 0);
+            *x *= s;
+        }
+        out.status = status;
+        out.iterations = iterations;
+        out.active_count = count;
+        out.objective = Real::NAN;
+        out.kkt_residual = Real::NAN;
+        return status;
+    }
+
     // KKT check and objective at the returned gamma (still signed: the
     // loop unsigns knot j after its last use, carrying it as `prev`).
     let lam = problem.smoothing;
@@ -739,4 +778,56 @@ pub fn solve_tube(
     out.objective = 0.5 * fit + 0.5 * lam * smooth;
     out.kkt_residual = residual;
     status
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The unreported variant returns the same minimiser, working set,
+    /// multipliers and counts as `solve_tube`, bit for bit, on both sides.
+    #[test]
+    fn unreported_solve_matches_solve_tube() {
+        let mut seed: u64 = 12345;
+        let mut uniform = || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as Real / (1u64 << 53) as Real
+        };
+        let (mut a, mut b) = (TubeSolution::zeroed(), TubeSolution::zeroed());
+        for case in 0..200 {
+            let n = 1 + (uniform() * (CAP - 1) as Real) as usize;
+            let side = if case % 2 == 0 {
+                BoundSide::Upper
+            } else {
+                BoundSide::Lower
+            };
+            let sign = if case % 2 == 0 { 1.0 } else { -1.0 };
+            let mut p = TubeProblem::new(n as u32, side);
+            p.smoothing = 10.0 * uniform();
+            for j in 0..n {
+                p.weight[j] = 0.1 + uniform();
+                p.target[j] = sign * 4.0;
+                if uniform() < 0.4 {
+                    p.bound[j] = sign * 4.0 * uniform();
+                }
+            }
+            let warm = [1u8; CAP];
+            let w = if case % 3 == 0 { Some(&warm) } else { None };
+            let sa = solve_tube(&p, side, w, 0, &mut a);
+            let sb = solve_tube_unreported(&p, side, w, 0, &mut b);
+            assert_eq!(sa, sb);
+            assert_eq!(
+                (a.iterations, a.active_count),
+                (b.iterations, b.active_count)
+            );
+            assert_eq!(a.active, b.active);
+            for j in 0..CAP {
+                assert_eq!(a.gamma[j].to_bits(), b.gamma[j].to_bits());
+                assert_eq!(a.multiplier[j].to_bits(), b.multiplier[j].to_bits());
+            }
+            assert!(b.objective.is_nan() && b.kkt_residual.is_nan());
+        }
+    }
 }

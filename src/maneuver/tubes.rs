@@ -16,7 +16,7 @@ use crate::config::{Params, L2C_MAX_TUBE_KNOTS};
 use crate::maneuver::{
     Maneuver, ManeuverScratch, L2C_SOURCE_NONE, L2C_TUBE_LEFT_HARD, L2C_TUBE_RIGHT_HARD,
 };
-use crate::tube_qp::{solve_tube, BoundSide, TubeStatus};
+use crate::tube_qp::{solve_tube_unreported, BoundSide, TubeStatus};
 use crate::Real;
 
 /// Index of the knot interval [s_j, s_{j+1}] containing s, clamped to the grid.
@@ -189,7 +189,7 @@ pub fn fit_step_tubes(
             // the same tube one step earlier (neighbouring steps see nearly
             // the same obstacles; a wrong entry costs iterations only).
             let warm = scratch.warm.get(tube);
-            let status = solve_tube(
+            let status = solve_tube_unreported(
                 problem,
                 BoundSide::Upper,
                 if k == 0 { None } else { warm },
