@@ -26,7 +26,8 @@ fn interval(s: Real, spacing: Real, knots: usize) -> usize {
     if !(pos >= 0.0) {
         0
     } else {
-        (pos as usize).min(last)
+        // (Saturating, through u32: cheaper than to a 64-bit usize.)
+        (pos as u32 as usize).min(last)
     }
 }
 

@@ -133,7 +133,9 @@ impl Baseline {
             return 0.0;
         }
         let pos = (p - self.p_min) / ARC_STEP;
-        let mut k = pos as usize; // pos >= 0: truncation is floor; the cast saturates
+        // pos >= 0: truncation is floor; the cast saturates (through u32,
+        // cheaper than to a 64-bit usize; k is capped at len - 2 below).
+        let mut k = pos as u32 as usize;
         if k > len - 2 {
             k = len - 2;
         }

@@ -50,8 +50,10 @@ pub fn locate(p: Real, n_ctrl: usize) -> (usize, Real) {
         t = t_max;
     }
     // t is in [4, n_ctrl] here, so truncation is floor (and much cheaper
-    // than a software floor); the cast saturates, it never panics.
-    let mut j = t as usize;
+    // than a software floor); the cast saturates, it never panics. (Through
+    // u32, which holds every index here: a cheaper saturating conversion
+    // than straight to a 64-bit usize.)
+    let mut j = t as u32 as usize;
     let last = n_ctrl.saturating_sub(1).max(DEGREE);
     if j > last {
         j = last;
