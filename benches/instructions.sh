@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Deterministic instruction counts (callgrind) for the foundation workload:
 # instructions per baseline fit (64 waypoints, 64 control points) and per
-# projection. Repeatable for the same binary and inputs, unlike wall time.
+# projection, and per maneuver extraction of the reference problem
+# (benches/reference_scene.rs). Repeatable for the same binary and inputs,
+# unlike wall time.
 # Usage: bash benches/instructions.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v valgrind >/dev/null || { apt-get update -qq && apt-get install -y -qq valgrind; }
-cargo build --release --example profile_fit -q
+cargo build --release --example profile_fit --example profile_maneuver -q
 bin=target/release/examples/profile_fit
 count() {
     valgrind --tool=callgrind --callgrind-out-file=/dev/null "$@" 2>&1 |
@@ -19,3 +21,7 @@ per_fit=$(( (fit20 - fit10) / 10 ))
 per_projection=$(( (all10 - fit10) / (10 * 1000) ))
 echo "instructions per fit_baseline (64 waypoints, N = 64): $per_fit"
 echo "instructions per project (1000 points within 10 m):   $per_projection"
+man=target/release/examples/profile_maneuver
+man10=$(count "$man" 10)
+man20=$(count "$man" 20)
+echo "instructions per extract_maneuver (reference problem): $(( (man20 - man10) / 10 ))"

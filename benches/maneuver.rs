@@ -7,9 +7,11 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use lab2car::config::Configuration;
+use lab2car::config::{L2C_MAX_TUBE_KNOTS, L2C_TIME_POINTS};
 use lab2car::maneuver::{extract_maneuver, Maneuver, ManeuverInput, ManeuverScratch};
 use lab2car::obstacles::ObstacleSet;
-use lab2car::raster::RasterView;
+use lab2car::raster::{cast_baseline_rays, RasterView, RaySamples};
+use lab2car::tube_qp::{solve_tube, BoundSide, TubeProblem, TubeSolution};
 use lab2car::{fit_baseline, Baseline};
 use std::hint::black_box;
 
@@ -93,6 +95,64 @@ fn benches(c: &mut Criterion) {
             )
         })
     });
+    // Stages on their own (the full extraction's breakdown): the map rays
+    // as the extraction casts them, and the tube QPs of the full reference
+    // maneuver re-solved exactly as the extraction solves them (warm start
+    // from the step before, both sides, every step).
+    let mut rays = Box::new(RaySamples::zeroed());
+    let cap = r.params.maneuver.lateral_threshold;
+    let res = map.resolution();
+    g.bench_function(
+        "stage_map_rays_only (both sides, half-cell stations)",
+        |b| {
+            b.iter(|| {
+                cast_baseline_rays(
+                    black_box(&baseline),
+                    &map,
+                    r.params.maneuver.ray_spacing.min(0.5 * res),
+                    cap + res,
+                    &mut rays,
+                )
+            })
+        },
+    );
+    run(Configuration::StayAhead, true, true, &mut scratch, &mut out);
+    let knots = out.knot_count;
+    let mut problem = Box::new(TubeProblem::new(knots, BoundSide::Upper));
+    problem.smoothing = r.params.maneuver.tube_smoothing;
+    for j in 0..knots as usize {
+        problem.target[j] = cap;
+    }
+    let mut solution = Box::new(TubeSolution::zeroed());
+    let mut warm = Box::new([[0u8; L2C_MAX_TUBE_KNOTS]; 2]);
+    let mut qps = 0;
+    g.bench_function(
+        "stage_tube_qps_only (the reference maneuver's, both sides, all steps)",
+        |b| {
+            b.iter(|| {
+                qps = 0;
+                for k in 0..L2C_TIME_POINTS {
+                    for side in 0..2 {
+                        let sign = if side == 0 { 1.0 } else { -1.0 };
+                        for j in 0..knots as usize {
+                            problem.bound[j] = sign * out.tube_bound[k][side][j];
+                        }
+                        solve_tube(
+                            &problem,
+                            BoundSide::Upper,
+                            if k == 0 { None } else { Some(&warm[side]) },
+                            r.params.maneuver.tube_qp_max_iterations,
+                            &mut solution,
+                        );
+                        warm[side] = solution.active;
+                        qps += 1;
+                    }
+                }
+                black_box(solution.gamma[0])
+            })
+        },
+    );
+    println!("tube QPs per extraction: {qps}");
     g.finish();
 }
 

@@ -256,7 +256,9 @@ impl Baseline {
     /// Closest point on the baseline to (qx, qy): Alg. 1 from the sampled
     /// argmin. Non-finite queries give p_min with n = NaN; callers validate.
     pub fn project(&self, qx: Real, qy: Real, iterations: u32) -> FrenetPoint {
-        self.project_framed(qx, qy, iterations).0
+        let k = self.nearest_sample(qx, qy);
+        let mut at = self.local_frame(self.clamp_p(self.sample_p(k)));
+        self.refine_from::<false>(qx, qy, &mut at, iterations)
     }
 
     /// [`Baseline::project`], also returning the local frame at the result.
@@ -268,7 +270,7 @@ impl Baseline {
     ) -> (FrenetPoint, LocalFrame) {
         let k = self.nearest_sample(qx, qy);
         let mut at = self.local_frame(self.clamp_p(self.sample_p(k)));
-        (self.refine_from(qx, qy, &mut at, iterations), at)
+        (self.refine_from::<true>(qx, qy, &mut at, iterations), at)
     }
 
     /// Position and first two derivatives at progress p (in the valid domain).
@@ -299,7 +301,7 @@ impl Baseline {
     /// straight line); delta_p = delta_s / |C'(p)|.
     pub fn refine(&self, qx: Real, qy: Real, p_start: Real, iterations: u32) -> FrenetPoint {
         let mut at = self.local_frame(self.clamp_p(p_start));
-        self.refine_from(qx, qy, &mut at, iterations)
+        self.refine_from::<false>(qx, qy, &mut at, iterations)
     }
 
     /// [`Baseline::refine`] from the local frame `at`, already evaluated at
@@ -308,7 +310,11 @@ impl Baseline {
     /// densified hull edge) passes one point's frame on to the next, which
     /// saves one evaluation per point and gives the same bits as `refine`
     /// from the previous result's p.
-    pub(crate) fn refine_from(
+    ///
+    /// `CHAIN`: whether the caller passes `at` on (else its curvature terms
+    /// are not evaluated at the result, NaN, which saves a little).
+    #[inline(always)]
+    pub(crate) fn refine_from<const CHAIN: bool>(
         &self,
         qx: Real,
         qy: Real,
@@ -355,7 +361,20 @@ impl Baseline {
             fresh = false;
         }
         if !fresh {
-            *at = self.local_frame(p);
+            *at = if CHAIN {
+                self.local_frame(p)
+            } else {
+                let (sx, sy, u) = self.segment_at(p);
+                LocalFrame {
+                    p,
+                    x: value(sx, u),
+                    y: value(sy, u),
+                    dx: slope(sx, u),
+                    dy: slope(sy, u),
+                    ddx: Real::NAN,
+                    ddy: Real::NAN,
+                }
+            };
         }
         let (x, y, dx, dy) = (at.x, at.y, at.dx, at.dy);
         let speed = libm::sqrt(dx * dx + dy * dy);
@@ -447,7 +466,7 @@ impl Baseline {
             p0
         };
         let mut at = self.local_frame(self.clamp_p(guess));
-        (self.refine_from(qx, qy, &mut at, iterations), at)
+        (self.refine_from::<true>(qx, qy, &mut at, iterations), at)
     }
 
     /// Spline space to Cartesian: the point at arc length s [m] (clamped to

@@ -354,7 +354,7 @@ pub fn project_hull(
         for i in 1..pieces {
             let t = i as Real / pieces as Real;
             // Neighbours are at most `spacing` apart: one circle step suffices.
-            let f = baseline.refine_from(
+            let f = baseline.refine_from::<true>(
                 a[0] + (b[0] - a[0]) * t,
                 a[1] + (b[1] - a[1]) * t,
                 &mut at,
