@@ -53,4 +53,19 @@ fn main() {
         }
     }
     println!("{:?}\ndigest {h:016x}", out.stats);
+    if let Ok(path) = std::env::var("DUMP") {
+        let mut text = String::new();
+        for k in 0..out.s_lower.len() {
+            text += &format!("{:e} {:e}\n", out.s_lower[k], out.s_upper[k]);
+            for side in 0..2 {
+                for j in 0..out.knot_count as usize {
+                    text += &format!(
+                        "{:e} {:e}\n",
+                        out.tubes[k][side][j], out.tube_bound[k][side][j]
+                    );
+                }
+            }
+        }
+        std::fs::write(path, text).unwrap();
+    }
 }

@@ -73,6 +73,12 @@ pub struct FrenetPoint {
 /// counts as inside (its closest point is the end point itself).
 pub const DOMAIN_TOLERANCE: Real = 1e-9;
 
+/// Early stop [m] of the refinement of obstacle vertices: a circle step
+/// this short leaves an error of the order of its square times the
+/// curvature (the steps converge at least quadratically), far below
+/// rounding, so the steps left would change p only at the rounding level.
+pub(crate) const CONVERGED_STEP: Real = 1e-9;
+
 /// Largest step of one circle-approximation update, in sample spacings
 /// (keeps a far point near the osculating centre from jumping across the baseline).
 const MAX_STEP_SAMPLES: Real = 2.0;
@@ -258,7 +264,7 @@ impl Baseline {
     pub fn project(&self, qx: Real, qy: Real, iterations: u32) -> FrenetPoint {
         let k = self.nearest_sample(qx, qy);
         let mut at = self.local_frame(self.clamp_p(self.sample_p(k)));
-        self.refine_from::<false>(qx, qy, &mut at, iterations)
+        self.refine_from::<false>(qx, qy, &mut at, iterations, 0.0)
     }
 
     /// [`Baseline::project`], also returning the local frame at the result.
@@ -270,7 +276,10 @@ impl Baseline {
     ) -> (FrenetPoint, LocalFrame) {
         let k = self.nearest_sample(qx, qy);
         let mut at = self.local_frame(self.clamp_p(self.sample_p(k)));
-        (self.refine_from::<true>(qx, qy, &mut at, iterations), at)
+        (
+            self.refine_from::<true>(qx, qy, &mut at, iterations, 0.0),
+            at,
+        )
     }
 
     /// Position and first two derivatives at progress p (in the valid domain).
@@ -301,7 +310,7 @@ impl Baseline {
     /// straight line); delta_p = delta_s / |C'(p)|.
     pub fn refine(&self, qx: Real, qy: Real, p_start: Real, iterations: u32) -> FrenetPoint {
         let mut at = self.local_frame(self.clamp_p(p_start));
-        self.refine_from::<false>(qx, qy, &mut at, iterations)
+        self.refine_from::<false>(qx, qy, &mut at, iterations, 0.0)
     }
 
     /// [`Baseline::refine`] from the local frame `at`, already evaluated at
@@ -314,12 +323,17 @@ impl Baseline {
     /// `CHAIN`: whether the caller passes `at` on (else its curvature terms
     /// are not evaluated at the result, NaN, which saves a little).
     #[inline(always)]
+    ///
+    /// `stop` [m]: a circle step no longer than this ends the refinement
+    /// early. 0 stops only at a zero step, after which every further step
+    /// would be zero too (the same bits as running all `iterations`).
     pub(crate) fn refine_from<const CHAIN: bool>(
         &self,
         qx: Real,
         qy: Real,
         at: &mut LocalFrame,
         iterations: u32,
+        stop: Real,
     ) -> FrenetPoint {
         let max_step = MAX_STEP_SAMPLES * self.sample_step;
         let mut p = at.p;
@@ -359,6 +373,9 @@ impl Baseline {
             }
             p = self.clamp_p(p + dp);
             fresh = false;
+            if ds.abs() <= stop {
+                break;
+            }
         }
         if !fresh {
             *at = if CHAIN {
@@ -415,21 +432,23 @@ impl Baseline {
         from: (Real, Real, Real),
         iterations: u32,
     ) -> FrenetPoint {
-        self.project_near_framed(qx, qy, from, iterations).0
+        self.project_near_framed(qx, qy, from, iterations, 0.0).0
     }
 
-    /// [`Baseline::project_near`], also returning the local frame at the result.
+    /// [`Baseline::project_near`], also returning the local frame at the
+    /// result, with the early stop of [`Baseline::refine_from`].
     pub(crate) fn project_near_framed(
         &self,
         qx: Real,
         qy: Real,
         from: (Real, Real, Real),
         iterations: u32,
+        stop: Real,
     ) -> (FrenetPoint, LocalFrame) {
         let (x0, y0, p0) = from;
         let (sx, sy, u) = self.segment_at(p0);
         let (dx, dy) = (slope(sx, u), slope(sy, u));
-        self.project_near_tangent(qx, qy, (x0, y0, p0), (dx, dy), iterations)
+        self.project_near_tangent(qx, qy, (x0, y0, p0), (dx, dy), iterations, stop)
     }
 
     /// [`Baseline::project_near_framed`] from a point (x0, y0) whose result's
@@ -442,9 +461,10 @@ impl Baseline {
         from: (Real, Real),
         frame: &LocalFrame,
         iterations: u32,
+        stop: Real,
     ) -> (FrenetPoint, LocalFrame) {
         let start = (from.0, from.1, frame.p);
-        self.project_near_tangent(qx, qy, start, (frame.dx, frame.dy), iterations)
+        self.project_near_tangent(qx, qy, start, (frame.dx, frame.dy), iterations, stop)
     }
 
     /// The tangent step from (x0, y0) at progress p0 with C'(p0) = (dx, dy),
@@ -456,6 +476,7 @@ impl Baseline {
         from: (Real, Real, Real),
         tangent: (Real, Real),
         iterations: u32,
+        stop: Real,
     ) -> (FrenetPoint, LocalFrame) {
         let (x0, y0, p0) = from;
         let (dx, dy) = tangent;
@@ -466,7 +487,10 @@ impl Baseline {
             p0
         };
         let mut at = self.local_frame(self.clamp_p(guess));
-        (self.refine_from::<true>(qx, qy, &mut at, iterations), at)
+        (
+            self.refine_from::<true>(qx, qy, &mut at, iterations, stop),
+            at,
+        )
     }
 
     /// Spline space to Cartesian: the point at arc length s [m] (clamped to

@@ -285,6 +285,8 @@ pub fn project_hull(
     // The local frame at each vertex's result, where its edge's chain starts.
     let mut frames = [LocalFrame::default(); L2C_MAX_HULL_POINTS];
     let mut from = warm;
+    // Warm-started vertices stop once converged (see `CONVERGED_STEP`).
+    let stop = crate::frenet::CONVERGED_STEP;
     for (i, pt) in pts.iter().enumerate() {
         // Warm only from a point near enough for the tangent step and the
         // circle steps to converge; otherwise the exact sampled argmin.
@@ -297,9 +299,9 @@ pub fn project_hull(
         let previous = if i > 0 { frames.get(i - 1) } else { None };
         let (f, at) = match (near, previous) {
             (Some(w), Some(frame)) => {
-                baseline.project_near_frame(pt[0], pt[1], (w.0, w.1), frame, iterations)
+                baseline.project_near_frame(pt[0], pt[1], (w.0, w.1), frame, iterations, stop)
             }
-            (Some(w), None) => baseline.project_near_framed(pt[0], pt[1], w, iterations),
+            (Some(w), None) => baseline.project_near_framed(pt[0], pt[1], w, iterations, stop),
             (None, _) => baseline.project_framed(pt[0], pt[1], iterations),
         };
         if let Some(slot) = frames.get_mut(i) {
@@ -359,6 +361,7 @@ pub fn project_hull(
                 a[1] + (b[1] - a[1]) * t,
                 &mut at,
                 1,
+                0.0,
             );
             record(f, out);
         }
