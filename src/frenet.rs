@@ -21,6 +21,26 @@ pub const L2C_PROJECTION_CHUNK: usize = 16;
 pub const L2C_MAX_PROJECTION_CHUNKS: usize =
     (L2C_MAX_PROJECTION_SAMPLES + L2C_PROJECTION_CHUNK - 1) / L2C_PROJECTION_CHUNK;
 
+/// The baseline's position and first two derivatives (with respect to p)
+/// at progress p: what one circle step needs (internal).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct LocalFrame {
+    /// Progress p (in the valid domain).
+    pub p: Real,
+    /// C(p), x.
+    pub x: Real,
+    /// C(p), y.
+    pub y: Real,
+    /// C'(p), x.
+    pub dx: Real,
+    /// C'(p), y.
+    pub dy: Real,
+    /// C''(p), x.
+    pub ddx: Real,
+    /// C''(p), y.
+    pub ddy: Real,
+}
+
 /// Where a projected point fell relative to the valid domain.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,6 +72,12 @@ pub struct FrenetPoint {
 /// Distance past an end of the valid domain [m] below which a point still
 /// counts as inside (its closest point is the end point itself).
 pub const DOMAIN_TOLERANCE: Real = 1e-9;
+
+/// Early stop [m] of the refinement of obstacle vertices: a circle step
+/// this short leaves an error of the order of its square times the
+/// curvature (the steps converge at least quadratically), far below
+/// rounding, so the steps left would change p only at the rounding level.
+pub(crate) const CONVERGED_STEP: Real = 1e-9;
 
 /// Largest step of one circle-approximation update, in sample spacings
 /// (keeps a far point near the osculating centre from jumping across the baseline).
@@ -237,7 +263,40 @@ impl Baseline {
     /// argmin. Non-finite queries give p_min with n = NaN; callers validate.
     pub fn project(&self, qx: Real, qy: Real, iterations: u32) -> FrenetPoint {
         let k = self.nearest_sample(qx, qy);
-        self.refine(qx, qy, self.sample_p(k), iterations)
+        let mut at = self.local_frame(self.clamp_p(self.sample_p(k)));
+        self.refine_from::<false>(qx, qy, &mut at, iterations, 0.0)
+    }
+
+    /// [`Baseline::project`], also returning the local frame at the result.
+    pub(crate) fn project_framed(
+        &self,
+        qx: Real,
+        qy: Real,
+        iterations: u32,
+    ) -> (FrenetPoint, LocalFrame) {
+        let k = self.nearest_sample(qx, qy);
+        let mut at = self.local_frame(self.clamp_p(self.sample_p(k)));
+        (
+            self.refine_from::<true>(qx, qy, &mut at, iterations, 0.0),
+            at,
+        )
+    }
+
+    /// Position and first two derivatives at progress p (in the valid domain).
+    #[inline]
+    pub(crate) fn local_frame(&self, p: Real) -> LocalFrame {
+        let (sx, sy, u) = self.segment_at(p);
+        let (x, dx, ddx) = value_slope_curve(sx, u);
+        let (y, dy, ddy) = value_slope_curve(sy, u);
+        LocalFrame {
+            p,
+            x,
+            y,
+            dx,
+            dy,
+            ddx,
+            ddy,
+        }
     }
 
     /// Alg. 1 lines 5-9 from a given starting progress (a warm start): each
@@ -250,13 +309,51 @@ impl Baseline {
     /// delta_s = atan2(kappa a, 1 - kappa b) / kappa away (delta_s = a on a
     /// straight line); delta_p = delta_s / |C'(p)|.
     pub fn refine(&self, qx: Real, qy: Real, p_start: Real, iterations: u32) -> FrenetPoint {
+        let mut at = self.local_frame(self.clamp_p(p_start));
+        self.refine_from::<false>(qx, qy, &mut at, iterations, 0.0)
+    }
+
+    /// [`Baseline::refine`] from the local frame `at`, already evaluated at
+    /// its progress (which must lie in the valid domain); on return `at` is
+    /// the frame at the result's progress. A chain of nearby points (a
+    /// densified hull edge) passes one point's frame on to the next, which
+    /// saves one evaluation per point and gives the same bits as `refine`
+    /// from the previous result's p.
+    ///
+    /// `CHAIN`: whether the caller passes `at` on (else its curvature terms
+    /// are not evaluated at the result, NaN, which saves a little).
+    #[inline(always)]
+    ///
+    /// `stop` [m]: a circle step no longer than this ends the refinement
+    /// early. 0 stops only at a zero step, after which every further step
+    /// would be zero too (the same bits as running all `iterations`).
+    pub(crate) fn refine_from<const CHAIN: bool>(
+        &self,
+        qx: Real,
+        qy: Real,
+        at: &mut LocalFrame,
+        iterations: u32,
+        stop: Real,
+    ) -> FrenetPoint {
         let max_step = MAX_STEP_SAMPLES * self.sample_step;
-        let mut p = self.clamp_p(p_start);
+        let mut p = at.p;
+        // Whether `at` is the frame at p.
+        let mut fresh = true;
         let iterations = iterations.min(crate::config::L2C_MAX_PROJECTION_ITERATIONS);
         for _ in 0..iterations {
-            let (sx, sy, u) = self.segment_at(p);
-            let (x, dx, ddx) = value_slope_curve(sx, u);
-            let (y, dy, ddy) = value_slope_curve(sy, u);
+            if !fresh {
+                *at = self.local_frame(p);
+                fresh = true;
+            }
+            let LocalFrame {
+                x,
+                y,
+                dx,
+                dy,
+                ddx,
+                ddy,
+                ..
+            } = *at;
             let speed2 = dx * dx + dy * dy;
             if !(speed2 > 0.0) {
                 break;
@@ -275,10 +372,28 @@ impl Baseline {
                 dp = -max_step;
             }
             p = self.clamp_p(p + dp);
+            fresh = false;
+            if ds.abs() <= stop {
+                break;
+            }
         }
-        let (sx, sy, u) = self.segment_at(p);
-        let (x, y) = (value(sx, u), value(sy, u));
-        let (dx, dy) = (slope(sx, u), slope(sy, u));
+        if !fresh {
+            *at = if CHAIN {
+                self.local_frame(p)
+            } else {
+                let (sx, sy, u) = self.segment_at(p);
+                LocalFrame {
+                    p,
+                    x: value(sx, u),
+                    y: value(sy, u),
+                    dx: slope(sx, u),
+                    dy: slope(sy, u),
+                    ddx: Real::NAN,
+                    ddy: Real::NAN,
+                }
+            };
+        }
+        let (x, y, dx, dy) = (at.x, at.y, at.dx, at.dy);
         let speed = libm::sqrt(dx * dx + dy * dy);
         let (tx, ty) = if speed > 0.0 {
             (dx / speed, dy / speed)
@@ -317,16 +432,65 @@ impl Baseline {
         from: (Real, Real, Real),
         iterations: u32,
     ) -> FrenetPoint {
+        self.project_near_framed(qx, qy, from, iterations, 0.0).0
+    }
+
+    /// [`Baseline::project_near`], also returning the local frame at the
+    /// result, with the early stop of [`Baseline::refine_from`].
+    pub(crate) fn project_near_framed(
+        &self,
+        qx: Real,
+        qy: Real,
+        from: (Real, Real, Real),
+        iterations: u32,
+        stop: Real,
+    ) -> (FrenetPoint, LocalFrame) {
         let (x0, y0, p0) = from;
         let (sx, sy, u) = self.segment_at(p0);
         let (dx, dy) = (slope(sx, u), slope(sy, u));
+        self.project_near_tangent(qx, qy, (x0, y0, p0), (dx, dy), iterations, stop)
+    }
+
+    /// [`Baseline::project_near_framed`] from a point (x0, y0) whose result's
+    /// local frame is `frame` (its p and tangent, the same bits as
+    /// evaluating them again).
+    pub(crate) fn project_near_frame(
+        &self,
+        qx: Real,
+        qy: Real,
+        from: (Real, Real),
+        frame: &LocalFrame,
+        iterations: u32,
+        stop: Real,
+    ) -> (FrenetPoint, LocalFrame) {
+        let start = (from.0, from.1, frame.p);
+        self.project_near_tangent(qx, qy, start, (frame.dx, frame.dy), iterations, stop)
+    }
+
+    /// The tangent step from (x0, y0) at progress p0 with C'(p0) = (dx, dy),
+    /// then the circle steps.
+    fn project_near_tangent(
+        &self,
+        qx: Real,
+        qy: Real,
+        from: (Real, Real, Real),
+        tangent: (Real, Real),
+        iterations: u32,
+        stop: Real,
+    ) -> (FrenetPoint, LocalFrame) {
+        let (x0, y0, p0) = from;
+        let (dx, dy) = tangent;
         let speed2 = dx * dx + dy * dy;
         let guess = if speed2 > 0.0 {
             p0 + ((qx - x0) * dx + (qy - y0) * dy) / speed2
         } else {
             p0
         };
-        self.refine(qx, qy, guess, iterations)
+        let mut at = self.local_frame(self.clamp_p(guess));
+        (
+            self.refine_from::<true>(qx, qy, &mut at, iterations, stop),
+            at,
+        )
     }
 
     /// Spline space to Cartesian: the point at arc length s [m] (clamped to
