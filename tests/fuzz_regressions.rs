@@ -1,0 +1,42 @@
+//! Regression tests of the fuzz targets in `fuzz/` (cargo-fuzz, libFuzzer).
+//!
+//! Every input replays through the fuzz harness itself (`fuzz/src/harness.rs`,
+//! included below by `#[path]`), so the bytes are mapped to exactly the
+//! inputs the fuzzer built and the same contract is checked: no panic, a
+//! known status, the output untouched on an error, a finite trajectory
+//! within the jerk and steer-rate limits on success, bit-identical replays.
+//!
+//! Crash inputs found by the fuzzer are saved in `fuzz/regressions/` and get
+//! one test each below; the seed tests keep the harness itself compiled and
+//! working from `cargo test`.
+
+#[path = "../fuzz/src/harness.rs"]
+mod harness;
+
+/// Seeds of the fuzz corpus: whole scenes (sketch, obstacles, raster).
+#[test]
+fn plan_seeds_keep_the_contract() {
+    harness::run_plan(include_bytes!("../fuzz/seeds/plan/seed-03"));
+    harness::run_plan(include_bytes!("../fuzz/seeds/plan/seed-07"));
+}
+
+#[test]
+fn fit_baseline_seeds_keep_the_contract() {
+    for seed in [
+        &include_bytes!("../fuzz/seeds/fit_baseline/seed-00")[..],
+        &include_bytes!("../fuzz/seeds/fit_baseline/seed-01")[..],
+        &include_bytes!("../fuzz/seeds/fit_baseline/seed-02")[..],
+        &include_bytes!("../fuzz/seeds/fit_baseline/seed-03")[..],
+    ] {
+        harness::run_fit_baseline(seed);
+    }
+}
+
+/// Edge inputs: empty, all zeros, all 0xFF (specials everywhere).
+#[test]
+fn degenerate_byte_strings_keep_the_contract() {
+    for data in [&[][..], &[0u8; 64][..], &[0xFFu8; 512][..]] {
+        harness::run_plan(data);
+        harness::run_fit_baseline(data);
+    }
+}
