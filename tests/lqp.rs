@@ -10,8 +10,8 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
 };
 use lab2car::lqp::{
-    objective, solve, solve_lq, LqpProblem, LqpSettings, LqpStatus, LqpWorkspace, LQP_N, LQP_NC,
-    LQP_NU, LQP_NX,
+    objective, penalised_objective, solve, solve_lq, LqpProblem, LqpSettings, LqpStatus,
+    LqpWorkspace, RowCost, LQP_N, LQP_NC, LQP_NU, LQP_NX,
 };
 
 const N: usize = LQP_N;
@@ -471,6 +471,396 @@ pub fn clarabel_solve_data(d: &ClarabelData) -> (Vec<f64>, SolverStatus, u32) {
     )
 }
 
+/// A QP over stacked variables v = (x_0..x_N, u_0..u_{N-1}, slacks) in
+/// OSQP's form: min 1/2 v'P v + q'v s.t. l <= A v <= u (rows sparse,
+/// equality rows l = u, infinite bounds allowed).
+pub struct Stacked {
+    /// Number of variables (NV plus the slacks).
+    pub nv: usize,
+    /// Upper triangle of P as (row, col, value).
+    pub p: Vec<(usize, usize, f64)>,
+    pub q: Vec<f64>,
+    pub rows: Vec<SparseRow>,
+}
+
+/// A sparse row (column, value) with its bounds (lo, hi).
+pub type SparseRow = (Vec<(usize, f64)>, f64, f64);
+
+/// The stacked form of `p`: the dynamics as equality rows, every hard row
+/// as it is, and for every penalised row explicit slacks: t >= 0,
+/// t >= v - hi, t >= lo - v with cost weight_l1 t for a finite weight_l1,
+/// and s >= 0, s >= v - soft_hi, s >= soft_lo - v with cost weight_l2/2 s^2
+/// for the quadratic part. Its optimal value is the penalised objective.
+pub fn stacked(p: &LqpProblem) -> Stacked {
+    let (h, g) = dense_cost(p);
+    let mut out = Stacked {
+        nv: NV,
+        p: vec![],
+        q: g,
+        rows: vec![],
+    };
+    for i in 0..NV {
+        for j in i..NV {
+            if h[i][j] != 0.0 {
+                out.p.push((i, j, h[i][j]));
+            }
+        }
+    }
+    let (e, rhs) = dense_dynamics(p);
+    for (row, r) in e.iter().zip(&rhs) {
+        let sparse = row
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| **v != 0.0)
+            .map(|(j, v)| (j, *v))
+            .collect();
+        out.rows.push((sparse, *r, *r));
+    }
+    let inf = f64::INFINITY;
+    for k in 0..=N {
+        let st = &p.stages[k];
+        for i in 0..st.rows as usize {
+            let mut row = vec![];
+            for j in 0..NX {
+                if st.row_x[i][j] != 0.0 {
+                    row.push((xi(k, j), st.row_x[i][j]));
+                }
+            }
+            if k < N {
+                for a in 0..NU {
+                    if st.row_u[i][a] != 0.0 {
+                        row.push((ui(k, a), st.row_u[i][a]));
+                    }
+                }
+            }
+            let (lo, hi, sl, sh, w1, w2) = (
+                st.lo[i],
+                st.hi[i],
+                st.soft_lo[i],
+                st.soft_hi[i],
+                st.weight_l1[i],
+                st.weight_l2[i],
+            );
+            let boxed = lo > -inf || hi < inf;
+            if w1 == inf {
+                if boxed {
+                    out.rows.push((row.clone(), lo, hi));
+                }
+            } else if w1 > 0.0 && boxed {
+                let t = out.nv;
+                out.nv += 1;
+                out.q.push(w1);
+                out.rows.push((vec![(t, 1.0)], 0.0, inf));
+                let mut r = row.clone();
+                r.push((t, -1.0));
+                if hi < inf {
+                    out.rows.push((r.clone(), -inf, hi));
+                }
+                let mut r = row.clone();
+                r.push((t, 1.0));
+                if lo > -inf {
+                    out.rows.push((r, lo, inf));
+                }
+            }
+            if w2 > 0.0 && (sl > -inf || sh < inf) {
+                let sv = out.nv;
+                out.nv += 1;
+                out.q.push(0.0);
+                out.p.push((sv, sv, w2));
+                out.rows.push((vec![(sv, 1.0)], 0.0, inf));
+                let mut r = row.clone();
+                r.push((sv, -1.0));
+                if sh < inf {
+                    out.rows.push((r, -inf, sh));
+                }
+                let mut r = row;
+                r.push((sv, 1.0));
+                if sl > -inf {
+                    out.rows.push((r, sl, inf));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Clarabel data of a [`Stacked`] QP: equality rows in a ZeroConeT, every
+/// finite side of the others as b - A v >= 0.
+pub fn clarabel_stacked(q: &Stacked) -> ClarabelData {
+    let (mut ai, mut aj, mut av, mut b) = (vec![], vec![], vec![], vec![]);
+    let mut push = |row: &[(usize, f64)], sign: f64, rhs: f64, b: &mut Vec<f64>| {
+        let r = b.len();
+        for &(j, v) in row {
+            ai.push(r);
+            aj.push(j);
+            av.push(sign * v);
+        }
+        b.push(sign * rhs);
+    };
+    for (row, lo, hi) in &q.rows {
+        if lo == hi {
+            push(row, 1.0, *hi, &mut b);
+        }
+    }
+    let neq = b.len();
+    for (row, lo, hi) in &q.rows {
+        if lo == hi {
+            continue;
+        }
+        if hi.is_finite() {
+            push(row, 1.0, *hi, &mut b);
+        }
+        if lo.is_finite() {
+            push(row, -1.0, *lo, &mut b);
+        }
+    }
+    let nin = b.len() - neq;
+    let mut cones = vec![ZeroConeT(neq)];
+    if nin > 0 {
+        cones.push(NonnegativeConeT(nin));
+    }
+    let (pi, pj, pv) = (
+        q.p.iter().map(|t| t.0).collect(),
+        q.p.iter().map(|t| t.1).collect(),
+        q.p.iter().map(|t| t.2).collect(),
+    );
+    ClarabelData {
+        p: CscMatrix::new_from_triplets(q.nv, q.nv, pi, pj, pv),
+        q: q.q.clone(),
+        a: CscMatrix::new_from_triplets(b.len(), q.nv, ai, aj, av),
+        b,
+        cones,
+    }
+}
+
+/// Jacobian of the Frenet kinematic bicycle (DESIGN.md) at (n, omega, v,
+/// beta) with curvature kappa and wheelbase l, state [s, n, omega, v, a,
+/// beta]: (J_x, J_u).
+fn bicycle_jacobian(
+    n: f64,
+    om: f64,
+    v: f64,
+    be: f64,
+    kappa: f64,
+    l: f64,
+) -> ([[f64; NX]; NX], [[f64; NU]; NX]) {
+    let den = 1.0 - kappa * n;
+    let (c, s) = (om.cos(), om.sin());
+    let mut j = [[0.0; NX]; NX];
+    // ds/dt = v cos(om) / den.
+    j[0][1] = v * c * kappa / (den * den);
+    j[0][2] = -v * s / den;
+    j[0][3] = c / den;
+    // dn/dt = v sin(om).
+    j[1][2] = v * c;
+    j[1][3] = s;
+    // domega/dt = v tan(beta) / l - kappa ds/dt.
+    j[2][1] = -kappa * j[0][1];
+    j[2][2] = -kappa * j[0][2];
+    j[2][3] = be.tan() / l - kappa * j[0][3];
+    j[2][5] = v / (l * be.cos() * be.cos());
+    // dv/dt = a.
+    j[3][4] = 1.0;
+    let mut b = [[0.0; NU]; NX];
+    b[4][0] = 1.0;
+    b[5][1] = 1.0;
+    (j, b)
+}
+
+/// How the rows of [`mpc_problem`] are penalised.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Rows {
+    /// Every row hard, bounds feasible (the tube contains the start with a
+    /// margin): the problem OSQP and clarabel can take as it is.
+    Hard,
+    /// The MPC's mix: actuator boxes hard; speed row with an L1 lower bound
+    /// and a quadratic speed limit; L1 stop row; hard tube rows as L1 rows
+    /// (sometimes narrower than the car, or excluding the start); soft tube
+    /// rows quadratic.
+    Penalised,
+}
+
+/// A random SQP subproblem of the MPC (N = 40, dt = 0.2, deviations from a
+/// nominal trajectory): the bicycle linearised at a random nominal state
+/// (Euler), tracking costs with a lateral and speed reference, jerk and
+/// steer-rate costs, and up to 21 rows per stage: jerk, steer rate,
+/// acceleration and steering boxes (hard), a speed row, a stop row on s,
+/// three rows on combinations of omega and beta (lateral comfort, quadratic
+/// when penalised), and 12 tube rows n + d omega for 6 body offsets d
+/// (left and right).
+pub fn mpc_problem(rng: &mut Lcg, rows: Rows) -> Box<LqpProblem> {
+    let mut p = Box::new(LqpProblem::zeroed());
+    let dt = 0.2;
+    let wheelbase = 2.85;
+    let v_nom = rng.range(3.0, 15.0);
+    let kappa = rng.range(-0.05, 0.05);
+    let om_nom = rng.range(-0.1, 0.1);
+    let be_nom = rng.range(-0.05, 0.05);
+    let n_nom = rng.range(-0.5, 0.5);
+    let penal = rows == Rows::Penalised;
+    p.x0 = [
+        0.0,
+        rng.range(-0.5, 0.5),
+        rng.range(-0.05, 0.05),
+        rng.range(-1.0, 1.0),
+        rng.range(-0.5, 0.5),
+        rng.range(-0.03, 0.03),
+    ];
+    let qw = [
+        rng.range(0.0, 0.05),
+        rng.range(0.5, 2.0),
+        rng.range(0.1, 1.0),
+        rng.range(0.2, 1.0),
+        rng.range(0.0, 0.2),
+        rng.range(0.0, 0.5),
+    ];
+    let rw = [rng.range(0.05, 0.2), rng.range(0.5, 2.0)];
+    let n_amp = rng.range(0.0, 2.0);
+    let n_phase = rng.range(0.0, 6.0);
+    let v_ref = rng.range(-2.0, 2.0);
+    // Tube: base width and an obstacle bump from one side over a window.
+    let (half, bump) = if penal {
+        (rng.range(1.8, 3.0), rng.range(0.0, 3.5))
+    } else {
+        (rng.range(2.5, 3.0), rng.range(0.0, 1.0))
+    };
+    let (w0, w1) = {
+        let a = rng.int(2, N - 5);
+        (a, rng.int(a + 2, N))
+    };
+    let bump_left = rng.chance(0.5);
+    let car_half = 0.95;
+    let l1_tube = rng.range(10.0, 1000.0);
+    let l2_tube = rng.range(0.5, 50.0);
+    let start_outside = penal && rng.chance(0.3);
+    let stop_at = if rng.chance(0.5) {
+        rng.range(10.0, 120.0)
+    } else {
+        f64::INFINITY
+    };
+    for k in 0..=N {
+        let st = &mut p.stages[k];
+        let ka = kappa + 0.01 * (0.3 * k as f64).sin();
+        let (j, bu) = bicycle_jacobian(n_nom, om_nom, v_nom, be_nom, ka, wheelbase);
+        for i in 0..NX {
+            for t in 0..NX {
+                st.a[i][t] = if i == t { 1.0 } else { 0.0 } + dt * j[i][t];
+            }
+            for a in 0..NU {
+                st.b[i][a] = dt * bu[i][a];
+            }
+            st.c[i] = dt * rng.range(-0.02, 0.02);
+        }
+        let terminal = if k == N { 5.0 } else { 1.0 };
+        let mut xref = [0.0; NX];
+        xref[1] = n_amp * (0.15 * k as f64 + n_phase).sin();
+        xref[3] = v_ref;
+        for i in 0..NX {
+            st.q[i][i] = terminal * qw[i];
+            st.q_lin[i] = -terminal * qw[i] * xref[i];
+        }
+        st.r = [[rw[0], 0.0], [0.0, rw[1]]];
+        let mut row = 0;
+        let mut add = |st: &mut lab2car::lqp::LqpStage, cx: [f64; NX], du: [f64; NU], lo, hi| {
+            st.row_x[row] = cx;
+            st.row_u[row] = du;
+            st.lo[row] = lo;
+            st.hi[row] = hi;
+            row += 1;
+            row - 1
+        };
+        let e = |i: usize| {
+            let mut v = [0.0; NX];
+            v[i] = 1.0;
+            v
+        };
+        if k < N {
+            add(st, [0.0; NX], [1.0, 0.0], -2.0, 2.0);
+            add(st, [0.0; NX], [0.0, 1.0], -0.3, 0.3);
+        }
+        add(st, e(4), [0.0; NU], -3.0, 2.0);
+        add(st, e(5), [0.0; NU], -0.5 - be_nom, 0.5 - be_nom);
+        // Speed: v_nom + dv >= 0; when penalised L1 there, quadratic above
+        // the limit.
+        let i = add(st, e(3), [0.0; NU], -v_nom, f64::INFINITY);
+        if penal {
+            st.weight_l1[i] = 100.0;
+            st.soft_hi[i] = rng.range(-1.0, 2.0);
+            st.weight_l2[i] = 10.0;
+        }
+        // Stop row: s <= stop - nominal progress.
+        let s_nom = v_nom * dt * k as f64;
+        let i = add(st, e(0), [0.0; NU], f64::NEG_INFINITY, stop_at - s_nom);
+        if penal {
+            st.weight_l1[i] = 50.0;
+        } else if stop_at < v_nom * dt * N as f64 {
+            // Hard: only a stop beyond the nominal end (always reachable).
+            st.hi[i] = f64::INFINITY;
+        }
+        // Lateral comfort rows on omega and beta.
+        for (cx, lim) in [
+            ([0.0, 0.0, 1.0, 0.0, 0.0, 0.0], 0.3),
+            ([0.0, 0.0, 0.0, 0.0, 0.0, v_nom / wheelbase], 0.6),
+            ([0.0, 0.0, 1.0, 0.0, 0.0, 0.5], 0.4),
+        ] {
+            let i = add(st, cx, [0.0; NU], -lim, lim);
+            if penal && rng.chance(0.5) {
+                st.lo[i] = f64::NEG_INFINITY;
+                st.hi[i] = f64::INFINITY;
+                st.soft_lo[i] = -0.5 * lim;
+                st.soft_hi[i] = 0.5 * lim;
+                st.weight_l2[i] = rng.range(1.0, 100.0);
+            }
+        }
+        // Tube rows n + d omega (d from rear to front bumper), deviations.
+        let mut left = half - n_nom;
+        let mut right = -half - n_nom;
+        if k >= w0 && k <= w1 {
+            if bump_left {
+                left -= bump;
+            } else {
+                right += bump;
+            }
+        }
+        if start_outside && k <= 2 {
+            if p.x0[1] > 0.0 {
+                left = p.x0[1] - 0.5 + car_half;
+            } else {
+                right = p.x0[1] + 0.5 - car_half;
+            }
+        }
+        for d in [-1.0, 0.0, 1.0, 2.0, 3.0, 3.9] {
+            let cx = [0.0, 1.0, d, 0.0, 0.0, 0.0];
+            let a = add(st, cx, [0.0; NU], f64::NEG_INFINITY, left - car_half);
+            let b = add(st, cx, [0.0; NU], right + car_half, f64::INFINITY);
+            if penal {
+                for i in [a, b] {
+                    st.weight_l1[i] = l1_tube;
+                    // Soft tube: 0.3 m inside the hard one.
+                    st.soft_lo[i] = right + car_half + 0.3;
+                    st.soft_hi[i] = left - car_half - 0.3;
+                    st.weight_l2[i] = if st.soft_lo[i] <= st.soft_hi[i] {
+                        l2_tube
+                    } else {
+                        st.soft_lo[i] = f64::NEG_INFINITY;
+                        st.soft_hi[i] = f64::INFINITY;
+                        0.0
+                    };
+                }
+            }
+        }
+        st.rows = row as u32;
+    }
+    p
+}
+
+/// The penalised objective and the largest penalised-row slack of a
+/// stacked solution.
+pub fn penalised_reference(p: &LqpProblem, v: &[f64]) -> f64 {
+    let (x, u) = unstack(&v[..NV]);
+    penalised_objective(p, &x, &u)
+}
+
 /// Settings of the accuracy tests: eps 1e-5 and polish.
 pub fn tight_settings() -> LqpSettings {
     LqpSettings {
@@ -544,6 +934,8 @@ fn admm_matches_clarabel_on_random_problems() {
         let f_ref = objective(&p, &xc, &uc);
         let f = objective(&p, &ws.x, &ws.u);
         assert_eq!(f, info.objective);
+        assert_eq!(f, penalised_objective(&p, &ws.x, &ws.u));
+        assert_eq!((info.penalty, info.max_slack), (0.0, 0.0));
         let rel = (f - f_ref).abs() / f_ref.abs().max(1.0);
         let viol = violation(&p, &ours);
         worst_obj = worst_obj.max(rel);
@@ -695,6 +1087,18 @@ fn invalid_inputs_give_statuses() {
     let mut p = base.clone();
     p.stages[3].hi[1] = f64::NAN;
     check(&p, &s, LqpStatus::InvalidInput, &mut ws);
+    for edit in 0..5 {
+        let mut p = base.clone();
+        let st = &mut p.stages[4];
+        match edit {
+            0 => (st.soft_lo[1], st.soft_hi[1]) = (1.0, 0.0),
+            1 => st.weight_l1[2] = -1.0,
+            2 => st.weight_l2[0] = f64::NAN,
+            3 => st.weight_l2[0] = 1e13,
+            _ => st.soft_lo[3] = f64::INFINITY,
+        }
+        check(&p, &s, LqpStatus::InvalidInput, &mut ws);
+    }
     let mut p = base.clone();
     p.stages[N].rows = LQP_NC as u32 + 1;
     check(&p, &s, LqpStatus::InvalidInput, &mut ws);
@@ -769,12 +1173,16 @@ mod robustness {
         #[test]
         fn arbitrary_values_never_panic(
             seed in 0u64..1000,
-            edits in proptest::collection::vec((0usize..=N, 0usize..12, 0usize..16, 0usize..16, value()), 1..6),
+            edits in proptest::collection::vec((0usize..=N, 0usize..16, 0usize..LQP_NC, 0usize..16, value()), 1..6),
             rows in 0u32..20,
             warm in any::<bool>(),
         ) {
             let mut rng = Lcg(seed);
-            let mut p = random_problem(&mut rng, 4);
+            let mut p = if seed % 2 == 0 {
+                random_problem(&mut rng, 4)
+            } else {
+                mpc_problem(&mut rng, Rows::Penalised)
+            };
             p.stages[seed as usize % (N + 1)].rows = rows;
             for (k, field, i, j, v) in edits {
                 let st = &mut p.stages[k];
@@ -791,7 +1199,11 @@ mod robustness {
                     8 => st.row_x[i][j6] = v,
                     9 => st.row_u[i][j2] = v,
                     10 => st.lo[i] = v,
-                    _ => st.hi[i] = v,
+                    11 => st.hi[i] = v,
+                    12 => st.soft_lo[i] = v,
+                    13 => st.soft_hi[i] = v,
+                    14 => st.weight_l1[i] = v.abs(),
+                    _ => st.weight_l2[i] = v,
                 }
             }
             let s = LqpSettings { max_iterations: 300, ..LqpSettings::defaults() };
@@ -803,4 +1215,333 @@ mod robustness {
             let _ = solve_lq(&p, &mut ws);
         }
     }
+}
+
+/// Settings of the penalised accuracy tests: eps 1e-7 and polish.
+pub fn tighter_settings() -> LqpSettings {
+    LqpSettings {
+        eps_abs: 1e-7,
+        eps_rel: 1e-7,
+        max_iterations: 40000,
+        ..LqpSettings::defaults()
+    }
+}
+
+#[test]
+fn penalised_rows_match_clarabel_with_explicit_slacks() {
+    let mut rng = Lcg(0x5_1ac);
+    let mut ws = Box::new(LqpWorkspace::new());
+    let s = tighter_settings();
+    let cases = 200;
+    let (mut worst_obj, mut worst_x, mut worst_viol) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut with_slack, mut polished, mut iters, mut max_iters) = (0, 0, 0u64, 0);
+    let mut failed = 0;
+    for case in 0..cases {
+        let p = mpc_problem(&mut rng, Rows::Penalised);
+        let q = stacked(&p);
+        let (xr, st, _) = clarabel_solve_data(&clarabel_stacked(&q));
+        assert_eq!(st, SolverStatus::Solved, "clarabel failed on case {case}");
+        let f_ref = penalised_reference(&p, &xr);
+        let info = solve(&p, &s, &mut ws, false);
+        assert_eq!(info.objective, penalised_objective(&p, &ws.x, &ws.u));
+        if info.status != LqpStatus::Solved {
+            // ADMM stalls on a few degenerate instances (several of the 6
+            // nearly collinear tube rows of a stage on a kink at once, where
+            // the polish's equality system is inconsistent): the best
+            // iterate at the cap must still be close.
+            assert_eq!(
+                info.status,
+                LqpStatus::MaxIterations,
+                "case {case}: {info:?}"
+            );
+            let rel = (info.objective - f_ref).abs() / f_ref.abs().max(1.0);
+            println!(
+                "case {case}: not converged at the cap: objective rel error {rel:.1e}, \
+                 residuals {:.1e} {:.1e}",
+                info.primal_residual, info.dual_residual
+            );
+            assert!(rel <= 1e-4, "case {case}: {info:?} vs {f_ref}");
+            failed += 1;
+            continue;
+        }
+        let ours = stack(&ws);
+        let rel = (info.objective - f_ref).abs() / f_ref.abs().max(1.0);
+        let scale = xr[..NV].iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        let dx = ours
+            .iter()
+            .zip(&xr[..NV])
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+            / scale;
+        // Hard rows (weight_l1 = inf) only.
+        let mut viol: f64 = 0.0;
+        for k in 0..=N {
+            let st = &p.stages[k];
+            for i in 0..st.rows as usize {
+                if st.weight_l1[i] != f64::INFINITY {
+                    continue;
+                }
+                let mut v: f64 = (0..NX).map(|j| st.row_x[i][j] * ws.x[k][j]).sum();
+                if k < N {
+                    v += (0..NU).map(|a| st.row_u[i][a] * ws.u[k][a]).sum::<f64>();
+                }
+                viol = viol.max(v - st.hi[i]).max(st.lo[i] - v);
+            }
+        }
+        worst_obj = worst_obj.max(rel);
+        worst_x = worst_x.max(dx);
+        worst_viol = worst_viol.max(viol);
+        with_slack += (info.max_slack > 1e-6) as usize;
+        polished += info.polished as usize;
+        iters += info.iterations as u64;
+        max_iters = max_iters.max(info.iterations);
+        assert!(
+            rel <= 1e-6,
+            "case {case}: objective {} vs {f_ref}",
+            info.objective
+        );
+        assert!(dx <= 1e-4, "case {case}: solution distance {dx}");
+        assert!(viol <= 1e-6, "case {case}: hard violation {viol}");
+    }
+    println!(
+        "{cases} penalised MPC problems: worst objective rel error {worst_obj:.2e}, worst solution \
+         distance {worst_x:.2e}, worst hard violation {worst_viol:.2e}, with slack > 0 {with_slack} \
+         ({:.0} %), polished {polished}, mean iterations {:.1}, max {max_iters}, not converged \
+         {failed}",
+        100.0 * with_slack as f64 / cases as f64,
+        iters as f64 / cases as f64
+    );
+    assert!(with_slack * 10 >= cases * 3);
+    assert!(failed * 50 <= cases, "{failed} not converged");
+}
+
+#[test]
+fn hard_mpc_problems_match_clarabel() {
+    let mut rng = Lcg(0x4a7d);
+    let mut ws = Box::new(LqpWorkspace::new());
+    let s = tighter_settings();
+    let mut worst: f64 = 0.0;
+    for case in 0..20 {
+        let p = mpc_problem(&mut rng, Rows::Hard);
+        let (xr, st, _) = clarabel_solve_data(&clarabel_stacked(&stacked(&p)));
+        assert_eq!(st, SolverStatus::Solved, "clarabel failed on case {case}");
+        let f_ref = penalised_reference(&p, &xr);
+        let info = solve(&p, &s, &mut ws, false);
+        assert_eq!(info.status, LqpStatus::Solved, "case {case}: {info:?}");
+        assert_eq!((info.penalty, info.max_slack), (0.0, 0.0));
+        let rel = (info.objective - f_ref).abs() / f_ref.abs().max(1.0);
+        worst = worst.max(rel);
+        assert!(rel <= 1e-6, "case {case}: {} vs {f_ref}", info.objective);
+    }
+    println!("hard MPC problems: worst objective rel error {worst:.2e}");
+}
+
+/// min sum_k 1/2 |u_k|^2 with x = 0 (A = I, B = 0, c = 0, Q = 0) and two
+/// rows on u_5[0] at stage 5.
+fn tiny_two_row_problem(rows: [(f64, f64); 2]) -> Box<LqpProblem> {
+    let mut p = Box::new(LqpProblem::zeroed());
+    for st in p.stages.iter_mut() {
+        st.r = [[1.0, 0.0], [0.0, 1.0]];
+        for i in 0..NX {
+            st.a[i][i] = 1.0;
+        }
+    }
+    let st = &mut p.stages[5];
+    st.rows = 2;
+    for (i, (lo, hi)) in rows.into_iter().enumerate() {
+        st.row_u[i] = [1.0, 0.0];
+        st.lo[i] = lo;
+        st.hi[i] = hi;
+    }
+    p
+}
+
+#[test]
+fn exact_penalty_makes_an_infeasible_problem_solvable() {
+    let s = LqpSettings {
+        eps_abs: 1e-8,
+        eps_rel: 1e-8,
+        ..LqpSettings::defaults()
+    };
+    let mut ws = Box::new(LqpWorkspace::new());
+    // u in [1, 2] and u in [-2, -1]: infeasible when hard.
+    let mut p = tiny_two_row_problem([(1.0, 2.0), (-2.0, -1.0)]);
+    let info = solve(&p, &s, &mut ws, false);
+    assert_eq!(info.status, LqpStatus::PrimalInfeasible, "{info:?}");
+    // Weights 3 and 1: min u^2/2 + 3 dist(u, [1, 2]) + dist(u, [-2, -1]).
+    // On (-1, 1) the derivative is u - 3 + 1 < 0, at u = 1 the
+    // subdifferential [1 - 3 + 1, 1 + 1] contains 0: u = 1, slack 2
+    // (second row), objective 1/2 + 2.
+    p.stages[5].weight_l1[0] = 3.0;
+    p.stages[5].weight_l1[1] = 1.0;
+    let info = solve(&p, &s, &mut ws, false);
+    assert_eq!(info.status, LqpStatus::Solved, "{info:?}");
+    println!("L1 case: {info:?}, u = {:?}", ws.u[5]);
+    assert!((ws.u[5][0] - 1.0).abs() < 1e-9, "u = {:?}", ws.u[5]);
+    assert!((info.max_slack - 2.0).abs() < 1e-9, "{info:?}");
+    assert!((info.objective - 2.5).abs() < 1e-9, "{info:?}");
+    assert!((info.penalty - 2.0).abs() < 1e-9, "{info:?}");
+    // Only the first row hard: u = 1 is still the minimiser; the
+    // multiplier of the hard row (u >= 1) is u - 1 + ... = -(1 + 1) + 0:
+    // grad u + y_hard + y_l1 = 1 + y_hard + 1 = 0.
+    p.stages[5].weight_l1[0] = f64::INFINITY;
+    let info = solve(&p, &s, &mut ws, false);
+    assert_eq!(info.status, LqpStatus::Solved, "{info:?}");
+    assert!((ws.u[5][0] - 1.0).abs() < 1e-9);
+    assert!((info.max_slack - 2.0).abs() < 1e-9);
+    assert!((ws.y[5][0] + 2.0).abs() < 1e-6, "y = {:?}", &ws.y[5][..2]);
+    assert!((ws.y[5][1] - 1.0).abs() < 1e-6, "y = {:?}", &ws.y[5][..2]);
+    // First row L1 (3), second quadratic only (4/2 dist(u, [-2, -1])^2):
+    // on (-1, 1) u - 3 + 4 (u + 1) = 0 gives u = -0.2, slack 1.2,
+    // objective 0.02 + 3.6 + 2 * 0.64.
+    p.stages[5].weight_l1[0] = 3.0;
+    let st = &mut p.stages[5];
+    (st.soft_lo[1], st.soft_hi[1]) = (st.lo[1], st.hi[1]);
+    (st.lo[1], st.hi[1]) = (f64::NEG_INFINITY, f64::INFINITY);
+    st.weight_l2[1] = 4.0;
+    let info = solve(&p, &s, &mut ws, false);
+    assert_eq!(info.status, LqpStatus::Solved, "{info:?}");
+    assert!((ws.u[5][0] + 0.2).abs() < 1e-9, "u = {:?}", ws.u[5]);
+    assert!((info.max_slack - 1.2).abs() < 1e-9, "{info:?}");
+    assert!((info.objective - 4.9).abs() < 1e-9, "{info:?}");
+}
+
+/// psi(z) + rho/2 (z - p)^2, +inf outside a hard box.
+fn prox_cost(c: &RowCost, p: f64, rho: f64, z: f64) -> f64 {
+    if c.is_hard() && (z < c.lo || z > c.hi) {
+        return f64::INFINITY;
+    }
+    c.penalty(z) + 0.5 * rho * (z - p) * (z - p)
+}
+
+/// Brute-force minimiser: dense grid, then golden section around the best
+/// grid point.
+fn brute_prox(c: &RowCost, p: f64, rho: f64) -> f64 {
+    let pts: Vec<f64> = [c.lo, c.hi, c.soft_lo, c.soft_hi, p]
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .collect();
+    let lo = pts.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = pts.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let span = (hi - lo).max(1.0);
+    let (a0, b0) = (lo - span, hi + span);
+    let m = 20000;
+    let h = (b0 - a0) / m as f64;
+    let mut best = (f64::INFINITY, a0);
+    for i in 0..=m {
+        let z = a0 + h * i as f64;
+        let f = prox_cost(c, p, rho, z);
+        if f < best.0 {
+            best = (f, z);
+        }
+    }
+    let (mut a, mut b) = (best.1 - h, best.1 + h);
+    if c.is_hard() {
+        a = a.max(c.lo);
+        b = b.min(c.hi);
+    }
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    for _ in 0..200 {
+        let (x1, x2) = (b - g * (b - a), a + g * (b - a));
+        if prox_cost(c, p, rho, x1) <= prox_cost(c, p, rho, x2) {
+            b = x2;
+        } else {
+            a = x1;
+        }
+    }
+    0.5 * (a + b)
+}
+
+#[test]
+fn prox_matches_brute_force() {
+    let mut rng = Lcg(0x9_05);
+    let mut worst: f64 = 0.0;
+    let inf = f64::INFINITY;
+    for case in 0..3000 {
+        let bound = |rng: &mut Lcg| {
+            let a = rng.range(-3.0, 3.0);
+            let b = if rng.chance(0.1) {
+                a
+            } else {
+                rng.range(-3.0, 3.0)
+            };
+            let (mut lo, mut hi) = (a.min(b), a.max(b));
+            if rng.chance(0.2) {
+                lo = -inf;
+            }
+            if rng.chance(0.2) {
+                hi = inf;
+            }
+            (lo, hi)
+        };
+        let (lo, hi) = bound(&mut rng);
+        let (mut soft_lo, mut soft_hi) = bound(&mut rng);
+        if rng.chance(0.1) {
+            // Shared breakpoints.
+            soft_lo = lo;
+            soft_hi = if hi.is_finite() {
+                hi
+            } else {
+                soft_hi.max(soft_lo)
+            };
+        }
+        let weight_l1 = match rng.int(0, 3) {
+            0 => inf,
+            1 => 0.0,
+            _ => 10f64.powf(rng.range(-2.0, 2.0)),
+        };
+        let weight_l2 = if rng.chance(0.3) {
+            0.0
+        } else {
+            10f64.powf(rng.range(-2.0, 2.0))
+        };
+        let c = RowCost {
+            lo,
+            hi,
+            soft_lo,
+            soft_hi,
+            weight_l1,
+            weight_l2,
+        };
+        assert!(c.is_valid(), "{c:?}");
+        let rho = 10f64.powf(rng.range(-3.0, 3.0));
+        let p = rng.range(-8.0, 8.0);
+        let z = c.prox(p, rho);
+        let zb = brute_prox(&c, p, rho);
+        let (fz, fb) = (prox_cost(&c, p, rho, z), prox_cost(&c, p, rho, zb));
+        let scale = 1.0 + fb.abs();
+        assert!(
+            fz <= fb + 1e-10 * scale,
+            "case {case}: {c:?} p {p} rho {rho}: {z} ({fz}) vs {zb} ({fb})"
+        );
+        // Strong convexity: F(z) - F(z*) >= rho/2 (z - z*)^2.
+        worst = worst.max((z - zb).abs());
+        assert!(
+            (z - zb).abs() <= 1e-5,
+            "case {case}: {c:?} p {p} rho {rho}: {z} vs {zb}"
+        );
+    }
+    println!("prox vs brute force: worst |z - z_brute| {worst:.2e}");
+}
+
+#[test]
+fn warm_start_on_penalised_problems() {
+    let mut rng = Lcg(0x3a4);
+    let mut ws = Box::new(LqpWorkspace::new());
+    let s = tight_settings();
+    let mut worst = 0;
+    for _ in 0..10 {
+        let p = mpc_problem(&mut rng, Rows::Penalised);
+        let cold = solve(&p, &s, &mut ws, false);
+        assert_eq!(cold.status, LqpStatus::Solved);
+        let warm = solve(&p, &s, &mut ws, true);
+        assert_eq!(warm.status, LqpStatus::Solved);
+        assert!((warm.objective - cold.objective).abs() <= 1e-4 * cold.objective.abs().max(1.0));
+        println!(
+            "cold {} iterations (polished {}), warm {} (polished {})",
+            cold.iterations, cold.polished, warm.iterations, warm.polished
+        );
+        worst = worst.max(warm.iterations);
+    }
+    println!("penalised warm start from the solution: at most {worst} iterations");
+    assert!(worst <= 50);
 }

@@ -2,9 +2,9 @@
 //!
 //! # Iteration
 //!
-//! Per row i of stage k a penalty rho_i: 0 for a row with both bounds
-//! infinite (no constraint), `LQP_RHO_EQ_FACTOR` rho for lo = hi, rho
-//! otherwise. With (x, u) the current iterate (always satisfying the
+//! Per row i of stage k a penalty rho_i: 0 for a row whose cost psi is
+//! zero (no constraint), `LQP_RHO_EQ_FACTOR` rho for a hard row with
+//! lo = hi, rho otherwise. With (x, u) the current iterate (always satisfying the
 //! dynamics), one iteration is (Stellato et al. 2020, Alg. 1):
 //!
 //! 1. (x~, u~) = argmin f + sigma/2 |(x, u) - (x, u)^j|^2 +
@@ -12,8 +12,12 @@
 //!    dynamics: the Riccati problem of [`super::riccati`] with linear terms
 //!    gx = q - sigma x^j + C'(y - rho z), gu = r - sigma u^j + D'(y - rho z)
 //!    (the factorisation is reused until rho changes); z~ = C x~ + D u~.
-//! 2. v = alpha z~ + (1 - alpha) z^j, z^{j+1} = Pi(v + y/rho) (projection onto lo..hi),
-//!    y^{j+1} = y^j + rho (v - z^{j+1}), (x, u)^{j+1} = alpha (x~, u~) +
+//! 2. v = alpha z~ + (1 - alpha) z^j, z^{j+1} = prox(v + y/rho) =
+//!    argmin_z psi(z) + rho/2 (z - v - y/rho)^2 (the projection onto lo..hi
+//!    for a plain hard row; in general the closed form of [`super::penalty`]),
+//!    y^{j+1} = y^j + rho (v - z^{j+1}) (so y^{j+1} is in the
+//!    subdifferential of psi at z^{j+1}, |y| <= `weight_l1` on an L1 row
+//!    without quadratic part), (x, u)^{j+1} = alpha (x~, u~) +
 //!    (1 - alpha) (x, u)^j (an affine combination of dynamics-feasible
 //!    trajectories stays feasible).
 //!
@@ -28,9 +32,19 @@
 //! max |g^f + g^y|, scale max(|g^f|, |g^y|). Solved when r_p <= eps_abs +
 //! eps_rel scale_p and r_d <= eps_abs + eps_rel scale_d.
 //!
+//! Schedule (OSQP's `check_termination` idea, without changing the
+//! outcome): the primal residual comes for free with the z-update (the row
+//! values of the averaged iterate are averaged like (x, u)); the full
+//! residuals (one costate pass, row values recomputed exactly) are computed
+//! only when that primal test passes or at a check (every
+//! `adaptive_rho_interval` iterations and at the cap). Infeasibility, the
+//! best-iterate store (for `MaxIterations`) and rho updates happen at the
+//! checks.
+//!
 //! Primal infeasibility (OSQP's test in the reduced space): delta y =
-//! y^{j+1} - y^j, with its components of sign incompatible with an
-//! infinite bound zeroed, is a certificate when its reduced gradient
+//! y^{j+1} - y^j on the hard rows (penalised rows are always satisfiable:
+//! their components are zero), with its components of sign incompatible
+//! with an infinite bound zeroed, is a certificate when its reduced gradient
 //! (costates of C'delta y as above) is below eps_pinf |delta y| and
 //! hi'delta y+ + lo'delta y- - delta y'C psi < -eps_pinf |delta y|, where psi is
 //! the free response (u = 0) of the dynamics; delta y'C psi = lambda_0'x_0 +
@@ -43,30 +57,56 @@
 //!
 //! # Polish
 //!
-//! After `Solved`, rows with z - lo < -y (lower) or hi - z < y (upper), or
-//! within the primal tolerance of a bound with a multiplier not of the
-//! wrong sign beyond the dual tolerance, and all equality rows, are taken as
-//! active with bound b. The equality-
-//! constrained problem min f s.t. dynamics, C_A x + D_A u = b is solved by
-//! the method of multipliers with the Riccati step (penalty `polish_rho` on
-//! the active rows, 0 elsewhere, proximal `polish_sigma`, centre updated
-//! each step: `polish_iterations` steps, converging linearly with a factor
-//! of about 1 / (1 + polish_rho * s_min)). Rows whose multiplier then has
-//! the wrong sign (beyond the dual tolerance) leave the active set and the
-//! polish is repeated (at most `POLISH_PASSES` = 4 passes, one
-//! factorisation each). The result is accepted only when all signs are
-//! right and both residuals are no larger than ADMM's.
+//! After `Solved`, each row is put on a piece of its psi from the ADMM (z,
+//! y) (see `classify`): on an open segment between breakpoints, where psi
+//! is a v^2/2 + b v (a in {0, w2}: fixed multiplier a v + b, adding
+//! curvature a c c' and the linear term b c to the problem), or on a kink
+//! t (lo or hi: an active equality row v = t whose multiplier is to be
+//! found; every equality row and every active hard bound is one). The
+//! equality-constrained problem min f + sum_segments (a v^2/2 + b v) s.t.
+//! dynamics, v_A = t_A is solved by the method of multipliers with the
+//! Riccati step (penalty `polish_rho` on the kink rows, a on the segment
+//! rows, proximal `polish_sigma`, centre updated each step:
+//! `polish_iterations` steps, converging linearly with a factor of about
+//! 1 / (1 + polish_rho * s_min)). Rows whose multiplier then lies outside
+//! the subdifferential [psi'_-(t), psi'_+(t)] (beyond the dual tolerance)
+//! move to the adjacent segment, rows whose value left their segment
+//! (beyond 1/100 of the primal tolerance) move onto the kink or segment they
+//! crossed, and the polish is repeated (at most `POLISH_PASSES` = 4 passes,
+//! one factorisation each). The result is accepted only when no row
+//! changes state and both residuals are no larger than ADMM's.
+//!
+//! Early polish: at a check from iteration `adaptive_rho_interval` on, when
+//! the residuals are within `POLISH_EARLY_SCORE` of their tolerances, the
+//! polish is tried on the current iterate (again each time the iteration
+//! count has doubled); when the polished point passes the convergence test
+//! itself the solve ends `Solved` there, otherwise ADMM goes on (its
+//! factorisation restored). At the cap, a polished point that passes the
+//! test turns `MaxIterations` into `Solved`.
 
+use super::penalty::RowCost;
 use super::riccati::{factor, rollout, solve_factored};
 use super::{
-    constrained, objective, project, valid_problem, LqpInfo, LqpProblem, LqpSettings, LqpStatus,
+    objective_parts, project, valid_problem, LqpInfo, LqpProblem, LqpSettings, LqpStatus,
     LqpWorkspace, LQP_RHO_EQ_FACTOR, LQP_RHO_MAX, LQP_RHO_MIN, N, NC, NU, NX,
 };
 use crate::Real;
 
-/// Polish passes: after each, rows with wrong-sign multipliers leave the
-/// active set and the polish is repeated.
+/// Polish passes: after each, rows whose state is inconsistent change it
+/// and the polish is repeated.
 const POLISH_PASSES: u32 = 4;
+
+/// The first early polish is tried after this many rho-update intervals,
+/// the next ones each time the iteration count has doubled.
+const POLISH_EARLY_FACTOR: u32 = 2;
+
+/// A polished row leaves its segment when its value is beyond it by more
+/// than this fraction of the primal tolerance.
+const POLISH_SEGMENT_TOLERANCE: Real = 1e-2;
+
+/// An early polish is tried only when the residuals are within this factor
+/// of their tolerances (the guessed active set is unreliable before).
+const POLISH_EARLY_SCORE: Real = 100.0;
 
 /// Added to residual ratios' denominators (OSQP's `DIVISION_TOL`).
 const DIVISION_TOL: Real = 1e-30;
@@ -136,9 +176,10 @@ fn set_rho_rows(p: &LqpProblem, rho: Real, rho_row: &mut [[Real; NC]; N + 1]) {
         let st = &p.stages[k];
         let rows = st.rows as usize;
         for i in 0..NC {
-            rho_row[k][i] = if i >= rows || !constrained(st.lo[i], st.hi[i]) {
+            let c = RowCost::of(st, i);
+            rho_row[k][i] = if i >= rows || c.is_free() {
                 0.0
-            } else if st.lo[i] == st.hi[i] {
+            } else if c.is_hard() && c.lo == c.hi {
                 LQP_RHO_EQ_FACTOR * rho
             } else {
                 rho
@@ -240,7 +281,7 @@ fn residuals(
             if i >= rows {
                 break;
             }
-            if !constrained(st.lo[i], st.hi[i]) {
+            if RowCost::of(st, i).is_free() {
                 continue;
             }
             let v = row_value(p, k, i, &x[k], uk);
@@ -333,9 +374,7 @@ fn linear_terms(
             if i >= rows {
                 break;
             }
-            if rho_row[k][i] != 0.0 {
-                w[i] = y[k][i] - rho_row[k][i] * z[k][i];
-            }
+            w[i] = y[k][i] - rho_row[k][i] * z[k][i];
         }
         let mut g = st.q_lin;
         for i in 0..NX {
@@ -354,9 +393,12 @@ fn linear_terms(
     }
 }
 
-/// One ADMM iteration (module documentation); delta y (projected) goes to
-/// `ws.dy`.
-fn iterate(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace) {
+/// One ADMM iteration (module documentation). Delta y (hard rows, signs
+/// of infinite bounds zeroed) goes to `ws.dy` and the row values at the new
+/// iterate to `ws.rv` (by the same affine combination as (x, u), so no
+/// second pass over the rows). Returns the primal residual and its scale
+/// computed from those values.
+fn iterate(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace) -> (Real, Real) {
     let alpha = s.alpha;
     linear_terms(
         p,
@@ -370,6 +412,8 @@ fn iterate(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace) {
         &mut ws.gu,
     );
     solve_factored(p, &mut ws.factor, &ws.gx, &ws.gu, &mut ws.xt, &mut ws.ut);
+    let mut prim: Real = 0.0;
+    let mut prim_scale: Real = 0.0;
     for k in 0..=N {
         let st = &p.stages[k];
         let rows = st.rows as usize;
@@ -379,19 +423,32 @@ fn iterate(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace) {
                 break;
             }
             let zt = row_value(p, k, i, &ws.xt[k], uk);
+            let vn = alpha * zt + (1.0 - alpha) * ws.rv[k][i];
+            ws.rv[k][i] = vn;
             let r = ws.rho_row[k][i];
             if r == 0.0 {
-                ws.z[k][i] = zt;
+                ws.z[k][i] = vn;
                 ws.y[k][i] = 0.0;
                 ws.dy[k][i] = 0.0;
                 continue;
             }
+            // Fields read one by one (a `RowCost` copy here costs
+            // store-forwarding stalls in this hot loop).
             let (lo, hi) = (st.lo[i], st.hi[i]);
+            let hard = st.weight_l1[i] == Real::INFINITY;
             let v = alpha * zt + (1.0 - alpha) * ws.z[k][i];
             let y0 = ws.y[k][i];
-            let zn = project(v + y0 / r, lo, hi);
+            let pz = v + y0 / r;
+            // z = prox_{psi / rho}(v + y / rho) (see `penalty`); the plain
+            // projection for hard rows without quadratic part.
+            let zn = if hard && st.weight_l2[i] == 0.0 {
+                project(pz, lo, hi)
+            } else {
+                RowCost::of(st, i).prox(pz, r)
+            };
             let yn = y0 + r * (v - zn);
-            let mut d = yn - y0;
+            // Only hard rows enter the infeasibility certificate.
+            let mut d = if hard { yn - y0 } else { 0.0 };
             if hi == Real::INFINITY && d > 0.0 {
                 d = 0.0;
             }
@@ -401,6 +458,8 @@ fn iterate(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace) {
             ws.z[k][i] = zn;
             ws.y[k][i] = yn;
             ws.dy[k][i] = d;
+            prim = max(prim, libm::fabs(vn - zn));
+            prim_scale = max(prim_scale, max(libm::fabs(vn), libm::fabs(zn)));
         }
     }
     for k in 0..=N {
@@ -413,6 +472,7 @@ fn iterate(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace) {
             }
         }
     }
+    (prim, prim_scale)
 }
 
 /// OSQP's primal infeasibility test on `ws.dy` (module documentation).
@@ -442,11 +502,13 @@ fn primal_infeasible(p: &LqpProblem, eps: Real, dy: &[[Real; NC]; N + 1]) -> boo
     g <= eps * norm && support - shift < -eps * norm
 }
 
-/// z = Pi(C x + D u) on constrained rows, C x + D u on free ones.
-fn project_z(
+/// Row values rv = C x + D u, and z = Pi(rv) on hard rows (projection
+/// onto [lo, hi]), z = rv on penalised and free ones (psi is finite there).
+fn init_rows(
     p: &LqpProblem,
     x: &[[Real; NX]; N + 1],
     u: &[[Real; NU]; N],
+    rv: &mut [[Real; NC]; N + 1],
     z: &mut [[Real; NC]; N + 1],
 ) {
     for k in 0..=N {
@@ -457,132 +519,263 @@ fn project_z(
             if i >= rows {
                 break;
             }
-            z[k][i] = project(row_value(p, k, i, &x[k], uk), st.lo[i], st.hi[i]);
+            let v = row_value(p, k, i, &x[k], uk);
+            let c = RowCost::of(st, i);
+            rv[k][i] = v;
+            z[k][i] = if c.is_hard() {
+                project(v, c.lo, c.hi)
+            } else {
+                v
+            };
         }
     }
 }
 
-/// Copies the iterate to the best-iterate store (`to_best`) or back.
-fn copy_best(ws: &mut LqpWorkspace, to_best: bool) {
+/// Stores the iterate (x, u, y) as the best one (`to_best`) or restores
+/// it, with z and the row values from (x, u) (see `init_rows`).
+fn copy_best(p: &LqpProblem, ws: &mut LqpWorkspace, to_best: bool) {
     if to_best {
         ws.best_x = ws.x;
         ws.best_u = ws.u;
-        ws.best_z = ws.z;
         ws.best_y = ws.y;
     } else {
         ws.x = ws.best_x;
         ws.u = ws.best_u;
-        ws.z = ws.best_z;
         ws.y = ws.best_y;
+        init_rows(p, &ws.x, &ws.u, &mut ws.rv, &mut ws.z);
     }
 }
 
+/// Polish state of row (k, i) from its ADMM values (z, y) (module
+/// documentation): 2j for the open segment j between breakpoints t_{j-1}
+/// and t_j, 2j + 1 for the breakpoint t_j itself (a kink of psi: an active
+/// equality row). A kink is taken when z is on it, within the primal
+/// tolerance of it with y in its subdifferential widened by the dual
+/// tolerance, or by OSQP's rule generalised to slopes (l, r) at t: z - t <
+/// r - y right of t, t - z < y - l left of it; the nearest such kink wins.
+fn classify(c: &RowCost, z: Real, y: Real, tol_p: Real, tol_d: Real) -> i8 {
+    let bp = c.breakpoints();
+    let mut best: Option<(usize, Real)> = None;
+    let mut seg = 0usize;
+    for (j, &t) in bp.t.iter().enumerate().take(bp.len) {
+        if t < z {
+            seg = j + 1;
+        }
+        let (l, r) = c.slopes(t);
+        if !(l < r) {
+            continue;
+        }
+        let d = libm::fabs(z - t);
+        let hit = z == t
+            || (d <= tol_p && y >= l - tol_d && y <= r + tol_d)
+            || (z > t && z - t < r - y)
+            || (z < t && t - z < y - l);
+        let closer = match best {
+            Some((_, bd)) => d < bd,
+            None => true,
+        };
+        if hit && closer {
+            best = Some((j, d));
+        }
+    }
+    match best {
+        Some((j, _)) => (2 * j + 1) as i8,
+        None => (2 * seg) as i8,
+    }
+}
+
+/// The state after row (k, i) of state `side` left it at value v with
+/// multiplier y (module documentation), or None when it is consistent.
+fn transition(c: &RowCost, side: i8, v: Real, y: Real, tol_p: Real, tol_d: Real) -> Option<i8> {
+    let bp = c.breakpoints();
+    let j = (side / 2) as usize;
+    if side % 2 == 1 {
+        let (l, r) = c.slopes(bp.point(j));
+        if y > r + tol_d {
+            return Some(side + 1);
+        }
+        if y < l - tol_d {
+            return Some(side - 1);
+        }
+        return None;
+    }
+    let (lo, hi) = bp.segment(j);
+    let kink = |t: Real| {
+        let (l, r) = c.slopes(t);
+        l < r
+    };
+    // A segment is left at a small fraction of the primal tolerance: a
+    // polished point may not use the tolerance as slack.
+    let tol_p = POLISH_SEGMENT_TOLERANCE * tol_p;
+    if v > hi + tol_p {
+        // Onto the breakpoint hi if it is a kink, else past it.
+        return Some(if kink(hi) { side + 1 } else { side + 2 });
+    }
+    if v < lo - tol_p && side >= 2 {
+        return Some(if kink(lo) { side - 1 } else { side - 2 });
+    }
+    None
+}
+
 /// The polish of the module documentation. On acceptance the workspace
-/// iterate is replaced and the polished residuals returned. Uses `best_*`,
-/// `xt`, `ut`, `dy` (bounds b) and `side` as scratch, and leaves the polish
-/// factorisation in the workspace.
+/// iterate is replaced and the polished residuals returned; acceptance
+/// means the convergence test when `strict`, otherwise residuals no larger
+/// than ADMM's. Uses `xt`, `ut` (iterate), `yp` (multipliers), `dy`
+/// (targets t, then z), `side` (row states) and `rho_row` as scratch, and
+/// leaves the polish factorisation in the workspace.
 fn polish(
     p: &LqpProblem,
     s: &LqpSettings,
     ws: &mut LqpWorkspace,
     admm: &Residuals,
+    strict: bool,
 ) -> Option<Residuals> {
-    // Active set, bounds b (in dy) and polish penalties. Rows within the
-    // primal tolerance of a bound whose multiplier is not of the wrong sign
-    // (beyond the dual tolerance) count as active too: a weakly active row
-    // left out would be violated by the polished solution.
     let (tol_p, tol_d) = (admm.eps_prim(s), admm.eps_dual(s));
-    let mut any = false;
     for k in 0..=N {
         let st = &p.stages[k];
         let rows = st.rows as usize;
         for i in 0..NC {
-            ws.side[k][i] = 0;
-            ws.rho_row[k][i] = 0.0;
-            ws.dy[k][i] = 0.0;
-            ws.best_y[k][i] = 0.0;
-            if i >= rows || !constrained(st.lo[i], st.hi[i]) {
-                continue;
-            }
-            let (lo, hi, z, y) = (st.lo[i], st.hi[i], ws.z[k][i], ws.y[k][i]);
-            let (dl, du) = (z - lo, hi - z);
-            let (side, b) = if lo == hi {
-                (2, lo)
-            } else if dl < -y || (dl <= tol_p && y <= tol_d && dl <= du) {
-                (-1, lo)
-            } else if du < y || (du <= tol_p && y >= -tol_d) {
-                (1, hi)
+            let c = RowCost::of(st, i);
+            ws.side[k][i] = if i >= rows || c.is_free() {
+                -1
             } else {
-                continue;
+                classify(&c, ws.z[k][i], ws.y[k][i], tol_p, tol_d)
             };
-            ws.side[k][i] = side;
-            ws.rho_row[k][i] = s.polish_rho;
-            ws.dy[k][i] = b;
-            ws.best_y[k][i] = y;
-            any = true;
+            ws.yp[k][i] = ws.y[k][i];
         }
     }
-    let tol = tol_d;
     for _pass in 0..POLISH_PASSES {
+        // Per state: a segment (a, b) adds curvature a (penalty a, target
+        // 0) and the fixed multiplier b; a breakpoint is an active row with
+        // penalty `polish_rho`, target t and a multiplier to be found.
+        for k in 0..=N {
+            let st = &p.stages[k];
+            for i in 0..NC {
+                let side = ws.side[k][i];
+                ws.rho_row[k][i] = 0.0;
+                ws.dy[k][i] = 0.0;
+                if side < 0 {
+                    ws.yp[k][i] = 0.0;
+                    continue;
+                }
+                let c = RowCost::of(st, i);
+                let bp = c.breakpoints();
+                let j = (side / 2) as usize;
+                if side % 2 == 1 {
+                    ws.rho_row[k][i] = s.polish_rho;
+                    ws.dy[k][i] = bp.point(j);
+                } else {
+                    let (l, r) = bp.segment(j);
+                    let (a, b) = c.segment_slope(l, r);
+                    if !b.is_finite() {
+                        return None;
+                    }
+                    ws.rho_row[k][i] = a;
+                    ws.yp[k][i] = b;
+                }
+            }
+        }
         if !factor(p, s.polish_sigma, &ws.rho_row, &mut ws.factor) {
             return None;
         }
-        ws.best_x = ws.x;
-        ws.best_u = ws.u;
+        ws.xt = ws.x;
+        ws.ut = ws.u;
         for _ in 0..s.polish_iterations {
             linear_terms(
                 p,
                 s.polish_sigma,
                 &ws.rho_row,
-                &ws.best_x,
-                &ws.best_u,
+                &ws.xt,
+                &ws.ut,
                 &ws.dy,
-                &ws.best_y,
+                &ws.yp,
                 &mut ws.gx,
                 &mut ws.gu,
             );
             solve_factored(p, &mut ws.factor, &ws.gx, &ws.gu, &mut ws.xt, &mut ws.ut);
-            if any {
-                for k in 0..=N {
-                    let rows = p.stages[k].rows as usize;
-                    let uk = if k < N { Some(&ws.ut[k]) } else { None };
-                    for i in 0..NC {
-                        if i >= rows {
-                            break;
-                        }
-                        if ws.side[k][i] != 0 {
-                            let v = row_value(p, k, i, &ws.xt[k], uk);
-                            ws.best_y[k][i] += s.polish_rho * (v - ws.dy[k][i]);
-                        }
+            for k in 0..=N {
+                let rows = p.stages[k].rows as usize;
+                let uk = if k < N { Some(&ws.ut[k]) } else { None };
+                for i in 0..NC {
+                    if i >= rows {
+                        break;
+                    }
+                    let side = ws.side[k][i];
+                    if side >= 0 && side % 2 == 1 {
+                        let v = row_value(p, k, i, &ws.xt[k], uk);
+                        ws.yp[k][i] += s.polish_rho * (v - ws.dy[k][i]);
                     }
                 }
             }
-            ws.best_x = ws.xt;
-            ws.best_u = ws.ut;
         }
-        // Rows whose multiplier has the wrong sign leave the active set.
-        let mut wrong = false;
+        // Rows whose multiplier left the subdifferential of their
+        // breakpoint, or whose value left their segment, change state.
+        let mut changed = false;
         for k in 0..=N {
+            let st = &p.stages[k];
+            let uk = if k < N { Some(&ws.ut[k]) } else { None };
             for i in 0..NC {
-                let y = ws.best_y[k][i];
                 let side = ws.side[k][i];
-                if (side == -1 && y > tol) || (side == 1 && y < -tol) {
-                    ws.side[k][i] = 0;
-                    ws.rho_row[k][i] = 0.0;
-                    ws.best_y[k][i] = 0.0;
-                    wrong = true;
+                if side < 0 {
+                    continue;
+                }
+                let c = RowCost::of(st, i);
+                let v = row_value(p, k, i, &ws.xt[k], uk);
+                if let Some(next) = transition(&c, side, v, ws.yp[k][i], tol_p, tol_d) {
+                    ws.side[k][i] = next;
+                    if next % 2 == 1 {
+                        ws.yp[k][i] = ws.y[k][i];
+                    }
+                    changed = true;
                 }
             }
         }
-        if !wrong {
-            project_z(p, &ws.best_x, &ws.best_u, &mut ws.best_z);
-            let r = residuals(p, &ws.best_x, &ws.best_u, &ws.best_z, &ws.best_y);
-            if !r.finite || !(r.prim <= admm.prim) || !(r.dual <= admm.dual) {
-                return None;
-            }
-            copy_best(ws, false);
-            return Some(r);
+        if changed {
+            continue;
         }
+        // Consistent: z on the state's piece, y in the subdifferential.
+        for k in 0..=N {
+            let st = &p.stages[k];
+            let rows = st.rows as usize;
+            let uk = if k < N { Some(&ws.ut[k]) } else { None };
+            for i in 0..NC {
+                if i >= rows {
+                    break;
+                }
+                let v = row_value(p, k, i, &ws.xt[k], uk);
+                let side = ws.side[k][i];
+                ws.dy[k][i] = v;
+                if side < 0 {
+                    continue;
+                }
+                let c = RowCost::of(st, i);
+                let bp = c.breakpoints();
+                let j = (side / 2) as usize;
+                if side % 2 == 1 {
+                    ws.dy[k][i] = bp.point(j);
+                } else {
+                    let (l, r) = bp.segment(j);
+                    let (a, b) = c.segment_slope(l, r);
+                    let z = project(v, l, r);
+                    ws.dy[k][i] = z;
+                    ws.yp[k][i] = a * z + b;
+                }
+            }
+        }
+        let r = residuals(p, &ws.xt, &ws.ut, &ws.dy, &ws.yp);
+        let ok = if strict {
+            r.converged(s)
+        } else {
+            r.prim <= admm.prim && r.dual <= admm.dual
+        };
+        if !r.finite || !ok {
+            return None;
+        }
+        ws.x = ws.xt;
+        ws.u = ws.ut;
+        ws.z = ws.dy;
+        ws.y = ws.yp;
+        return Some(r);
     }
     None
 }
@@ -619,7 +812,7 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
         return info;
     }
     rollout(p, &ws.u, &mut ws.x);
-    project_z(p, &ws.x, &ws.u, &mut ws.z);
+    init_rows(p, &ws.x, &ws.u, &mut ws.rv, &mut ws.z);
     // Multipliers of free and unused rows are zero.
     for k in 0..=N {
         for i in 0..NC {
@@ -631,10 +824,22 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
     let mut status = LqpStatus::MaxIterations;
     let mut best_score = Real::INFINITY;
     let mut have_best = false;
+    let interval = s.adaptive_rho_interval;
+    let mut next_polish = interval.saturating_mul(POLISH_EARLY_FACTOR);
     let mut last = residuals(p, &ws.x, &ws.u, &ws.z, &ws.y);
     for it in 1..=s.max_iterations {
         info.iterations = it;
-        iterate(p, s, ws);
+        let (prim, prim_scale) = iterate(p, s, ws);
+        let check = it % interval == 0 || it == s.max_iterations;
+        if !(prim.is_finite() && prim_scale.is_finite()) {
+            status = LqpStatus::NonFinite;
+            break;
+        }
+        // The full residuals (a costate pass) only when the primal test
+        // passes or at a check.
+        if !check && prim > s.eps_abs + s.eps_rel * prim_scale {
+            continue;
+        }
         last = residuals(p, &ws.x, &ws.u, &ws.z, &ws.y);
         if !last.finite {
             status = LqpStatus::NonFinite;
@@ -657,6 +862,9 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
                 status = LqpStatus::Solved;
                 break;
             }
+            if !check {
+                continue;
+            }
             if primal_infeasible(p, s.eps_prim_inf, &ws.dy) {
                 status = LqpStatus::PrimalInfeasible;
                 break;
@@ -665,14 +873,14 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
             if score < best_score && it < s.max_iterations {
                 best_score = score;
                 have_best = true;
-                copy_best(ws, true);
+                copy_best(p, ws, true);
             }
         }
-        if s.adaptive_rho
-            && it % s.adaptive_rho_interval == 0
-            && info.refactorisations < s.max_refactorisations
-            && it < s.max_iterations
-        {
+        if !check || it == s.max_iterations {
+            continue;
+        }
+        let mut refactor = false;
+        if s.adaptive_rho && info.refactorisations < s.max_refactorisations {
             let num = last.prim / (last.prim_scale + DIVISION_TOL);
             let den = last.dual / (last.dual_scale + DIVISION_TOL);
             let mut rho_new = rho * libm::sqrt(num / (den + DIVISION_TOL));
@@ -685,26 +893,53 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
             let tol = s.adaptive_rho_tolerance;
             if rho_new > tol * rho || rho_new * tol < rho {
                 rho = rho_new;
-                set_rho_rows(p, rho, &mut ws.rho_row);
                 info.refactorisations += 1;
-                if !factor(p, s.sigma, &ws.rho_row, &mut ws.factor) {
-                    status = LqpStatus::NotConvex;
-                    break;
-                }
+                refactor = true;
+            }
+        }
+        // Early polish (doubling schedule): accepted only when the polished
+        // point passes the convergence test itself.
+        if s.polish
+            && !s.fixed_iterations
+            && it >= next_polish
+            && last.score(s) <= POLISH_EARLY_SCORE
+        {
+            next_polish = it.saturating_mul(2);
+            if let Some(r) = polish(p, s, ws, &last, true) {
+                last = r;
+                info.polished = true;
+                status = LqpStatus::Solved;
+                break;
+            }
+            // The polish used the factorisation and the penalties.
+            refactor = true;
+        }
+        if refactor {
+            set_rho_rows(p, rho, &mut ws.rho_row);
+            if !factor(p, s.sigma, &ws.rho_row, &mut ws.factor) {
+                status = LqpStatus::NotConvex;
+                break;
             }
         }
     }
     if status == LqpStatus::MaxIterations && !s.fixed_iterations && have_best {
         let cur = last.score(s);
         if best_score < cur || cur.is_nan() {
-            copy_best(ws, false);
+            copy_best(p, ws, false);
             last = residuals(p, &ws.x, &ws.u, &ws.z, &ws.y);
         }
     }
-    if status == LqpStatus::Solved && s.polish {
-        if let Some(r) = polish(p, s, ws, &last) {
+    if s.polish && !info.polished && status == LqpStatus::Solved {
+        if let Some(r) = polish(p, s, ws, &last, false) {
             last = r;
             info.polished = true;
+        }
+    } else if s.polish && status == LqpStatus::MaxIterations {
+        // A polished point that passes the test is a solution.
+        if let Some(r) = polish(p, s, ws, &last, true) {
+            last = r;
+            info.polished = true;
+            status = LqpStatus::Solved;
         }
     }
     ws.rho = rho;
@@ -712,6 +947,9 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
     info.status = status;
     info.primal_residual = last.prim;
     info.dual_residual = last.dual;
-    info.objective = objective(p, &ws.x, &ws.u);
+    let (f, penalty, slack) = objective_parts(p, &ws.x, &ws.u);
+    info.objective = f + penalty;
+    info.penalty = penalty;
+    info.max_slack = slack;
     info
 }

@@ -10,13 +10,26 @@
 //! ```text
 //! minimise   sum_{k<N} [ 1/2 x_k'Q_k x_k + q_k'x_k + 1/2 u_k'R_k u_k + r_k'u_k + x_k'S_k u_k ]
 //!            + 1/2 x_N'Q_N x_N + q_N'x_N
+//!            + sum_{k<=N} sum_i psi_ki(c_ki'x_k + d_ki'u_k)                   (D_N = 0)
 //! subject to x_0 = given,   x_{k+1} = A_k x_k + B_k u_k + c_k        (k < N)
-//!            lo_k <= C_k x_k + D_k u_k <= hi_k                          (k <= N, D_N = 0)
 //! ```
 //!
-//! with at most [`LQP_NC`] inequality rows per stage. Infinite bounds are
-//! allowed (a row with both bounds infinite is no constraint), and lo = hi
-//! makes an equality row. Only the symmetric parts of Q_k and R_k enter.
+//! with at most [`LQP_NC`] rows per stage. Row i of stage k, with value
+//! v = c'x + d'u, costs
+//!
+//! ```text
+//! psi(v) = weight_l2/2 dist(v, [soft_lo, soft_hi])^2 + weight_l1 dist(v, [lo, hi])
+//! ```
+//!
+//! where `weight_l1 = +inf` (the default of [`LqpStage::zeroed`]) makes
+//! lo <= v <= hi a hard constraint, a finite `weight_l1` makes it an exact
+//! L1 penalty (slack without extra variables), and `weight_l2` adds a
+//! quadratic penalty outside the second ("soft") box, which need not lie
+//! inside [lo, hi]. Infinite bounds are allowed (a row with psi = 0, e.g.
+//! both hard bounds infinite and no quadratic part, is no constraint), and
+//! lo = hi with `weight_l1 = +inf` makes an equality row. Only hard rows can
+//! make the problem infeasible. Only the symmetric parts of Q_k and R_k
+//! enter.
 //! Convexity requirement: every stage Hessian [[Q_k, S_k], [S_k', R_k]] PSD,
 //! Q_N PSD and R_k PD (Gauss-Newton Hessians). The condensed problem in u is
 //! then strongly convex, so the QP is never dual infeasible (unbounded); it
@@ -32,26 +45,30 @@
 //!
 //! # Memory
 //!
-//! All data lives in the caller-owned [`LqpProblem`] (about 90 KB) and all
-//! solver memory in the caller-owned [`LqpWorkspace`] (about 63 KB); the
+//! All data lives in the caller-owned [`LqpProblem`] (about 134 KB) and all
+//! solver memory in the caller-owned [`LqpWorkspace`] (about 72 KB); the
 //! solver allocates nothing and uses a few hundred bytes of stack per call
 //! level. `size_of` is reported by the tests.
 
 pub mod admm;
+pub mod penalty;
 pub mod riccati;
 
 use crate::config::L2C_HORIZON;
 use crate::Real;
 
 pub use admm::solve;
+pub use penalty::RowCost;
 pub use riccati::{solve_lq, RiccatiFactor};
 
 /// Number of states n_x.
 pub const LQP_NX: usize = 6;
 /// Number of controls n_u.
 pub const LQP_NU: usize = 2;
-/// Capacity of inequality rows per stage.
-pub const LQP_NC: usize = 16;
+/// Capacity of rows per stage (the MPC uses 9 + 12 tube rows).
+pub const LQP_NC: usize = 21;
+/// Largest accepted `weight_l2` of a row.
+pub const LQP_WEIGHT_L2_MAX: Real = 1e12;
 /// Horizon N (stages 0..N-1 have (x_k, u_k), x_N is terminal).
 pub const LQP_N: usize = L2C_HORIZON;
 
@@ -77,15 +94,18 @@ pub enum LqpStatus {
     /// scale and dual residual likewise (see [`LqpInfo`]).
     Solved = 0,
     /// The iteration cap was reached first. The workspace holds the best
-    /// iterate seen (smallest max of the two residual-to-tolerance ratios),
-    /// or the last one with `fixed_iterations`.
+    /// iterate among the checks (every `adaptive_rho_interval` iterations;
+    /// smallest max of the two residual-to-tolerance ratios), or the last
+    /// one with `fixed_iterations`.
     MaxIterations = 1,
     /// The dual increment delta y is an (approximate) Farkas certificate of
     /// primal infeasibility (OSQP's test, in the reduced space of the
     /// dynamics; see [`admm`]). The workspace holds the last iterate.
     PrimalInfeasible = 2,
-    /// A problem value is NaN or infinite (bounds excepted), a bound is NaN,
-    /// lo > hi, lo = +inf or hi = -inf, a row count exceeds [`LQP_NC`], a
+    /// A problem value is NaN or infinite (bounds and `weight_l1` excepted),
+    /// a bound is NaN, lo > hi, lo = +inf or hi = -inf (likewise for the soft
+    /// box), `weight_l1` is not in [0, +inf], `weight_l2` is not in [0,
+    /// [`LQP_WEIGHT_L2_MAX`]], a row count exceeds [`LQP_NC`], a
     /// setting is out of its documented range, or a warm start is not
     /// finite. Nothing is solved.
     InvalidInput = 100,
@@ -97,8 +117,8 @@ pub enum LqpStatus {
 }
 
 /// One stage k of the problem. For the terminal stage N only `q`, `q_lin`,
-/// `rows`, `row_x`, `lo` and `hi` are read (the rest is ignored, D_N = 0).
-/// Rows from index `rows` on are ignored.
+/// `rows`, `row_x` and the row bounds and weights are read (the rest is
+/// ignored, D_N = 0). Rows from index `rows` on are ignored.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LqpStage {
     /// Q_k (n_x x n_x), PSD; only its symmetric part enters.
@@ -127,10 +147,22 @@ pub struct LqpStage {
     pub lo: [Real; NC],
     /// Upper bounds hi_k (may be +inf).
     pub hi: [Real; NC],
+    /// Lower ends of the soft boxes (may be -inf): the quadratic penalty
+    /// `weight_l2`/2 dist(v, [soft_lo, soft_hi])^2 of each row.
+    pub soft_lo: [Real; NC],
+    /// Upper ends of the soft boxes (may be +inf).
+    pub soft_hi: [Real; NC],
+    /// Weight of the exact penalty `weight_l1` dist(v, [lo, hi]), in
+    /// [0, +inf]; +inf (the default) makes [lo, hi] a hard constraint.
+    pub weight_l1: [Real; NC],
+    /// Weight of the quadratic penalty outside the soft box, in
+    /// [0, [`LQP_WEIGHT_L2_MAX`]] (0 = none, the default).
+    pub weight_l2: [Real; NC],
 }
 
 impl LqpStage {
-    /// All zero, no rows.
+    /// All zero, no rows; every row hard (`weight_l1` = +inf) without
+    /// quadratic penalty (soft box (-inf, +inf), `weight_l2` = 0).
     pub const fn zeroed() -> LqpStage {
         LqpStage {
             q: [[0.0; NX]; NX],
@@ -146,6 +178,10 @@ impl LqpStage {
             row_u: [[0.0; NU]; NC],
             lo: [0.0; NC],
             hi: [0.0; NC],
+            soft_lo: [Real::NEG_INFINITY; NC],
+            soft_hi: [Real::INFINITY; NC],
+            weight_l1: [Real::INFINITY; NC],
+            weight_l2: [0.0; NC],
         }
     }
 }
@@ -278,8 +314,14 @@ pub struct LqpInfo {
     /// with respect to u (x-stationarity holds by the choice of the dynamics
     /// costates; see [`admm`]).
     pub dual_residual: Real,
-    /// Objective at the returned (x, u).
+    /// Penalised objective f + sum psi (see [`penalised_objective`]) at the
+    /// returned (x, u), evaluated at the row values C x + D u.
     pub objective: Real,
+    /// The penalty part sum psi of `objective` (hard constraints excluded).
+    pub penalty: Real,
+    /// Largest dist(C x + D u, [lo, hi]) over rows with finite `weight_l1`
+    /// (the L1 slack used; 0 when there are none).
+    pub max_slack: Real,
     /// rho at the end of the ADMM iterations.
     pub rho: Real,
     /// True when the polished solution was accepted.
@@ -296,6 +338,8 @@ impl LqpInfo {
             primal_residual: Real::NAN,
             dual_residual: Real::NAN,
             objective: Real::NAN,
+            penalty: Real::NAN,
+            max_slack: Real::NAN,
             rho: Real::NAN,
             polished: false,
         }
@@ -304,9 +348,11 @@ impl LqpInfo {
 
 /// All solver memory. The public arrays are the iterate: on a warm start
 /// [`solve`] reads `u`, `y` and `rho` (x is rolled out from u so that the
-/// dynamics hold exactly, and z = Pi(C x + D u)); after a solve they hold
-/// the solution (y: the inequality multipliers, negative at an active lower
-/// bound, positive at an active upper bound).
+/// dynamics hold exactly, and z = Pi(C x + D u) for hard rows, C x + D u
+/// for penalised ones); after a solve they hold the solution (y: the row
+/// multipliers, an element of the subdifferential of psi at z: negative at
+/// an active lower bound, positive at an active upper bound, |y| <=
+/// `weight_l1` plus the quadratic part's slope on penalised rows).
 #[derive(Clone, Debug)]
 pub struct LqpWorkspace {
     /// States x_0..x_N.
@@ -327,9 +373,10 @@ pub struct LqpWorkspace {
     pub(crate) ut: [[Real; NU]; N],
     pub(crate) dy: [[Real; NC]; N + 1],
     pub(crate) side: [[i8; NC]; N + 1],
+    pub(crate) rv: [[Real; NC]; N + 1],
+    pub(crate) yp: [[Real; NC]; N + 1],
     pub(crate) best_x: [[Real; NX]; N + 1],
     pub(crate) best_u: [[Real; NU]; N],
-    pub(crate) best_z: [[Real; NC]; N + 1],
     pub(crate) best_y: [[Real; NC]; N + 1],
 }
 
@@ -350,9 +397,10 @@ impl LqpWorkspace {
             ut: [[0.0; NU]; N],
             dy: [[0.0; NC]; N + 1],
             side: [[0; NC]; N + 1],
+            rv: [[0.0; NC]; N + 1],
+            yp: [[0.0; NC]; N + 1],
             best_x: [[0.0; NX]; N + 1],
             best_u: [[0.0; NU]; N],
-            best_z: [[0.0; NC]; N + 1],
             best_y: [[0.0; NC]; N + 1],
         }
     }
@@ -380,12 +428,6 @@ pub(crate) fn project(v: Real, lo: Real, hi: Real) -> Real {
     } else {
         v
     }
-}
-
-/// True when the row bounds constrain anything (not both infinite).
-#[inline(always)]
-pub(crate) fn constrained(lo: Real, hi: Real) -> bool {
-    lo > Real::NEG_INFINITY || hi < Real::INFINITY
 }
 
 fn all_finite<const R: usize, const C: usize>(m: &[[Real; C]; R]) -> bool {
@@ -421,9 +463,8 @@ pub(crate) fn valid_problem(p: &LqpProblem) -> bool {
             if i >= rows {
                 break;
             }
-            let (lo, hi) = (st.lo[i], st.hi[i]);
-            // Rejects NaN, lo > hi, lo = +inf and hi = -inf.
-            if !(lo <= hi) || lo == Real::INFINITY || hi == Real::NEG_INFINITY {
+            // Rejects NaN, lo > hi, lo = +inf, hi = -inf, bad weights.
+            if !RowCost::of(st, i).is_valid() {
                 return false;
             }
         }
@@ -431,7 +472,56 @@ pub(crate) fn valid_problem(p: &LqpProblem) -> bool {
     true
 }
 
-/// The objective of the module documentation at (x, u).
+/// The penalised objective of the module documentation at (x, u): f +
+/// sum psi(C x + D u), where hard rows contribute only their quadratic part
+/// (their violation is a residual, not a cost).
+pub fn penalised_objective(p: &LqpProblem, x: &[[Real; NX]; N + 1], u: &[[Real; NU]; N]) -> Real {
+    let (f, penalty, _) = objective_parts(p, x, u);
+    f + penalty
+}
+
+/// (f, sum psi, max L1 slack) at (x, u): see [`LqpInfo`].
+pub(crate) fn objective_parts(
+    p: &LqpProblem,
+    x: &[[Real; NX]; N + 1],
+    u: &[[Real; NU]; N],
+) -> (Real, Real, Real) {
+    let mut penalty = 0.0;
+    let mut slack: Real = 0.0;
+    for (k, st) in p.stages.iter().enumerate() {
+        let rows = st.rows as usize;
+        let xk = &x[k.min(N)];
+        for i in 0..NC {
+            if i >= rows {
+                break;
+            }
+            let c = RowCost::of(st, i);
+            if c.is_free() {
+                continue;
+            }
+            let mut v = 0.0;
+            for j in 0..NX {
+                v += st.row_x[i][j] * xk[j];
+            }
+            if let Some(uk) = u.get(k) {
+                for j in 0..NU {
+                    v += st.row_u[i][j] * uk[j];
+                }
+            }
+            penalty += c.penalty(v);
+            if !c.is_hard() {
+                let d = c.slack(v);
+                if d > slack {
+                    slack = d;
+                }
+            }
+        }
+    }
+    (objective(p, x, u), penalty, slack)
+}
+
+/// The quadratic objective f of the module documentation at (x, u),
+/// without the row costs psi (see [`penalised_objective`]).
 pub fn objective(p: &LqpProblem, x: &[[Real; NX]; N + 1], u: &[[Real; NU]; N]) -> Real {
     let mut f = 0.0;
     for k in 0..=N {
