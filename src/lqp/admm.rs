@@ -98,7 +98,7 @@ const POLISH_PASSES: u32 = 4;
 
 /// The first early polish is tried after this many rho-update intervals,
 /// the next ones each time the iteration count has doubled.
-const POLISH_EARLY_FACTOR: u32 = 2;
+const POLISH_EARLY_FACTOR: u32 = 1;
 
 /// A polished row leaves its segment when its value is beyond it by more
 /// than this fraction of the primal tolerance.
@@ -949,6 +949,11 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
     info.dual_residual = last.dual;
     let (f, penalty, slack) = objective_parts(p, &ws.x, &ws.u);
     info.objective = f + penalty;
+    if status == LqpStatus::Solved && !info.objective.is_finite() {
+        // Residuals within tolerance, but the cost overflowed (data far out
+        // of scale).
+        info.status = LqpStatus::NonFinite;
+    }
     info.penalty = penalty;
     info.max_slack = slack;
     info
