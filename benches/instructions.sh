@@ -25,3 +25,15 @@ man=target/release/examples/profile_maneuver
 man10=$(count "$man" 10)
 man20=$(count "$man" 20)
 echo "instructions per extract_maneuver (reference problem): $(( (man20 - man10) / 10 ))"
+
+# Whole plan on the reference problem: default settings (early exits) and
+# fixed_iterations (every cap in full: the worst case, constant time).
+cargo build --release --example profile_plan -q
+pbin=target/release/examples/profile_plan
+plan1=$(count "$pbin" 1)
+plan2=$(count "$pbin" 2)
+fixed1=$(PLAN_FIXED=1 count "$pbin" 1)
+fixed2=$(PLAN_FIXED=1 count "$pbin" 2)
+echo "instructions per plan (reference problem, cold):            $(( plan2 - plan1 ))"
+echo "instructions per plan, fixed_iterations (worst case):       $(( fixed2 - fixed1 ))"
+

@@ -14,6 +14,7 @@ use lab2car::config::L2C_TIME_POINTS;
 use lab2car::maneuver::{extract_maneuver, EgoState, Maneuver, ManeuverInput, ManeuverScratch};
 use lab2car::mpc::output::Output;
 use lab2car::mpc::solve::{solve_maneuver, MpcScratch};
+use lab2car::obstacles::{HullStep, Obstacle, ObstacleSet};
 use lab2car::raster::RasterView;
 use lab2car::{fit_baseline, Baseline, Sketch, Status, Waypoint};
 use std::hint::black_box;
@@ -63,7 +64,41 @@ fn percentile(v: &mut [f64], q: f64) -> f64 {
     v[((v.len() as f64 - 1.0) * q).round() as usize]
 }
 
+/// A lead car 30 m ahead at 12 m/s braking at 6 m/s^2 to a stop from
+/// t = 5 s, in the ego's lane of the reference road: a feasible closed loop.
+fn lead_car_at(t0: f64) -> Box<ObstacleSet> {
+    let mut set = Box::new(ObstacleSet::EMPTY);
+    let mut ob = Obstacle::EMPTY;
+    ob.id = 1;
+    for k in 0..L2C_TIME_POINTS {
+        let t = t0 + 0.2 * k as f64;
+        let tb = (t - 5.0).clamp(0.0, 2.0);
+        let x = 30.0 + 12.0 * t.min(5.0) + 12.0 * tb - 3.0 * tb * tb;
+        let mut h = HullStep::EMPTY;
+        h.count = 4;
+        h.points = [[0.0; 2]; 8];
+        for (i, (dx, dy)) in [(2.3, -0.95), (2.3, 0.95), (-2.3, 0.95), (-2.3, -0.95)]
+            .iter()
+            .enumerate()
+        {
+            h.points[i] = [x + dx, 1.5 * (x / 40.0).sin() + dy];
+        }
+        ob.steps[k] = h;
+    }
+    set.obstacles[0] = ob;
+    set.count = 1;
+    set
+}
+
 fn main() {
+    run_loop(
+        "reference problem (16 obstacles, StayAhead)",
+        &reference_obstacles_at,
+    );
+    run_loop("lead car braking to a stop (feasible)", &lead_car_at);
+}
+
+fn run_loop(name: &str, obstacles_at: &dyn Fn(f64) -> Box<ObstacleSet>) {
     let r = reference();
     let map = RasterView::new(&r.cells, 800, 160, 0.25, -50.0, -20.0).unwrap();
     let mut baseline = Box::new(Baseline::zeroed());
@@ -82,7 +117,7 @@ fn main() {
         for cycle in 0..100 {
             let time = run as f64 * 100.0 + 0.1 * cycle as f64;
             let sketch = sketch_from(ego.x);
-            let obstacles = reference_obstacles_at(0.1 * cycle as f64);
+            let obstacles = obstacles_at(0.1 * cycle as f64);
             let input = ManeuverInput {
                 ego,
                 speed_limit: 15.0,
@@ -126,7 +161,7 @@ fn main() {
         }
     }
     let n = t_all.len();
-    println!("plan closed loop: {n} cycles ({errors} errors)");
+    println!("plan closed loop, {name}: {n} cycles ({errors} errors)");
     for (name, v) in [
         ("l2c_plan (whole)", &mut t_all),
         ("  fit_baseline", &mut t_fit),

@@ -249,6 +249,31 @@
 #define L2C_CAUSE_TUBE_RIGHT 11
 
 /*
+ [`SqpInfo::stop`]: the iteration cap.
+ */
+#define STOP_CAP 0
+
+/*
+ [`SqpInfo::stop`]: a full step below `sqp_tolerance`.
+ */
+#define STOP_SMALL_STEP 1
+
+/*
+ [`SqpInfo::stop`]: the QP model predicts no decrease.
+ */
+#define STOP_NO_DECREASE 2
+
+/*
+ [`SqpInfo::stop`]: no step length passed the line search.
+ */
+#define STOP_LINE_SEARCH 3
+
+/*
+ [`SqpInfo::stop`]: a QP failed.
+ */
+#define STOP_QP_FAILED 4
+
+/*
  Maximum number of spline-space samples of one obstacle at one step; a
  hull whose perimeter needs more at `hull_spacing` is sampled more coarsely.
  */
@@ -275,7 +300,7 @@
 /*
  8-byte words reserved for the MPC's memory inside `l2c_workspace`.
  */
-#define L2C_MPC_STORAGE_WORDS 29120
+#define L2C_MPC_STORAGE_WORDS 29369
 
 /*
  Outcome of a lab2car call.

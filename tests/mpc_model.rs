@@ -213,21 +213,21 @@ fn curvature_table_ends_and_errors() {
     assert_eq!(t2.eval(1.0), (0.0, 0.0));
 }
 
-/// A baseline longer than 0.25 m x 1023 stretches the spacing to
-/// length / 1023 and fills the table exactly.
+/// A baseline longer than 0.25 m x 767 stretches the spacing to
+/// length / 767 and fills the table exactly.
 #[test]
 fn curvature_table_long_baseline_stretches() {
     let mut rng = Lcg(99);
     let sk = random_sketch(&mut rng, 64, (5.0, 6.0), 0.05);
     let mut b = new_baseline();
     assert!(fit_baseline(&mut b, &Params::default(), &sk, None).is_success());
-    assert!(b.length > 0.25 * 1023.0);
+    assert!(b.length > 0.25 * 767.0);
     let mut t = Box::new(CurvatureTable::zeroed());
     assert_eq!(t.build(&b), Status::Ok);
     assert_eq!(t.count as usize, L2C_MAX_CURVATURE_SAMPLES);
-    assert!((t.spacing - b.length / 1023.0).abs() < 1e-12);
+    assert!((t.spacing - b.length / 767.0).abs() < 1e-12);
     let last = b.point_at_s(b.length).unwrap().curvature;
-    assert!((t.kappa[1023] - last).abs() < 1e-15);
+    assert!((t.kappa[767] - last).abs() < 1e-15);
 }
 
 /// (a), (b): analytic df/dx, df/du and the RK4 Jacobians A, B against

@@ -26,11 +26,11 @@ use crate::Real;
 /// Capacity of a [`CurvatureTable`]: number of arc-length samples.
 ///
 /// cbindgen:ignore
-pub const L2C_MAX_CURVATURE_SAMPLES: usize = 1024;
+pub const L2C_MAX_CURVATURE_SAMPLES: usize = 768;
 
 /// Target sample spacing of a [`CurvatureTable`] [m]; stretched to
 /// length / (`L2C_MAX_CURVATURE_SAMPLES` - 1) on baselines longer than
-/// 0.25 m * 1023 = 255.75 m.
+/// 0.25 m * 767 = 191.75 m (longer baselines get a proportionally wider spacing).
 ///
 /// cbindgen:ignore
 pub const CURVATURE_SAMPLE_SPACING: Real = 0.25;
@@ -80,7 +80,7 @@ impl CurvatureTable {
     /// Samples `baseline` at m + 1 points s_k = k length / m, with
     /// m = ceil(length / `CURVATURE_SAMPLE_SPACING`) capped at
     /// `L2C_MAX_CURVATURE_SAMPLES` - 1, so the spacing is at most
-    /// max(0.25 m, length / 1023) and the last sample lies exactly at the
+    /// max(0.25 m, length / 767) and the last sample lies exactly at the
     /// end of the domain.
     ///
     /// Returns `Status::ErrInvalidBaseline` (table left empty, `count = 0`)

@@ -38,11 +38,13 @@
 //! speed          (k >= 1) v >= 0 (hard, slack), v <= v_limit (soft, w2 = speed_limit)
 //! lateral accel  (k >= 1) |v^2 tan(beta) / L| <= lateral_accel_max           slack
 //! frenet factor  (k >= 1) kappa(s) n <= 1 - MIN_FRENET_FACTOR                slack
-//! front bumper   (k >= 1) s + FL cos(omega) <= s_upper(t_k)                  slack
+//! front bumper   (k >= 1) s + FL cos(omega) + W/2 |sin(omega)|~ <= s_upper(t_k) slack
+//!                (|x|~ = sqrt(x^2 + 0.01^2), a smooth upper bound of |x|)
+//!                (its leading corner; the rear likewise with its trailing corner)
 //!                (k = N: + v^2 / (2 b), b = -fallback_accel: the bumper can
 //!                 still stop before the bound, a terminal safe set)
 //!                (s_upper from the domain end: s <= s_upper, the rear axle)
-//! rear bumper    (k >= 1) s - RL cos(omega) >= s_lower(t_k)                  slack
+//! rear bumper    (k >= 1) s - RL cos(omega) - W/2 |sin(omega)|~ >= s_lower(t_k) slack
 //! tube left  j   (k >= 1) n + d_j sin(omega) - gamma_l(s + d_j cos(omega)) <= -W/2
 //!                         (soft: <= -W/2 - soft_clearance, w2 = soft_tube)    slack
 //! tube right j   (k >= 1) n + d_j sin(omega) - gamma_r(s + d_j cos(omega)) >= W/2
@@ -460,6 +462,7 @@ impl<'a> OcpContext<'a> {
         r.hi = 1.0 - MIN_FRENET_FACTOR;
         r.w1 = w.hard_slack;
 
+        let half_w = 0.5 * veh.width;
         let upper = self
             .maneuver
             .s_upper
@@ -477,8 +480,12 @@ impl<'a> OcpContext<'a> {
                 // point (the rear axle), where s must stay defined.
                 r.value = s;
             } else {
-                r.value = s + veh.front_length * cos_o;
-                r.dx[IDX_OMEGA] = -veh.front_length * sin_o;
+                // The leading front corner: s + FL cos(omega) + W/2 |sin(omega)|
+                // (the bumper's centre alone would let a yawed car reach
+                // further with a corner), with |sin| smoothed from above.
+                let (abs_sin, slope) = smooth_abs(sin_o);
+                r.value = s + veh.front_length * cos_o + half_w * abs_sin;
+                r.dx[IDX_OMEGA] = -veh.front_length * sin_o + half_w * slope * cos_o;
                 if k >= L2C_HORIZON {
                     // Terminal safe set: the front bumper can still stop
                     // before the bound at the fallback deceleration b.
@@ -497,14 +504,15 @@ impl<'a> OcpContext<'a> {
             .unwrap_or(Real::NEG_INFINITY);
         if lower.is_finite() {
             let r = &mut rows[ROW_REAR];
-            r.value = s - veh.rear_length * cos_o;
+            // The trailing rear corner: s - RL cos(omega) - W/2 |sin(omega)|.
+            let (abs_sin, slope) = smooth_abs(sin_o);
+            r.value = s - veh.rear_length * cos_o - half_w * abs_sin;
             r.dx[IDX_S] = 1.0;
-            r.dx[IDX_OMEGA] = veh.rear_length * sin_o;
+            r.dx[IDX_OMEGA] = veh.rear_length * sin_o - half_w * slope * cos_o;
             r.lo = lower;
             r.w1 = w.hard_slack;
         }
 
-        let half_w = 0.5 * veh.width;
         let clearance = self.params.maneuver.soft_clearance;
         for j in 0..self.body_points.min(MAX_BODY_POINTS) {
             let d = self.body_offset(j);
@@ -601,4 +609,19 @@ fn max(a: Real, b: Real) -> Real {
     } else {
         a
     }
+}
+
+/// Smoothing of |sin(omega)| in the bumper-corner rows.
+///
+/// cbindgen:ignore
+pub const CORNER_SMOOTHING: Real = 0.01;
+
+/// sqrt(x^2 + eps^2) and its derivative, eps = `CORNER_SMOOTHING`: a smooth
+/// upper bound of |x| (at most eps above it, i.e. a corner margin of at
+/// most W/2 eps = 9 mm for a 1.85 m wide car), so the corner rows keep the
+/// SQP's and a reference NLP solver's derivatives continuous.
+#[inline]
+fn smooth_abs(x: Real) -> (Real, Real) {
+    let r = libm::sqrt(x * x + CORNER_SMOOTHING * CORNER_SMOOTHING);
+    (r, x / r)
 }

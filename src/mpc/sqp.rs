@@ -92,7 +92,20 @@ pub struct SqpInfo {
     pub slack: Real,
     /// Last LQP status.
     pub last_qp: LqpStatus,
+    /// Why the iteration stopped (`STOP_*`).
+    pub stop: u32,
 }
+
+/// [`SqpInfo::stop`]: the iteration cap.
+pub const STOP_CAP: u32 = 0;
+/// [`SqpInfo::stop`]: a full step below `sqp_tolerance`.
+pub const STOP_SMALL_STEP: u32 = 1;
+/// [`SqpInfo::stop`]: the QP model predicts no decrease.
+pub const STOP_NO_DECREASE: u32 = 2;
+/// [`SqpInfo::stop`]: no step length passed the line search.
+pub const STOP_LINE_SEARCH: u32 = 3;
+/// [`SqpInfo::stop`]: a QP failed.
+pub const STOP_QP_FAILED: u32 = 4;
 
 /// The SQP's memory (part of the workspace; all-zero-equivalent values
 /// from [`SqpScratch::new`]).
@@ -347,6 +360,7 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch) -> SqpInfo {
         max_violation: Real::NAN,
         slack: Real::NAN,
         last_qp: LqpStatus::InvalidInput,
+        stop: STOP_CAP,
     };
     project_limits(ctx, &mut scratch.u);
     if !rollout(ctx, &model, &scratch.u, &mut scratch.x) {
@@ -370,6 +384,7 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch) -> SqpInfo {
         info.dual_residual = qp.dual_residual;
         info.last_qp = qp.status;
         if !matches!(qp.status, LqpStatus::Solved | LqpStatus::MaxIterations) {
+            info.stop = STOP_QP_FAILED;
             if it == 0 {
                 return info;
             }
@@ -377,9 +392,11 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch) -> SqpInfo {
         }
         let predicted = predicted_change(scratch);
         if !predicted.is_finite() {
+            info.stop = STOP_QP_FAILED;
             break;
         }
         if predicted >= -1e-12 * (1.0 + phi.abs()) {
+            info.stop = STOP_NO_DECREASE;
             converged = true;
             if !fixed {
                 break;
@@ -407,6 +424,7 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch) -> SqpInfo {
         }
         let Some((alpha, c, p, w, t)) = accepted else {
             // No decrease along the QP direction: the iterate is (numerically) stationary.
+            info.stop = STOP_LINE_SEARCH;
             converged = true;
             if !fixed {
                 break;
@@ -427,6 +445,7 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch) -> SqpInfo {
         (cost, worst, total) = (c, w, t);
         phi = c + p;
         converged = alpha == 1.0 && step < tol;
+        info.stop = if converged { STOP_SMALL_STEP } else { STOP_CAP };
         if converged && !fixed {
             break;
         }

@@ -1,0 +1,53 @@
+//! Runs whole plans (fit, extraction, MPC) of the reference problem `reps`
+//! times from a cold workspace each, for profilers and the worst-case
+//! instruction count: `PLAN_FIXED=1` sets `fixed_iterations` (every SQP,
+//! ADMM and line-search cap runs in full, the constant-time mode), so
+//! `valgrind --tool=callgrind` counts the worst case
+//! (`benches/instructions.sh`).
+#[path = "../benches/reference_scene.rs"]
+mod reference_scene;
+
+use lab2car::maneuver::{Maneuver, ManeuverInput, ManeuverScratch};
+use lab2car::mpc::output::Output;
+use lab2car::mpc::solve::MpcScratch;
+use lab2car::plan::{plan, PlanBuffers};
+use lab2car::raster::RasterView;
+use lab2car::Baseline;
+use std::hint::black_box;
+
+fn main() {
+    let reps: usize = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(1);
+    let r = reference_scene::reference();
+    let mut params = r.params;
+    if std::env::var_os("PLAN_FIXED").is_some() {
+        params.mpc.fixed_iterations = 1;
+    }
+    let map = RasterView::new(&r.cells, 800, 160, 0.25, -50.0, -20.0).unwrap();
+    let mut baseline = Box::new(Baseline::zeroed());
+    let mut scratch = Box::new(ManeuverScratch::ZEROED);
+    let mut maneuver = Box::new(Maneuver::ZEROED);
+    let mut mpc = Box::new(MpcScratch::new());
+    let mut out = Box::new(Output::ZEROED);
+    let input = ManeuverInput {
+        ego: r.ego,
+        speed_limit: 15.0,
+        obstacles: &r.obstacles,
+        map: Some(map),
+    };
+    let mut st = lab2car::Status::Ok;
+    for _ in 0..reps {
+        *mpc = MpcScratch::new();
+        let mut b = PlanBuffers {
+            params: &params,
+            baseline: &mut baseline,
+            maneuver_scratch: &mut scratch,
+            maneuver: &mut maneuver,
+            mpc: &mut mpc,
+        };
+        st = plan(&mut b, black_box(&r.sketch), &input, 0.0, &mut out);
+    }
+    println!("{st:?} outcome {} {:?}", out.outcome, out.stats);
+}
