@@ -1545,3 +1545,69 @@ fn warm_start_on_penalised_problems() {
     println!("penalised warm start from the solution: at most {worst} iterations");
     assert!(worst <= 50);
 }
+
+/// The closed forms of `RowCost::prox` (pure exact-penalty boxes, nested
+/// one-sided soft/hard boxes) against its breakpoint scan, on random rows of
+/// those shapes and on the general shapes (which take the scan).
+#[test]
+fn prox_closed_forms_match_the_breakpoint_scan() {
+    use lab2car::lqp::RowCost;
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut checked = 0;
+    for i in 0..20_000 {
+        let a = 4.0 * next() - 2.0;
+        let b = a + 2.0 * next() * f64::from(u8::from(i % 7 != 0));
+        let w1 = 10f64.powf(4.0 * next() - 1.0);
+        let w2 = if i % 3 == 0 {
+            0.0
+        } else {
+            10f64.powf(4.0 * next() - 1.0)
+        };
+        let rho = 10f64.powf(6.0 * next() - 3.0);
+        let p = 8.0 * next() - 4.0;
+        let rows = [
+            // Upper nested (a tube's left row), lower nested (right row), a pure box.
+            RowCost {
+                lo: f64::NEG_INFINITY,
+                hi: b,
+                soft_lo: f64::NEG_INFINITY,
+                soft_hi: a,
+                weight_l1: w1,
+                weight_l2: w2,
+            },
+            RowCost {
+                lo: -b,
+                hi: f64::INFINITY,
+                soft_lo: -a,
+                soft_hi: f64::INFINITY,
+                weight_l1: w1,
+                weight_l2: w2,
+            },
+            RowCost {
+                lo: a.min(b),
+                hi: a.max(b),
+                soft_lo: f64::NEG_INFINITY,
+                soft_hi: f64::INFINITY,
+                weight_l1: w1,
+                weight_l2: 0.0,
+            },
+        ];
+        for r in rows {
+            assert!(r.is_valid());
+            let fast = r.prox(p, rho);
+            let slow = r.prox_general(p, rho);
+            assert!(
+                (fast - slow).abs() <= 1e-12 * (1.0 + p.abs()),
+                "{r:?} p {p} rho {rho}: {fast} vs {slow}"
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 60_000);
+}

@@ -280,7 +280,76 @@ impl RowCost {
 
     /// argmin_z psi(z) + rho/2 (z - p)^2 for rho > 0 (module
     /// documentation).
+    ///
+    /// Closed forms for the shapes the MPC uses most (same result as the
+    /// breakpoint scan, [`RowCost::prox_general`]; `tests/lqp.rs` checks it):
+    /// a pure exact-penalty box (w2 = 0) shrinks p towards the box by at most
+    /// w1 / rho; a one-sided soft box nested in a one-sided hard box on the
+    /// same side (a tube row: psi = w2/2 (z - a)+^2 + w1 (z - b)+, a <= b)
+    /// takes the quadratic step, then the L1 step beyond b, else stops at b.
     pub fn prox(&self, p: Real, rho: Real) -> Real {
+        if self.is_hard() {
+            return super::project(self.quadratic_prox(p, rho), self.lo, self.hi);
+        }
+        let (w1, w2) = (self.weight_l1, self.weight_l2);
+        if w2 == 0.0 {
+            // psi = w1 dist(z, [lo, hi]).
+            let step = w1 / rho;
+            return if p > self.hi {
+                let z = p - step;
+                if z > self.hi {
+                    z
+                } else {
+                    self.hi
+                }
+            } else if p < self.lo {
+                let z = p + step;
+                if z < self.lo {
+                    z
+                } else {
+                    self.lo
+                }
+            } else {
+                p
+            };
+        }
+        let upper_nested = self.lo == NEG_INF
+            && self.soft_lo == NEG_INF
+            && self.soft_hi <= self.hi
+            && self.hi < INF;
+        let lower_nested =
+            self.hi == INF && self.soft_hi == INF && self.soft_lo >= self.lo && self.lo > NEG_INF;
+        if upper_nested || lower_nested {
+            // Mirror the lower case onto the upper one: z -> -z.
+            let (sign, a, b) = if upper_nested {
+                (1.0, self.soft_hi, self.hi)
+            } else {
+                (-1.0, -self.soft_lo, -self.lo)
+            };
+            let q = sign * p;
+            let z = if q <= a {
+                q
+            } else {
+                let quad = (rho * q + w2 * a) / (rho + w2);
+                if quad <= b {
+                    quad
+                } else {
+                    let beyond = (rho * q + w2 * a - w1) / (rho + w2);
+                    if beyond > b {
+                        beyond
+                    } else {
+                        b
+                    }
+                }
+            };
+            return sign * z;
+        }
+        self.prox_general(p, rho)
+    }
+
+    /// The breakpoint scan of the module documentation, for every row shape
+    /// (the reference of the closed forms in [`RowCost::prox`]).
+    pub fn prox_general(&self, p: Real, rho: Real) -> Real {
         if self.is_hard() {
             return super::project(self.quadratic_prox(p, rho), self.lo, self.hi);
         }
