@@ -121,11 +121,11 @@ pub const DEFAULT_FALLBACK_ACCEL: Real = -4.0;
 /// Default SQP iteration cap.
 pub const DEFAULT_SQP_MAX_ITERATIONS: u32 = 8;
 /// Default ADMM iteration cap per QP.
-pub const DEFAULT_ADMM_MAX_ITERATIONS: u32 = 100;
+pub const DEFAULT_ADMM_MAX_ITERATIONS: u32 = 400;
 /// Default RK4 substeps per time step of the MPC model.
 pub const DEFAULT_RK4_SUBSTEPS: u32 = 2;
 /// Default ADMM tolerance (absolute and relative).
-pub const DEFAULT_ADMM_TOLERANCE: Real = 1e-3;
+pub const DEFAULT_ADMM_TOLERANCE: Real = 1e-4;
 /// Default SQP step tolerance: max |delta u| over the horizon [control units].
 pub const DEFAULT_SQP_TOLERANCE: Real = 1e-3;
 /// Default hard-constraint slack above which a plan reports a violated constraint [m].

@@ -35,7 +35,7 @@
 //! steer rate     (k < N)  |steer rate| <= steer_rate_max                     w1 = inf
 //! accel          (k >= 1) a in [A_lo(k), A_hi(k)]                            w1 = inf
 //! steer          (k >= 1) beta in [B_lo(k), B_hi(k)]                         w1 = inf
-//! speed          (k >= 1) v >= 0 (hard, slack), v <= v_limit (soft, w2 = speed_limit)
+//! speed          (k >= 1) v >= 0 (slack), v <= v_limit (soft, w2 = speed_limit)
 //! lateral accel  (k >= 1) |v^2 tan(beta) / L| <= lateral_accel_max           slack
 //! frenet factor  (k >= 1) kappa(s) n <= 1 - MIN_FRENET_FACTOR                slack
 //! front bumper   (k >= 1) s + FL cos(omega) + W/2 |sin(omega)|~ <= s_upper(t_k) slack
@@ -43,7 +43,9 @@
 //!                (its leading corner; the rear likewise with its trailing corner)
 //!                (k = N: + v^2 / (2 b), b = -fallback_accel: the bumper can
 //!                 still stop before the bound, a terminal safe set)
-//!                (s_upper from the domain end: s <= s_upper, the rear axle)
+//!                (s_upper from the domain end: s <= s_upper, the rear axle,
+//!                 at 0.1 hard_slack: overrunning the baseline's end is
+//!                 cheaper than reversing or any safety bound)
 //! rear bumper    (k >= 1) s - RL cos(omega) - W/2 |sin(omega)|~ >= s_lower(t_k) slack
 //! tube left  j   (k >= 1) n + d_j sin(omega) - gamma_l(s + d_j cos(omega)) <= -W/2
 //!                         (soft: <= -W/2 - soft_clearance, w2 = soft_tube)    slack
@@ -80,6 +82,18 @@ use crate::Real;
 ///
 /// cbindgen:ignore
 pub const MAX_BODY_POINTS: usize = 6;
+
+/// Factor on `hard_slack` for the v >= 0 row.
+///
+/// cbindgen:ignore
+pub const SPEED_SLACK_FACTOR: Real = 1.0;
+
+/// Factor on `hard_slack` for the end of the baseline's domain (an upper
+/// bound on the rear axle, not on anything physical): overrunning it is
+/// cheaper than reversing (v >= 0) or any safety bound.
+///
+/// cbindgen:ignore
+pub const DOMAIN_SLACK_FACTOR: Real = 0.1;
 
 /// Row index: jerk bounds.
 ///
@@ -442,7 +456,7 @@ impl<'a> OcpContext<'a> {
         r.value = x[IDX_V];
         r.dx[IDX_V] = 1.0;
         r.lo = 0.0;
-        r.w1 = w.hard_slack;
+        r.w1 = SPEED_SLACK_FACTOR * w.hard_slack;
         r.soft_hi = self.maneuver.speed_limit;
         r.w2 = w.speed_limit;
 
@@ -479,6 +493,7 @@ impl<'a> OcpContext<'a> {
                 // The end of the valid domain bounds the model's reference
                 // point (the rear axle), where s must stay defined.
                 r.value = s;
+                r.w1 = DOMAIN_SLACK_FACTOR * w.hard_slack;
             } else {
                 // The leading front corner: s + FL cos(omega) + W/2 |sin(omega)|
                 // (the bumper's centre alone would let a yawed car reach

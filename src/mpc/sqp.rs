@@ -39,10 +39,12 @@ use super::model::{
     L2C_MPC_CONTROLS, L2C_MPC_STATES,
 };
 use super::ocp::{
-    OcpContext, Row, ROWS, ROW_ACCEL, ROW_FRONT, ROW_JERK, ROW_STEER, ROW_STEER_RATE,
+    OcpContext, Row, DOMAIN_SLACK_FACTOR, ROWS, ROW_ACCEL, ROW_FRONT, ROW_JERK, ROW_SPEED,
+    ROW_STEER, ROW_STEER_RATE, SPEED_SLACK_FACTOR,
 };
 use crate::config::L2C_HORIZON;
 use crate::lqp::{self, LqpInfo, LqpProblem, LqpSettings, LqpStatus, LqpWorkspace, LQP_NC};
+use crate::maneuver::L2C_SOURCE_DOMAIN;
 use crate::Real;
 
 const N: usize = L2C_HORIZON;
@@ -234,6 +236,51 @@ pub fn merit(ctx: &OcpContext, x: &[State; N + 1], u: &[Control; N]) -> (Real, R
     (cost, penalty, worst, total)
 }
 
+/// The OCP's exact-penalty weight of row i (finite for every slack row),
+/// whatever the QP was given: `lqp_weight` is +inf for the rows made hard
+/// by [`set_slack_rows`] and for the limit rows.
+fn ocp_weight_l1(ctx: &OcpContext, k: usize, i: usize, lqp_weight: Real) -> Real {
+    let w = ctx.params.mpc.weights.hard_slack;
+    let domain = ctx.maneuver.upper_source.get(k).copied() == Some(L2C_SOURCE_DOMAIN);
+    if lqp_weight < Real::INFINITY || projected_row(i) {
+        lqp_weight
+    } else if i == ROW_SPEED {
+        SPEED_SLACK_FACTOR * w
+    } else if i == ROW_FRONT && domain {
+        DOMAIN_SLACK_FACTOR * w
+    } else {
+        w
+    }
+}
+
+/// Makes the slack rows of the QP hard (`hard`: weight_l1 = +inf, the
+/// first attempt of every SQP iteration, on which ADMM converges fastest)
+/// or gives them back their exact-penalty weights (when the hard QP is
+/// infeasible or does not converge).
+fn set_slack_rows(ctx: &OcpContext, problem: &mut LqpProblem, hard: bool) {
+    for (k, st) in problem.stages.iter_mut().enumerate() {
+        for i in 0..ROWS {
+            if projected_row(i) {
+                continue;
+            }
+            let constrained = st.lo[i] > Real::NEG_INFINITY || st.hi[i] < Real::INFINITY;
+            if constrained {
+                // v >= 0 is linear in u (exact integrator chain): it stays
+                // hard in both QPs, so that slack elsewhere (an overrun
+                // baseline end, a tracking reference that the car cannot
+                // follow) is never paid for by reversing. Infeasible only when
+                // no jerk within the limits stops the car in time: then the
+                // QP fails and the plan falls back to braking.
+                st.weight_l1[i] = if hard || i == ROW_SPEED {
+                    Real::INFINITY
+                } else {
+                    ocp_weight_l1(ctx, k, i, Real::INFINITY)
+                };
+            }
+        }
+    }
+}
+
 /// Fills the QP in the deltas at the iterate (scratch.x, scratch.u).
 fn linearise(ctx: &OcpContext, model: &FrenetBicycle, scratch: &mut SqpScratch) {
     let dt = ctx.maneuver.dt;
@@ -304,7 +351,7 @@ fn linearise(ctx: &OcpContext, model: &FrenetBicycle, scratch: &mut SqpScratch) 
 
 /// The QP model's predicted merit change m(d) - m(0) for the solution in
 /// `scratch.lqp` (rows enforced by the projection left out, as in the merit).
-fn predicted_change(scratch: &SqpScratch) -> Real {
+fn predicted_change(ctx: &OcpContext, scratch: &SqpScratch) -> Real {
     let p = &scratch.problem;
     let w = &scratch.lqp;
     let mut change = lqp::objective(p, &w.x, &w.u);
@@ -331,7 +378,7 @@ fn predicted_change(scratch: &SqpScratch) -> Real {
                 hi: st.hi[i],
                 soft_lo: st.soft_lo[i],
                 soft_hi: st.soft_hi[i],
-                w1: st.weight_l1[i],
+                w1: ocp_weight_l1(ctx, k, i, st.weight_l1[i]),
                 w2: st.weight_l2[i],
             };
             if row.is_active() {
@@ -373,13 +420,36 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch) -> SqpInfo {
     }
     let mut converged = false;
     let mut warm = false;
+    let mut penalised = false;
     for it in 0..ctx.params.mpc.sqp_max_iterations {
         info.iterations = it + 1;
         linearise(ctx, &model, scratch);
-        scratch.lqp.u = [[0.0; NU]; N];
-        let qp: LqpInfo = lqp::solve(&scratch.problem, &settings, &mut scratch.lqp, warm);
+        // First the QP with the slack rows hard (ADMM converges fastest on
+        // it, and a feasible linearisation needs no slack); when that QP is
+        // infeasible or does not converge, the exact-penalty QP (always feasible).
+        let mut qp = LqpInfo::new(LqpStatus::InvalidInput);
+        let mut admm = 0u32;
+        let first_hard = !penalised;
+        for attempt in 0..2 {
+            if attempt == 1 && !first_hard {
+                break;
+            }
+            let hard = attempt == 0 && first_hard;
+            set_slack_rows(ctx, &mut scratch.problem, hard);
+            scratch.lqp.u = [[0.0; NU]; N];
+            // The multipliers of a hard QP are no start for a penalised one.
+            qp = lqp::solve(&scratch.problem, &settings, &mut scratch.lqp, warm && hard);
+            admm = admm.saturating_add(qp.iterations);
+            let usable =
+                qp.status == LqpStatus::Solved || (qp.status == LqpStatus::MaxIterations && !hard);
+            if usable {
+                break;
+            }
+            // Sticky: once a QP of this solve needed slack, the later ones use it directly.
+            penalised = true;
+        }
         warm = true;
-        info.admm_iterations = info.admm_iterations.saturating_add(qp.iterations);
+        info.admm_iterations = info.admm_iterations.saturating_add(admm);
         info.primal_residual = qp.primal_residual;
         info.dual_residual = qp.dual_residual;
         info.last_qp = qp.status;
@@ -390,7 +460,7 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch) -> SqpInfo {
             }
             break;
         }
-        let predicted = predicted_change(scratch);
+        let predicted = predicted_change(ctx, scratch);
         if !predicted.is_finite() {
             info.stop = STOP_QP_FAILED;
             break;

@@ -71,6 +71,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 MIN_FRENET_FACTOR = 0.1
 L2C_SOURCE_DOMAIN = 2
 CORNER_SMOOTHING = 0.01  # src/mpc/ocp.rs CORNER_SMOOTHING
+SPEED_SLACK_FACTOR = 1.0  # src/mpc/ocp.rs SPEED_SLACK_FACTOR
+DOMAIN_SLACK_FACTOR = 0.1  # src/mpc/ocp.rs DOMAIN_SLACK_FACTOR
 ROW_NAMES = ["speed", "lateral_accel", "frenet", "front", "rear", "tube"]
 
 
@@ -244,7 +246,7 @@ class Ocp:
         inf = math.inf
         out = []
         s, n, om, v = x[0], x[1], x[2], x[3]
-        out.append(("speed", v, 0.0, inf, -inf, self.p["speed_limit"], w["hard_slack"], w["speed_limit"]))
+        out.append(("speed", v, 0.0, inf, -inf, self.p["speed_limit"], SPEED_SLACK_FACTOR * w["hard_slack"], w["speed_limit"]))
         la = pr["lateral_accel_max"]
         out.append(("lateral_accel", self.lat_acc(x), -la, la, -inf, inf, w["hard_slack"], 0.0))
         out.append(("frenet", self.kappa(s) * n, -inf, 1 - MIN_FRENET_FACTOR, -inf, inf, w["hard_slack"], 0.0))
@@ -258,7 +260,8 @@ class Ocp:
                 if k >= N:
                     b = -pr["fallback_accel"]
                     g = g + v * v / (2 * b)
-            out.append(("front", g, -inf, upper, -inf, inf, w["hard_slack"], 0.0))
+            wf = w["hard_slack"] * (DOMAIN_SLACK_FACTOR if self.p["upper_source"][kk] == L2C_SOURCE_DOMAIN else 1.0)
+            out.append(("front", g, -inf, upper, -inf, inf, wf, 0.0))
         lower = self.p["s_lower"][kk]
         if math.isfinite(lower):
             out.append(("rear", s - self.RL * ca.cos(om) - 0.5 * self.W * ca.sqrt(ca.sin(om) ** 2 + CORNER_SMOOTHING ** 2), lower, inf, -inf, inf, w["hard_slack"], 0.0))
