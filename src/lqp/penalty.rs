@@ -241,12 +241,26 @@ impl RowCost {
             t[2] = fin(self.soft_lo);
             t[3] = fin(self.soft_hi);
         }
-        // Sorting network for 4 (infinite entries go last).
-        for (a, b) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
-            if t[b] < t[a] {
-                t.swap(a, b);
-            }
+        // Sorting network for 4 (infinite entries go last), written out
+        // with constant indices so that no bounds check survives at any
+        // optimisation level (the firmware's no-panic link proof).
+        let [mut t0, mut t1, mut t2, mut t3] = t;
+        if t1 < t0 {
+            core::mem::swap(&mut t0, &mut t1);
         }
+        if t3 < t2 {
+            core::mem::swap(&mut t2, &mut t3);
+        }
+        if t2 < t0 {
+            core::mem::swap(&mut t0, &mut t2);
+        }
+        if t3 < t1 {
+            core::mem::swap(&mut t1, &mut t3);
+        }
+        if t2 < t1 {
+            core::mem::swap(&mut t1, &mut t2);
+        }
+        let t = [t0, t1, t2, t3];
         let mut out = Breakpoints {
             t: [INF; 4],
             len: 0,
