@@ -75,6 +75,7 @@ use super::model::{
     L2C_MPC_CONTROLS, L2C_MPC_STATES, MIN_FRENET_FACTOR,
 };
 use crate::config::{MpcParams, Params, L2C_HORIZON, L2C_MAX_TUBE_KNOTS};
+use crate::lqp::RowCost;
 use crate::maneuver::{Maneuver, L2C_SOURCE_DOMAIN};
 use crate::Real;
 
@@ -179,46 +180,42 @@ impl Row {
         w2: 0.0,
     };
 
+    /// The row's cost as the QP solver sees it (one definition of psi, the
+    /// LQP's `RowCost`).
+    pub fn cost(&self) -> RowCost {
+        RowCost {
+            lo: self.lo,
+            hi: self.hi,
+            soft_lo: self.soft_lo,
+            soft_hi: self.soft_hi,
+            weight_l1: self.w1,
+            weight_l2: self.w2,
+        }
+    }
+
     /// True when the row constrains or penalises anything.
     pub fn is_active(&self) -> bool {
-        self.lo > Real::NEG_INFINITY
-            || self.hi < Real::INFINITY
-            || (self.w2 > 0.0
-                && (self.soft_lo > Real::NEG_INFINITY || self.soft_hi < Real::INFINITY))
+        !self.cost().is_free()
     }
 
-    /// Distance of `g` from the hard box (the slack it needs).
+    /// Distance of `g` from the hard box (the slack it needs); NaN for NaN.
     pub fn slack(&self, g: Real) -> Real {
-        dist(g, self.lo, self.hi)
-    }
-
-    /// The row penalty psi(g) (+inf for a violated hard row).
-    pub fn penalty(&self, g: Real) -> Real {
-        let soft = dist(g, self.soft_lo, self.soft_hi);
-        let hard = dist(g, self.lo, self.hi);
-        let mut p = 0.5 * self.w2 * soft * soft;
-        if hard > 0.0 {
-            p += if self.w1 == Real::INFINITY {
-                Real::INFINITY
-            } else {
-                self.w1 * hard
-            };
+        if g.is_nan() {
+            Real::NAN
+        } else {
+            self.cost().slack(g)
         }
-        p
     }
-}
 
-/// Distance of g from [lo, hi] (0 inside; NaN propagates).
-#[inline]
-pub fn dist(g: Real, lo: Real, hi: Real) -> Real {
-    if g < lo {
-        lo - g
-    } else if g > hi {
-        g - hi
-    } else if g.is_nan() {
-        Real::NAN
-    } else {
-        0.0
+    /// The row penalty psi(g) for a slack row (a hard row's violation is not
+    /// priced: the SQP enforces those rows by projection); NaN for NaN, so a
+    /// non-finite rollout never passes the line search.
+    pub fn penalty(&self, g: Real) -> Real {
+        if g.is_nan() {
+            Real::NAN
+        } else {
+            self.cost().penalty(g)
+        }
     }
 }
 

@@ -220,11 +220,23 @@ pub fn solve_maneuver(
         // rollout is finite for finite inputs (1 - kappa n is guarded).
         rollout(&ctx, &model, &sq.u, &mut sq.x);
     }
-    let (cost, penalty, worst, total) = sqp::merit(&ctx, &sq.x, &sq.u);
-    // A stop or fallback that still needs slack (e.g. a stop overrunning a
-    // short baseline) is never reported as success.
-    let stop_worst = stop_violation(&ctx, &sq.x, &sq.u);
+    // Merit of the returned trajectory: the SQP's own for its iterate, a
+    // fresh evaluation for a stop or fallback rollout.
+    let (cost, merit, worst, total) = match info {
+        Some(i) if outcome != L2C_OUTCOME_FALLBACK => (i.cost, i.merit, i.max_violation, i.slack),
+        _ => {
+            let (c, p, w, t) = sqp::merit(&ctx, &sq.x, &sq.u);
+            (c, c + p, w, t)
+        }
+    };
+    // A stop that still needs slack (other than running past a stationary
+    // sketch's short baseline) is never reported as success.
     let is_stop = outcome == L2C_OUTCOME_STOP;
+    let stop_worst = if is_stop {
+        stop_violation(&ctx, &sq.x, &sq.u)
+    } else {
+        0.0
+    };
     let outcome = if is_stop && !(stop_worst <= params.mpc.violation_tolerance) {
         L2C_OUTCOME_CONSTRAINT_VIOLATED
     } else {
@@ -301,7 +313,7 @@ pub fn solve_maneuver(
         max_violation: if is_stop { stop_worst } else { worst },
         slack: total,
         cost,
-        merit: cost + penalty,
+        merit,
     };
     scratch.warm = WarmStart {
         valid: u32::from(!matches!(outcome, L2C_OUTCOME_STOP | L2C_OUTCOME_FALLBACK)),

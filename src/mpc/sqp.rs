@@ -370,18 +370,15 @@ fn predicted_change(ctx: &OcpContext, scratch: &SqpScratch) -> Real {
             for j in 0..NU {
                 g += st.row_u[i][j] * du[j];
             }
-            let row = Row {
-                value: 0.0,
-                dx: [0.0; NX],
-                du: [0.0; NU],
+            let row = lqp::RowCost {
                 lo: st.lo[i],
                 hi: st.hi[i],
                 soft_lo: st.soft_lo[i],
                 soft_hi: st.soft_hi[i],
-                w1: ocp_weight_l1(ctx, k, i, st.weight_l1[i]),
-                w2: st.weight_l2[i],
+                weight_l1: ocp_weight_l1(ctx, k, i, st.weight_l1[i]),
+                weight_l2: st.weight_l2[i],
             };
-            if row.is_active() {
+            if !row.is_free() {
                 change += row.penalty(g) - row.penalty(0.0);
             }
         }
