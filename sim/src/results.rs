@@ -1,0 +1,150 @@
+//! Per-scenario results and their aggregation into the paper's tables
+//! (Table I: planner x configuration; Table II: stay-ahead with / without
+//! tracking).
+
+use crate::planners::PlannerKind;
+use crate::world::Family;
+
+/// How the ego is driven: the raw sketch without lab2car, or lab2car in a
+/// configuration (supplement "Ablations", Table II).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Mode {
+    /// The plant tracks the sketch itself (no wrapper).
+    SketchOnly,
+    /// lab2car `Baseline`.
+    Baseline,
+    /// lab2car `Tracking`.
+    Tracking,
+    /// lab2car `Map`.
+    Map,
+    /// lab2car `StayBehind`.
+    StayBehind,
+    /// lab2car `StayAhead`.
+    StayAhead,
+    /// lab2car `StayAhead` without the tracking cost.
+    StayAheadNoTracking,
+}
+
+impl Mode {
+    /// Row label as in the paper's tables.
+    pub fn label(self) -> &'static str {
+        match self {
+            Mode::SketchOnly => "Sketch only",
+            Mode::Baseline => "Baseline",
+            Mode::Tracking => "Tracking",
+            Mode::Map => "Map",
+            Mode::StayBehind => "Stay-behind",
+            Mode::StayAhead => "Stay-ahead",
+            Mode::StayAheadNoTracking => "Stay-ahead w/o tracking",
+        }
+    }
+
+    /// The lab2car configuration, None for `SketchOnly`.
+    pub fn configuration(self) -> Option<lab2car::config::Configuration> {
+        use lab2car::config::Configuration as C;
+        match self {
+            Mode::SketchOnly => None,
+            Mode::Baseline => Some(C::Baseline),
+            Mode::Tracking => Some(C::Tracking),
+            Mode::Map => Some(C::Map),
+            Mode::StayBehind => Some(C::StayBehind),
+            Mode::StayAhead => Some(C::StayAhead),
+            Mode::StayAheadNoTracking => Some(C::StayAheadNoTracking),
+        }
+    }
+}
+
+/// The supplement's metrics of one closed-loop run ("Metrics").
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Metrics {
+    /// Front collisions (Coll): once per actor, first contact on the ego's front half.
+    pub collisions: u32,
+    /// Off-road instances (Road): unbroken runs of samples with a footprint point off the drivable area.
+    pub off_road: u32,
+    /// Longitudinal acceleration violations (Accel): unbroken runs above the speed-dependent threshold.
+    pub accel: u32,
+    /// Distance travelled (Dist) [m].
+    pub distance: f64,
+}
+
+/// Counts of lab2car's per-cycle statuses in one run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct PlanCounts {
+    /// Cycles planned.
+    pub cycles: u32,
+    /// `Ok`.
+    pub ok: u32,
+    /// `ConstraintViolated`.
+    pub violated: u32,
+    /// `Fallback`.
+    pub fallback: u32,
+    /// Stops for a stationary sketch.
+    pub stationary: u32,
+    /// Any error status (the previous trajectory was kept).
+    pub error: u32,
+}
+
+/// One scenario x planner x mode run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunResult {
+    /// Scenario name.
+    pub scenario: String,
+    /// Scenario family.
+    pub family: Family,
+    /// Planner.
+    pub planner: PlannerKind,
+    /// Mode.
+    pub mode: Mode,
+    /// Metrics.
+    pub metrics: Metrics,
+    /// lab2car statuses (all zero for `SketchOnly`).
+    pub plans: PlanCounts,
+}
+
+/// One table row: the mean metrics of a planner x mode over its runs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TableRow {
+    /// Planner.
+    pub planner: PlannerKind,
+    /// Mode.
+    pub mode: Mode,
+    /// Number of scenarios averaged.
+    pub scenarios: usize,
+    /// Mean front collisions per scenario.
+    pub collisions: f64,
+    /// Mean off-road instances per scenario.
+    pub off_road: f64,
+    /// Mean acceleration violations per scenario.
+    pub accel: f64,
+    /// Mean distance travelled [m].
+    pub distance: f64,
+}
+
+/// Averages runs per planner x mode, rows ordered by planner then mode
+/// (deterministic: the order of `runs` does not matter).
+pub fn aggregate(runs: &[RunResult]) -> Vec<TableRow> {
+    let mut keys: Vec<(PlannerKind, Mode)> = runs.iter().map(|r| (r.planner, r.mode)).collect();
+    keys.sort();
+    keys.dedup();
+    keys.into_iter()
+        .map(|(planner, mode)| {
+            let mut sel: Vec<&RunResult> = runs
+                .iter()
+                .filter(|r| r.planner == planner && r.mode == mode)
+                .collect();
+            // Sum in scenario-name order so that the floating-point sum is order independent.
+            sel.sort_by(|a, b| a.scenario.cmp(&b.scenario));
+            let n = sel.len() as f64;
+            let mean = |f: &dyn Fn(&RunResult) -> f64| sel.iter().map(|r| f(r)).sum::<f64>() / n;
+            TableRow {
+                planner,
+                mode,
+                scenarios: sel.len(),
+                collisions: mean(&|r| r.metrics.collisions as f64),
+                off_road: mean(&|r| r.metrics.off_road as f64),
+                accel: mean(&|r| r.metrics.accel as f64),
+                distance: mean(&|r| r.metrics.distance),
+            }
+        })
+        .collect()
+}
