@@ -10,9 +10,14 @@
 //! The crate uses the library only through its public API.
 // `!(x > 0.0)` rejects NaN along with out-of-range values (as in the core).
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Index loops mirror the formulas (finite differences, polygon edges).
+#![allow(clippy::needless_range_loop)]
 
 pub mod frame;
 pub mod geometry;
+pub mod metrics;
 pub mod planners;
+pub mod plant;
 pub mod results;
+pub mod scenarios;
 pub mod world;
