@@ -13,6 +13,8 @@
 // Index loops mirror the formulas (finite differences, polygon edges).
 #![allow(clippy::needless_range_loop)]
 
+pub mod closed_loop;
+pub mod eval;
 pub mod frame;
 pub mod geometry;
 pub mod metrics;

@@ -27,6 +27,11 @@ pub struct PlantParams {
     pub speed_gain: f64,
     /// Along-track position error gain [1/s^2].
     pub position_gain: f64,
+    /// Preview of the trajectory's speed and acceleration [s]: the
+    /// controller commands what the trajectory asks for this much later,
+    /// which covers the actuator lag and the step (a trajectory that starts
+    /// at the measured state asks for nothing new at its first point).
+    pub preview: f64,
     /// Pure-pursuit lookahead: constant part [m].
     pub lookahead_min: f64,
     /// Pure-pursuit lookahead: per unit speed [s].
@@ -45,6 +50,7 @@ impl Default for PlantParams {
             substep: 0.01,
             speed_gain: 1.2,
             position_gain: 0.4,
+            preview: 0.3,
             lookahead_min: 3.0,
             lookahead_time: 0.5,
         }
@@ -147,6 +153,14 @@ impl Reference {
         )
     }
 
+    /// The acceleration of a timed reference at time t [m/s^2] (0 for a path).
+    pub fn acceleration_at(&self, t: f64) -> f64 {
+        if !self.timed || self.points.is_empty() {
+            return 0.0;
+        }
+        self.sample(t).3
+    }
+
     /// The index of the segment closest to (x, y) and the path length from
     /// that projection to the end [m].
     fn closest(&self, x: f64, y: f64) -> (usize, f64, f64) {
@@ -221,7 +235,8 @@ pub fn control(
     let (yaw_s, yaw_c) = ego.yaw.sin_cos();
     let accel = if reference.timed {
         // Feedforward plus speed and along-track position feedback.
-        let (rx, ry, rv, ra) = reference.sample(t);
+        let (rx, ry, _, _) = reference.sample(t);
+        let (_, _, rv, ra) = reference.sample(t + params.preview);
         let along = (rx - ego.x) * yaw_c + (ry - ego.y) * yaw_s;
         ra + params.speed_gain * (rv - ego.v) + params.position_gain * along
     } else {

@@ -1,0 +1,253 @@
+//! The batch evaluation: which planner runs on which scenarios in which
+//! modes (as in the paper, each planner on its own families), the job list,
+//! parallel execution over all cores with a progress bar, and shards.
+//!
+//! Results are independent of the thread count and of the order jobs
+//! finish in: each job's result goes to its own slot, and every seed is
+//! derived from the job's identity, not from a shared generator.
+
+use std::io::Write;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use crate::closed_loop::{run, RunOptions};
+use crate::frame::Frame;
+use crate::planners::{Planner, PlannerKind};
+use crate::results::{Mode, RunResult};
+use crate::world::{Family, Scenario, WARMUP};
+
+/// Makes a planner of a kind from a seed.
+pub type PlannerFactory = dyn Fn(PlannerKind, u64) -> Box<dyn Planner> + Sync;
+
+/// The modes each planner is evaluated in: every configuration that applies
+/// to its sketch format (a path has no timestamps: no tracking, no
+/// stay-ahead), plus Sketch only.
+pub fn modes_for(kind: PlannerKind) -> Vec<Mode> {
+    match kind {
+        PlannerKind::AStar => vec![
+            Mode::SketchOnly,
+            Mode::Baseline,
+            Mode::Map,
+            Mode::StayBehind,
+        ],
+        _ => vec![
+            Mode::SketchOnly,
+            Mode::Baseline,
+            Mode::Tracking,
+            Mode::Map,
+            Mode::StayBehind,
+            Mode::StayAhead,
+            Mode::StayAheadNoTracking,
+        ],
+    }
+}
+
+/// Whether a planner runs on a scenario: the trajectory planners on the
+/// lane follow / ACC / cut-in families, A* on the goal-directed ones;
+/// CommonRoad scenarios go to every planner (A* only when a goal is given).
+pub fn applies(kind: PlannerKind, scenario: &Scenario) -> bool {
+    match (kind, scenario.family) {
+        (PlannerKind::AStar, Family::CommonRoad) => scenario.goal.is_some(),
+        (_, Family::CommonRoad) => true,
+        (PlannerKind::AStar, f) => crate::scenarios::GOAL_FAMILIES.contains(&f),
+        (_, f) => crate::scenarios::STRUCTURED_FAMILIES.contains(&f),
+    }
+}
+
+/// One closed-loop run to do.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Job {
+    /// Index into the scenario list.
+    pub scenario: usize,
+    /// Planner.
+    pub planner: PlannerKind,
+    /// Mode.
+    pub mode: Mode,
+    /// Scenario times at which to keep frames for plots (usually empty).
+    pub frame_times: Vec<f64>,
+}
+
+/// All jobs: every applicable planner x mode on every scenario, in a fixed
+/// order. Frames are kept for the first scenario with actors of each
+/// planner, in Sketch only and in its most complete configuration, 5 s
+/// after the warm-up.
+pub fn jobs(scenarios: &[Scenario], planners: &[PlannerKind]) -> Vec<Job> {
+    let mut out = Vec::new();
+    for &kind in planners {
+        let plotted = scenarios
+            .iter()
+            .position(|s| applies(kind, s) && !s.actors.is_empty());
+        let full = *modes_for(kind).last().unwrap_or(&Mode::SketchOnly);
+        let full = if full == Mode::StayAheadNoTracking {
+            Mode::StayAhead
+        } else {
+            full
+        };
+        for (i, s) in scenarios.iter().enumerate() {
+            if !applies(kind, s) {
+                continue;
+            }
+            for mode in modes_for(kind) {
+                let plot = plotted == Some(i) && (mode == Mode::SketchOnly || mode == full);
+                out.push(Job {
+                    scenario: i,
+                    planner: kind,
+                    mode,
+                    frame_times: if plot { vec![WARMUP + 5.0] } else { Vec::new() },
+                });
+            }
+        }
+    }
+    out
+}
+
+/// The planner seed of a run: a hash (FNV-1a) of the scenario name and the
+/// planner, so that every mode of a scenario sees the same planner.
+pub fn planner_seed(scenario: &str, kind: PlannerKind) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in scenario.bytes().chain(kind.name().bytes()) {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+/// Keeps the jobs of shard `index` of `count` (every count-th job).
+pub fn shard(jobs: Vec<Job>, index: usize, count: usize) -> Vec<Job> {
+    jobs.into_iter()
+        .enumerate()
+        .filter(|(i, _)| count == 0 || i % count == index)
+        .map(|(_, j)| j)
+        .collect()
+}
+
+/// Results of a batch.
+pub struct Batch {
+    /// One result per job, in job order.
+    pub runs: Vec<RunResult>,
+    /// Frames of the jobs that asked for them, in job order.
+    pub frames: Vec<Frame>,
+}
+
+/// A finished job's result and frames.
+type JobOutput = (RunResult, Vec<Frame>);
+
+/// Runs `jobs` on `threads` worker threads (>= 1); draws a progress bar on
+/// stderr when `progress`.
+pub fn run_jobs(
+    scenarios: &[Scenario],
+    jobs: &[Job],
+    make_planner: &PlannerFactory,
+    threads: usize,
+    progress: bool,
+) -> Batch {
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let slots: Vec<Mutex<Option<JobOutput>>> = jobs.iter().map(|_| Mutex::new(None)).collect();
+    let start = Instant::now();
+    let bar = Mutex::new(());
+    std::thread::scope(|scope| {
+        for _ in 0..threads.max(1) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(job) = jobs.get(i) else {
+                    break;
+                };
+                let scenario = &scenarios[job.scenario];
+                let mut planner =
+                    make_planner(job.planner, planner_seed(&scenario.name, job.planner));
+                let options = RunOptions {
+                    frame_times: job.frame_times.clone(),
+                    ..RunOptions::default()
+                };
+                let out = run(scenario, job.planner, planner.as_mut(), job.mode, &options);
+                if let Ok(mut slot) = slots[i].lock() {
+                    *slot = Some((out.result, out.frames));
+                }
+                let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
+                if progress {
+                    if let Ok(_guard) = bar.lock() {
+                        draw_progress(finished, jobs.len(), start.elapsed().as_secs_f64());
+                    }
+                }
+            });
+        }
+    });
+    if progress {
+        eprintln!();
+    }
+    let mut runs = Vec::with_capacity(jobs.len());
+    let mut frames = Vec::new();
+    for slot in slots {
+        if let Some((r, f)) = slot.into_inner().ok().flatten() {
+            runs.push(r);
+            frames.extend(f);
+        }
+    }
+    Batch { runs, frames }
+}
+
+/// One progress line: bar, count, elapsed and estimated remaining time.
+fn draw_progress(done: usize, total: usize, elapsed: f64) {
+    let width = 40;
+    let filled = (done * width)
+        .checked_div(total)
+        .unwrap_or(width)
+        .min(width);
+    let eta = if done == 0 {
+        0.0
+    } else {
+        elapsed * (total - done) as f64 / done as f64
+    };
+    let mut err = std::io::stderr();
+    let _ = write!(
+        err,
+        "\r[{}{}] {done}/{total} runs  {:.0} s elapsed, ~{:.0} s left ",
+        "#".repeat(filled),
+        ".".repeat(width - filled),
+        elapsed,
+        eta
+    );
+    let _ = err.flush();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenarios::generate;
+
+    #[test]
+    fn every_planner_gets_its_own_families_and_modes() {
+        let scenarios = vec![generate(Family::AccBrake, 1), generate(Family::Lot, 2)];
+        let all = jobs(&scenarios, &[PlannerKind::Idm, PlannerKind::AStar]);
+        // IDM: 7 modes on the ACC scenario only; A*: 4 modes on the lot only.
+        assert_eq!(all.len(), 11);
+        assert!(all
+            .iter()
+            .all(|j| (j.planner == PlannerKind::Idm) == (j.scenario == 0)));
+        // Frames: Sketch only and the most complete mode of each planner.
+        let plotted: Vec<(PlannerKind, Mode)> = all
+            .iter()
+            .filter(|j| !j.frame_times.is_empty())
+            .map(|j| (j.planner, j.mode))
+            .collect();
+        assert_eq!(
+            plotted,
+            vec![
+                (PlannerKind::Idm, Mode::SketchOnly),
+                (PlannerKind::Idm, Mode::StayAhead),
+                (PlannerKind::AStar, Mode::SketchOnly),
+                (PlannerKind::AStar, Mode::StayBehind)
+            ]
+        );
+        // Shards partition the jobs.
+        let a = shard(all.clone(), 0, 3);
+        let b = shard(all.clone(), 1, 3);
+        let c = shard(all.clone(), 2, 3);
+        assert_eq!(a.len() + b.len() + c.len(), all.len());
+        for (i, j) in all.iter().enumerate() {
+            assert_eq!(&[&a, &b, &c][i % 3][i / 3], j);
+        }
+    }
+}

@@ -1,0 +1,95 @@
+//! The closed loop end to end with a planner written here (independent of
+//! the library's planners): a route follower at a fixed speed.
+use lab2car_sim::closed_loop::{run, RunOptions};
+use lab2car_sim::planners::{Observation, Planner, PlannerKind, PlannerSketch};
+use lab2car_sim::results::Mode;
+use lab2car_sim::scenarios::generate;
+use lab2car_sim::world::Family;
+
+/// Drives along the route at `speed`, ignoring everything (17 waypoints at 2 Hz).
+struct RouteAtSpeed {
+    speed: f64,
+}
+
+impl Planner for RouteAtSpeed {
+    fn name(&self) -> &'static str {
+        "route at speed"
+    }
+    fn sketch(&mut self, obs: &Observation) -> Option<PlannerSketch> {
+        let r = &obs.scenario.route;
+        // Nearest route vertex, then walk along the polyline.
+        let (mut best, mut bd) = (0, f64::INFINITY);
+        for (i, p) in r.iter().enumerate() {
+            let d = (p[0] - obs.ego.x).powi(2) + (p[1] - obs.ego.y).powi(2);
+            if d < bd {
+                bd = d;
+                best = i;
+            }
+        }
+        let mut pts = Vec::new();
+        let mut i = best;
+        let mut travelled = 0.0;
+        for k in 0..=16 {
+            let want = self.speed * 0.5 * k as f64;
+            while travelled < want && i + 1 < r.len() {
+                travelled +=
+                    ((r[i + 1][0] - r[i][0]).powi(2) + (r[i + 1][1] - r[i][1]).powi(2)).sqrt();
+                i += 1;
+            }
+            pts.push([r[i][0], r[i][1], 0.5 * k as f64]);
+        }
+        Some(PlannerSketch {
+            points: pts,
+            timed: true,
+        })
+    }
+}
+
+#[test]
+fn lane_follow_runs_without_events_and_lab2car_slows_for_a_braking_lead() {
+    let s = generate(Family::LaneFollow, 3);
+    let v = s.ego_log[0].v;
+    let mut p = RouteAtSpeed { speed: v };
+    let out = run(
+        &s,
+        PlannerKind::Idm,
+        &mut p,
+        Mode::StayAhead,
+        &RunOptions::default(),
+    );
+    let m = out.result.metrics;
+    eprintln!("{:?} {:?}", m, out.result.plans);
+    assert_eq!(m.collisions, 0);
+    assert_eq!(m.off_road, 0);
+    // 30 s at about the logged speed.
+    assert!(
+        (m.distance - 30.0 * v).abs() < 0.1 * 30.0 * v,
+        "{}",
+        m.distance
+    );
+
+    // A lead braking to a stop: the sketch drives through it; Sketch-only
+    // collides, lab2car (stay-behind) does not.
+    let s = generate(Family::AccBrake, 5);
+    let v = s.ego_log[0].v;
+    let raw = run(
+        &s,
+        PlannerKind::Idm,
+        &mut RouteAtSpeed { speed: v },
+        Mode::SketchOnly,
+        &RunOptions::default(),
+    );
+    let wrapped = run(
+        &s,
+        PlannerKind::Idm,
+        &mut RouteAtSpeed { speed: v },
+        Mode::StayBehind,
+        &RunOptions::default(),
+    );
+    eprintln!(
+        "raw {:?}\nwrapped {:?} {:?}",
+        raw.result.metrics, wrapped.result.metrics, wrapped.result.plans
+    );
+    assert_eq!(raw.result.metrics.collisions, 1);
+    assert_eq!(wrapped.result.metrics.collisions, 0);
+}
