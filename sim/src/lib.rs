@@ -14,5 +14,6 @@
 pub mod frame;
 pub mod geometry;
 pub mod planners;
+pub mod report;
 pub mod results;
 pub mod world;
