@@ -348,10 +348,11 @@ fn hand_frame() -> Frame {
             ManeuverStep {
                 t,
                 s_lower: if k < 5 { f64::NEG_INFINITY } else { -20.0 + t },
-                s_upper: if k % 2 == 0 {
-                    40.0 - 2.0 * t
-                } else {
+                // Unbounded at one step: a gap, and isolated points around it.
+                s_upper: if k == 20 || k == 22 {
                     f64::INFINITY
+                } else {
+                    40.0 + 2.0 * t
                 },
                 s_ref: if k < 25 { Some(10.0 * t) } else { None },
                 tube: (0..=80)
@@ -601,9 +602,41 @@ fn html_escapes_text_and_embeds_plots() {
             if i == 0 {
                 part.to_string()
             } else {
-                part.splitn(2, '>').nth(1).unwrap_or("").to_string()
+                part.split_once('>').map(|x| x.1).unwrap_or("").to_string()
             }
         })
         .collect::<String>();
     balanced_tags(&voidless).unwrap_or_else(|e| panic!("{e}\n{html}"));
+}
+
+#[test]
+fn shards_merge_to_the_rows_of_the_whole() {
+    let runs: Vec<RunResult> = (0..30u32)
+        .map(|i| {
+            let mode = if i % 2 == 0 {
+                Mode::Map
+            } else {
+                Mode::StayAhead
+            };
+            let planner = if i % 3 == 0 {
+                PlannerKind::AStar
+            } else {
+                PlannerKind::Idm
+            };
+            run(
+                &format!("s{i:02}"),
+                planner,
+                mode,
+                (i % 2, i % 3, i % 4, 0.1 * i as f64 + 1e-7),
+            )
+        })
+        .collect();
+    // Two shards written separately, read back, concatenated in the other order.
+    let (a, b) = runs.split_at(13);
+    let mut merged = parse_runs_csv(&runs_csv(b)).unwrap();
+    merged.extend(parse_runs_csv(&runs_csv(a)).unwrap());
+    let whole = aggregate(&runs);
+    assert_eq!(aggregate(&merged), whole);
+    assert_eq!(rows_csv(&aggregate(&merged)), rows_csv(&whole));
+    assert_eq!(whole.len(), 4);
 }

@@ -7,6 +7,7 @@
 use crate::report::escape_xml;
 use crate::report::tables::{
     scenario_counts, table1_sections, table2_sections, Section, METRIC_HEADERS, NOTATION,
+    SKETCH_NOTE,
 };
 use crate::report::ReportMeta;
 use crate::results::TableRow;
@@ -23,7 +24,7 @@ figure{margin:1em 0}figure img{max-width:100%;border:1px solid #ccc}\
 pre{background:#f7f7f7;padding:8px;overflow-x:auto}";
 
 /// One table as HTML.
-fn table_html(caption: &str, sections: &[Section], empty: &str) -> String {
+fn table_html(caption: &str, sections: &[Section], empty: &str, note: &str) -> String {
     let mut s = String::new();
     s.push_str("<table>\n");
     s.push_str(&format!("<caption>{}</caption>\n", escape_xml(caption)));
@@ -61,8 +62,9 @@ fn table_html(caption: &str, sections: &[Section], empty: &str) -> String {
     }
     s.push_str("</tbody>\n</table>\n");
     s.push_str(&format!(
-        "<p class=\"note\">{} Values averaged per row over the scenarios of the planner's set ({}).</p>\n",
+        "<p class=\"note\">{}{} Values averaged per row over the scenarios of the planner's set ({}).</p>\n",
         escape_xml(NOTATION),
+        escape_xml(&if note.is_empty() { String::new() } else { format!(" {note}") }),
         escape_xml(&scenario_counts(sections))
     ));
     s
@@ -106,11 +108,13 @@ pub fn report_html(
         "Table I: Closed-loop simulation results",
         &table1_sections(rows, meta),
         "No results.",
+        SKETCH_NOTE,
     ));
     s.push_str(&table_html(
         "Table II: Closed-loop simulations with/without tracking",
         &table2_sections(rows, meta),
         "No planner was evaluated both with and without tracking.",
+        "",
     ));
     s.push_str("<details>\n<summary>Markdown</summary>\n");
     s.push_str(&format!(

@@ -31,7 +31,7 @@ pub struct ReportMeta {
     /// section headers ("lane follow", "unstructured"); planners missing
     /// here get a header without the parenthesis.
     pub family_label: Vec<(PlannerKind, String)>,
-    /// Wall time of the evaluation [s]; printed only in the HTML page (and
+    /// Wall time of the evaluation (s); printed only in the HTML page (and
     /// by the caller on the console), never in the deterministic tables.
     pub wall_time_s: Option<f64>,
 }

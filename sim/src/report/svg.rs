@@ -36,7 +36,7 @@ const ST_PANEL: (f64, f64, f64, f64) = (935.0, 430.0, 545.0, 280.0);
 /// Colour of the trajectory.
 const TRAJ_COLOUR: &str = "#c2185b";
 
-/// The point at arc length `s` [m] and lateral offset `n` [m] (left
+/// The point at arc length `s` (m) and lateral offset `n` (m) (left
 /// positive) of a baseline sampled as (s, x, y) with increasing s: the
 /// samples are interpolated by a cubic Hermite curve in s whose tangents
 /// are 3-point finite differences (second order, also for uneven spacing),
@@ -174,7 +174,8 @@ fn points_attr(pts: &[(f64, f64)]) -> String {
 }
 
 /// Appends one `<polyline>` per run of at least two consecutive `Some`
-/// points (a `None` breaks the line).
+/// points (a `None` breaks the line); an isolated point becomes a small
+/// `<circle>` of the same class.
 fn broken_polyline(
     out: &mut String,
     pts: impl IntoIterator<Item = Option<(f64, f64)>>,
@@ -182,7 +183,13 @@ fn broken_polyline(
 ) {
     let mut run: Vec<(f64, f64)> = Vec::new();
     let flush = |run: &mut Vec<(f64, f64)>, out: &mut String| {
-        if run.len() >= 2 {
+        if run.len() == 1 {
+            out.push_str(&format!(
+                "<circle {attrs} cx=\"{}\" cy=\"{}\" r=\"1.5\"/>\n",
+                num(run[0].0),
+                num(run[0].1)
+            ));
+        } else if run.len() >= 2 {
             out.push_str(&format!(
                 "<polyline {attrs} points=\"{}\"/>\n",
                 points_attr(run)
@@ -659,7 +666,7 @@ enum Swatch {
 
 /// Appends a legend box at (x, y) [px].
 fn legend(out: &mut String, x: f64, y: f64, entries: &[(Swatch, &str)]) {
-    let w = 170.0;
+    let w = 200.0;
     let h = 8.0 + 16.0 * entries.len() as f64;
     out.push_str(&format!(
         "<rect class=\"legend\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/>\n",
@@ -707,7 +714,7 @@ fn legend(out: &mut String, x: f64, y: f64, entries: &[(Swatch, &str)]) {
 fn map_legend(out: &mut String) {
     legend(
         out,
-        MAP_PANEL.0 + MAP_PANEL.2 - 180.0,
+        MAP_PANEL.0 + MAP_PANEL.2 - 210.0,
         MAP_PANEL.1 + 10.0,
         &[
             (Swatch::Patch("drivable-key"), "Drivable"),
@@ -824,13 +831,12 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
     v
 }
 
-/// A tick label: integers without decimals, others with up to 2.
+/// A tick label: 2 decimals without trailing zeros ("0.5", "10").
 fn tick_label(v: f64) -> String {
-    if (v - v.round()).abs() < 1e-9 {
-        num(v.round()).trim_end_matches(".00").to_string()
-    } else {
-        num(v)
-    }
+    num(v)
+        .trim_end_matches('0')
+        .trim_end_matches('.')
+        .to_string()
 }
 
 /// The finite range of some values, padded by `pad` of the span (at least
@@ -889,6 +895,7 @@ fn ns_panel(out: &mut String, frame: &Frame) {
         .iter()
         .flat_map(|m| m.tube.iter().flat_map(|q| q[1..].to_vec()))
         .chain(frame.trajectory.iter().map(|p| p.n))
+        .filter(|v| v.is_finite())
         .map(|v| v.clamp(-15.0, 15.0))
         .chain([0.0]);
     let (Some(xr), Some(yr)) = (range(s_vals, 0.02, 1.0), range(n_vals, 0.1, 2.0)) else {
@@ -937,7 +944,7 @@ fn ns_panel(out: &mut String, frame: &Frame) {
     );
     legend(
         out,
-        NS_PANEL.0 + NS_PANEL.2 - 175.0,
+        NS_PANEL.0 + NS_PANEL.2 - 205.0,
         NS_PANEL.1 + 5.0,
         &[
             (Swatch::Line("hard"), "Hard tube"),

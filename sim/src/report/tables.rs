@@ -258,8 +258,11 @@ pub fn scenario_counts(sections: &[Section]) -> String {
 /// The explanation printed under both tables.
 pub const NOTATION: &str = "Coll, front collisions. Road, off-road instances. \
 Accel, longitudinal acceleration violations. Dist, distance travelled. \
-Bold: best lab2car configuration per planner and column (ties on the printed value all bold); \
-Sketch only, the planner's sketch followed without lab2car, is not ranked.";
+Bold: best lab2car configuration per planner and column (ties on the printed value all bold).";
+
+/// The note on the "Sketch only" rows (Table I).
+pub const SKETCH_NOTE: &str =
+    "Sketch only: the planner's sketch followed without lab2car (a reference, not ranked).";
 
 /// Renders sections as a Markdown table under a caption, with a footnote.
 fn sections_markdown(
@@ -267,6 +270,7 @@ fn sections_markdown(
     sections: &[Section],
     meta: &ReportMeta,
     empty: &str,
+    note: &str,
 ) -> String {
     let mut s = String::new();
     s.push_str(&format!("**{caption}**\n\n"));
@@ -298,6 +302,10 @@ fn sections_markdown(
         s.push_str(&format!("_{empty}_\n\n"));
     }
     s.push_str(NOTATION);
+    if !note.is_empty() {
+        s.push(' ');
+        s.push_str(note);
+    }
     s.push_str(&format!(
         " Values averaged per row over the scenarios of the planner's set ({}); seed {}, {} scenarios in total.\n",
         md_escape(&scenario_counts(sections)),
@@ -320,6 +328,7 @@ pub fn table1_markdown(rows: &[TableRow], meta: &ReportMeta) -> String {
         &table1_sections(rows, meta),
         meta,
         "No results.",
+        SKETCH_NOTE,
     )
 }
 
@@ -333,6 +342,7 @@ pub fn table2_markdown(rows: &[TableRow], meta: &ReportMeta) -> String {
         &table2_sections(rows, meta),
         meta,
         "No planner was evaluated both with and without tracking.",
+        "",
     )
 }
 
