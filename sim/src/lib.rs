@@ -20,6 +20,7 @@ pub mod geometry;
 pub mod metrics;
 pub mod planners;
 pub mod plant;
+pub mod report;
 pub mod results;
 pub mod scenarios;
 pub mod world;
