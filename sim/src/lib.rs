@@ -11,6 +11,7 @@
 // `!(x > 0.0)` rejects NaN along with out-of-range values (as in the core).
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod commonroad;
 pub mod frame;
 pub mod geometry;
 pub mod planners;
