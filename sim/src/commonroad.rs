@@ -13,11 +13,12 @@
 //!   count by arc-length fraction.
 //! * **Route**: the lanelet containing the planning problem's initial
 //!   position (ties: the one heading most like the ego; none: the nearest
-//!   centreline within [`MAX_START_OFFSET`]), followed through successors.
-//!   If the goal names lanelets or a position on lanelets, the shortest
-//!   successor chain reaching one of them is taken (breadth first), then
-//!   the chain continues from there; otherwise, and past the goal, the first
-//!   listed successor is followed. Chains stop at [`MAX_CHAIN`] lanelets or
+//!   centreline within [`MAX_START_OFFSET`], those heading within 90 degrees
+//!   of the ego first), followed through successors. If the goal names
+//!   lanelets or a position on lanelets, the shortest successor chain
+//!   reaching one of them is taken (breadth first), then the chain goes on
+//!   from there; otherwise, and past the goal, the first listed successor
+//!   is followed. Chains stop at [`MAX_CHAIN`] lanelets or
 //!   on a lanelet already in the chain. The centreline is the midpoint of
 //!   the left and right bound points, densified to <= [`ROUTE_SPACING`]
 //!   (original vertices are kept). When the route ahead of the ego is
@@ -31,9 +32,10 @@
 //!   box (a shape's `center` / `originXShift` offset moves the actor's
 //!   centre). `initialState` and the `trajectory` states (time `exact`, or
 //!   `intervalStart`; position `point`, or a shape's centre; orientation and
-//!   velocity `exact` or the interval's midpoint, velocity 0 if absent) are
-//!   resampled from the file's `timeStepSize` to [`SIM_DT`] by linear
-//!   interpolation (heading along the shorter arc). The track starts at the
+//!   velocity `exact` or the interval's midpoint, headings wrapped to
+//!   (-pi, pi], velocity 0 if absent) are resampled from the file's
+//!   `timeStepSize` to [`SIM_DT`] by linear interpolation (heading along
+//!   the shorter arc). The track starts at the
 //!   obstacle's first time step (relative to the planning problem's initial
 //!   time step), covers what the file has, and is cut at
 //!   [`SCENARIO_DURATION`] + [`PREDICTION_HORIZON`]. Obstacles that appear
@@ -59,6 +61,11 @@
 //!   `MAX_SPEED`, `R2-1` or `r301`, value in m/s) referenced by a lanelet of
 //!   the route, in route order; else a lanelet's `speedLimit` (2018 files);
 //!   else [`DEFAULT_SPEED_LIMIT`].
+//!
+//! Not read: set-based predictions (`occupancySet`: such an obstacle is
+//! present at its initial state only), a shape's own `orientation`, shape
+//! groups, traffic lights, intersections, and every planning problem but
+//! the first. Files of the 2018 format (`<obstacle>` elements) are refused.
 //!
 //! Malformed input gives `Err` with a message naming what is missing or
 //! wrong; every loop is bounded by the input's size or a cap.
@@ -118,7 +125,8 @@ pub fn read_scenario(path: &Path) -> Result<Scenario, String> {
     parse_scenario(&xml, &name).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// Reads every `*.xml` file of a directory, sorted by file name.
+/// Reads every `*.xml` file of a directory, sorted by file name; a file
+/// that fails fails the whole read (the message names it).
 pub fn read_dir(dir: &Path) -> Result<Vec<Scenario>, String> {
     let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut paths = Vec::new();
@@ -155,6 +163,12 @@ pub fn parse_scenario(xml: &str, name: &str) -> Result<Scenario, String> {
         ));
     }
 
+    if child(root, "obstacle").is_some() {
+        return Err(
+            "<obstacle> elements (the 2018 format) are not supported; convert the file to 2020a"
+                .into(),
+        );
+    }
     let mut lanelets = Vec::new();
     for n in elements(root, "lanelet") {
         lanelets.push(parse_lanelet(n)?);
@@ -894,10 +908,10 @@ fn position(n: Node, what: &str) -> Result<[f64; 2], String> {
 fn parse_state(n: Node, what: &str) -> Result<FileState, String> {
     let step = time_step(req(n, "time", what)?, &format!("{what}/<time>"))?;
     let pos = position(req(n, "position", what)?, &format!("{what}/<position>"))?;
-    let yaw = exact_or_mid(
+    let yaw = wrap_angle(exact_or_mid(
         req(n, "orientation", what)?,
         &format!("{what}/<orientation>"),
-    )?;
+    )?);
     let v = match child(n, "velocity") {
         Some(v) => exact_or_mid(v, &format!("{what}/<velocity>"))?,
         None => 0.0,

@@ -323,26 +323,24 @@ fn curved_road_obstacles() {
     }
     assert!(o.state_at(ONC_STEPS as f64 * C_DT + 0.05).is_none());
 
-    // Pedestrian: circle radius 0.35 -> 0.7 m square; appears at step 10.
+    // Pedestrian: circle radius 0.35 -> 0.7 m square, walking along +y.
     let w = &s.actors[2];
     assert_eq!(w.class, ActorClass::Pedestrian);
     close(w.length, 0.7, 1e-12, "pedestrian length");
     close(w.width, 0.7, 1e-12, "pedestrian width");
-    close(w.t_start, 1.0, 1e-12, "pedestrian t_start");
-    assert!(w.state_at(0.95).is_none());
+    close(w.t_start, 0.0, 0.0, "pedestrian t_start");
     for k in 0..=30 {
-        let t = 1.0 + k as f64 * C_DT;
+        let t = k as f64 * C_DT;
         let st = w.state_at(t).unwrap();
         close(st.x, 30.0, 1e-9, "pedestrian x");
         close(st.y, 12.0 + 1.2 * k as f64 * C_DT, 1e-6, "pedestrian y");
     }
-    assert!(w.state_at(4.05).is_none());
+    assert!(w.state_at(3.05).is_none());
 }
 
 // --- merge_chain -----------------------------------------------------------
 
 const M_DT: f64 = 0.05;
-const TRUCK_T0: usize = 7;
 const TRUCK_STEPS: usize = 200;
 const TRUCK_X0: f64 = 5.0;
 const TRUCK_V: f64 = 20.0;
@@ -457,22 +455,41 @@ fn merge_without_goal_follows_the_first_listed_successor() {
 }
 
 #[test]
-fn merge_truck_appears_at_its_initial_step_and_is_resampled() {
+fn merge_with_a_position_goal_routes_to_the_lanelet_containing_it() {
+    let path = data_dir().join("merge_chain.xml");
+    let xml = std::fs::read_to_string(path).unwrap();
+    let circle = "<circle><radius>2</radius><center><x>150</x><y>1.75</y></center></circle>";
+    let s = parse_scenario(
+        &xml.replace("<lanelet ref=\"12\"/>", circle),
+        "merge_circle",
+    )
+    .unwrap();
+    assert!(
+        s.route.iter().all(|p| p[0] < 120.0 || p[1] > 1.7),
+        "via 12, not the exit"
+    );
+    // No orientation interval: the route's heading at the goal (0).
+    let g = s.goal.expect("goal");
+    close(g.x, 150.0 - to_centre(), 1e-9, "goal x");
+    close(g.yaw, 0.0, 1e-12, "goal yaw from the route");
+}
+
+#[test]
+fn merge_truck_is_resampled_from_the_files_finer_steps() {
     let s = load("merge_chain");
     assert_eq!(s.actors.len(), 1);
     let a = &s.actors[0];
     assert_eq!((a.id, a.class), (300, ActorClass::Vehicle));
     close(a.length, 12.0, 0.0, "truck length");
     close(a.width, 2.5, 0.0, "truck width");
-    let t0 = TRUCK_T0 as f64 * M_DT;
-    close(a.t_start, t0, 1e-12, "t_start = initial step * dt");
-    assert!(a.state_at(t0 - 0.01).is_none());
+    close(a.t_start, 0.0, 0.0, "t_start");
     assert_eq!(
         a.track.len(),
         (TRUCK_STEPS as f64 * M_DT / SIM_DT).round() as usize + 1
     );
     for k in 0..=TRUCK_STEPS {
-        let t = t0 + k as f64 * M_DT;
+        // Every other file step is a track sample; the others lie between.
+        let t = k as f64 * M_DT;
         let st = a.state_at(t).unwrap();
         close(
             st.x,
@@ -574,6 +591,69 @@ fn headings_interpolate_on_the_circle_and_intervals_give_midpoints() {
 }
 
 #[test]
+fn warm_up_keeps_the_initial_offset_and_relative_heading() {
+    let problem = r#"<initialState><time><exact>0</exact></time>
+      <position><point><x>10</x><y>3</y></point></position>
+      <orientation><exact>0.1</exact></orientation><velocity><exact>4</exact></velocity></initialState>"#;
+    let s = parse_scenario(&minimal("0.1", "", problem), "offset").unwrap();
+    let (rx, ry) = (
+        10.0 - to_centre() * 0.1f64.cos(),
+        3.0 - to_centre() * 0.1f64.sin(),
+    );
+    check_log_shape(&s, 4.0);
+    for (k, e) in s.ego_log.iter().enumerate() {
+        close(e.x, rx + 4.0 * k as f64 * SIM_DT, 1e-9, "warm-up x");
+        close(e.y, ry, 1e-9, "warm-up keeps the lateral offset");
+        close(e.yaw, 0.1, 1e-12, "warm-up keeps the relative heading");
+    }
+    // Off every lanelet but within 10 m of a centreline: still routed.
+    let near = problem.replace("<y>3</y>", "<y>7</y>");
+    assert!(parse_scenario(&minimal("0.1", "", &near), "near").is_ok());
+}
+
+#[test]
+fn late_obstacles_start_at_their_initial_step_relative_to_the_ego() {
+    // dt = 0.05 s, states at steps 7..=11 with uneven motion.
+    let xs = [0.0, 1.0, 3.0, 6.0, 10.0];
+    let obstacle = format!(
+        "<dynamicObstacle id=\"6\"><type>car</type><shape><rectangle><length>4</length><width>2</width></rectangle></shape>\
+         <initialState><time><exact>7</exact></time><position><point><x>0</x><y>2</y></point></position>\
+         <orientation><exact>0</exact></orientation></initialState><trajectory>{}</trajectory></dynamicObstacle>",
+        (1..xs.len())
+            .map(|k| state(7 + k, xs[k], "<exact>0</exact>"))
+            .collect::<String>()
+    );
+    for (ego_step, t_start) in [(0, 0.35), (5, 0.1)] {
+        let problem = PROBLEM.replace(
+            "<time><exact>0</exact></time>",
+            &format!("<time><exact>{ego_step}</exact></time>"),
+        );
+        let s = parse_scenario(&minimal("0.05", &obstacle, &problem), "late").unwrap();
+        let a = &s.actors[0];
+        close(
+            a.t_start,
+            t_start,
+            1e-12,
+            "t_start = (initial step - ego step) * dt",
+        );
+        assert!(a.state_at(t_start - 0.01).is_none());
+        // Samples at steps 7, 9, 11.
+        let x: Vec<f64> = a.track.iter().map(|s| s.x).collect();
+        assert_eq!(x.len(), 3);
+        for (got, want) in x.iter().zip([xs[0], xs[2], xs[4]]) {
+            close(*got, want, 1e-9, "sample at an odd file step");
+        }
+    }
+    // An obstacle that leaves before the ego's start is dropped.
+    let problem = PROBLEM.replace(
+        "<time><exact>0</exact></time>",
+        "<time><exact>20</exact></time>",
+    );
+    let s = parse_scenario(&minimal("0.05", &obstacle, &problem), "gone").unwrap();
+    assert!(s.actors.is_empty());
+}
+
+#[test]
 fn static_obstacles_and_shapes() {
     let obstacles = r#"
       <staticObstacle id="7"><type>constructionZone</type><shape><circle><radius>0.5</radius></circle></shape>
@@ -609,6 +689,11 @@ fn static_obstacles_and_shapes() {
     );
     close(s.actors[1].width, 1.0, 1e-12, "polygon bounding box width");
 }
+
+/// A valid static obstacle.
+const STATIC4: &str = "<staticObstacle id=\"4\"><type>unknown</type><shape><circle><radius>1</radius></circle></shape>\
+    <initialState><time><exact>0</exact></time><position><point><x>20</x><y>1</y></point></position>\
+    <orientation><exact>0</exact></orientation></initialState></staticObstacle>";
 
 #[test]
 fn malformed_inputs_give_errors_naming_what_is_wrong() {
@@ -651,6 +736,23 @@ fn malformed_inputs_give_errors_naming_what_is_wrong() {
         (
             minimal("0.1", "<staticObstacle id=\"x\"/>", PROBLEM),
             "id",
+        ),
+        (minimal("0.1", "<obstacle id=\"4\"/>", PROBLEM), "2018"),
+        (
+            minimal("0.1", &format!("{STATIC4}{STATIC4}"), PROBLEM),
+            "appears twice",
+        ),
+        (
+            minimal("0.1", &STATIC4.replace("<time><exact>0</exact></time>", ""), PROBLEM),
+            "<time>",
+        ),
+        (
+            format!(
+                "<commonRoad timeStepSize=\"0.1\">{}{}</commonRoad>",
+                "<a>".repeat(100_000),
+                "</a>".repeat(100_000)
+            ),
+            "no <lanelet>",
         ),
     ];
     for (xml, needle) in &cases {

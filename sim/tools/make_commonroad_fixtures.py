@@ -20,20 +20,25 @@ Fixtures (sim/tests/data/commonroad/):
   time step 0.2 s (twice SIM_DT).
 * curved_parked_oncoming.xml: a left-hand quarter circle (radius 100 m) with
   an opposite-direction lane inside it, a parked car (static obstacle) in
-  the ego's lane, an oncoming car, a pedestrian (circle) appearing at step
-  10; no speed sign; a circle goal; time step 0.1 s.
+  the ego's lane, an oncoming car, a pedestrian (circle); no speed sign; a
+  circle goal; time step 0.1 s.
 * merge_chain.xml: a ramp (20) -> taper (21) that merges into the main road
   and has two successors, an exit (30, listed first) and the main lane (12,
-  the goal lanelet); a truck on the main road appearing at step 7; a
-  MAX_SPEED sign on the taper and a lower one on the exit; time step 0.05 s.
+  the goal lanelet); a truck on the main road; a MAX_SPEED sign on the
+  taper and a lower one on the exit; time step 0.05 s.
+
+Every file is checked against the 2020a XSD that ships with commonroad-io
+(which, e.g., wants every obstacle's initial time step to be 0; obstacles
+appearing later are tested with hand-written XML in the Rust tests).
 """
 
 import math
 import os
-import sys
 
 import numpy as np
+import shapely
 
+from commonroad.common.common_scenario import ScenarioID
 from commonroad.common.file_writer import CommonRoadFileWriter
 from commonroad.common.util import AngleInterval, FileFormat, Interval
 from commonroad.common.writer.file_writer_interface import OverwriteExistingFile
@@ -55,8 +60,6 @@ from commonroad.scenario.traffic_sign import (
     TrafficSignIDGermany,
 )
 from commonroad.scenario.trajectory import Trajectory
-from commonroad.common.common_scenario import ScenarioID
-import shapely
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 OUT = os.path.join(HERE, "..", "tests", "data", "commonroad")
@@ -132,6 +135,9 @@ def write(scenario, problem, name):
         decimal_precision=PRECISION,
         file_format=FileFormat.XML,
     ).write_to_file(path, OverwriteExistingFile.ALWAYS)
+    with open(path, "rb") as f:
+        if not CommonRoadFileWriter.check_validity_of_commonroad_file(f.read(), FileFormat.XML):
+            raise SystemExit(f"{path} does not validate against the 2020a XSD")
     print("wrote", os.path.relpath(path))
 
 
@@ -186,7 +192,7 @@ R = 100.0
 ARC_DEG = 90
 PARKED_PHI = 0.6
 ONC_PHI0, ONC_V, ONC_STEPS = 1.5, 10.0, 140
-PED_T0, PED_STEPS, PED_X0, PED_Y0, PED_VY = 10, 30, 30.0, 12.0, 1.2
+PED_STEPS, PED_X0, PED_Y0, PED_VY = 30, 30.0, 12.0, 1.2
 
 
 def arc_pt(r, phi):
@@ -223,7 +229,7 @@ def curved_parked_oncoming():
         states.append((x, y, yaw, ONC_V))
     sc.add_objects(trajectory_obstacle(201, ObstacleType.CAR, RectObstacleShape(width=1.8, length=4.4), states, 0))
     ped = [(PED_X0, PED_Y0 + PED_VY * k * C_DT, 0.5 * math.pi, PED_VY) for k in range(PED_STEPS + 1)]
-    sc.add_objects(trajectory_obstacle(202, ObstacleType.PEDESTRIAN, CircleObstacleShape(radius=0.35), ped, PED_T0))
+    sc.add_objects(trajectory_obstacle(202, ObstacleType.PEDESTRIAN, CircleObstacleShape(radius=0.35), ped, 0))
     gx, gy = arc_pt(R, 1.4)
     goal = CustomState(
         position=CircleOccupancy(radius=2.0, circle_center=shapely.Point(gx, gy)),
@@ -236,7 +242,7 @@ def curved_parked_oncoming():
 
 # --- merge_chain -----------------------------------------------------------
 M_DT = 0.05
-TRUCK_T0, TRUCK_STEPS, TRUCK_X0, TRUCK_V = 7, 200, 5.0, 20.0
+TRUCK_STEPS, TRUCK_X0, TRUCK_V = 200, 5.0, 20.0
 
 
 def merge_chain():
@@ -259,8 +265,7 @@ def merge_chain():
     net.add_traffic_sign(TrafficSign(601, [TrafficSignElement(TrafficSignIDGermany.MAX_SPEED, ["8.33"])], {30},
                                      np.array([120.0, -1.0])), {30})
     states = [(TRUCK_X0 + TRUCK_V * k * M_DT, 0.5 * LANE_W, 0.0, TRUCK_V) for k in range(TRUCK_STEPS + 1)]
-    sc.add_objects(trajectory_obstacle(300, ObstacleType.TRUCK, RectObstacleShape(width=2.5, length=12.0), states,
-                                       TRUCK_T0))
+    sc.add_objects(trajectory_obstacle(300, ObstacleType.TRUCK, RectObstacleShape(width=2.5, length=12.0), states, 0))
     # A lanelet goal: commonroad-io keeps the lanelet's polygon as the
     # position and writes the lanelet reference.
     goal_poly = PolygonOccupancy(shapely.Polygon([(120, 0), (180, 0), (180, LANE_W), (120, LANE_W)]))
@@ -277,4 +282,3 @@ if __name__ == "__main__":
     straight_lead_brake()
     curved_parked_oncoming()
     merge_chain()
-    sys.exit(0)

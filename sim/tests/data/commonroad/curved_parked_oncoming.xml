@@ -3945,7 +3945,7 @@
     </shape>
     <initialState>
       <time>
-        <exact>10</exact>
+        <exact>0</exact>
       </time>
       <position>
         <point>
@@ -3972,7 +3972,7 @@
     <trajectory>
       <state>
         <time>
-          <exact>11</exact>
+          <exact>1</exact>
         </time>
         <position>
           <point>
@@ -3989,7 +3989,7 @@
       </state>
       <state>
         <time>
-          <exact>12</exact>
+          <exact>2</exact>
         </time>
         <position>
           <point>
@@ -4006,7 +4006,7 @@
       </state>
       <state>
         <time>
-          <exact>13</exact>
+          <exact>3</exact>
         </time>
         <position>
           <point>
@@ -4023,7 +4023,7 @@
       </state>
       <state>
         <time>
-          <exact>14</exact>
+          <exact>4</exact>
         </time>
         <position>
           <point>
@@ -4040,7 +4040,7 @@
       </state>
       <state>
         <time>
-          <exact>15</exact>
+          <exact>5</exact>
         </time>
         <position>
           <point>
@@ -4057,7 +4057,7 @@
       </state>
       <state>
         <time>
-          <exact>16</exact>
+          <exact>6</exact>
         </time>
         <position>
           <point>
@@ -4074,7 +4074,7 @@
       </state>
       <state>
         <time>
-          <exact>17</exact>
+          <exact>7</exact>
         </time>
         <position>
           <point>
@@ -4091,7 +4091,7 @@
       </state>
       <state>
         <time>
-          <exact>18</exact>
+          <exact>8</exact>
         </time>
         <position>
           <point>
@@ -4108,7 +4108,7 @@
       </state>
       <state>
         <time>
-          <exact>19</exact>
+          <exact>9</exact>
         </time>
         <position>
           <point>
@@ -4125,7 +4125,7 @@
       </state>
       <state>
         <time>
-          <exact>20</exact>
+          <exact>10</exact>
         </time>
         <position>
           <point>
@@ -4142,7 +4142,7 @@
       </state>
       <state>
         <time>
-          <exact>21</exact>
+          <exact>11</exact>
         </time>
         <position>
           <point>
@@ -4159,7 +4159,7 @@
       </state>
       <state>
         <time>
-          <exact>22</exact>
+          <exact>12</exact>
         </time>
         <position>
           <point>
@@ -4176,7 +4176,7 @@
       </state>
       <state>
         <time>
-          <exact>23</exact>
+          <exact>13</exact>
         </time>
         <position>
           <point>
@@ -4193,7 +4193,7 @@
       </state>
       <state>
         <time>
-          <exact>24</exact>
+          <exact>14</exact>
         </time>
         <position>
           <point>
@@ -4210,7 +4210,7 @@
       </state>
       <state>
         <time>
-          <exact>25</exact>
+          <exact>15</exact>
         </time>
         <position>
           <point>
@@ -4227,7 +4227,7 @@
       </state>
       <state>
         <time>
-          <exact>26</exact>
+          <exact>16</exact>
         </time>
         <position>
           <point>
@@ -4244,7 +4244,7 @@
       </state>
       <state>
         <time>
-          <exact>27</exact>
+          <exact>17</exact>
         </time>
         <position>
           <point>
@@ -4261,7 +4261,7 @@
       </state>
       <state>
         <time>
-          <exact>28</exact>
+          <exact>18</exact>
         </time>
         <position>
           <point>
@@ -4278,7 +4278,7 @@
       </state>
       <state>
         <time>
-          <exact>29</exact>
+          <exact>19</exact>
         </time>
         <position>
           <point>
@@ -4295,7 +4295,7 @@
       </state>
       <state>
         <time>
-          <exact>30</exact>
+          <exact>20</exact>
         </time>
         <position>
           <point>
@@ -4312,7 +4312,7 @@
       </state>
       <state>
         <time>
-          <exact>31</exact>
+          <exact>21</exact>
         </time>
         <position>
           <point>
@@ -4329,7 +4329,7 @@
       </state>
       <state>
         <time>
-          <exact>32</exact>
+          <exact>22</exact>
         </time>
         <position>
           <point>
@@ -4346,7 +4346,7 @@
       </state>
       <state>
         <time>
-          <exact>33</exact>
+          <exact>23</exact>
         </time>
         <position>
           <point>
@@ -4363,7 +4363,7 @@
       </state>
       <state>
         <time>
-          <exact>34</exact>
+          <exact>24</exact>
         </time>
         <position>
           <point>
@@ -4380,7 +4380,7 @@
       </state>
       <state>
         <time>
-          <exact>35</exact>
+          <exact>25</exact>
         </time>
         <position>
           <point>
@@ -4397,7 +4397,7 @@
       </state>
       <state>
         <time>
-          <exact>36</exact>
+          <exact>26</exact>
         </time>
         <position>
           <point>
@@ -4414,7 +4414,7 @@
       </state>
       <state>
         <time>
-          <exact>37</exact>
+          <exact>27</exact>
         </time>
         <position>
           <point>
@@ -4431,7 +4431,7 @@
       </state>
       <state>
         <time>
-          <exact>38</exact>
+          <exact>28</exact>
         </time>
         <position>
           <point>
@@ -4448,7 +4448,7 @@
       </state>
       <state>
         <time>
-          <exact>39</exact>
+          <exact>29</exact>
         </time>
         <position>
           <point>
@@ -4465,7 +4465,7 @@
       </state>
       <state>
         <time>
-          <exact>40</exact>
+          <exact>30</exact>
         </time>
         <position>
           <point>

@@ -445,7 +445,7 @@
     </shape>
     <initialState>
       <time>
-        <exact>7</exact>
+        <exact>0</exact>
       </time>
       <position>
         <point>
@@ -472,7 +472,7 @@
     <trajectory>
       <state>
         <time>
-          <exact>8</exact>
+          <exact>1</exact>
         </time>
         <position>
           <point>
@@ -489,7 +489,7 @@
       </state>
       <state>
         <time>
-          <exact>9</exact>
+          <exact>2</exact>
         </time>
         <position>
           <point>
@@ -506,7 +506,7 @@
       </state>
       <state>
         <time>
-          <exact>10</exact>
+          <exact>3</exact>
         </time>
         <position>
           <point>
@@ -523,7 +523,7 @@
       </state>
       <state>
         <time>
-          <exact>11</exact>
+          <exact>4</exact>
         </time>
         <position>
           <point>
@@ -540,7 +540,7 @@
       </state>
       <state>
         <time>
-          <exact>12</exact>
+          <exact>5</exact>
         </time>
         <position>
           <point>
@@ -557,7 +557,7 @@
       </state>
       <state>
         <time>
-          <exact>13</exact>
+          <exact>6</exact>
         </time>
         <position>
           <point>
@@ -574,7 +574,7 @@
       </state>
       <state>
         <time>
-          <exact>14</exact>
+          <exact>7</exact>
         </time>
         <position>
           <point>
@@ -591,7 +591,7 @@
       </state>
       <state>
         <time>
-          <exact>15</exact>
+          <exact>8</exact>
         </time>
         <position>
           <point>
@@ -608,7 +608,7 @@
       </state>
       <state>
         <time>
-          <exact>16</exact>
+          <exact>9</exact>
         </time>
         <position>
           <point>
@@ -625,7 +625,7 @@
       </state>
       <state>
         <time>
-          <exact>17</exact>
+          <exact>10</exact>
         </time>
         <position>
           <point>
@@ -642,7 +642,7 @@
       </state>
       <state>
         <time>
-          <exact>18</exact>
+          <exact>11</exact>
         </time>
         <position>
           <point>
@@ -659,7 +659,7 @@
       </state>
       <state>
         <time>
-          <exact>19</exact>
+          <exact>12</exact>
         </time>
         <position>
           <point>
@@ -676,7 +676,7 @@
       </state>
       <state>
         <time>
-          <exact>20</exact>
+          <exact>13</exact>
         </time>
         <position>
           <point>
@@ -693,7 +693,7 @@
       </state>
       <state>
         <time>
-          <exact>21</exact>
+          <exact>14</exact>
         </time>
         <position>
           <point>
@@ -710,7 +710,7 @@
       </state>
       <state>
         <time>
-          <exact>22</exact>
+          <exact>15</exact>
         </time>
         <position>
           <point>
@@ -727,7 +727,7 @@
       </state>
       <state>
         <time>
-          <exact>23</exact>
+          <exact>16</exact>
         </time>
         <position>
           <point>
@@ -744,7 +744,7 @@
       </state>
       <state>
         <time>
-          <exact>24</exact>
+          <exact>17</exact>
         </time>
         <position>
           <point>
@@ -761,7 +761,7 @@
       </state>
       <state>
         <time>
-          <exact>25</exact>
+          <exact>18</exact>
         </time>
         <position>
           <point>
@@ -778,7 +778,7 @@
       </state>
       <state>
         <time>
-          <exact>26</exact>
+          <exact>19</exact>
         </time>
         <position>
           <point>
@@ -795,7 +795,7 @@
       </state>
       <state>
         <time>
-          <exact>27</exact>
+          <exact>20</exact>
         </time>
         <position>
           <point>
@@ -812,7 +812,7 @@
       </state>
       <state>
         <time>
-          <exact>28</exact>
+          <exact>21</exact>
         </time>
         <position>
           <point>
@@ -829,7 +829,7 @@
       </state>
       <state>
         <time>
-          <exact>29</exact>
+          <exact>22</exact>
         </time>
         <position>
           <point>
@@ -846,7 +846,7 @@
       </state>
       <state>
         <time>
-          <exact>30</exact>
+          <exact>23</exact>
         </time>
         <position>
           <point>
@@ -863,7 +863,7 @@
       </state>
       <state>
         <time>
-          <exact>31</exact>
+          <exact>24</exact>
         </time>
         <position>
           <point>
@@ -880,7 +880,7 @@
       </state>
       <state>
         <time>
-          <exact>32</exact>
+          <exact>25</exact>
         </time>
         <position>
           <point>
@@ -897,7 +897,7 @@
       </state>
       <state>
         <time>
-          <exact>33</exact>
+          <exact>26</exact>
         </time>
         <position>
           <point>
@@ -914,7 +914,7 @@
       </state>
       <state>
         <time>
-          <exact>34</exact>
+          <exact>27</exact>
         </time>
         <position>
           <point>
@@ -931,7 +931,7 @@
       </state>
       <state>
         <time>
-          <exact>35</exact>
+          <exact>28</exact>
         </time>
         <position>
           <point>
@@ -948,7 +948,7 @@
       </state>
       <state>
         <time>
-          <exact>36</exact>
+          <exact>29</exact>
         </time>
         <position>
           <point>
@@ -965,7 +965,7 @@
       </state>
       <state>
         <time>
-          <exact>37</exact>
+          <exact>30</exact>
         </time>
         <position>
           <point>
@@ -982,7 +982,7 @@
       </state>
       <state>
         <time>
-          <exact>38</exact>
+          <exact>31</exact>
         </time>
         <position>
           <point>
@@ -999,7 +999,7 @@
       </state>
       <state>
         <time>
-          <exact>39</exact>
+          <exact>32</exact>
         </time>
         <position>
           <point>
@@ -1016,7 +1016,7 @@
       </state>
       <state>
         <time>
-          <exact>40</exact>
+          <exact>33</exact>
         </time>
         <position>
           <point>
@@ -1033,7 +1033,7 @@
       </state>
       <state>
         <time>
-          <exact>41</exact>
+          <exact>34</exact>
         </time>
         <position>
           <point>
@@ -1050,7 +1050,7 @@
       </state>
       <state>
         <time>
-          <exact>42</exact>
+          <exact>35</exact>
         </time>
         <position>
           <point>
@@ -1067,7 +1067,7 @@
       </state>
       <state>
         <time>
-          <exact>43</exact>
+          <exact>36</exact>
         </time>
         <position>
           <point>
@@ -1084,7 +1084,7 @@
       </state>
       <state>
         <time>
-          <exact>44</exact>
+          <exact>37</exact>
         </time>
         <position>
           <point>
@@ -1101,7 +1101,7 @@
       </state>
       <state>
         <time>
-          <exact>45</exact>
+          <exact>38</exact>
         </time>
         <position>
           <point>
@@ -1118,7 +1118,7 @@
       </state>
       <state>
         <time>
-          <exact>46</exact>
+          <exact>39</exact>
         </time>
         <position>
           <point>
@@ -1135,7 +1135,7 @@
       </state>
       <state>
         <time>
-          <exact>47</exact>
+          <exact>40</exact>
         </time>
         <position>
           <point>
@@ -1152,7 +1152,7 @@
       </state>
       <state>
         <time>
-          <exact>48</exact>
+          <exact>41</exact>
         </time>
         <position>
           <point>
@@ -1169,7 +1169,7 @@
       </state>
       <state>
         <time>
-          <exact>49</exact>
+          <exact>42</exact>
         </time>
         <position>
           <point>
@@ -1186,7 +1186,7 @@
       </state>
       <state>
         <time>
-          <exact>50</exact>
+          <exact>43</exact>
         </time>
         <position>
           <point>
@@ -1203,7 +1203,7 @@
       </state>
       <state>
         <time>
-          <exact>51</exact>
+          <exact>44</exact>
         </time>
         <position>
           <point>
@@ -1220,7 +1220,7 @@
       </state>
       <state>
         <time>
-          <exact>52</exact>
+          <exact>45</exact>
         </time>
         <position>
           <point>
@@ -1237,7 +1237,7 @@
       </state>
       <state>
         <time>
-          <exact>53</exact>
+          <exact>46</exact>
         </time>
         <position>
           <point>
@@ -1254,7 +1254,7 @@
       </state>
       <state>
         <time>
-          <exact>54</exact>
+          <exact>47</exact>
         </time>
         <position>
           <point>
@@ -1271,7 +1271,7 @@
       </state>
       <state>
         <time>
-          <exact>55</exact>
+          <exact>48</exact>
         </time>
         <position>
           <point>
@@ -1288,7 +1288,7 @@
       </state>
       <state>
         <time>
-          <exact>56</exact>
+          <exact>49</exact>
         </time>
         <position>
           <point>
@@ -1305,7 +1305,7 @@
       </state>
       <state>
         <time>
-          <exact>57</exact>
+          <exact>50</exact>
         </time>
         <position>
           <point>
@@ -1322,7 +1322,7 @@
       </state>
       <state>
         <time>
-          <exact>58</exact>
+          <exact>51</exact>
         </time>
         <position>
           <point>
@@ -1339,7 +1339,7 @@
       </state>
       <state>
         <time>
-          <exact>59</exact>
+          <exact>52</exact>
         </time>
         <position>
           <point>
@@ -1356,7 +1356,7 @@
       </state>
       <state>
         <time>
-          <exact>60</exact>
+          <exact>53</exact>
         </time>
         <position>
           <point>
@@ -1373,7 +1373,7 @@
       </state>
       <state>
         <time>
-          <exact>61</exact>
+          <exact>54</exact>
         </time>
         <position>
           <point>
@@ -1390,7 +1390,7 @@
       </state>
       <state>
         <time>
-          <exact>62</exact>
+          <exact>55</exact>
         </time>
         <position>
           <point>
@@ -1407,7 +1407,7 @@
       </state>
       <state>
         <time>
-          <exact>63</exact>
+          <exact>56</exact>
         </time>
         <position>
           <point>
@@ -1424,7 +1424,7 @@
       </state>
       <state>
         <time>
-          <exact>64</exact>
+          <exact>57</exact>
         </time>
         <position>
           <point>
@@ -1441,7 +1441,7 @@
       </state>
       <state>
         <time>
-          <exact>65</exact>
+          <exact>58</exact>
         </time>
         <position>
           <point>
@@ -1458,7 +1458,7 @@
       </state>
       <state>
         <time>
-          <exact>66</exact>
+          <exact>59</exact>
         </time>
         <position>
           <point>
@@ -1475,7 +1475,7 @@
       </state>
       <state>
         <time>
-          <exact>67</exact>
+          <exact>60</exact>
         </time>
         <position>
           <point>
@@ -1492,7 +1492,7 @@
       </state>
       <state>
         <time>
-          <exact>68</exact>
+          <exact>61</exact>
         </time>
         <position>
           <point>
@@ -1509,7 +1509,7 @@
       </state>
       <state>
         <time>
-          <exact>69</exact>
+          <exact>62</exact>
         </time>
         <position>
           <point>
@@ -1526,7 +1526,7 @@
       </state>
       <state>
         <time>
-          <exact>70</exact>
+          <exact>63</exact>
         </time>
         <position>
           <point>
@@ -1543,7 +1543,7 @@
       </state>
       <state>
         <time>
-          <exact>71</exact>
+          <exact>64</exact>
         </time>
         <position>
           <point>
@@ -1560,7 +1560,7 @@
       </state>
       <state>
         <time>
-          <exact>72</exact>
+          <exact>65</exact>
         </time>
         <position>
           <point>
@@ -1577,7 +1577,7 @@
       </state>
       <state>
         <time>
-          <exact>73</exact>
+          <exact>66</exact>
         </time>
         <position>
           <point>
@@ -1594,7 +1594,7 @@
       </state>
       <state>
         <time>
-          <exact>74</exact>
+          <exact>67</exact>
         </time>
         <position>
           <point>
@@ -1611,7 +1611,7 @@
       </state>
       <state>
         <time>
-          <exact>75</exact>
+          <exact>68</exact>
         </time>
         <position>
           <point>
@@ -1628,7 +1628,7 @@
       </state>
       <state>
         <time>
-          <exact>76</exact>
+          <exact>69</exact>
         </time>
         <position>
           <point>
@@ -1645,7 +1645,7 @@
       </state>
       <state>
         <time>
-          <exact>77</exact>
+          <exact>70</exact>
         </time>
         <position>
           <point>
@@ -1662,7 +1662,7 @@
       </state>
       <state>
         <time>
-          <exact>78</exact>
+          <exact>71</exact>
         </time>
         <position>
           <point>
@@ -1679,7 +1679,7 @@
       </state>
       <state>
         <time>
-          <exact>79</exact>
+          <exact>72</exact>
         </time>
         <position>
           <point>
@@ -1696,7 +1696,7 @@
       </state>
       <state>
         <time>
-          <exact>80</exact>
+          <exact>73</exact>
         </time>
         <position>
           <point>
@@ -1713,7 +1713,7 @@
       </state>
       <state>
         <time>
-          <exact>81</exact>
+          <exact>74</exact>
         </time>
         <position>
           <point>
@@ -1730,7 +1730,7 @@
       </state>
       <state>
         <time>
-          <exact>82</exact>
+          <exact>75</exact>
         </time>
         <position>
           <point>
@@ -1747,7 +1747,7 @@
       </state>
       <state>
         <time>
-          <exact>83</exact>
+          <exact>76</exact>
         </time>
         <position>
           <point>
@@ -1764,7 +1764,7 @@
       </state>
       <state>
         <time>
-          <exact>84</exact>
+          <exact>77</exact>
         </time>
         <position>
           <point>
@@ -1781,7 +1781,7 @@
       </state>
       <state>
         <time>
-          <exact>85</exact>
+          <exact>78</exact>
         </time>
         <position>
           <point>
@@ -1798,7 +1798,7 @@
       </state>
       <state>
         <time>
-          <exact>86</exact>
+          <exact>79</exact>
         </time>
         <position>
           <point>
@@ -1815,7 +1815,7 @@
       </state>
       <state>
         <time>
-          <exact>87</exact>
+          <exact>80</exact>
         </time>
         <position>
           <point>
@@ -1832,7 +1832,7 @@
       </state>
       <state>
         <time>
-          <exact>88</exact>
+          <exact>81</exact>
         </time>
         <position>
           <point>
@@ -1849,7 +1849,7 @@
       </state>
       <state>
         <time>
-          <exact>89</exact>
+          <exact>82</exact>
         </time>
         <position>
           <point>
@@ -1866,7 +1866,7 @@
       </state>
       <state>
         <time>
-          <exact>90</exact>
+          <exact>83</exact>
         </time>
         <position>
           <point>
@@ -1883,7 +1883,7 @@
       </state>
       <state>
         <time>
-          <exact>91</exact>
+          <exact>84</exact>
         </time>
         <position>
           <point>
@@ -1900,7 +1900,7 @@
       </state>
       <state>
         <time>
-          <exact>92</exact>
+          <exact>85</exact>
         </time>
         <position>
           <point>
@@ -1917,7 +1917,7 @@
       </state>
       <state>
         <time>
-          <exact>93</exact>
+          <exact>86</exact>
         </time>
         <position>
           <point>
@@ -1934,7 +1934,7 @@
       </state>
       <state>
         <time>
-          <exact>94</exact>
+          <exact>87</exact>
         </time>
         <position>
           <point>
@@ -1951,7 +1951,7 @@
       </state>
       <state>
         <time>
-          <exact>95</exact>
+          <exact>88</exact>
         </time>
         <position>
           <point>
@@ -1968,7 +1968,7 @@
       </state>
       <state>
         <time>
-          <exact>96</exact>
+          <exact>89</exact>
         </time>
         <position>
           <point>
@@ -1985,7 +1985,7 @@
       </state>
       <state>
         <time>
-          <exact>97</exact>
+          <exact>90</exact>
         </time>
         <position>
           <point>
@@ -2002,7 +2002,7 @@
       </state>
       <state>
         <time>
-          <exact>98</exact>
+          <exact>91</exact>
         </time>
         <position>
           <point>
@@ -2019,7 +2019,7 @@
       </state>
       <state>
         <time>
-          <exact>99</exact>
+          <exact>92</exact>
         </time>
         <position>
           <point>
@@ -2036,7 +2036,7 @@
       </state>
       <state>
         <time>
-          <exact>100</exact>
+          <exact>93</exact>
         </time>
         <position>
           <point>
@@ -2053,7 +2053,7 @@
       </state>
       <state>
         <time>
-          <exact>101</exact>
+          <exact>94</exact>
         </time>
         <position>
           <point>
@@ -2070,7 +2070,7 @@
       </state>
       <state>
         <time>
-          <exact>102</exact>
+          <exact>95</exact>
         </time>
         <position>
           <point>
@@ -2087,7 +2087,7 @@
       </state>
       <state>
         <time>
-          <exact>103</exact>
+          <exact>96</exact>
         </time>
         <position>
           <point>
@@ -2104,7 +2104,7 @@
       </state>
       <state>
         <time>
-          <exact>104</exact>
+          <exact>97</exact>
         </time>
         <position>
           <point>
@@ -2121,7 +2121,7 @@
       </state>
       <state>
         <time>
-          <exact>105</exact>
+          <exact>98</exact>
         </time>
         <position>
           <point>
@@ -2138,7 +2138,7 @@
       </state>
       <state>
         <time>
-          <exact>106</exact>
+          <exact>99</exact>
         </time>
         <position>
           <point>
@@ -2155,7 +2155,7 @@
       </state>
       <state>
         <time>
-          <exact>107</exact>
+          <exact>100</exact>
         </time>
         <position>
           <point>
@@ -2172,7 +2172,7 @@
       </state>
       <state>
         <time>
-          <exact>108</exact>
+          <exact>101</exact>
         </time>
         <position>
           <point>
@@ -2189,7 +2189,7 @@
       </state>
       <state>
         <time>
-          <exact>109</exact>
+          <exact>102</exact>
         </time>
         <position>
           <point>
@@ -2206,7 +2206,7 @@
       </state>
       <state>
         <time>
-          <exact>110</exact>
+          <exact>103</exact>
         </time>
         <position>
           <point>
@@ -2223,7 +2223,7 @@
       </state>
       <state>
         <time>
-          <exact>111</exact>
+          <exact>104</exact>
         </time>
         <position>
           <point>
@@ -2240,7 +2240,7 @@
       </state>
       <state>
         <time>
-          <exact>112</exact>
+          <exact>105</exact>
         </time>
         <position>
           <point>
@@ -2257,7 +2257,7 @@
       </state>
       <state>
         <time>
-          <exact>113</exact>
+          <exact>106</exact>
         </time>
         <position>
           <point>
@@ -2274,7 +2274,7 @@
       </state>
       <state>
         <time>
-          <exact>114</exact>
+          <exact>107</exact>
         </time>
         <position>
           <point>
@@ -2291,7 +2291,7 @@
       </state>
       <state>
         <time>
-          <exact>115</exact>
+          <exact>108</exact>
         </time>
         <position>
           <point>
@@ -2308,7 +2308,7 @@
       </state>
       <state>
         <time>
-          <exact>116</exact>
+          <exact>109</exact>
         </time>
         <position>
           <point>
@@ -2325,7 +2325,7 @@
       </state>
       <state>
         <time>
-          <exact>117</exact>
+          <exact>110</exact>
         </time>
         <position>
           <point>
@@ -2342,7 +2342,7 @@
       </state>
       <state>
         <time>
-          <exact>118</exact>
+          <exact>111</exact>
         </time>
         <position>
           <point>
@@ -2359,7 +2359,7 @@
       </state>
       <state>
         <time>
-          <exact>119</exact>
+          <exact>112</exact>
         </time>
         <position>
           <point>
@@ -2376,7 +2376,7 @@
       </state>
       <state>
         <time>
-          <exact>120</exact>
+          <exact>113</exact>
         </time>
         <position>
           <point>
@@ -2393,7 +2393,7 @@
       </state>
       <state>
         <time>
-          <exact>121</exact>
+          <exact>114</exact>
         </time>
         <position>
           <point>
@@ -2410,7 +2410,7 @@
       </state>
       <state>
         <time>
-          <exact>122</exact>
+          <exact>115</exact>
         </time>
         <position>
           <point>
@@ -2427,7 +2427,7 @@
       </state>
       <state>
         <time>
-          <exact>123</exact>
+          <exact>116</exact>
         </time>
         <position>
           <point>
@@ -2444,7 +2444,7 @@
       </state>
       <state>
         <time>
-          <exact>124</exact>
+          <exact>117</exact>
         </time>
         <position>
           <point>
@@ -2461,7 +2461,7 @@
       </state>
       <state>
         <time>
-          <exact>125</exact>
+          <exact>118</exact>
         </time>
         <position>
           <point>
@@ -2478,7 +2478,7 @@
       </state>
       <state>
         <time>
-          <exact>126</exact>
+          <exact>119</exact>
         </time>
         <position>
           <point>
@@ -2495,7 +2495,7 @@
       </state>
       <state>
         <time>
-          <exact>127</exact>
+          <exact>120</exact>
         </time>
         <position>
           <point>
@@ -2512,7 +2512,7 @@
       </state>
       <state>
         <time>
-          <exact>128</exact>
+          <exact>121</exact>
         </time>
         <position>
           <point>
@@ -2529,7 +2529,7 @@
       </state>
       <state>
         <time>
-          <exact>129</exact>
+          <exact>122</exact>
         </time>
         <position>
           <point>
@@ -2546,7 +2546,7 @@
       </state>
       <state>
         <time>
-          <exact>130</exact>
+          <exact>123</exact>
         </time>
         <position>
           <point>
@@ -2563,7 +2563,7 @@
       </state>
       <state>
         <time>
-          <exact>131</exact>
+          <exact>124</exact>
         </time>
         <position>
           <point>
@@ -2580,7 +2580,7 @@
       </state>
       <state>
         <time>
-          <exact>132</exact>
+          <exact>125</exact>
         </time>
         <position>
           <point>
@@ -2597,7 +2597,7 @@
       </state>
       <state>
         <time>
-          <exact>133</exact>
+          <exact>126</exact>
         </time>
         <position>
           <point>
@@ -2614,7 +2614,7 @@
       </state>
       <state>
         <time>
-          <exact>134</exact>
+          <exact>127</exact>
         </time>
         <position>
           <point>
@@ -2631,7 +2631,7 @@
       </state>
       <state>
         <time>
-          <exact>135</exact>
+          <exact>128</exact>
         </time>
         <position>
           <point>
@@ -2648,7 +2648,7 @@
       </state>
       <state>
         <time>
-          <exact>136</exact>
+          <exact>129</exact>
         </time>
         <position>
           <point>
@@ -2665,7 +2665,7 @@
       </state>
       <state>
         <time>
-          <exact>137</exact>
+          <exact>130</exact>
         </time>
         <position>
           <point>
@@ -2682,7 +2682,7 @@
       </state>
       <state>
         <time>
-          <exact>138</exact>
+          <exact>131</exact>
         </time>
         <position>
           <point>
@@ -2699,7 +2699,7 @@
       </state>
       <state>
         <time>
-          <exact>139</exact>
+          <exact>132</exact>
         </time>
         <position>
           <point>
@@ -2716,7 +2716,7 @@
       </state>
       <state>
         <time>
-          <exact>140</exact>
+          <exact>133</exact>
         </time>
         <position>
           <point>
@@ -2733,7 +2733,7 @@
       </state>
       <state>
         <time>
-          <exact>141</exact>
+          <exact>134</exact>
         </time>
         <position>
           <point>
@@ -2750,7 +2750,7 @@
       </state>
       <state>
         <time>
-          <exact>142</exact>
+          <exact>135</exact>
         </time>
         <position>
           <point>
@@ -2767,7 +2767,7 @@
       </state>
       <state>
         <time>
-          <exact>143</exact>
+          <exact>136</exact>
         </time>
         <position>
           <point>
@@ -2784,7 +2784,7 @@
       </state>
       <state>
         <time>
-          <exact>144</exact>
+          <exact>137</exact>
         </time>
         <position>
           <point>
@@ -2801,7 +2801,7 @@
       </state>
       <state>
         <time>
-          <exact>145</exact>
+          <exact>138</exact>
         </time>
         <position>
           <point>
@@ -2818,7 +2818,7 @@
       </state>
       <state>
         <time>
-          <exact>146</exact>
+          <exact>139</exact>
         </time>
         <position>
           <point>
@@ -2835,7 +2835,7 @@
       </state>
       <state>
         <time>
-          <exact>147</exact>
+          <exact>140</exact>
         </time>
         <position>
           <point>
@@ -2852,7 +2852,7 @@
       </state>
       <state>
         <time>
-          <exact>148</exact>
+          <exact>141</exact>
         </time>
         <position>
           <point>
@@ -2869,7 +2869,7 @@
       </state>
       <state>
         <time>
-          <exact>149</exact>
+          <exact>142</exact>
         </time>
         <position>
           <point>
@@ -2886,7 +2886,7 @@
       </state>
       <state>
         <time>
-          <exact>150</exact>
+          <exact>143</exact>
         </time>
         <position>
           <point>
@@ -2903,7 +2903,7 @@
       </state>
       <state>
         <time>
-          <exact>151</exact>
+          <exact>144</exact>
         </time>
         <position>
           <point>
@@ -2920,7 +2920,7 @@
       </state>
       <state>
         <time>
-          <exact>152</exact>
+          <exact>145</exact>
         </time>
         <position>
           <point>
@@ -2937,7 +2937,7 @@
       </state>
       <state>
         <time>
-          <exact>153</exact>
+          <exact>146</exact>
         </time>
         <position>
           <point>
@@ -2954,7 +2954,7 @@
       </state>
       <state>
         <time>
-          <exact>154</exact>
+          <exact>147</exact>
         </time>
         <position>
           <point>
@@ -2971,7 +2971,7 @@
       </state>
       <state>
         <time>
-          <exact>155</exact>
+          <exact>148</exact>
         </time>
         <position>
           <point>
@@ -2988,7 +2988,7 @@
       </state>
       <state>
         <time>
-          <exact>156</exact>
+          <exact>149</exact>
         </time>
         <position>
           <point>
@@ -3005,7 +3005,7 @@
       </state>
       <state>
         <time>
-          <exact>157</exact>
+          <exact>150</exact>
         </time>
         <position>
           <point>
@@ -3022,7 +3022,7 @@
       </state>
       <state>
         <time>
-          <exact>158</exact>
+          <exact>151</exact>
         </time>
         <position>
           <point>
@@ -3039,7 +3039,7 @@
       </state>
       <state>
         <time>
-          <exact>159</exact>
+          <exact>152</exact>
         </time>
         <position>
           <point>
@@ -3056,7 +3056,7 @@
       </state>
       <state>
         <time>
-          <exact>160</exact>
+          <exact>153</exact>
         </time>
         <position>
           <point>
@@ -3073,7 +3073,7 @@
       </state>
       <state>
         <time>
-          <exact>161</exact>
+          <exact>154</exact>
         </time>
         <position>
           <point>
@@ -3090,7 +3090,7 @@
       </state>
       <state>
         <time>
-          <exact>162</exact>
+          <exact>155</exact>
         </time>
         <position>
           <point>
@@ -3107,7 +3107,7 @@
       </state>
       <state>
         <time>
-          <exact>163</exact>
+          <exact>156</exact>
         </time>
         <position>
           <point>
@@ -3124,7 +3124,7 @@
       </state>
       <state>
         <time>
-          <exact>164</exact>
+          <exact>157</exact>
         </time>
         <position>
           <point>
@@ -3141,7 +3141,7 @@
       </state>
       <state>
         <time>
-          <exact>165</exact>
+          <exact>158</exact>
         </time>
         <position>
           <point>
@@ -3158,7 +3158,7 @@
       </state>
       <state>
         <time>
-          <exact>166</exact>
+          <exact>159</exact>
         </time>
         <position>
           <point>
@@ -3175,7 +3175,7 @@
       </state>
       <state>
         <time>
-          <exact>167</exact>
+          <exact>160</exact>
         </time>
         <position>
           <point>
@@ -3192,7 +3192,7 @@
       </state>
       <state>
         <time>
-          <exact>168</exact>
+          <exact>161</exact>
         </time>
         <position>
           <point>
@@ -3209,7 +3209,7 @@
       </state>
       <state>
         <time>
-          <exact>169</exact>
+          <exact>162</exact>
         </time>
         <position>
           <point>
@@ -3226,7 +3226,7 @@
       </state>
       <state>
         <time>
-          <exact>170</exact>
+          <exact>163</exact>
         </time>
         <position>
           <point>
@@ -3243,7 +3243,7 @@
       </state>
       <state>
         <time>
-          <exact>171</exact>
+          <exact>164</exact>
         </time>
         <position>
           <point>
@@ -3260,7 +3260,7 @@
       </state>
       <state>
         <time>
-          <exact>172</exact>
+          <exact>165</exact>
         </time>
         <position>
           <point>
@@ -3277,7 +3277,7 @@
       </state>
       <state>
         <time>
-          <exact>173</exact>
+          <exact>166</exact>
         </time>
         <position>
           <point>
@@ -3294,7 +3294,7 @@
       </state>
       <state>
         <time>
-          <exact>174</exact>
+          <exact>167</exact>
         </time>
         <position>
           <point>
@@ -3311,7 +3311,7 @@
       </state>
       <state>
         <time>
-          <exact>175</exact>
+          <exact>168</exact>
         </time>
         <position>
           <point>
@@ -3328,7 +3328,7 @@
       </state>
       <state>
         <time>
-          <exact>176</exact>
+          <exact>169</exact>
         </time>
         <position>
           <point>
@@ -3345,7 +3345,7 @@
       </state>
       <state>
         <time>
-          <exact>177</exact>
+          <exact>170</exact>
         </time>
         <position>
           <point>
@@ -3362,7 +3362,7 @@
       </state>
       <state>
         <time>
-          <exact>178</exact>
+          <exact>171</exact>
         </time>
         <position>
           <point>
@@ -3379,7 +3379,7 @@
       </state>
       <state>
         <time>
-          <exact>179</exact>
+          <exact>172</exact>
         </time>
         <position>
           <point>
@@ -3396,7 +3396,7 @@
       </state>
       <state>
         <time>
-          <exact>180</exact>
+          <exact>173</exact>
         </time>
         <position>
           <point>
@@ -3413,7 +3413,7 @@
       </state>
       <state>
         <time>
-          <exact>181</exact>
+          <exact>174</exact>
         </time>
         <position>
           <point>
@@ -3430,7 +3430,7 @@
       </state>
       <state>
         <time>
-          <exact>182</exact>
+          <exact>175</exact>
         </time>
         <position>
           <point>
@@ -3447,7 +3447,7 @@
       </state>
       <state>
         <time>
-          <exact>183</exact>
+          <exact>176</exact>
         </time>
         <position>
           <point>
@@ -3464,7 +3464,7 @@
       </state>
       <state>
         <time>
-          <exact>184</exact>
+          <exact>177</exact>
         </time>
         <position>
           <point>
@@ -3481,7 +3481,7 @@
       </state>
       <state>
         <time>
-          <exact>185</exact>
+          <exact>178</exact>
         </time>
         <position>
           <point>
@@ -3498,7 +3498,7 @@
       </state>
       <state>
         <time>
-          <exact>186</exact>
+          <exact>179</exact>
         </time>
         <position>
           <point>
@@ -3515,7 +3515,7 @@
       </state>
       <state>
         <time>
-          <exact>187</exact>
+          <exact>180</exact>
         </time>
         <position>
           <point>
@@ -3532,7 +3532,7 @@
       </state>
       <state>
         <time>
-          <exact>188</exact>
+          <exact>181</exact>
         </time>
         <position>
           <point>
@@ -3549,7 +3549,7 @@
       </state>
       <state>
         <time>
-          <exact>189</exact>
+          <exact>182</exact>
         </time>
         <position>
           <point>
@@ -3566,7 +3566,7 @@
       </state>
       <state>
         <time>
-          <exact>190</exact>
+          <exact>183</exact>
         </time>
         <position>
           <point>
@@ -3583,7 +3583,7 @@
       </state>
       <state>
         <time>
-          <exact>191</exact>
+          <exact>184</exact>
         </time>
         <position>
           <point>
@@ -3600,7 +3600,7 @@
       </state>
       <state>
         <time>
-          <exact>192</exact>
+          <exact>185</exact>
         </time>
         <position>
           <point>
@@ -3617,7 +3617,7 @@
       </state>
       <state>
         <time>
-          <exact>193</exact>
+          <exact>186</exact>
         </time>
         <position>
           <point>
@@ -3634,7 +3634,7 @@
       </state>
       <state>
         <time>
-          <exact>194</exact>
+          <exact>187</exact>
         </time>
         <position>
           <point>
@@ -3651,7 +3651,7 @@
       </state>
       <state>
         <time>
-          <exact>195</exact>
+          <exact>188</exact>
         </time>
         <position>
           <point>
@@ -3668,7 +3668,7 @@
       </state>
       <state>
         <time>
-          <exact>196</exact>
+          <exact>189</exact>
         </time>
         <position>
           <point>
@@ -3685,7 +3685,7 @@
       </state>
       <state>
         <time>
-          <exact>197</exact>
+          <exact>190</exact>
         </time>
         <position>
           <point>
@@ -3702,7 +3702,7 @@
       </state>
       <state>
         <time>
-          <exact>198</exact>
+          <exact>191</exact>
         </time>
         <position>
           <point>
@@ -3719,7 +3719,7 @@
       </state>
       <state>
         <time>
-          <exact>199</exact>
+          <exact>192</exact>
         </time>
         <position>
           <point>
@@ -3736,7 +3736,7 @@
       </state>
       <state>
         <time>
-          <exact>200</exact>
+          <exact>193</exact>
         </time>
         <position>
           <point>
@@ -3753,7 +3753,7 @@
       </state>
       <state>
         <time>
-          <exact>201</exact>
+          <exact>194</exact>
         </time>
         <position>
           <point>
@@ -3770,7 +3770,7 @@
       </state>
       <state>
         <time>
-          <exact>202</exact>
+          <exact>195</exact>
         </time>
         <position>
           <point>
@@ -3787,7 +3787,7 @@
       </state>
       <state>
         <time>
-          <exact>203</exact>
+          <exact>196</exact>
         </time>
         <position>
           <point>
@@ -3804,7 +3804,7 @@
       </state>
       <state>
         <time>
-          <exact>204</exact>
+          <exact>197</exact>
         </time>
         <position>
           <point>
@@ -3821,7 +3821,7 @@
       </state>
       <state>
         <time>
-          <exact>205</exact>
+          <exact>198</exact>
         </time>
         <position>
           <point>
@@ -3838,7 +3838,7 @@
       </state>
       <state>
         <time>
-          <exact>206</exact>
+          <exact>199</exact>
         </time>
         <position>
           <point>
@@ -3855,7 +3855,7 @@
       </state>
       <state>
         <time>
-          <exact>207</exact>
+          <exact>200</exact>
         </time>
         <position>
           <point>
