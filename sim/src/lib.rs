@@ -14,6 +14,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod closed_loop;
+pub mod commonroad;
 pub mod eval;
 pub mod frame;
 pub mod geometry;
