@@ -466,8 +466,9 @@ pub fn run(
             if let Some(r) = reference.as_ref().filter(|_| in_loop) {
                 l2c_ego.a = r.acceleration_at(t).clamp(-49.0, 49.0);
             }
-            let status = match to_sketch(sk) {
-                Some(s) => l.plan(&s, l2c_ego, scenario.speed_limit, map, t),
+            let converted = to_sketch(sk);
+            let status = match converted.as_ref() {
+                Some(s) => l.plan(s, l2c_ego, scenario.speed_limit, map, t),
                 None => Status::ErrTooManyWaypoints,
             };
             if in_loop {
@@ -489,7 +490,10 @@ pub fn run(
             {
                 record = Some(CycleInput {
                     params: l.params,
-                    sketch: sk.points.clone(),
+                    sketch: converted
+                        .as_ref()
+                        .map(|c| c.valid_points().iter().map(|w| [w.x, w.y, w.t]).collect())
+                        .unwrap_or_default(),
                     timed: sk.timed,
                     ego: l2c_ego,
                     speed_limit: scenario.speed_limit,

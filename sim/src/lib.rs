@@ -21,6 +21,7 @@ pub mod geometry;
 pub mod metrics;
 pub mod planners;
 pub mod plant;
+pub mod record;
 pub mod report;
 pub mod results;
 pub mod scenarios;

@@ -93,3 +93,47 @@ fn lane_follow_runs_without_events_and_lab2car_slows_for_a_braking_lead() {
     assert_eq!(raw.result.metrics.collisions, 1);
     assert_eq!(wrapped.result.metrics.collisions, 0);
 }
+
+#[test]
+fn a_recorded_cycle_replays_bit_for_bit_through_a_fresh_workspace() {
+    use lab2car_sim::record::{parse_record, replay, write_record};
+    let s = generate(Family::AccBrake, 5);
+    let v = s.ego_log[0].v;
+    // A cycle in closed loop (the warm start is the previous cycle's plan).
+    let opts = RunOptions {
+        record_time: Some(6.0),
+        ..RunOptions::default()
+    };
+    let out = run(
+        &s,
+        PlannerKind::Idm,
+        &mut RouteAtSpeed { speed: v },
+        Mode::StayBehind,
+        &opts,
+    );
+    let rec = out.record.expect("the cycle at 6 s is recorded");
+    assert_eq!(rec.warm.valid, 1);
+    let text = write_record(&rec);
+    let parsed = parse_record(&text).unwrap();
+    let (status, output, same) = replay(&parsed).unwrap();
+    if !same {
+        eprintln!(
+            "status {:?} vs {:?}\nstats {:?}\nvs    {:?}",
+            status, rec.status, output.stats, rec.output.stats
+        );
+        eprintln!("p5 {:?}\nvs {:?}", output.points[5], rec.output.points[5]);
+        eprintln!("ego {:?} vs {:?}", parsed.input.ego, rec.ego);
+    }
+    assert!(same);
+    assert_eq!(status, rec.status);
+    assert_eq!(*output, *rec.output);
+    // Without the warm start the same input gives a different output (the
+    // record would be incomplete without it).
+    let mut cold = parse_record(&text).unwrap();
+    cold.input.warm.valid = 0;
+    let (_, cold_out, cold_same) = replay(&cold).unwrap();
+    assert!(!cold_same && *cold_out != *rec.output);
+    // A corrupted file is an error, not a panic.
+    assert!(parse_record(&text.replace("obstacles", "obstaclez")).is_err());
+    assert!(parse_record(&text[..text.len() / 2]).is_err());
+}

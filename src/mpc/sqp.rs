@@ -406,6 +406,11 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch) -> SqpInfo {
         last_qp: LqpStatus::InvalidInput,
         stop: STOP_CAP,
     };
+    // No multiplier estimate before the first QP of this solve: the
+    // terminal safe set's curvature term (`linearise`) must not read the
+    // previous cycle's multipliers, which would make the plan depend on
+    // state beyond the documented warm start (and break replay).
+    scratch.lqp.y = [[0.0; LQP_NC]; N + 1];
     project_limits(ctx, &mut scratch.u);
     if !rollout(ctx, &model, &scratch.u, &mut scratch.x) {
         return info;
