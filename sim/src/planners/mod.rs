@@ -66,3 +66,21 @@ impl PlannerKind {
         }
     }
 }
+
+pub mod astar;
+pub mod constvel;
+pub mod idm;
+pub mod rng;
+pub mod route;
+pub mod standin;
+
+/// A fresh planner of `kind`; `seed` drives the stand-in's noise and
+/// episodes (the other planners are deterministic and ignore it).
+pub fn make(kind: PlannerKind, seed: u64) -> Box<dyn Planner> {
+    match kind {
+        PlannerKind::Idm => Box::new(idm::Idm::new()),
+        PlannerKind::StandIn => Box::new(standin::StandIn::new(seed)),
+        PlannerKind::ConstantVelocity => Box::new(constvel::ConstantVelocity::new()),
+        PlannerKind::AStar => Box::new(astar::AStar::new()),
+    }
+}
