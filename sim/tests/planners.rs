@@ -488,12 +488,12 @@ fn astar_finds_its_way_through_a_cluttered_lot() {
     let (_, n) = search_counted(&sc.map, &sc.ego_shape, &obstacles, start, goal, &params);
     println!("expansions {n}, path points {}", s.points.len());
     let mut best = f64::INFINITY;
-    for _ in 0..10 {
+    for _ in 0..5 {
         let t1 = std::time::Instant::now();
         search_counted(&sc.map, &sc.ego_shape, &obstacles, start, goal, &params);
         best = best.min(t1.elapsed().as_secs_f64() * 1e3);
     }
-    println!("fastest of 10 searches {best:.1} ms");
+    println!("cluttered lot, fastest of 5 searches: {best:.1} ms");
     assert_path_clear(&sc, &s.points, &obstacles);
 }
 
@@ -562,4 +562,47 @@ fn odd_inputs_give_none_not_panics() {
     );
     assert!(sketch(&mut AStar::new(), &lot_sc, 0.0, ego_at(8.0, 20.0, 0.0, 0.0)).is_none());
     assert_eq!(make(PlannerKind::AStar, 0).replan_period(), 0.5);
+}
+
+/// Distance from `p` to the polyline `line`.
+fn distance_to_polyline(p: [f64; 2], line: &[[f64; 3]]) -> f64 {
+    line.windows(2)
+        .map(|w| {
+            let (a, b) = (w[0], w[1]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let len2 = dx * dx + dy * dy;
+            let u = if len2 > 0.0 {
+                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (p[0] - a[0] - u * dx).hypot(p[1] - a[1] - u * dy)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn astar_reuses_its_path_between_replans_and_stops_at_the_goal() {
+    let goal = Pose {
+        x: 50.0,
+        y: 20.0,
+        yaw: 0.0,
+    };
+    let sc = lot_scenario(lot(), goal, vec![car_on_x(9, 28.0, 20.0, 0.0)]);
+    let mut planner = AStar::new();
+    let first = sketch(&mut planner, &sc, 0.0, ego_at(8.0, 20.0, 0.0, 0.0)).unwrap();
+    // 0.2 s later, a little way along the path: the same path from the ego on.
+    let p = first.points[3];
+    let yaw =
+        (first.points[4][1] - first.points[2][1]).atan2(first.points[4][0] - first.points[2][0]);
+    let ego = ego_at(p[0], p[1], yaw, 2.0);
+    let later = sketch(&mut planner, &sc, 0.2, ego).unwrap();
+    assert_eq!([later.points[0][0], later.points[0][1]], [ego.x, ego.y]);
+    assert!(later.points.len() >= first.points.len() - 4);
+    for q in &later.points {
+        assert!(distance_to_polyline([q[0], q[1]], &first.points) < 0.05);
+    }
+    // At the goal there is nothing left to do: a single point at the ego.
+    let at_goal = sketch(&mut AStar::new(), &sc, 0.0, ego_at(49.5, 20.2, 0.1, 0.0)).unwrap();
+    assert_eq!(at_goal.points, vec![[49.5, 20.2, 0.0]]);
 }

@@ -896,3 +896,74 @@ impl Planner for AStar {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planners::rng::Rng;
+
+    #[test]
+    fn distance_transform_matches_brute_force() {
+        let mut g = Grid::new(23, 17, 0.5, -3.0, 2.0);
+        let mut rng = Rng::new(42);
+        for c in g.cells.iter_mut() {
+            *c = u8::from(rng.uniform() > 0.08);
+        }
+        let blocked: Vec<bool> = g.cells.iter().map(|&c| c == 0).collect();
+        let dt = distance_transform(&g, &blocked);
+        for j in 0..g.height {
+            for i in 0..g.width {
+                let mut best = [i + 1, g.width - i, j + 1, g.height - j]
+                    .into_iter()
+                    .min()
+                    .unwrap() as f64
+                    - 0.5;
+                for (k, &b) in blocked.iter().enumerate() {
+                    if b {
+                        let (bi, bj) = (k % g.width, k / g.width);
+                        best = best.min((i as f64 - bi as f64).hypot(j as f64 - bj as f64));
+                    }
+                }
+                let got = dt[j * g.width + i];
+                assert!(
+                    (got - best * 0.5).abs() < 1e-9,
+                    "cell ({i}, {j}): {got} vs {}",
+                    best * 0.5
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn resampling_keeps_the_ends_and_the_spacing() {
+        let poses: Vec<Pose> = (0..=35)
+            .map(|k| Pose {
+                x: 0.1 * k as f64,
+                y: 0.0,
+                yaw: 0.0,
+            })
+            .collect();
+        let pts = resample(&poses, 1.0, 64);
+        assert_eq!(pts.len(), 5);
+        for (k, p) in pts.iter().take(4).enumerate() {
+            assert!((p[0] - k as f64).abs() < 1e-9 && p[1] == 0.0);
+        }
+        assert!((pts[4][0] - 3.5).abs() < 1e-12);
+        assert_eq!(resample(&poses, 1.0, 2).len(), 2);
+        assert!(resample(&[], 1.0, 64).is_empty());
+    }
+
+    #[test]
+    fn arcs_keep_their_curvature() {
+        let p = Pose {
+            x: 1.0,
+            y: 2.0,
+            yaw: 0.3,
+        };
+        let q = arc_pose(p, 0.2, std::f64::consts::PI * 5.0);
+        // Half a circle of radius 5: 10 m to the left, heading reversed.
+        assert!((q.x - (1.0 - 10.0 * 0.3f64.sin())).abs() < 1e-9);
+        assert!((q.y - (2.0 + 10.0 * 0.3f64.cos())).abs() < 1e-9);
+        assert!((wrap_angle(q.yaw - 0.3 - std::f64::consts::PI)).abs() < 1e-9);
+    }
+}

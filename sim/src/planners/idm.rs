@@ -12,7 +12,7 @@
 //! lane ends rather than freezing there. An ego off the route is blended
 //! back onto it over the first [`RECENTRE_TIME`] seconds.
 
-use super::route::Route;
+use super::route::{Hint, Route};
 use super::{Observation, Planner, PlannerSketch};
 use crate::world::EgoState;
 
@@ -210,8 +210,8 @@ pub fn recentre_weight(t: f64) -> f64 {
 /// The IDM planner (see the module documentation).
 #[derive(Clone, Debug, Default)]
 pub struct Idm {
-    /// Route segment of the ego's last projection.
-    hint: Option<usize>,
+    /// The ego's last projection onto the route.
+    hint: Hint,
 }
 
 impl Idm {
@@ -232,8 +232,7 @@ impl Planner for Idm {
         if !ego_is_finite(&ego) {
             return None;
         }
-        let proj = route.project([ego.x, ego.y], self.hint);
-        self.hint = Some(proj.segment);
+        let proj = self.hint.project(&route, [ego.x, ego.y]);
         let params = IdmParams::with_desired_speed(obs.scenario.speed_limit);
         let perception = Perception {
             lag: 0.0,

@@ -17,6 +17,30 @@ pub struct Route {
     cum: Vec<f64>,
 }
 
+/// See [`Route::key`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RouteKey([f64; 6]);
+
+/// A projection hint (a segment index) remembered across planning cycles,
+/// dropped when the route changes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Hint(Option<(RouteKey, usize)>);
+
+impl Hint {
+    /// Projects `p` onto `route` with the remembered segment when it belongs
+    /// to this route, and remembers the new one.
+    pub fn project(&mut self, route: &Route, p: [f64; 2]) -> Projection {
+        let key = route.key();
+        let seg = match self.0 {
+            Some((k, seg)) if k == key => Some(seg),
+            _ => None,
+        };
+        let proj = route.project(p, seg);
+        self.0 = Some((key, proj.segment));
+        proj
+    }
+}
+
 /// A map point expressed along a route.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Projection {
@@ -59,6 +83,21 @@ impl Route {
             return None;
         }
         Some(Route { points: pts, cum })
+    }
+
+    /// A cheap identity of the route (vertex count, ends, length), to tell
+    /// whether a projection hint from an earlier cycle belongs to it.
+    pub fn key(&self) -> RouteKey {
+        let first = self.points[0];
+        let last = self.points[self.points.len() - 1];
+        RouteKey([
+            self.points.len() as f64,
+            first[0],
+            first[1],
+            last[0],
+            last[1],
+            self.length(),
+        ])
     }
 
     /// The vertices.

@@ -27,7 +27,7 @@
 
 use super::idm::{ego_is_finite, recentre_weight, rollout, IdmParams, Perception, SKETCH_DT};
 use super::rng::{hash_uniform, Rng};
-use super::route::Route;
+use super::route::{Hint, Route};
 use super::{Observation, Planner, PlannerSketch};
 
 /// Perception lag [s].
@@ -60,8 +60,8 @@ pub struct StandIn {
     rng: Rng,
     /// The AR(1) lateral noise at scenario times 0, 0.5, 1, ... [m].
     noise: Vec<f64>,
-    /// Route segment of the ego's last projection.
-    hint: Option<usize>,
+    /// The ego's last projection onto the route.
+    hint: Hint,
 }
 
 impl StandIn {
@@ -71,7 +71,7 @@ impl StandIn {
             seed,
             rng: Rng::new(seed ^ NOISE_SALT),
             noise: Vec::new(),
-            hint: None,
+            hint: Hint::default(),
         }
     }
 
@@ -140,8 +140,7 @@ impl Planner for StandIn {
         if !ego_is_finite(&ego) || !obs.time.is_finite() {
             return None;
         }
-        let proj = route.project([ego.x, ego.y], self.hint);
-        self.hint = Some(proj.segment);
+        let proj = self.hint.project(&route, [ego.x, ego.y]);
         let params = IdmParams::with_desired_speed(obs.scenario.speed_limit);
         let perception = Perception {
             lag: LAG,
