@@ -188,6 +188,22 @@ fn idm_follows_a_cruising_lead_at_the_steady_state_gap() {
 }
 
 #[test]
+fn idm_stops_before_the_end_of_its_route() {
+    let route: Vec<[f64; 2]> = (0..=120).map(|k| [k as f64, 0.0]).collect();
+    let sc = road(route, 12.0, Vec::new());
+    let states = ideal_drive(&mut Idm::new(), &sc, ego_at(0.0, 0.0, 0.0, 10.0), 30.0);
+    let last = states[states.len() - 1];
+    let gap = 120.0 - (last.x + sc.ego_shape.front);
+    assert!(last.v < 0.05, "still moving at {} m/s", last.v);
+    assert!(
+        (1.5..=4.0).contains(&gap),
+        "stopped {gap} m before the route's end"
+    );
+    // Far from the end it cruised near the limit.
+    assert!(states.iter().any(|s| s.v > 0.9 * 12.0));
+}
+
+#[test]
 fn constant_velocity_points_are_v_t_along_the_heading() {
     let sc = road(straight_route(), 10.0, Vec::new());
     let (x0, y0, yaw, v) = (3.0, -2.0, 0.7, 7.25);
@@ -228,6 +244,18 @@ fn stand_in_lateral_noise_is_present_and_bounded() {
     assert!(
         max <= 3.0 * NOISE_SIGMA + 1e-9,
         "max |lateral deviation| {max} m"
+    );
+    // Driven in closed loop by an ideal follower, the ego wanders but stays bounded.
+    let states = ideal_drive(
+        &mut StandIn::new(11),
+        &sc,
+        ego_at(0.0, 0.0, 0.0, 10.0),
+        30.0,
+    );
+    let wander = states.iter().map(|s| s.y.abs()).fold(0.0, f64::max);
+    assert!(
+        wander > 0.02 && wander <= 3.0 * NOISE_SIGMA + 1e-9,
+        "closed-loop wander {wander} m"
     );
 }
 

@@ -149,8 +149,8 @@ impl<'a> Footprint<'a> {
         let discs = (0..n_discs)
             .map(|i| (-rear + (i as f64 + 0.5) * pitch, radius))
             .collect();
-        let nd = ((length / res).ceil() as usize).clamp(1, 4096) + 1;
-        let nl = ((2.0 * half_width / res).ceil() as usize).clamp(1, 4096) + 1;
+        let nd = ((length / res).ceil() as usize).clamp(1, 1024) + 1;
+        let nl = ((2.0 * half_width / res).ceil() as usize).clamp(1, 1024) + 1;
         // The outline first: a blocked cell is usually met there first.
         let mut samples = Vec::with_capacity(nd * nl);
         for pass in [true, false] {
@@ -612,7 +612,7 @@ fn search_inner(
     let lh = ((span_y / lr).ceil() as usize).max(1);
     let bins = params.heading_bins;
     let cells = lw.checked_mul(lh)?.checked_mul(bins)?;
-    if cells > 50_000_000 {
+    if cells > 8_000_000 {
         return None;
     }
     let lattice = |p: Pose| -> Option<usize> {

@@ -8,9 +8,10 @@
 //! The lane corridor is 1.75 m either side of the route: an actor is a lead
 //! when its footprint reaches into the corridor and its centre is ahead of
 //! the ego's rear axle along the route (any class, static ones included).
-//! The end of the route acts as a stopped lead, so the ego stops before the
-//! lane ends rather than freezing there. An ego off the route is blended
-//! back onto it over the first [`RECENTRE_TIME`] seconds.
+//! The end of the route acts as a stopped lead once it is within three
+//! desired gaps, so the ego stops before the lane ends rather than freezing
+//! there. An ego off the route is blended back onto it over the first
+//! [`RECENTRE_TIME`] seconds.
 
 use super::route::{Hint, Route};
 use super::{Observation, Planner, PlannerSketch};
@@ -31,6 +32,9 @@ pub const RECENTRE_TIME: f64 = 3.0;
 /// Hardest deceleration the model may command [m/s^2] (the IDM's
 /// interaction term is unbounded when the gap closes).
 const MAX_DECEL: f64 = 9.0;
+/// The route's end counts as a stopped lead within this multiple of the
+/// desired gap to it (where its interaction term reaches a ninth of `a`).
+const END_RANGE: f64 = 3.0;
 /// Smallest gap [m] the interaction term is evaluated at.
 const MIN_EVAL_GAP: f64 = 0.1;
 
@@ -65,6 +69,15 @@ impl IdmParams {
         }
     }
 
+    /// The IDM's desired gap s* [m] at speed `v` behind a lead at `v_lead`:
+    /// s0 + max(0, v T + v (v - v_lead) / (2 sqrt(a b))).
+    pub fn desired_gap(&self, v: f64, v_lead: f64) -> f64 {
+        let v = v.max(0.0);
+        let dynamic = v * self.time_headway
+            + v * (v - v_lead) / (2.0 * (self.max_accel * self.comfort_decel).sqrt());
+        self.min_gap + dynamic.max(0.0)
+    }
+
     /// The IDM acceleration [m/s^2] at speed `v` with an optional lead
     /// given as (bumper-to-bumper gap [m], lead speed along the route [m/s]),
     /// clamped to [-9, a]. A non-positive desired speed brakes at b to a stop.
@@ -79,11 +92,7 @@ impl IdmParams {
         };
         let interaction = match lead {
             Some((gap, v_lead)) => {
-                let dv = v - v_lead;
-                let dynamic = v * self.time_headway
-                    + v * dv / (2.0 * (self.max_accel * self.comfort_decel).sqrt());
-                let desired = self.min_gap + dynamic.max(0.0);
-                let ratio = desired / gap.max(MIN_EVAL_GAP);
+                let ratio = self.desired_gap(v, v_lead) / gap.max(MIN_EVAL_GAP);
                 self.max_accel * ratio * ratio
             }
             None => 0.0,
@@ -178,8 +187,10 @@ pub fn rollout(
             } else {
                 None
             };
-            // The route's end is a stopped lead.
-            if lead.map_or(true, |(rear, _)| rear > end) {
+            // The route's end is a stopped lead once it is near enough to
+            // matter (a distant one would only shave the cruising speed).
+            let near_end = end - (s + front) < END_RANGE * params.desired_gap(v, 0.0);
+            if near_end && lead.map_or(true, |(rear, _)| rear > end) {
                 lead = Some((end, 0.0));
             }
             let lead = lead.map(|(rear, vl)| (rear - (s + front), vl));
