@@ -526,6 +526,22 @@ fn astar_finds_its_way_through_a_cluttered_lot() {
 }
 
 #[test]
+fn astar_leaves_a_tight_spot_without_its_margin() {
+    let goal = Pose {
+        x: 50.0,
+        y: 20.0,
+        yaw: 0.0,
+    };
+    let shape = EgoShape::lab2car_default();
+    // A parked car alongside, 0.1 m clear of the ego (inside the 0.2 m margin).
+    let y = 20.0 + 0.5 * shape.width + 0.1 + 0.9;
+    let beside = car_on_x(4, 8.0 + 0.5 * (shape.front - shape.rear), y, 0.0);
+    let sc = lot_scenario(lot(), goal, vec![beside.clone()]);
+    let s = sketch(&mut AStar::new(), &sc, 0.0, ego_at(8.0, 20.0, 0.0, 0.0)).expect("a path out");
+    assert_path_clear(&sc, &s.points, &[beside.footprint_at(0.0).unwrap()]);
+}
+
+#[test]
 fn astar_returns_none_when_the_goal_is_walled_off() {
     let goal = Pose {
         x: 48.0,

@@ -416,7 +416,10 @@ fn goal_distances(grid: &Grid, fp: &Footprint, goal: Pose) -> Option<Vec<u32>> {
     ];
     let (w, h) = (grid.width, grid.height);
     let (gi, gj) = grid.cell_of(goal.x, goal.y)?;
-    let reach = 0.5 * std::f64::consts::SQRT_2 * grid.resolution;
+    // A feasible rear axle is at least `inner` from every non-drivable cell
+    // centre and at least `inner` less half a diagonal from every cell an
+    // obstacle marks; its own cell centre is within half a diagonal of it.
+    let reach = std::f64::consts::SQRT_2 * grid.resolution;
     let open: Vec<bool> = fp
         .clearance
         .iter()
