@@ -804,7 +804,7 @@ impl AStar {
         AStar::default()
     }
 
-    /// The stationary actors' footprints at time `t`.
+    /// The footprints of the actors stationary at the observation time (speed below [`STATIONARY_SPEED`]).
     pub fn stationary_obstacles(obs: &Observation) -> Vec<OrientedBox> {
         obs.scenario
             .actors
