@@ -1,4 +1,372 @@
-//! `lab2car-sim`: the closed-loop evaluation (README's main job).
-fn main() {
-    println!("lab2car-sim: skeleton");
+//! `lab2car-sim`: the closed-loop evaluation (the README's main job).
+//!
+//! ```text
+//! lab2car-sim [run] [--scenarios N] [--seed S] [--out DIR] [--threads T]
+//!                   [--duration SECONDS] [--shard I/N] [--commonroad DIR]
+//! lab2car-sim merge --out DIR SHARD_RUNS.csv...
+//! lab2car-sim record --family F --seed S --planner P --mode M --time T --out FILE
+//! lab2car-sim replay FILE
+//! ```
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use lab2car_sim::closed_loop::{run, RunOptions};
+use lab2car_sim::eval::{jobs, planner_seed, run_jobs, shard};
+use lab2car_sim::planners::{make, PlannerKind};
+use lab2car_sim::record::{parse_record, replay, write_record};
+use lab2car_sim::report::tables::{family_from_name, mode_from_label, planner_from_name};
+use lab2car_sim::report::{
+    frame_svg, parse_runs_csv, report_html, rows_csv, runs_csv, table1_markdown, table2_markdown,
+    ReportMeta,
+};
+use lab2car_sim::results::{aggregate, RunResult};
+use lab2car_sim::scenarios::{generate, suite, GOAL_FAMILIES, STRUCTURED_FAMILIES};
+use lab2car_sim::world::Scenario;
+
+/// Default number of scenarios: sized so the default run (every planner and
+/// configuration) finishes within about 10 minutes on 2 cores.
+const DEFAULT_SCENARIOS: usize = 30;
+/// The paper's split: 1602 lane follow / ACC of 2015 scenarios, 413 unstructured.
+const PAPER_STRUCTURED: usize = 1602;
+/// The paper's total.
+const PAPER_TOTAL: usize = 2015;
+
+/// Command-line options of `run`.
+struct RunArgs {
+    scenarios: usize,
+    seed: u64,
+    out: PathBuf,
+    threads: usize,
+    duration: Option<f64>,
+    shard: Option<(usize, usize)>,
+    commonroad: Option<PathBuf>,
+}
+
+fn usage() -> &'static str {
+    "usage: lab2car-sim [run] [--scenarios N] [--seed S] [--out DIR] [--threads T] \
+     [--duration SECONDS] [--shard I/N] [--commonroad DIR]\n       \
+     lab2car-sim merge --out DIR SHARD_RUNS.csv...\n       \
+     lab2car-sim record --family F --seed S --planner P --mode M --time T --out FILE\n       \
+     lab2car-sim replay FILE"
+}
+
+/// The value after a flag.
+fn value<'a>(args: &'a [String], i: &mut usize, flag: &str) -> Result<&'a str, String> {
+    *i += 1;
+    args.get(*i)
+        .map(|s| s.as_str())
+        .ok_or(format!("{flag} needs a value"))
+}
+
+fn parse_run(args: &[String]) -> Result<RunArgs, String> {
+    let mut a = RunArgs {
+        scenarios: DEFAULT_SCENARIOS,
+        seed: 1,
+        out: PathBuf::from("sim-report"),
+        threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        duration: None,
+        shard: None,
+        commonroad: None,
+    };
+    let mut i = 0;
+    while i < args.len() {
+        let flag = args[i].as_str();
+        match flag {
+            "--scenarios" => {
+                a.scenarios = value(args, &mut i, flag)?
+                    .parse()
+                    .map_err(|_| "--scenarios: a count")?
+            }
+            "--seed" => {
+                a.seed = value(args, &mut i, flag)?
+                    .parse()
+                    .map_err(|_| "--seed: an integer")?
+            }
+            "--out" => a.out = PathBuf::from(value(args, &mut i, flag)?),
+            "--threads" => {
+                a.threads = value(args, &mut i, flag)?
+                    .parse()
+                    .map_err(|_| "--threads: a count")?
+            }
+            "--duration" => {
+                let d: f64 = value(args, &mut i, flag)?
+                    .parse()
+                    .map_err(|_| "--duration: seconds")?;
+                if !(d > 3.0 && d <= 30.0) {
+                    return Err("--duration: in (3, 30] seconds".into());
+                }
+                a.duration = Some(d);
+            }
+            "--shard" => {
+                let v = value(args, &mut i, flag)?;
+                let (x, n) = v.split_once('/').ok_or("--shard: I/N")?;
+                let x: usize = x.parse().map_err(|_| "--shard: I/N")?;
+                let n: usize = n.parse().map_err(|_| "--shard: I/N")?;
+                if n == 0 || x >= n {
+                    return Err("--shard: I/N with 0 <= I < N".into());
+                }
+                a.shard = Some((x, n));
+            }
+            "--commonroad" => a.commonroad = Some(PathBuf::from(value(args, &mut i, flag)?)),
+            _ => return Err(format!("unknown option {flag:?}\n{}", usage())),
+        }
+        i += 1;
+    }
+    Ok(a)
+}
+
+/// The generated scenarios of a run: the paper's split between the
+/// structured families and the goal-directed ones, spread evenly over each set.
+fn scenarios_for(count: usize, seed: u64) -> Vec<Scenario> {
+    let structured = (count * PAPER_STRUCTURED + PAPER_TOTAL / 2) / PAPER_TOTAL;
+    let goal = count - structured;
+    let mut out = Vec::new();
+    for (families, total) in [
+        (&STRUCTURED_FAMILIES[..], structured),
+        (&GOAL_FAMILIES[..], goal),
+    ] {
+        for (i, f) in families.iter().enumerate() {
+            let n = total / families.len() + usize::from(i < total % families.len());
+            out.extend(suite(&[*f], n, seed));
+        }
+    }
+    out
+}
+
+/// The family label of each planner's table section.
+fn meta(seed: u64, scenarios: usize, wall: Option<f64>) -> ReportMeta {
+    ReportMeta {
+        seed,
+        scenario_count: scenarios,
+        title: "lab2car closed-loop evaluation".into(),
+        family_label: vec![
+            (PlannerKind::StandIn, "lane follow".into()),
+            (PlannerKind::Idm, "lane follow".into()),
+            (PlannerKind::ConstantVelocity, "lane follow".into()),
+            (PlannerKind::AStar, "unstructured".into()),
+        ],
+        wall_time_s: wall,
+    }
+}
+
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Tables, CSV and the HTML report of a set of runs.
+fn write_report(
+    out: &Path,
+    runs: &[RunResult],
+    plots: &[(String, String)],
+    m: &ReportMeta,
+) -> Result<(), String> {
+    let rows = aggregate(runs);
+    let t1 = table1_markdown(&rows, m);
+    let t2 = table2_markdown(&rows, m);
+    write(&out.join("runs.csv"), &runs_csv(runs))?;
+    write(&out.join("tables.csv"), &rows_csv(&rows))?;
+    write(&out.join("table1.md"), &t1)?;
+    write(&out.join("table2.md"), &t2)?;
+    write(
+        &out.join("report.html"),
+        &report_html(&t1, &t2, &rows, m, plots),
+    )?;
+    println!("{t1}\n{t2}");
+    Ok(())
+}
+
+fn cmd_run(args: &[String]) -> Result<(), String> {
+    let a = parse_run(args)?;
+    std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let mut scenarios = match &a.commonroad {
+        Some(dir) => lab2car_sim::commonroad::read_dir(dir)?,
+        None => scenarios_for(a.scenarios, a.seed),
+    };
+    if let Some(d) = a.duration {
+        for s in &mut scenarios {
+            s.duration = d;
+        }
+    }
+    let planners = [
+        PlannerKind::StandIn,
+        PlannerKind::Idm,
+        PlannerKind::ConstantVelocity,
+        PlannerKind::AStar,
+    ];
+    let mut all = jobs(&scenarios, &planners);
+    if let Some((i, n)) = a.shard {
+        all = shard(all, i, n);
+    }
+    eprintln!(
+        "{} scenarios, {} runs on {} threads (seed {})",
+        scenarios.len(),
+        all.len(),
+        a.threads,
+        a.seed
+    );
+    let start = Instant::now();
+    let batch = run_jobs(&scenarios, &all, &make, a.threads, true);
+    let wall = start.elapsed().as_secs_f64();
+    if let Some((i, n)) = a.shard {
+        let path = a.out.join(format!("runs-shard-{i}-of-{n}.csv"));
+        write(&path, &runs_csv(&batch.runs))?;
+        eprintln!("shard written to {} ({wall:.0} s)", path.display());
+        return Ok(());
+    }
+    let mut plots = Vec::new();
+    for (k, f) in batch.frames.iter().enumerate() {
+        let Some(s) = scenarios.iter().find(|s| s.name == f.scenario) else {
+            continue;
+        };
+        let file = format!("frame-{k:02}.svg");
+        write(&a.out.join(&file), &frame_svg(f, s))?;
+        plots.push((
+            format!(
+                "{} / {} / {} at {:.1} s",
+                f.planner, f.mode, f.scenario, f.time
+            ),
+            file,
+        ));
+    }
+    write_report(
+        &a.out,
+        &batch.runs,
+        &plots,
+        &meta(a.seed, scenarios.len(), Some(wall)),
+    )?;
+    eprintln!(
+        "{} runs in {wall:.0} s; report: {}",
+        batch.runs.len(),
+        a.out.join("report.html").display()
+    );
+    Ok(())
+}
+
+fn cmd_merge(args: &[String]) -> Result<(), String> {
+    let mut out = PathBuf::from("sim-report");
+    let mut files = Vec::new();
+    let mut i = 0;
+    while i < args.len() {
+        if args[i] == "--out" {
+            out = PathBuf::from(value(args, &mut i, "--out")?);
+        } else {
+            files.push(PathBuf::from(&args[i]));
+        }
+        i += 1;
+    }
+    if files.is_empty() {
+        return Err(format!("merge: no shard files\n{}", usage()));
+    }
+    let mut runs = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).map_err(|e| format!("{}: {e}", f.display()))?;
+        runs.extend(parse_runs_csv(&text).map_err(|e| format!("{}: {e}", f.display()))?);
+    }
+    // Job order is shard-independent: sort by scenario, planner, mode.
+    runs.sort_by(|a, b| {
+        (a.scenario.as_str(), a.planner, a.mode).cmp(&(b.scenario.as_str(), b.planner, b.mode))
+    });
+    let mut names: Vec<&str> = runs.iter().map(|r| r.scenario.as_str()).collect();
+    names.dedup();
+    let count = names.len();
+    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    write_report(&out, &runs, &[], &meta(0, count, None))?;
+    eprintln!(
+        "merged {} runs; report: {}",
+        runs.len(),
+        out.join("report.html").display()
+    );
+    Ok(())
+}
+
+fn cmd_record(args: &[String]) -> Result<(), String> {
+    let (mut family, mut seed, mut planner, mut mode, mut time, mut out) = (
+        None,
+        1u64,
+        PlannerKind::Idm,
+        None,
+        10.0,
+        PathBuf::from("cycle.l2c"),
+    );
+    let mut i = 0;
+    while i < args.len() {
+        let flag = args[i].as_str();
+        let v = value(args, &mut i, flag)?;
+        match flag {
+            "--family" => family = Some(family_from_name(v).ok_or("--family: unknown")?),
+            "--seed" => seed = v.parse().map_err(|_| "--seed: an integer")?,
+            "--planner" => planner = planner_from_name(v).ok_or("--planner: unknown")?,
+            "--mode" => mode = Some(mode_from_label(v).ok_or("--mode: unknown")?),
+            "--time" => time = v.parse().map_err(|_| "--time: seconds")?,
+            "--out" => out = PathBuf::from(v),
+            _ => return Err(format!("unknown option {flag:?}\n{}", usage())),
+        }
+        i += 1;
+    }
+    let family = family.ok_or("record: --family is required")?;
+    let mode = mode.ok_or("record: --mode is required (e.g. Stay-behind)")?;
+    let s = generate(family, seed);
+    let mut p = make(planner, planner_seed(&s.name, planner));
+    let options = RunOptions {
+        record_time: Some(time),
+        ..RunOptions::default()
+    };
+    let r = run(&s, planner, p.as_mut(), mode, &options);
+    let rec = r
+        .record
+        .ok_or("no lab2car cycle at that time (Sketch only, or before a sketch)")?;
+    write(&out, &write_record(&rec))?;
+    eprintln!(
+        "cycle at {time} s of {} written to {} ({:?})",
+        s.name,
+        out.display(),
+        rec.status
+    );
+    Ok(())
+}
+
+fn cmd_replay(args: &[String]) -> Result<(), String> {
+    let file = args.first().ok_or(format!("replay: a file\n{}", usage()))?;
+    let text = std::fs::read_to_string(file).map_err(|e| format!("{file}: {e}"))?;
+    let rec = parse_record(&text)?;
+    let (status, out, same) = replay(&rec)?;
+    println!(
+        "status {status:?}, {} points, outcome {}: {}",
+        out.count,
+        out.outcome,
+        if same {
+            "identical to the recording, bit for bit"
+        } else {
+            "DIFFERS from the recording"
+        }
+    );
+    if same {
+        Ok(())
+    } else {
+        Err("replay differs".into())
+    }
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(|s| s.as_str()) {
+        Some("merge") => cmd_merge(&args[1..]),
+        Some("record") => cmd_record(&args[1..]),
+        Some("replay") => cmd_replay(&args[1..]),
+        Some("run") => cmd_run(&args[1..]),
+        Some("--help") | Some("-h") => {
+            println!("{}", usage());
+            Ok(())
+        }
+        _ => cmd_run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("lab2car-sim: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }
