@@ -698,6 +698,89 @@ static int first_past_lead(const l2c_output *o, const l2c_params *p)
     return -1;
 }
 
+/* ------------------------------------------------------------------------ */
+/* Record and replay: l2c_input + l2c_warm_start is a complete record       */
+/* ------------------------------------------------------------------------ */
+
+static void test_record_replay(void)
+{
+    g_section = "record/replay";
+    const l2c_params p = defaults();
+    static l2c_warm_start warm, warm2, bad;
+    straight_input(&g_in);
+    band_map(3.0);
+    attach_map(&g_in);
+    g_in.obstacles.count = 1;
+    stopped_car(&g_in.obstacles.obstacles[0], 7, 45.0, 0.0);
+
+    /* A fresh workspace has no warm start. */
+    CHECK(init_with(&g_ws, &p));
+    memset(&warm, 0xCD, sizeof warm);
+    CHECK_STATUS(l2c_get_warm_start(&g_ws, &warm), L2C_OK);
+    CHECK(warm.valid == 0u && warm.reserved == 0u);
+
+    /* Cycle 1, then record cycle 2's complete input: its input and the warm
+     * start before it. */
+    CHECK(is_success(l2c_plan(&g_ws, &g_in, &g_out)));
+    CHECK_STATUS(l2c_get_warm_start(&g_ws, &warm), L2C_OK);
+    CHECK(warm.valid == 1u && warm.time == g_in.time && warm.dt == p.maneuver.dt);
+    g_in.time += 0.1;
+    g_in.ego.x += 0.1 * g_in.ego.v;
+    memcpy(&g_in_copy, &g_in, sizeof g_in);
+    memset(&g_out, 0x00, sizeof g_out);
+    const l2c_status st = l2c_plan(&g_ws, &g_in, &g_out);
+    CHECK(is_success(st));
+
+    /* Replay into a workspace initialised over garbage: identical bytes. */
+    memset(&g_ws2, 0x77, sizeof g_ws2);
+    CHECK(init_with(&g_ws2, &p));
+    CHECK_STATUS(l2c_set_warm_start(&g_ws2, &warm), L2C_OK);
+    CHECK_STATUS(l2c_get_warm_start(&g_ws2, &warm2), L2C_OK);
+    CHECK(memcmp(&warm, &warm2, sizeof warm) == 0);
+    memset(&g_out2, 0xFF, sizeof g_out2);
+    CHECK_STATUS(l2c_plan(&g_ws2, &g_in_copy, &g_out2), st);
+    CHECK(memcmp(&g_out, &g_out2, sizeof g_out) == 0);
+
+    /* Without the warm start the replay differs (it is part of the record). */
+    CHECK(init_with(&g_ws2, &p));
+    memset(&g_out2, 0xFF, sizeof g_out2);
+    CHECK(is_success(l2c_plan(&g_ws2, &g_in_copy, &g_out2)));
+    CHECK(memcmp(&g_out, &g_out2, sizeof g_out) != 0);
+
+    /* Bad arguments leave the warm start unchanged. */
+    CHECK_STATUS(l2c_get_warm_start(NULL, &warm2), L2C_ERR_NULL_POINTER);
+    CHECK_STATUS(l2c_get_warm_start(&g_ws, NULL), L2C_ERR_NULL_POINTER);
+    CHECK_STATUS(l2c_get_warm_start(&g_ws_zero, &warm2), L2C_ERR_NOT_INITIALISED);
+    CHECK_STATUS(l2c_set_warm_start(NULL, &warm), L2C_ERR_NULL_POINTER);
+    CHECK_STATUS(l2c_set_warm_start(&g_ws, NULL), L2C_ERR_NULL_POINTER);
+    CHECK_STATUS(l2c_set_warm_start(&g_ws_zero, &warm), L2C_ERR_NOT_INITIALISED);
+    CHECK(init_with(&g_ws2, &p));
+    CHECK_STATUS(l2c_set_warm_start(&g_ws2, &warm), L2C_OK);
+    bad = warm;
+    bad.controls[3][1] = NAN;
+    CHECK_STATUS(l2c_set_warm_start(&g_ws2, &bad), L2C_ERR_NON_FINITE);
+    bad = warm;
+    bad.dt = 0.0;
+    CHECK_STATUS(l2c_set_warm_start(&g_ws2, &bad), L2C_ERR_OUT_OF_RANGE);
+    bad = warm;
+    bad.controls[0][0] = 1e4;
+    CHECK_STATUS(l2c_set_warm_start(&g_ws2, &bad), L2C_ERR_OUT_OF_RANGE);
+    bad = warm;
+    bad.valid = 2u;
+    CHECK_STATUS(l2c_set_warm_start(&g_ws2, &bad), L2C_ERR_INVALID_ARGUMENT);
+    bad = warm;
+    bad.reserved = 1u;
+    CHECK_STATUS(l2c_set_warm_start(&g_ws2, &bad), L2C_ERR_INVALID_ARGUMENT);
+    CHECK_STATUS(l2c_get_warm_start(&g_ws2, &warm2), L2C_OK);
+    CHECK(memcmp(&warm, &warm2, sizeof warm) == 0);
+    /* valid = 0 clears it: a cold start. */
+    bad = warm;
+    bad.valid = 0u;
+    CHECK_STATUS(l2c_set_warm_start(&g_ws2, &bad), L2C_OK);
+    CHECK_STATUS(l2c_get_warm_start(&g_ws2, &warm2), L2C_OK);
+    CHECK(warm2.valid == 0u);
+}
+
 static void test_lead_car(void)
 {
     g_section = "lead_car";
@@ -813,6 +896,7 @@ int main(void)
     test_straight();
     test_stationary();
     test_determinism();
+    test_record_replay();
     test_lead_car();
     test_solve_mpc();
 

@@ -1712,6 +1712,38 @@ typedef struct {
 } l2c_input;
 
 /*
+ The state `l2c_plan` carries from one cycle to the next: the previous
+ plan's controls, which warm-start the next solve (Sec. IV; shifted by
+ the elapsed time). Everything else a cycle computes comes from its
+ `l2c_input` and the parameters, so an `l2c_input` plus this state is a
+ complete record of a cycle: replaying both into a workspace initialised
+ with the same parameters reproduces the cycle's output bit for bit.
+ */
+typedef struct {
+  /*
+   1 when `controls` hold a plan, 0 for none (a cold start).
+   */
+  uint32_t valid;
+  /*
+   Always 0 (keeps the struct free of padding bytes).
+   */
+  uint32_t reserved;
+  /*
+   Time of the plan's first point [s] (the `time` of its cycle).
+   */
+  l2c_real time;
+  /*
+   The plan's time step [s].
+   */
+  l2c_real dt;
+  /*
+   The plan's controls per step k = 0..`L2C_HORIZON`-1: jerk [m/s^3]
+   and steering rate [rad/s].
+   */
+  l2c_real controls[L2C_HORIZON][2];
+} l2c_warm_start;
+
+/*
  One point of the planned trajectory (rear axle, map frame).
  */
 typedef struct {
@@ -2048,6 +2080,37 @@ l2c_status l2c_init(l2c_workspace *ws, const l2c_params *params);
  `ws`, `input` and `out`; not used by another thread during the call.
  */
 l2c_status l2c_extract_maneuver(l2c_workspace *ws, const l2c_input *input, l2c_maneuver *out);
+
+/*
+ Reads the warm start the next `l2c_plan` / `l2c_solve_mpc` on `ws` will
+ use (for recording a cycle's complete input before it runs).
+
+ `ws`: initialised workspace, not modified. `out`: caller-owned
+ `l2c_warm_start`, written completely on success.
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER` or `L2C_ERR_NOT_INITIALISED`.
+
+ # Safety
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ no overlap; `ws` not mutated by another thread during the call.
+ */
+l2c_status l2c_get_warm_start(const l2c_workspace *ws, l2c_warm_start *out);
+
+/*
+ Replaces the warm start of `ws` (for replaying a recorded cycle, or for
+ a cold start with `valid = 0`).
+
+ `warm`: read only. With `valid = 1`, `time` must be finite with
+ |time| <= 1e6 s, `dt` in [0.01, 1] s and every control finite with
+ magnitude <= 1e3; `reserved` must be 0.
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`,
+ `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_RANGE` or
+ `L2C_ERR_INVALID_ARGUMENT`; on an error `ws` is unchanged.
+
+ # Safety
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ no overlap; not used by another thread during the call.
+ */
+l2c_status l2c_set_warm_start(l2c_workspace *ws, const l2c_warm_start *warm);
 
 /*
  Runs one whole planning cycle (Sec. III and IV): fits the baseline to

@@ -662,15 +662,11 @@ fn harsh_stop_request_never_reverses() {
         println!("{k} x {:.2} v {:.3} a {:.2} j {:.2}", q.x, q.v, q.a, q.jerk);
     }
     assert!(st.is_success());
-    // Known defect (issue note): the ADMM reaches its cap here and the
-    // brake release overshoots to v ~ -0.06 m/s; bounded, every other limit checked.
-    let mut o = out.clone();
-    let mut v_min: f64 = 0.0;
-    for q in o.points.iter_mut() {
-        v_min = v_min.min(q.v);
-        q.v = q.v.max(0.0);
-    }
-    assert!(v_min >= -0.1, "v_min {v_min}");
-    assert_limits(&o, &pl.params);
+    // The ADMM reaches its cap here and its plan's brake release overshoots
+    // to v < 0; the standstill guard replaces it by an exact release, so
+    // every returned speed is >= 0 (the output clamps only rounding, -1e-9).
+    let v_min = out.points.iter().map(|q| q.v).fold(f64::INFINITY, f64::min);
+    assert!(v_min >= 0.0, "v_min {v_min}");
+    assert_limits(&out, &pl.params);
     assert!(out.points[L2C_HORIZON].v < 0.1);
 }

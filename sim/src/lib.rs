@@ -13,6 +13,7 @@
 // Index loops mirror the formulas (finite differences, polygon edges).
 #![allow(clippy::needless_range_loop)]
 
+pub mod capi;
 pub mod closed_loop;
 pub mod commonroad;
 pub mod eval;

@@ -1,9 +1,10 @@
 //! Record and replay of one planning cycle, for bug reports from the field:
 //! a cycle's complete input (parameters, sketch, ego state, speed limit,
 //! obstacle predictions, the drivable map, the time, and the MPC's warm
-//! start, the only state lab2car carries between cycles) is written to a
-//! text file; replaying it through a fresh workspace reproduces the output
-//! bit for bit, which the file's output digest confirms.
+//! start, the only state lab2car carries between cycles, `l2c_warm_start`)
+//! is written to a text file; replaying it through `l2c_plan` on a fresh
+//! workspace reproduces the output bit for bit, which the file's output
+//! digest confirms.
 //!
 //! Format (UTF-8 lines, `key value...`): every f64 as the 16 hex digits of
 //! its IEEE-754 bits (exact, including -0.0), integers in decimal; the map's
@@ -12,12 +13,14 @@
 use std::fmt::Write as _;
 
 use lab2car::config::{L2C_HORIZON, L2C_MAX_HULL_POINTS, L2C_MAX_OBSTACLES, L2C_TIME_POINTS};
+use lab2car::ffi::{PlanInput, WarmStartState};
 use lab2car::mpc::output::Output;
 use lab2car::mpc::solve::WarmStart;
 use lab2car::obstacles::ObstacleSet;
 use lab2car::{Params, Sketch, Status, Waypoint};
 
-use crate::closed_loop::{CycleInput, Lab2Car};
+use crate::capi::{map_input, CWorkspace};
+use crate::closed_loop::CycleInput;
 use crate::world::Grid;
 
 /// The f64 fields of `Params`, in the file's order.
@@ -364,13 +367,28 @@ pub fn parse_record(text: &str) -> Result<Record, String> {
     })
 }
 
-/// Replays a record through a fresh lab2car instance: returns the status,
-/// the output, and whether both match the recorded ones bit for bit.
+/// Replays a record through the C ABI, as a C stack would: a fresh
+/// workspace from `l2c_init` with the recorded parameters, the recorded warm
+/// start by `l2c_set_warm_start`, then `l2c_plan` on the recorded input.
+/// Returns the status, the output, and whether both match the recording bit
+/// for bit.
 pub fn replay(record: &Record) -> Result<(Status, Box<Output>, bool), String> {
     let c = &record.input;
-    let mut l2c = Lab2Car::new(c.params).ok_or("the recorded parameters do not validate")?;
-    l2c.set_warm_start(c.warm);
-    *l2c.obstacles = *c.obstacles;
+    let mut ws = CWorkspace::new(&c.params)
+        .map_err(|e| format!("l2c_init rejected the recorded parameters: {e:?}"))?;
+    let warm = WarmStartState {
+        valid: c.warm.valid,
+        reserved: 0,
+        time: c.warm.time,
+        dt: c.warm.dt,
+        controls: c.warm.u,
+    };
+    let st = ws.set_warm_start(&warm);
+    if st != Status::Ok {
+        return Err(format!(
+            "l2c_set_warm_start rejected the recorded warm start: {st:?}"
+        ));
+    }
     let wps: Vec<Waypoint> = c
         .sketch
         .iter()
@@ -381,8 +399,18 @@ pub fn replay(record: &Record) -> Result<(Status, Box<Output>, bool), String> {
         })
         .collect();
     let sketch = Sketch::from_points(&wps, c.timed).ok_or("sketch beyond capacity")?;
-    let status = l2c.plan(&sketch, c.ego, c.speed_limit, c.map.as_ref(), c.time);
+    // `cells` of the map input borrow `c.map`, alive until the end of this function.
+    let input = Box::new(PlanInput {
+        ego: c.ego,
+        speed_limit: c.speed_limit,
+        sketch,
+        obstacles: *c.obstacles,
+        map: map_input(c.map.as_ref()),
+        time: c.time,
+    });
+    let mut out = Box::new(Output::ZEROED);
+    let status = ws.plan(&input, &mut out);
     let same = status as u32 == record.expected_status
-        && output_digest(status, &l2c.output) == record.expected_digest;
-    Ok((status, l2c.output.clone(), same))
+        && output_digest(status, &out) == record.expected_digest;
+    Ok((status, out, same))
 }

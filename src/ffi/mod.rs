@@ -516,6 +516,132 @@ fn mpc_scratch(storage: &mut MpcStorage) -> &mut MpcScratch {
     unsafe { &mut *ptr }
 }
 
+/// Borrows the MPC memory inside a workspace, read-only.
+fn mpc_scratch_ref(storage: &MpcStorage) -> &MpcScratch {
+    let ptr = storage.words.as_ptr().cast::<MpcScratch>();
+    // SAFETY: as in `mpc_scratch` (size, alignment, every bit pattern
+    // valid); shared borrow tied to `storage`'s shared borrow.
+    unsafe { &*ptr }
+}
+
+/// The state `l2c_plan` carries from one cycle to the next: the previous
+/// plan's controls, which warm-start the next solve (Sec. IV; shifted by
+/// the elapsed time). Everything else a cycle computes comes from its
+/// `l2c_input` and the parameters, so an `l2c_input` plus this state is a
+/// complete record of a cycle: replaying both into a workspace initialised
+/// with the same parameters reproduces the cycle's output bit for bit.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WarmStartState {
+    /// 1 when `controls` hold a plan, 0 for none (a cold start).
+    pub valid: u32,
+    /// Always 0 (keeps the struct free of padding bytes).
+    pub reserved: u32,
+    /// Time of the plan's first point [s] (the `time` of its cycle).
+    pub time: Real,
+    /// The plan's time step [s].
+    pub dt: Real,
+    /// The plan's controls per step k = 0..`L2C_HORIZON`-1: jerk [m/s^3]
+    /// and steering rate [rad/s].
+    pub controls: [[Real; 2]; crate::config::L2C_HORIZON],
+}
+
+/// Reads the warm start the next `l2c_plan` / `l2c_solve_mpc` on `ws` will
+/// use (for recording a cycle's complete input before it runs).
+///
+/// `ws`: initialised workspace, not modified. `out`: caller-owned
+/// `l2c_warm_start`, written completely on success.
+/// Returns `L2C_OK`, `L2C_ERR_NULL_POINTER` or `L2C_ERR_NOT_INITIALISED`.
+///
+/// # Safety
+/// Each pointer is NULL or points to a valid, aligned object of its type;
+/// no overlap; `ws` not mutated by another thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_get_warm_start(
+    ws: *const Workspace,
+    out: *mut WarmStartState,
+) -> Status {
+    if ws.is_null() || !ws.is_aligned() || !writable(out) {
+        return Status::ErrNullPointer;
+    }
+    // SAFETY: non-NULL and aligned; reading one u32 field of caller memory.
+    let magic = unsafe { core::ptr::addr_of!((*ws).magic).read() };
+    if magic != L2C_WORKSPACE_MAGIC {
+        return Status::ErrNotInitialised;
+    }
+    // SAFETY: initialised by `l2c_init` (magic); not mutated per contract.
+    let ws = match unsafe { ws.as_ref() } {
+        Some(w) => w,
+        None => return Status::ErrNullPointer,
+    };
+    let warm = &mpc_scratch_ref(&ws.mpc).warm;
+    let state = WarmStartState {
+        valid: u32::from(warm.valid == 1),
+        reserved: 0,
+        time: warm.time,
+        dt: warm.dt,
+        controls: warm.u,
+    };
+    // SAFETY: checked writable above.
+    unsafe { write(out, state) };
+    Status::Ok
+}
+
+/// Replaces the warm start of `ws` (for replaying a recorded cycle, or for
+/// a cold start with `valid = 0`).
+///
+/// `warm`: read only. With `valid = 1`, `time` must be finite with
+/// |time| <= 1e6 s, `dt` in [0.01, 1] s and every control finite with
+/// magnitude <= 1e3; `reserved` must be 0.
+/// Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`,
+/// `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_RANGE` or
+/// `L2C_ERR_INVALID_ARGUMENT`; on an error `ws` is unchanged.
+///
+/// # Safety
+/// Each pointer is NULL or points to a valid, aligned object of its type;
+/// no overlap; not used by another thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_set_warm_start(
+    ws: *mut Workspace,
+    warm: *const WarmStartState,
+) -> Status {
+    // SAFETY: caller contract.
+    let ws = match unsafe { workspace(ws) } {
+        Ok(w) => w,
+        Err(e) => return e,
+    };
+    // SAFETY: caller contract.
+    let warm = match unsafe { borrow(warm) } {
+        Some(w) => *w,
+        None => return Status::ErrNullPointer,
+    };
+    if warm.valid > 1 || warm.reserved != 0 {
+        return Status::ErrInvalidArgument;
+    }
+    let target = &mut mpc_scratch(&mut ws.mpc).warm;
+    if warm.valid == 0 {
+        target.valid = 0;
+        return Status::Ok;
+    }
+    let finite = warm.time.is_finite()
+        && warm.dt.is_finite()
+        && warm.controls.iter().flatten().all(|c| c.is_finite());
+    if !finite {
+        return Status::ErrNonFinite;
+    }
+    let in_range = warm.time.abs() <= crate::config::L2C_MAX_ABS_TIME
+        && (0.01..=1.0).contains(&warm.dt)
+        && warm.controls.iter().flatten().all(|c| c.abs() <= 1e3);
+    if !in_range {
+        return Status::ErrOutOfRange;
+    }
+    target.valid = 1;
+    target.time = warm.time;
+    target.dt = warm.dt;
+    target.u = warm.controls;
+    Status::Ok
+}
+
 /// Runs one whole planning cycle (Sec. III and IV): fits the baseline to
 /// `input->sketch`, extracts the maneuver, solves the MPC, and writes the
 /// trajectory at `input->time + k dt` (k = 0..`L2C_HORIZON`), the solve

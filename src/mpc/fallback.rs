@@ -16,6 +16,17 @@
 //! The stop brakes while a release stays possible after the braking step
 //! (j_A within the jerk limits, 0 <= j_B <= jerk_max for some m), and then
 //! releases with the smallest such m. Once stopped, jerk 0 holds v = a = 0.
+//!
+//! The same release guards the SQP's plans at standstill
+//! (`guard_standstill`): an ADMM solution stopped at its iteration cap may
+//! let v dip slightly below 0 where the plan comes to a stop (v >= 0 is a
+//! row of the QP, met only to its tolerance). Walking the plan's jerks on
+//! the exact chain, the guard keeps each one while the state after it can
+//! still stop with v >= 0 (v > 0 and a feasible release, or a >= 0), and
+//! otherwise releases from the current step, so that v and a reach 0
+//! together at a grid point, and holds the stop. Plans whose speed stays
+//! above -`STANDSTILL_TOLERANCE` are not touched. The returned trajectory
+//! then has v >= 0 exactly, within the jerk limits.
 
 use super::model::{Control, IDX_A, IDX_JERK, IDX_V, L2C_MPC_CONTROLS};
 use super::ocp::OcpContext;
@@ -115,4 +126,80 @@ fn clip(v: Real, lo: Real, hi: Real) -> Real {
     } else {
         v
     }
+}
+
+/// Speed [m/s] below -this counts as a plan that reverses (rounding of an
+/// exact stop stays far above it).
+pub const STANDSTILL_TOLERANCE: Real = 1e-6;
+
+/// Whether (v, a) can still come to rest with v >= 0 within the jerk limits:
+/// not decelerating, or a feasible release.
+fn can_stop(v: Real, a: Real, limit: usize, dt: Real, jmin: Real, jmax: Real) -> bool {
+    if v < 0.0 {
+        return false;
+    }
+    a >= 0.0 || (v > 0.0 && first_release(v, a, limit, dt, jmin, jmax).is_some())
+}
+
+/// Replaces the plan's jerks from the first step after which it could no
+/// longer stop with v >= 0 by the release to rest (module documentation).
+/// Returns whether any control changed.
+pub fn guard_standstill(ctx: &OcpContext, u: &mut [Control; N]) -> bool {
+    let p = &ctx.params.mpc;
+    let dt = ctx.maneuver.dt;
+    let (jmin, jmax) = (p.jerk_min, p.jerk_max);
+    let limit = 5 * N;
+    // Only a plan whose speed does fall below 0 (beyond rounding) is
+    // changed: the others already satisfy v >= 0 on the horizon.
+    let (mut v, mut a) = (ctx.x0[IDX_V], ctx.x0[IDX_A]);
+    let mut lowest = v;
+    for uk in u.iter() {
+        v += a * dt + 0.5 * uk[IDX_JERK] * dt * dt;
+        a += uk[IDX_JERK] * dt;
+        lowest = lowest.min(v);
+    }
+    if !(lowest < -STANDSTILL_TOLERANCE) {
+        return false;
+    }
+    let mut v = ctx.x0[IDX_V];
+    let mut a = ctx.x0[IDX_A];
+    let mut releasing = false;
+    let mut changed = false;
+    for uk in u.iter_mut() {
+        let planned = uk[IDX_JERK];
+        if !releasing {
+            let (vn, an) = (v + a * dt + 0.5 * planned * dt * dt, a + planned * dt);
+            // Keep the plan while it can still stop; an initial state that
+            // cannot (already braking too hard) is left to the plan.
+            if can_stop(vn, an, limit, dt, jmin, jmax) || !can_stop(v, a, limit, dt, jmin, jmax) {
+                v = vn;
+                a = an;
+                continue;
+            }
+            releasing = true;
+        }
+        let stopped = v <= 1e-9 && a.abs() <= 1e-9;
+        let j = if stopped {
+            0.0
+        } else if let Some((_, ja)) = first_release(v, a, limit, dt, jmin, jmax) {
+            ja
+        } else {
+            // The last step of a release (a = -v / dt * 2 would need m = 1):
+            // land on rest as closely as the limits allow.
+            clip(-a / dt, jmin, jmax)
+        };
+        if j.to_bits() != planned.to_bits() {
+            changed = true;
+        }
+        uk[IDX_JERK] = j;
+        v += a * dt + 0.5 * j * dt * dt;
+        a += j * dt;
+        if v.abs() < 1e-12 {
+            v = 0.0;
+        }
+        if a.abs() < 1e-12 {
+            a = 0.0;
+        }
+    }
+    changed
 }

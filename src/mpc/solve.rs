@@ -12,7 +12,7 @@
 //! thereby re-expressed on the new baseline exactly, not approximately.
 
 use super::curvature::CurvatureTable;
-use super::fallback::braking_controls;
+use super::fallback::{braking_controls, guard_standstill};
 use super::model::{
     cartesian_pose, Control, State, IDX_A, IDX_BETA, IDX_JERK, IDX_N, IDX_OMEGA, IDX_S,
     IDX_STEER_RATE, IDX_V, L2C_MPC_CONTROLS,
@@ -201,7 +201,17 @@ pub fn solve_maneuver(
         (L2C_OUTCOME_STOP, None)
     } else {
         initial_controls(&scratch.warm, time, maneuver.dt, &mut sq.u);
-        let info = sqp::solve(&ctx, sq);
+        let mut info = sqp::solve(&ctx, sq);
+        // Exact v >= 0 at standstill (`fallback::guard_standstill`); the
+        // merit and violation then describe the guarded trajectory.
+        if info.outcome != SqpOutcome::Failed && guard_standstill(&ctx, &mut sq.u) {
+            rollout(&ctx, &model, &sq.u, &mut sq.x);
+            let (c, p, w, t) = sqp::merit(&ctx, &sq.x, &sq.u);
+            info.cost = c;
+            info.merit = c + p;
+            info.max_violation = w;
+            info.slack = t;
+        }
         let finite = sq.x.iter().all(|x| x.iter().all(|v| v.is_finite()))
             && sq.u.iter().all(|u| u.iter().all(|v| v.is_finite()));
         if info.outcome == SqpOutcome::Failed || !finite || !info.merit.is_finite() {

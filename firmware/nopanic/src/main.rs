@@ -21,9 +21,10 @@ use core::ptr::{addr_of, addr_of_mut, null, read_volatile};
 use cortex_m_rt::entry;
 use cortex_m_semihosting::debug::{self, EXIT_FAILURE, EXIT_SUCCESS};
 use lab2car::ffi::{
-    l2c_extract_maneuver, l2c_fit_baseline, l2c_init, l2c_params_default, l2c_params_validate,
-    l2c_plan, l2c_solve_mpc, l2c_spline_eval, l2c_spline_project, l2c_spline_to_cartesian,
-    l2c_status_str, l2c_version, MapInput, PlanInput,
+    l2c_extract_maneuver, l2c_fit_baseline, l2c_get_warm_start, l2c_init, l2c_params_default,
+    l2c_params_validate, l2c_plan, l2c_set_warm_start, l2c_solve_mpc, l2c_spline_eval,
+    l2c_spline_project, l2c_spline_to_cartesian, l2c_status_str, l2c_version, MapInput, PlanInput,
+    WarmStartState,
 };
 use lab2car::maneuver::{EgoState, Maneuver};
 use lab2car::mpc::output::Output;
@@ -221,6 +222,16 @@ fn main() -> ! {
             black_box(out as *mut Output),
         );
         ok &= st.is_success() && out.valid == 1;
+        let warm: &'static mut WarmStartState = match cortex_m::singleton!(: WarmStartState =
+            WarmStartState { valid: 0, reserved: 0, time: 0.0, dt: 0.0, controls: [[0.0; 2]; 40] })
+        {
+            Some(w) => w,
+            None => fail(),
+        };
+        let st = l2c_get_warm_start(wp, black_box(warm as *mut WarmStartState));
+        ok &= st == Status::Ok;
+        let st = l2c_set_warm_start(wp, black_box(warm as *const WarmStartState));
+        ok &= st == Status::Ok;
         let st = l2c_solve_mpc(
             wp,
             black_box(man as *const Maneuver),
