@@ -20,7 +20,7 @@ use crate::metrics::{evaluate, TraceSample};
 use crate::planners::{Observation, Planner, PlannerKind, PlannerSketch};
 use crate::plant::{control, step, PlantParams, Reference, ReferencePoint};
 use crate::results::{Mode, PlanCounts, RunResult};
-use crate::scenarios::SplitMix64;
+use crate::rng::Rng;
 use crate::world::{ActorClass, EgoState, Grid, Scenario, SIM_DT, WARMUP};
 
 /// What one run should record besides its metrics.
@@ -171,7 +171,7 @@ pub fn fill_obstacles(
     ego: &EgoState,
     time: f64,
     dt: f64,
-    noise: Option<(&mut SplitMix64, f64)>,
+    noise: Option<(&mut Rng, f64)>,
 ) {
     let mut present: Vec<(f64, usize)> = scenario
         .actors
@@ -194,10 +194,7 @@ pub fn fill_obstacles(
         slot.id = actor.id;
         slot.class = obstacle_class(actor.class) as u32;
         let drift = match noise.as_mut() {
-            Some((rng, sigma)) if *sigma > 0.0 => {
-                let g = gaussian_pair(rng);
-                [g[0] * *sigma, g[1] * *sigma]
-            }
+            Some((rng, sigma)) if *sigma > 0.0 => [rng.normal() * *sigma, rng.normal() * *sigma],
             _ => [0.0, 0.0],
         };
         for (k, step) in slot.steps.iter_mut().enumerate() {
@@ -215,15 +212,6 @@ pub fn fill_obstacles(
             }
         }
     }
-}
-
-/// Two independent standard normals (Box-Muller).
-fn gaussian_pair(rng: &mut SplitMix64) -> [f64; 2] {
-    let u1 = rng.uniform(f64::MIN_POSITIVE, 1.0);
-    let u2 = rng.uniform(0.0, 1.0);
-    let r = (-2.0 * u1.ln()).sqrt();
-    let a = 2.0 * std::f64::consts::PI * u2;
-    [r * a.cos(), r * a.sin()]
 }
 
 /// The sketch as lab2car's `Sketch`: a path longer than the waypoint
@@ -414,7 +402,7 @@ pub fn run(
     let mut sketch: Option<PlannerSketch> = None;
     let mut next_sketch_time = 0.0;
     let mut reference: Option<Reference> = None;
-    let mut noise_rng = SplitMix64::new(options.noise_seed);
+    let mut noise_rng = Rng::new(options.noise_seed);
     let mut last_v = ego.v;
     for k in 0..=steps {
         let t = k as f64 * SIM_DT;

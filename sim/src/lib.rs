@@ -25,5 +25,6 @@ pub mod plant;
 pub mod record;
 pub mod report;
 pub mod results;
+pub mod rng;
 pub mod scenarios;
 pub mod world;

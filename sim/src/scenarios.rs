@@ -11,6 +11,7 @@
 //! to the left, and the drivable area is both lanes plus a 0.25 m shoulder.
 
 use crate::geometry::Pose;
+use crate::rng::Rng;
 use crate::world::{
     Actor, ActorClass, ActorState, EgoShape, EgoState, Family, Grid, Scenario, PREDICTION_HORIZON,
     SCENARIO_DURATION, SIM_DT, WARMUP,
@@ -43,42 +44,6 @@ pub const GOAL_FAMILIES: [Family; 4] = [
     Family::YieldOvertake,
     Family::NarrowGap,
 ];
-
-/// SplitMix64: a small, fast, deterministic generator (Steele et al. 2014).
-#[derive(Clone, Debug)]
-pub struct SplitMix64 {
-    state: u64,
-}
-
-impl SplitMix64 {
-    /// A generator seeded with `seed`.
-    pub fn new(seed: u64) -> SplitMix64 {
-        SplitMix64 { state: seed }
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * unit
-    }
-
-    /// Uniform integer in [lo, hi] (inclusive).
-    pub fn range(&mut self, lo: u32, hi: u32) -> u32 {
-        if hi <= lo {
-            return lo;
-        }
-        lo + (self.next_u64() % u64::from(hi - lo + 1)) as u32
-    }
-}
 
 /// A route sampled every `ROUTE_SPACING` metres of arc length, with headings.
 struct Road {
@@ -267,12 +232,12 @@ fn road_ego_log(road: &Road, v: f64, shape: &EgoShape) -> Vec<EgoState> {
 }
 
 /// A vehicle actor.
-fn vehicle(id: u32, rng: &mut SplitMix64, track: Vec<ActorState>) -> Actor {
+fn vehicle(id: u32, rng: &mut Rng, track: Vec<ActorState>) -> Actor {
     Actor {
         id,
         class: ActorClass::Vehicle,
-        length: rng.uniform(4.2, 5.2),
-        width: rng.uniform(1.8, 2.0),
+        length: rng.uniform_in(4.2, 5.2),
+        width: rng.uniform_in(1.8, 2.0),
         t_start: 0.0,
         track,
     }
@@ -317,7 +282,7 @@ fn profile(v0: f64, targets: Vec<(f64, f64)>, accel: f64, decel: f64) -> impl Fn
 
 /// One generated scenario of `family` from `seed` (same inputs, same scenario).
 pub fn generate(family: Family, seed: u64) -> Scenario {
-    let mut rng = SplitMix64::new(seed ^ (family as u64).wrapping_mul(0xA24B_AED4_963E_E407));
+    let mut rng = Rng::new(seed ^ (family as u64).wrapping_mul(0xA24B_AED4_963E_E407));
     let name = format!("{}_{:016x}", family.name(), seed);
     match family {
         Family::Lot => lot(name, &mut rng),
@@ -329,48 +294,48 @@ pub fn generate(family: Family, seed: u64) -> Scenario {
 }
 
 /// A road with the given speed limit long enough for the scenario.
-fn make_road(rng: &mut SplitMix64, speed_limit: f64) -> Road {
+fn make_road(rng: &mut Rng, speed_limit: f64) -> Road {
     let length = EGO_START_S + speed_limit * (SCENARIO_DURATION + PREDICTION_HORIZON) + 120.0;
-    let l1 = rng.uniform(60.0, 160.0);
-    let radius = rng.uniform(90.0, 400.0);
+    let l1 = rng.uniform_in(60.0, 160.0);
+    let radius = rng.uniform_in(90.0, 400.0);
     let sign = if rng.next_u64() & 1 == 0 { 1.0 } else { -1.0 };
-    let angle = rng.uniform(15.0, 70.0).to_radians();
+    let angle = rng.uniform_in(15.0, 70.0).to_radians();
     Road::new(l1, sign / radius, angle, length)
 }
 
 /// Lane follow, ACC (cruise, hard braking, stop-and-go) and cut-in.
-fn lane_follow(name: String, family: Family, rng: &mut SplitMix64) -> Scenario {
+fn lane_follow(name: String, family: Family, rng: &mut Rng) -> Scenario {
     let shape = EgoShape::lab2car_default();
-    let speed_limit = rng.uniform(11.0, 15.0);
+    let speed_limit = rng.uniform_in(11.0, 15.0);
     let road = make_road(rng, speed_limit);
     let map = road.raster(-0.5 * LANE_WIDTH - SHOULDER, 1.5 * LANE_WIDTH + SHOULDER);
-    let v_ego = rng.uniform(0.7, 0.95) * speed_limit;
+    let v_ego = rng.uniform_in(0.7, 0.95) * speed_limit;
     let ego_front_s = EGO_START_S + shape.front;
     let mut actors = Vec::new();
     let mut id = 1;
     // Traffic in the adjacent lane, without conflict.
     for _ in 0..rng.range(0, 2) {
-        let s0 = EGO_START_S + rng.uniform(-30.0, 120.0);
-        let v = rng.uniform(0.6, 1.0) * speed_limit;
+        let s0 = EGO_START_S + rng.uniform_in(-30.0, 120.0);
+        let v = rng.uniform_in(0.6, 1.0) * speed_limit;
         let track = road_track(&road, s0, false, move |_| v, |_| LANE_WIDTH);
         actors.push(vehicle(id, rng, track));
         id += 1;
     }
-    let lead_jitter = rng.uniform(-0.3, 0.3);
+    let lead_jitter = rng.uniform_in(-0.3, 0.3);
     match family {
         Family::AccCruise => {
-            let gap = rng.uniform(20.0, 40.0);
-            let v = rng.uniform(0.45, 0.85) * speed_limit;
+            let gap = rng.uniform_in(20.0, 40.0);
+            let v = rng.uniform_in(0.45, 0.85) * speed_limit;
             let mut lead = vehicle(id, rng, Vec::new());
             let s0 = ego_front_s + gap + 0.5 * lead.length;
             lead.track = road_track(&road, s0, false, move |_| v, move |_| lead_jitter);
             actors.push(lead);
         }
         Family::AccBrake => {
-            let gap = rng.uniform(18.0, 35.0);
-            let v0 = v_ego * rng.uniform(0.9, 1.05);
-            let t_brake = rng.uniform(6.0, 12.0);
-            let decel = rng.uniform(4.0, 7.0);
+            let gap = rng.uniform_in(18.0, 35.0);
+            let v0 = v_ego * rng.uniform_in(0.9, 1.05);
+            let t_brake = rng.uniform_in(6.0, 12.0);
+            let decel = rng.uniform_in(4.0, 7.0);
             let v_end = if rng.next_u64() % 3 == 0 { 3.0 } else { 0.0 };
             let speed = profile(v0, vec![(t_brake, v_end)], 2.0, decel);
             let mut lead = vehicle(id, rng, Vec::new());
@@ -379,15 +344,15 @@ fn lane_follow(name: String, family: Family, rng: &mut SplitMix64) -> Scenario {
             actors.push(lead);
         }
         Family::StopAndGo => {
-            let gap = rng.uniform(15.0, 30.0);
-            let v_go = rng.uniform(6.0, 9.0);
+            let gap = rng.uniform_in(15.0, 30.0);
+            let v_go = rng.uniform_in(6.0, 9.0);
             let mut targets = Vec::new();
-            let mut t = rng.uniform(2.0, 5.0);
+            let mut t = rng.uniform_in(2.0, 5.0);
             while t < SCENARIO_DURATION + PREDICTION_HORIZON {
                 targets.push((t, 0.0));
-                t += rng.uniform(5.0, 8.0);
+                t += rng.uniform_in(5.0, 8.0);
                 targets.push((t, v_go));
-                t += rng.uniform(5.0, 8.0);
+                t += rng.uniform_in(5.0, 8.0);
             }
             let speed = profile(v_go, targets, 1.5, 2.5);
             let mut lead = vehicle(id, rng, Vec::new());
@@ -396,10 +361,10 @@ fn lane_follow(name: String, family: Family, rng: &mut SplitMix64) -> Scenario {
             actors.push(lead);
         }
         Family::CutIn => {
-            let ahead = rng.uniform(4.0, 15.0);
-            let v = v_ego * rng.uniform(0.6, 0.95);
-            let t_cut = rng.uniform(WARMUP + 1.0, WARMUP + 5.0);
-            let duration = rng.uniform(2.0, 3.5);
+            let ahead = rng.uniform_in(4.0, 15.0);
+            let v = v_ego * rng.uniform_in(0.6, 0.95);
+            let t_cut = rng.uniform_in(WARMUP + 1.0, WARMUP + 5.0);
+            let duration = rng.uniform_in(2.0, 3.5);
             let mut cutter = vehicle(id, rng, Vec::new());
             // Placed so that it is `ahead` metres ahead of the ego's front when
             // the cut-in starts, with the ego at its logged speed.
@@ -432,13 +397,13 @@ fn lane_follow(name: String, family: Family, rng: &mut SplitMix64) -> Scenario {
 /// A road blocked in the ego lane, with a goal beyond: a parked car (overtake
 /// through the adjacent lane), the same with oncoming traffic (yield, then
 /// overtake), or a gap barely wider than the ego between two obstacles.
-fn obstructed_road(name: String, family: Family, rng: &mut SplitMix64) -> Scenario {
+fn obstructed_road(name: String, family: Family, rng: &mut Rng) -> Scenario {
     let shape = EgoShape::lab2car_default();
-    let speed_limit = rng.uniform(8.0, 11.0);
+    let speed_limit = rng.uniform_in(8.0, 11.0);
     let road = make_road(rng, speed_limit);
     let map = road.raster(-0.5 * LANE_WIDTH - SHOULDER, 1.5 * LANE_WIDTH + SHOULDER);
-    let v_ego = rng.uniform(0.6, 0.9) * speed_limit;
-    let obstacle_s = EGO_START_S + v_ego * WARMUP + rng.uniform(40.0, 80.0);
+    let v_ego = rng.uniform_in(0.6, 0.9) * speed_limit;
+    let obstacle_s = EGO_START_S + v_ego * WARMUP + rng.uniform_in(40.0, 80.0);
     let mut actors = Vec::new();
     let mut id = 1;
     let mut parked = vehicle(id, rng, Vec::new());
@@ -447,31 +412,31 @@ fn obstructed_road(name: String, family: Family, rng: &mut SplitMix64) -> Scenar
         Family::NarrowGap => {
             // Right obstacle reaching into the ego lane, left one in the adjacent
             // lane: the gap between them is the ego's width plus 0.5 to 1.2 m.
-            let gap = shape.width + rng.uniform(0.5, 1.2);
-            let centre = rng.uniform(0.8, 1.6);
+            let gap = shape.width + rng.uniform_in(0.5, 1.2);
+            let centre = rng.uniform_in(0.8, 1.6);
             let right_n = centre - 0.5 * gap - 0.5 * parked.width;
             parked.track = parked_track(road.at(obstacle_s, right_n));
             let mut left = vehicle(id, rng, Vec::new());
             let left_n = centre + 0.5 * gap + 0.5 * left.width;
-            left.track = parked_track(road.at(obstacle_s + rng.uniform(-2.0, 2.0), left_n));
+            left.track = parked_track(road.at(obstacle_s + rng.uniform_in(-2.0, 2.0), left_n));
             actors.push(parked);
             actors.push(left);
         }
         _ => {
-            parked.track = parked_track(road.at(obstacle_s, rng.uniform(-0.4, 0.2)));
+            parked.track = parked_track(road.at(obstacle_s, rng.uniform_in(-0.4, 0.2)));
             actors.push(parked);
             if family == Family::YieldOvertake {
                 // Oncoming car in the adjacent lane passing the parked car at about
                 // the time the ego reaches it.
-                let v = rng.uniform(6.0, 10.0);
-                let t_meet = (obstacle_s - EGO_START_S) / v_ego + rng.uniform(-1.5, 1.5);
+                let v = rng.uniform_in(6.0, 10.0);
+                let t_meet = (obstacle_s - EGO_START_S) / v_ego + rng.uniform_in(-1.5, 1.5);
                 let s0 = obstacle_s + v * t_meet;
                 let track = road_track(&road, s0, true, move |_| v, |_| LANE_WIDTH);
                 actors.push(vehicle(id, rng, track));
             }
         }
     }
-    let goal_s = obstacle_s + rng.uniform(30.0, 50.0);
+    let goal_s = obstacle_s + rng.uniform_in(30.0, 50.0);
     Scenario {
         name,
         family,
@@ -491,7 +456,7 @@ fn obstructed_road(name: String, family: Family, rng: &mut SplitMix64) -> Scenar
 /// irregularly (gaps, angles), one to three cars parked in the aisle, cones,
 /// slow traffic along the aisle and pedestrians crossing it; the goal is at
 /// the far side.
-fn lot(name: String, rng: &mut SplitMix64) -> Scenario {
+fn lot(name: String, rng: &mut Rng) -> Scenario {
     let shape = EgoShape::lab2car_default();
     let (lx, ly) = (70.0, 40.0);
     let r = MAP_RESOLUTION;
@@ -515,14 +480,14 @@ fn lot(name: String, rng: &mut SplitMix64) -> Scenario {
         (3.0, std::f64::consts::FRAC_PI_2),
         (ly - 3.0, -std::f64::consts::FRAC_PI_2),
     ] {
-        let mut x = rng.uniform(8.0, 12.0);
+        let mut x = rng.uniform_in(8.0, 12.0);
         while x < lx - 4.0 {
-            if rng.uniform(0.0, 1.0) < 0.7 {
+            if rng.uniform_in(0.0, 1.0) < 0.7 {
                 let mut car = vehicle(id, rng, Vec::new());
                 let pose = Pose {
-                    x: x + rng.uniform(-0.3, 0.3),
-                    y: row_y + rng.uniform(-0.5, 0.5),
-                    yaw: yaw + rng.uniform(-0.25, 0.25),
+                    x: x + rng.uniform_in(-0.3, 0.3),
+                    y: row_y + rng.uniform_in(-0.5, 0.5),
+                    yaw: yaw + rng.uniform_in(-0.25, 0.25),
                 };
                 car.track = parked_track(pose);
                 actors.push(car);
@@ -535,9 +500,9 @@ fn lot(name: String, rng: &mut SplitMix64) -> Scenario {
     for _ in 0..rng.range(1, 3) {
         let mut car = vehicle(id, rng, Vec::new());
         let pose = Pose {
-            x: rng.uniform(18.0, lx - 15.0),
-            y: aisle_y + rng.uniform(-9.0, 9.0),
-            yaw: rng.uniform(-0.6, 0.6),
+            x: rng.uniform_in(18.0, lx - 15.0),
+            y: aisle_y + rng.uniform_in(-9.0, 9.0),
+            yaw: rng.uniform_in(-0.6, 0.6),
         };
         car.track = parked_track(pose);
         actors.push(car);
@@ -546,8 +511,8 @@ fn lot(name: String, rng: &mut SplitMix64) -> Scenario {
     // Cones.
     for _ in 0..rng.range(2, 5) {
         let pose = Pose {
-            x: rng.uniform(12.0, lx - 8.0),
-            y: aisle_y + rng.uniform(-10.0, 10.0),
+            x: rng.uniform_in(12.0, lx - 8.0),
+            y: aisle_y + rng.uniform_in(-10.0, 10.0),
             yaw: 0.0,
         };
         actors.push(Actor {
@@ -562,13 +527,13 @@ fn lot(name: String, rng: &mut SplitMix64) -> Scenario {
     }
     // Slow traffic along the aisle (towards or away from the ego).
     for _ in 0..rng.range(0, 2) {
-        let v = rng.uniform(1.5, 3.0);
+        let v = rng.uniform_in(1.5, 3.0);
         let towards = rng.next_u64() & 1 == 0;
-        let y = aisle_y + rng.uniform(-4.0, 4.0);
+        let y = aisle_y + rng.uniform_in(-4.0, 4.0);
         let x0 = if towards {
-            lx + rng.uniform(0.0, 30.0)
+            lx + rng.uniform_in(0.0, 30.0)
         } else {
-            rng.uniform(20.0, 40.0)
+            rng.uniform_in(20.0, 40.0)
         };
         let dir = if towards { -1.0 } else { 1.0 };
         let track = (0..track_len())
@@ -584,9 +549,9 @@ fn lot(name: String, rng: &mut SplitMix64) -> Scenario {
     }
     // Jaywalking pedestrians crossing the aisle at seeded times and places.
     for _ in 0..rng.range(1, 3) {
-        let v = rng.uniform(1.0, 1.5);
-        let x = rng.uniform(15.0, lx - 10.0);
-        let t_cross = rng.uniform(WARMUP, 20.0);
+        let v = rng.uniform_in(1.0, 1.5);
+        let x = rng.uniform_in(15.0, lx - 10.0);
+        let t_cross = rng.uniform_in(WARMUP, 20.0);
         let up = rng.next_u64() & 1 == 0;
         let (y0, dir) = if up {
             (aisle_y - 10.0, 1.0)
@@ -616,8 +581,8 @@ fn lot(name: String, rng: &mut SplitMix64) -> Scenario {
         });
         id += 1;
     }
-    let v_ego = rng.uniform(1.5, 3.0);
-    let start_y = aisle_y + rng.uniform(-2.0, 2.0);
+    let v_ego = rng.uniform_in(1.5, 3.0);
+    let start_y = aisle_y + rng.uniform_in(-2.0, 2.0);
     let n_log = (WARMUP / SIM_DT).round() as usize + 1;
     let ego_log: Vec<EgoState> = (0..n_log)
         .map(|k| EgoState {
@@ -631,7 +596,7 @@ fn lot(name: String, rng: &mut SplitMix64) -> Scenario {
         .collect();
     let goal = Pose {
         x: lx - 6.0,
-        y: aisle_y + rng.uniform(-8.0, 8.0),
+        y: aisle_y + rng.uniform_in(-8.0, 8.0),
         yaw: 0.0,
     };
     // Reference route: the straight line from the start to the goal and on.
@@ -681,7 +646,7 @@ pub fn warmup_is_clean(s: &Scenario) -> bool {
 pub fn suite(families: &[Family], per_family: usize, seed: u64) -> Vec<Scenario> {
     let mut out = Vec::new();
     for &f in families {
-        let mut rng = SplitMix64::new(seed.wrapping_add(f as u64));
+        let mut rng = Rng::new(seed.wrapping_add(f as u64));
         let mut made = 0;
         let mut attempts = 0;
         while made < per_family && attempts < 20 * per_family + 20 {

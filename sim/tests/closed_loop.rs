@@ -97,7 +97,8 @@ fn lane_follow_runs_without_events_and_lab2car_slows_for_a_braking_lead() {
 #[test]
 fn a_recorded_cycle_replays_bit_for_bit_through_a_fresh_workspace() {
     use lab2car_sim::record::{parse_record, replay, write_record};
-    let s = generate(Family::AccBrake, 5);
+    let mut s = generate(Family::AccBrake, 5);
+    s.duration = 7.0;
     let v = s.ego_log[0].v;
     // A cycle in closed loop (the warm start is the previous cycle's plan).
     let opts = RunOptions {

@@ -903,7 +903,7 @@ impl Planner for AStar {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::planners::rng::Rng;
+    use crate::rng::Rng;
 
     #[test]
     fn distance_transform_matches_brute_force() {

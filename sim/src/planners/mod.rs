@@ -70,7 +70,6 @@ impl PlannerKind {
 pub mod astar;
 pub mod constvel;
 pub mod idm;
-pub mod rng;
 pub mod route;
 pub mod standin;
 

@@ -26,9 +26,9 @@
 //! blended onto it over the IDM's recentring time.
 
 use super::idm::{ego_is_finite, recentre_weight, rollout, IdmParams, Perception, SKETCH_DT};
-use super::rng::{hash_uniform, Rng};
 use super::route::{Hint, Route};
 use super::{Observation, Planner, PlannerSketch};
+use crate::rng::{hash_uniform, Rng};
 
 /// Perception lag [s].
 pub const LAG: f64 = 0.4;

@@ -1,5 +1,5 @@
-//! A tiny deterministic pseudo-random generator for the planners that need
-//! noise (the ML stand-in): SplitMix64 for integers and uniforms, and the
+//! A tiny deterministic pseudo-random generator for the scenario generator,
+//! the prediction noise and the ML stand-in: SplitMix64 for integers and uniforms, and the
 //! Box-Muller transform for standard normals. Not cryptographic; its only
 //! promise is that the same seed gives the same stream on every host.
 
@@ -56,6 +56,19 @@ impl Rng {
     /// A uniform in [0, 1).
     pub fn uniform(&mut self) -> f64 {
         to_unit(self.next_u64())
+    }
+
+    /// A uniform in [lo, hi).
+    pub fn uniform_in(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.uniform()
+    }
+
+    /// A uniform integer in [lo, hi] (inclusive; `lo` when hi <= lo).
+    pub fn range(&mut self, lo: u32, hi: u32) -> u32 {
+        if hi <= lo {
+            return lo;
+        }
+        lo + (self.next_u64() % u64::from(hi - lo + 1)) as u32
     }
 
     /// A standard normal (mean 0, variance 1), by Box-Muller.
