@@ -46,12 +46,81 @@ pub fn modes_for(kind: PlannerKind) -> Vec<Mode> {
 /// Whether a planner runs on a scenario: the trajectory planners on the
 /// lane follow / ACC / cut-in families, A* on the goal-directed ones;
 /// CommonRoad scenarios go to every planner (A* only when a goal is given).
-pub fn applies(kind: PlannerKind, scenario: &Scenario) -> bool {
-    match (kind, scenario.family) {
-        (PlannerKind::AStar, Family::CommonRoad) => scenario.goal.is_some(),
+pub fn applies(kind: PlannerKind, entry: &Entry) -> bool {
+    match (kind, entry.family) {
+        (PlannerKind::AStar, Family::CommonRoad) => entry.has_goal,
         (_, Family::CommonRoad) => true,
         (PlannerKind::AStar, f) => crate::scenarios::GOAL_FAMILIES.contains(&f),
         (_, f) => crate::scenarios::STRUCTURED_FAMILIES.contains(&f),
+    }
+}
+
+/// Where a scenario comes from: generated on demand from its family and
+/// seed (so that a large suite never sits in memory), or already loaded
+/// (a CommonRoad file).
+#[derive(Clone, Debug)]
+pub enum Source {
+    /// `scenarios::generate(family, seed)`.
+    Generated(Family, u64),
+    /// A scenario read from a file.
+    Loaded(Box<Scenario>),
+}
+
+/// A scenario of the evaluation: what the job list needs to know of it,
+/// and how to make it.
+#[derive(Clone, Debug)]
+pub struct Entry {
+    /// Scenario name.
+    pub name: String,
+    /// Family.
+    pub family: Family,
+    /// Whether it has a goal (A* needs one).
+    pub has_goal: bool,
+    /// Whether it has actors (plots are made of scenes with actors).
+    pub has_actors: bool,
+    /// How to make it.
+    pub source: Source,
+    /// A shorter scenario length [s] than its own (quick runs), if any.
+    pub duration: Option<f64>,
+}
+
+impl Entry {
+    /// An entry for a loaded scenario.
+    pub fn loaded(s: Scenario) -> Entry {
+        Entry {
+            name: s.name.clone(),
+            family: s.family,
+            has_goal: s.goal.is_some(),
+            has_actors: !s.actors.is_empty(),
+            source: Source::Loaded(Box::new(s)),
+            duration: None,
+        }
+    }
+
+    /// An entry for a generated scenario (generated once here to learn its facts).
+    pub fn generated(family: Family, seed: u64) -> Entry {
+        let s = crate::scenarios::generate(family, seed);
+        Entry {
+            name: s.name.clone(),
+            family,
+            has_goal: s.goal.is_some(),
+            has_actors: !s.actors.is_empty(),
+            source: Source::Generated(family, seed),
+            duration: None,
+        }
+    }
+
+    /// The scenario itself (with `duration` applied).
+    pub fn scenario(&self) -> std::borrow::Cow<'_, Scenario> {
+        use std::borrow::Cow;
+        let mut s = match &self.source {
+            Source::Generated(f, seed) => Cow::Owned(crate::scenarios::generate(*f, *seed)),
+            Source::Loaded(s) => Cow::Borrowed(s.as_ref()),
+        };
+        if let Some(d) = self.duration {
+            s.to_mut().duration = d;
+        }
+        s
     }
 }
 
@@ -72,12 +141,12 @@ pub struct Job {
 /// order. Frames are kept for the first scenario with actors of each
 /// planner, in Sketch only and in its most complete configuration, 5 s
 /// after the warm-up.
-pub fn jobs(scenarios: &[Scenario], planners: &[PlannerKind]) -> Vec<Job> {
+pub fn jobs(scenarios: &[Entry], planners: &[PlannerKind]) -> Vec<Job> {
     let mut out = Vec::new();
     for &kind in planners {
         let plotted = scenarios
             .iter()
-            .position(|s| applies(kind, s) && !s.actors.is_empty());
+            .position(|s| applies(kind, s) && s.has_actors);
         let full = *modes_for(kind).last().unwrap_or(&Mode::SketchOnly);
         let full = if full == Mode::StayAheadNoTracking {
             Mode::StayAhead
@@ -133,15 +202,24 @@ pub struct Batch {
 /// A finished job's result and frames.
 type JobOutput = (RunResult, Vec<Frame>);
 
-/// Runs `jobs` on `threads` worker threads (>= 1); draws a progress bar on
-/// stderr when `progress`.
+/// Runs `jobs` on `threads` worker threads (>= 1): each worker takes the
+/// next scenario that has jobs, makes it once and runs all its jobs; draws
+/// a progress bar on stderr when `progress`.
 pub fn run_jobs(
-    scenarios: &[Scenario],
+    scenarios: &[Entry],
     jobs: &[Job],
     make_planner: &PlannerFactory,
     threads: usize,
     progress: bool,
 ) -> Batch {
+    // Job indices per scenario, in job order.
+    let mut groups: Vec<Vec<usize>> = vec![Vec::new(); scenarios.len()];
+    for (i, j) in jobs.iter().enumerate() {
+        if let Some(g) = groups.get_mut(j.scenario) {
+            g.push(i);
+        }
+    }
+    groups.retain(|g| !g.is_empty());
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let slots: Vec<Mutex<Option<JobOutput>>> = jobs.iter().map(|_| Mutex::new(None)).collect();
@@ -150,25 +228,32 @@ pub fn run_jobs(
     std::thread::scope(|scope| {
         for _ in 0..threads.max(1) {
             scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(job) = jobs.get(i) else {
+                let g = next.fetch_add(1, Ordering::Relaxed);
+                let Some(group) = groups.get(g) else {
                     break;
                 };
-                let scenario = &scenarios[job.scenario];
-                let mut planner =
-                    make_planner(job.planner, planner_seed(&scenario.name, job.planner));
-                let options = RunOptions {
-                    frame_times: job.frame_times.clone(),
-                    ..RunOptions::default()
+                let Some(entry) = group.first().and_then(|&i| scenarios.get(jobs[i].scenario))
+                else {
+                    continue;
                 };
-                let out = run(scenario, job.planner, planner.as_mut(), job.mode, &options);
-                if let Ok(mut slot) = slots[i].lock() {
-                    *slot = Some((out.result, out.frames));
-                }
-                let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if progress {
-                    if let Ok(_guard) = bar.lock() {
-                        draw_progress(finished, jobs.len(), start.elapsed().as_secs_f64());
+                let scenario = entry.scenario();
+                for &i in group {
+                    let job = &jobs[i];
+                    let mut planner =
+                        make_planner(job.planner, planner_seed(&scenario.name, job.planner));
+                    let options = RunOptions {
+                        frame_times: job.frame_times.clone(),
+                        ..RunOptions::default()
+                    };
+                    let out = run(&scenario, job.planner, planner.as_mut(), job.mode, &options);
+                    if let Ok(mut slot) = slots[i].lock() {
+                        *slot = Some((out.result, out.frames));
+                    }
+                    let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    if progress {
+                        if let Ok(_guard) = bar.lock() {
+                            draw_progress(finished, jobs.len(), start.elapsed().as_secs_f64());
+                        }
                     }
                 }
             });
@@ -219,7 +304,10 @@ mod tests {
 
     #[test]
     fn every_planner_gets_its_own_families_and_modes() {
-        let scenarios = vec![generate(Family::AccBrake, 1), generate(Family::Lot, 2)];
+        let scenarios = vec![
+            Entry::generated(Family::AccBrake, 1),
+            Entry::loaded(generate(Family::Lot, 2)),
+        ];
         let all = jobs(&scenarios, &[PlannerKind::Idm, PlannerKind::AStar]);
         // IDM: 7 modes on the ACC scenario only; A*: 4 modes on the lot only.
         assert_eq!(all.len(), 11);

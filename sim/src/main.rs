@@ -13,7 +13,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use lab2car_sim::closed_loop::{run, RunOptions};
-use lab2car_sim::eval::{jobs, planner_seed, run_jobs, shard};
+use lab2car_sim::eval::{jobs, planner_seed, run_jobs, shard, Entry};
 use lab2car_sim::planners::{make, PlannerKind};
 use lab2car_sim::record::{parse_record, replay, write_record};
 use lab2car_sim::report::tables::{family_from_name, mode_from_label, planner_from_name};
@@ -22,8 +22,7 @@ use lab2car_sim::report::{
     ReportMeta,
 };
 use lab2car_sim::results::{aggregate, RunResult};
-use lab2car_sim::scenarios::{generate, suite, GOAL_FAMILIES, STRUCTURED_FAMILIES};
-use lab2car_sim::world::Scenario;
+use lab2car_sim::scenarios::{generate, suite_seeds, GOAL_FAMILIES, STRUCTURED_FAMILIES};
 
 /// Default number of scenarios: sized so the default run (every planner and
 /// configuration) finishes within about 10 minutes on 2 cores.
@@ -119,7 +118,7 @@ fn parse_run(args: &[String]) -> Result<RunArgs, String> {
 
 /// The generated scenarios of a run: the paper's split between the
 /// structured families and the goal-directed ones, spread evenly over each set.
-fn scenarios_for(count: usize, seed: u64) -> Vec<Scenario> {
+fn scenarios_for(count: usize, seed: u64) -> Vec<Entry> {
     let structured = (count * PAPER_STRUCTURED + PAPER_TOTAL / 2) / PAPER_TOTAL;
     let goal = count - structured;
     let mut out = Vec::new();
@@ -129,7 +128,11 @@ fn scenarios_for(count: usize, seed: u64) -> Vec<Scenario> {
     ] {
         for (i, f) in families.iter().enumerate() {
             let n = total / families.len() + usize::from(i < total % families.len());
-            out.extend(suite(&[*f], n, seed));
+            out.extend(
+                suite_seeds(&[*f], n, seed)
+                    .into_iter()
+                    .map(|(f, s)| Entry::generated(f, s)),
+            );
         }
     }
     out
@@ -181,12 +184,15 @@ fn cmd_run(args: &[String]) -> Result<(), String> {
     let a = parse_run(args)?;
     std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
     let mut scenarios = match &a.commonroad {
-        Some(dir) => lab2car_sim::commonroad::read_dir(dir)?,
+        Some(dir) => lab2car_sim::commonroad::read_dir(dir)?
+            .into_iter()
+            .map(Entry::loaded)
+            .collect(),
         None => scenarios_for(a.scenarios, a.seed),
     };
     if let Some(d) = a.duration {
-        for s in &mut scenarios {
-            s.duration = d;
+        for e in &mut scenarios {
+            e.duration = Some(d);
         }
     }
     let planners = [
@@ -217,11 +223,11 @@ fn cmd_run(args: &[String]) -> Result<(), String> {
     }
     let mut plots = Vec::new();
     for (k, f) in batch.frames.iter().enumerate() {
-        let Some(s) = scenarios.iter().find(|s| s.name == f.scenario) else {
+        let Some(e) = scenarios.iter().find(|s| s.name == f.scenario) else {
             continue;
         };
         let file = format!("frame-{k:02}.svg");
-        write(&a.out.join(&file), &frame_svg(f, s))?;
+        write(&a.out.join(&file), &frame_svg(f, &e.scenario()))?;
         plots.push((
             format!(
                 "{} / {} / {} at {:.1} s",

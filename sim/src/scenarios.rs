@@ -641,9 +641,12 @@ pub fn warmup_is_clean(s: &Scenario) -> bool {
     true
 }
 
-/// `per_family` scenarios of each family in `families`, seeds derived from
-/// `seed`; seeds whose warm-up is not clean are skipped (deterministically).
-pub fn suite(families: &[Family], per_family: usize, seed: u64) -> Vec<Scenario> {
+/// The seeds of `per_family` scenarios of each family in `families`,
+/// derived from `seed`; seeds whose warm-up is not clean are skipped
+/// (deterministically). Each scenario is generated once to check it and
+/// dropped: `generate(family, seed)` makes it again where it is needed, so
+/// a large suite never sits in memory.
+pub fn suite_seeds(families: &[Family], per_family: usize, seed: u64) -> Vec<(Family, u64)> {
     let mut out = Vec::new();
     for &f in families {
         let mut rng = Rng::new(seed.wrapping_add(f as u64));
@@ -651,14 +654,22 @@ pub fn suite(families: &[Family], per_family: usize, seed: u64) -> Vec<Scenario>
         let mut attempts = 0;
         while made < per_family && attempts < 20 * per_family + 20 {
             attempts += 1;
-            let s = generate(f, rng.next_u64());
-            if warmup_is_clean(&s) {
-                out.push(s);
+            let s = rng.next_u64();
+            if warmup_is_clean(&generate(f, s)) {
+                out.push((f, s));
                 made += 1;
             }
         }
     }
     out
+}
+
+/// `suite_seeds`, generated.
+pub fn suite(families: &[Family], per_family: usize, seed: u64) -> Vec<Scenario> {
+    suite_seeds(families, per_family, seed)
+        .into_iter()
+        .map(|(f, s)| generate(f, s))
+        .collect()
 }
 
 #[cfg(test)]
