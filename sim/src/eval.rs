@@ -274,7 +274,9 @@ pub fn run_jobs(
 }
 
 /// One progress line: bar, count, elapsed and estimated remaining time.
+/// Redrawn in place on a terminal; elsewhere (CI logs) one line per tenth.
 fn draw_progress(done: usize, total: usize, elapsed: f64) {
+    use std::io::IsTerminal;
     let width = 40;
     let filled = (done * width)
         .checked_div(total)
@@ -286,14 +288,21 @@ fn draw_progress(done: usize, total: usize, elapsed: f64) {
         elapsed * (total - done) as f64 / done as f64
     };
     let mut err = std::io::stderr();
-    let _ = write!(
-        err,
-        "\r[{}{}] {done}/{total} runs  {:.0} s elapsed, ~{:.0} s left ",
+    let line = format!(
+        "[{}{}] {done}/{total} runs  {:.0} s elapsed, ~{:.0} s left ",
         "#".repeat(filled),
         ".".repeat(width - filled),
         elapsed,
         eta
     );
+    if err.is_terminal() {
+        let _ = write!(err, "\r{line}");
+    } else {
+        let tenth = |n: usize| (n * 10).checked_div(total).unwrap_or(10);
+        if done == total || tenth(done) != tenth(done - 1) {
+            let _ = writeln!(err, "{line}");
+        }
+    }
     let _ = err.flush();
 }
 
