@@ -37,3 +37,9 @@ fixed2=$(PLAN_FIXED=1 count "$pbin" 2)
 echo "instructions per plan (reference problem, cold):            $(( plan2 - plan1 ))"
 echo "instructions per plan, fixed_iterations (worst case):       $(( fixed2 - fixed1 ))"
 
+
+# One ADMM iteration on the plan's last QP (reference problem): the
+# difference of a 300- and a 100-iteration fixed_iterations solve, / 200.
+qp100=$(PLAN_QP_ITERS=100 count "$pbin" 1)
+qp300=$(PLAN_QP_ITERS=300 count "$pbin" 1)
+echo "instructions per ADMM iteration (reference QP):             $(( (qp300 - qp100) / 200 ))"

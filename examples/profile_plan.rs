@@ -3,7 +3,10 @@
 //! instruction count: `PLAN_FIXED=1` sets `fixed_iterations` (every SQP,
 //! ADMM and line-search cap runs in full, the constant-time mode), so
 //! `valgrind --tool=callgrind` counts the worst case
-//! (`benches/instructions.sh`).
+//! (`benches/instructions.sh`). `PLAN_QP_ITERS=n` then solves the plan's
+//! last QP once more, cold, with exactly n ADMM iterations
+//! (`fixed_iterations`): the difference of two such counts is the cost per
+//! ADMM iteration on the reference QP.
 #[path = "../benches/reference_scene.rs"]
 mod reference_scene;
 
@@ -50,4 +53,17 @@ fn main() {
         st = plan(&mut b, black_box(&r.sketch), &input, 0.0, &mut out);
     }
     println!("{st:?} outcome {} {:?}", out.outcome, out.stats);
+    if let Some(n) = std::env::var("PLAN_QP_ITERS")
+        .ok()
+        .and_then(|v| v.parse::<u32>().ok())
+    {
+        let mut s = lab2car::lqp::LqpSettings::defaults();
+        s.eps_abs = params.mpc.admm_tolerance;
+        s.eps_rel = params.mpc.admm_tolerance;
+        s.max_iterations = n;
+        s.fixed_iterations = true;
+        let sqp = &mut mpc.sqp;
+        let info = lab2car::lqp::solve(black_box(&sqp.problem), &s, &mut sqp.lqp, false);
+        println!("QP {:?} {} iterations", info.status, info.iterations);
+    }
 }

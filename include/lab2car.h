@@ -300,7 +300,7 @@
 /*
  8-byte words reserved for the MPC's memory inside `l2c_workspace`.
  */
-#define L2C_MPC_STORAGE_WORDS 29369
+#define L2C_MPC_STORAGE_WORDS 29477
 
 /*
  Outcome of a lab2car call.

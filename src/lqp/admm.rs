@@ -21,6 +21,32 @@
 //!    (1 - alpha) (x, u)^j (an affine combination of dynamics-feasible
 //!    trajectories stays feasible).
 //!
+//! Steps 2 and the linear terms of the next step 1 share one pass over the
+//! rows: right after row i's z- and y-update, w_i = y_i - rho_i z_i enters
+//! C'w and D'w (same operations in the same order as a separate pass, so
+//! the same values). The terms are recomputed by a separate pass only
+//! after a rho change or a polish. Delta y (for the infeasibility test) is
+//! stored only at the iterations that run the test.
+//!
+//! # Row kinds
+//!
+//! Once per solve every row gets a kind byte: its prox shape (free: no
+//! constraint, z = row value, y = 0; hard without quadratic part: the
+//! projection; hard with quadratic part; exact-penalty box without
+//! quadratic part; the upper or lower tube shape of [`super::penalty`];
+//! any other penalised row: the breakpoint scan), so that the z-update
+//! branches once instead of re-deriving the shape from the bounds and
+//! weights, and its sparsity class: c_i and d_i dense, all zero, a single
+//! nonzero entry of c_i or of d_i, or d_i = 0 with the nonzeros of c_i in
+//! its first m entries (m = 2..=n_x; most MPC rows: box limits on one
+//! state or control, tube and bumper rows on (s, n, omega)). The row value
+//! c_i'x + d_i'u and the updates g += c_i w, h += d_i w then read only the
+//! entries that can be nonzero; the skipped products are zero, so for
+//! finite iterates the values are those of the dense products, up to the
+//! sign of an exact zero. In the ADMM iteration the class selects one of
+//! a few copies of the row update, specialised at compile time (one
+//! dispatch per row, no loop over zero entries).
+//!
 //! # Residuals and termination
 //!
 //! Primal: r_p = max |C x + D u - z| over constrained rows, scale
@@ -84,10 +110,10 @@
 //! factorisation restored). At the cap, a polished point that passes the
 //! test turns `MaxIterations` into `Solved`.
 
-use super::penalty::RowCost;
+use super::penalty::{prox_l1, prox_nested, prox_quadratic, RowCost};
 use super::riccati::{factor, rollout, solve_factored};
 use super::{
-    objective_parts, project, valid_problem, LqpInfo, LqpProblem, LqpSettings, LqpStatus,
+    objective_parts, project, valid_problem, LqpInfo, LqpProblem, LqpSettings, LqpStage, LqpStatus,
     LqpWorkspace, LQP_RHO_EQ_FACTOR, LQP_RHO_MAX, LQP_RHO_MIN, N, NC, NU, NX,
 };
 use crate::Real;
@@ -153,21 +179,219 @@ fn max(a: Real, b: Real) -> Real {
     }
 }
 
-/// Value of row i of stage k at (x, u) (D_N = 0).
-#[inline(always)]
-fn row_value(p: &LqpProblem, k: usize, i: usize, x: &[Real; NX], u: Option<&[Real; NU]>) -> Real {
-    let st = &p.stages[k.min(N)];
-    let i = i.min(NC - 1);
-    let mut v = 0.0;
-    for j in 0..NX {
-        v += st.row_x[i][j] * x[j];
+/// Row kinds of a problem, one byte per row (module documentation, "Row
+/// kinds"): the prox shape in the low bits (`PROX_*`), the sparsity class
+/// shifted by `CLASS_SHIFT` (`CLASS_*`).
+pub(crate) type RowKinds = [[u8; NC]; N + 1];
+
+/// Prox shape: psi = 0 (rho_i = 0; z = row value, y = 0).
+const PROX_FREE: u8 = 0;
+/// Prox shape: hard row without quadratic part (the projection onto
+/// [lo, hi]).
+const PROX_PROJECT: u8 = 1;
+/// Prox shape: hard row with quadratic part.
+const PROX_HARD_QUADRATIC: u8 = 2;
+/// Prox shape: exact-penalty box without quadratic part
+/// (`penalty::prox_l1`).
+const PROX_L1: u8 = 3;
+/// Prox shape: upper soft box nested in an upper L1 box
+/// (`penalty::prox_nested`).
+const PROX_NESTED_UPPER: u8 = 4;
+/// Prox shape: the mirror image of `PROX_NESTED_UPPER`.
+const PROX_NESTED_LOWER: u8 = 5;
+/// Prox shape: any other penalised row (the breakpoint scan).
+const PROX_GENERAL: u8 = 6;
+/// Mask of the prox shape in a kind byte.
+const PROX_MASK: u8 = 7;
+/// The sparsity class is stored above the prox shape.
+const CLASS_SHIFT: u32 = 3;
+/// Sparsity class: c_i and d_i both read in full.
+const CLASS_DENSE: u8 = 0;
+/// Sparsity class: c_i = 0 and d_i = 0 (the row value is 0).
+const CLASS_ZERO: u8 = 1;
+/// Sparsity class: only entry j of c_i is nonzero: `CLASS_X0 + j`.
+const CLASS_X0: u8 = 2;
+const CLASS_X1: u8 = 3;
+const CLASS_X2: u8 = 4;
+const CLASS_X3: u8 = 5;
+const CLASS_X4: u8 = 6;
+const CLASS_X5: u8 = 7;
+/// Sparsity class: only entry a of d_i is nonzero: `CLASS_U0 + a`.
+const CLASS_U0: u8 = 8;
+const CLASS_U1: u8 = 9;
+/// Sparsity class: d_i = 0 (or the terminal stage) and c_i zero from entry
+/// m on, 2 <= m <= n_x: `CLASS_PREFIX2 + m - 2` (the first m entries read;
+/// m = n_x reads all of c_i).
+const CLASS_PREFIX2: u8 = 10;
+const CLASS_PREFIX3: u8 = 11;
+const CLASS_PREFIX4: u8 = 12;
+const CLASS_PREFIX5: u8 = 13;
+const CLASS_PREFIX6: u8 = 14;
+const _: () = assert!(NX == 6 && NU == 2 && (CLASS_PREFIX6 as u32) < (1 << (8 - CLASS_SHIFT)));
+
+/// The prox shape of a row cost (module documentation, "Row kinds"),
+/// following the case order of [`RowCost::prox`].
+fn prox_shape(c: &RowCost) -> u8 {
+    if c.is_free() {
+        PROX_FREE
+    } else if c.is_hard() {
+        if !c.has_quadratic() {
+            PROX_PROJECT
+        } else {
+            PROX_HARD_QUADRATIC
+        }
+    } else if c.weight_l2 == 0.0 {
+        PROX_L1
+    } else if c.is_upper_nested() {
+        PROX_NESTED_UPPER
+    } else if c.is_lower_nested() {
+        PROX_NESTED_LOWER
+    } else {
+        PROX_GENERAL
     }
-    if let Some(u) = u {
-        for j in 0..NU {
-            v += st.row_u[i][j] * u[j];
+}
+
+/// The sparsity class of a row with coefficients c (C_k row) and d (D_k
+/// row; all zero for the terminal stage).
+fn sparsity_class(c: &[Real; NX], d: &[Real; NU]) -> u8 {
+    let nx = c.iter().filter(|v| **v != 0.0).count();
+    let nu = d.iter().filter(|v| **v != 0.0).count();
+    let first = |row: &[Real]| row.iter().position(|v| *v != 0.0).unwrap_or(0) as u8;
+    // Length of the prefix of c holding its nonzeros (>= 2 here).
+    let prefix = c.iter().rposition(|v| *v != 0.0).unwrap_or(0) as u8 + 1;
+    match (nx, nu) {
+        (0, 0) => CLASS_ZERO,
+        (1, 0) => CLASS_X0 + first(c),
+        (0, 1) => CLASS_U0 + first(d),
+        (_, 0) => CLASS_PREFIX2 + prefix - 2,
+        _ => CLASS_DENSE,
+    }
+}
+
+/// Classifies every row of `p` (once per solve; module documentation).
+/// Rows from `rows` on get `PROX_FREE` and `CLASS_ZERO`.
+fn row_kinds(p: &LqpProblem, kinds: &mut RowKinds) {
+    for k in 0..=N {
+        let st = &p.stages[k];
+        let rows = st.rows as usize;
+        for i in 0..NC {
+            kinds[k][i] = if i >= rows {
+                PROX_FREE | CLASS_ZERO << CLASS_SHIFT
+            } else {
+                let d = if k < N { st.row_u[i] } else { [0.0; NU] };
+                prox_shape(&RowCost::of(st, i)) | sparsity_class(&st.row_x[i], &d) << CLASS_SHIFT
+            };
         }
     }
-    v
+}
+
+/// c'x + d'u for a row of sparsity class `class` (zero coefficients
+/// skipped, the others summed in the dense order, so the value is the dense
+/// one for finite (x, u)).
+#[inline(always)]
+fn sparse_dot(class: u8, c: &[Real; NX], d: &[Real; NU], x: &[Real; NX], u: &[Real; NU]) -> Real {
+    /// c'x over the first M entries.
+    #[inline(always)]
+    fn prefix<const M: usize>(c: &[Real; NX], x: &[Real; NX]) -> Real {
+        let mut v = 0.0;
+        for j in 0..M.min(NX) {
+            v += c[j] * x[j];
+        }
+        v
+    }
+    // One flat match (a jump table): constant indices only.
+    match class {
+        CLASS_DENSE => {
+            let mut v = prefix::<NX>(c, x);
+            for j in 0..NU {
+                v += d[j] * u[j];
+            }
+            v
+        }
+        CLASS_X0 => 0.0 + c[0] * x[0],
+        CLASS_X1 => 0.0 + c[1] * x[1],
+        CLASS_X2 => 0.0 + c[2] * x[2],
+        CLASS_X3 => 0.0 + c[3] * x[3],
+        CLASS_X4 => 0.0 + c[4] * x[4],
+        CLASS_X5 => 0.0 + c[5] * x[5],
+        CLASS_U0 => 0.0 + d[0] * u[0],
+        CLASS_U1 => 0.0 + d[1] * u[1],
+        CLASS_PREFIX2 => prefix::<2>(c, x),
+        CLASS_PREFIX3 => prefix::<3>(c, x),
+        CLASS_PREFIX4 => prefix::<4>(c, x),
+        CLASS_PREFIX5 => prefix::<5>(c, x),
+        CLASS_PREFIX6 => prefix::<NX>(c, x),
+        _ => 0.0,
+    }
+}
+
+/// g += c w and h += d w for a row of sparsity class `class` (zero
+/// coefficients skipped).
+#[inline(always)]
+fn sparse_add(
+    class: u8,
+    c: &[Real; NX],
+    d: &[Real; NU],
+    w: Real,
+    g: &mut [Real; NX],
+    h: &mut [Real; NU],
+) {
+    /// g += c w over the first M entries.
+    #[inline(always)]
+    fn prefix<const M: usize>(c: &[Real; NX], w: Real, g: &mut [Real; NX]) {
+        for j in 0..M.min(NX) {
+            g[j] += c[j] * w;
+        }
+    }
+    match class {
+        CLASS_DENSE => {
+            prefix::<NX>(c, w, g);
+            for j in 0..NU {
+                h[j] += d[j] * w;
+            }
+        }
+        CLASS_X0 => g[0] += c[0] * w,
+        CLASS_X1 => g[1] += c[1] * w,
+        CLASS_X2 => g[2] += c[2] * w,
+        CLASS_X3 => g[3] += c[3] * w,
+        CLASS_X4 => g[4] += c[4] * w,
+        CLASS_X5 => g[5] += c[5] * w,
+        CLASS_U0 => h[0] += d[0] * w,
+        CLASS_U1 => h[1] += d[1] * w,
+        CLASS_PREFIX2 => prefix::<2>(c, w, g),
+        CLASS_PREFIX3 => prefix::<3>(c, w, g),
+        CLASS_PREFIX4 => prefix::<4>(c, w, g),
+        CLASS_PREFIX5 => prefix::<5>(c, w, g),
+        CLASS_PREFIX6 => prefix::<NX>(c, w, g),
+        _ => {}
+    }
+}
+
+/// The controls of stage k, zero for the terminal stage (D_N = 0; never
+/// read there, its rows being of a class without d: `CLASS_ZERO`, `CLASS_PREFIX*` or
+/// `CLASS_X0 + j`).
+const NO_CONTROLS: [Real; NU] = [0.0; NU];
+
+/// Value of row i of stage k at (x, u) (D_N = 0).
+#[inline(always)]
+fn row_value(
+    p: &LqpProblem,
+    kinds: &RowKinds,
+    k: usize,
+    i: usize,
+    x: &[Real; NX],
+    u: Option<&[Real; NU]>,
+) -> Real {
+    let st = &p.stages[k.min(N)];
+    let i = i.min(NC - 1);
+    let class = kinds[k.min(N)][i] >> CLASS_SHIFT;
+    sparse_dot(
+        class,
+        &st.row_x[i],
+        &st.row_u[i],
+        x,
+        u.unwrap_or(&NO_CONTROLS),
+    )
 }
 
 /// Per-row penalties for rho (module documentation).
@@ -190,15 +414,15 @@ fn set_rho_rows(p: &LqpProblem, rho: Real, rho_row: &mut [[Real; NC]; N + 1]) {
 
 /// Costate pass of y'(C x + D u) (module documentation): the largest
 /// |reduced u-gradient| and delta y'C psi = lambda_0'x_0 + sum lambda_{k+1}'c_k.
-fn constraint_costates(p: &LqpProblem, y: &[[Real; NC]; N + 1]) -> (Real, Real) {
+fn constraint_costates(p: &LqpProblem, kinds: &RowKinds, y: &[[Real; NC]; N + 1]) -> (Real, Real) {
     let mut lam = [0.0; NX];
-    add_ct_y(p, N, &y[N], &mut lam);
+    add_ct_y(p, kinds, N, &y[N], &mut lam);
     let mut gmax: Real = 0.0;
     let mut shift = 0.0;
     for k in (0..N).rev() {
         let st = &p.stages[k];
         let mut g = [0.0; NU];
-        add_dt_y(p, k, &y[k], &mut g);
+        add_dt_y(p, kinds, k, &y[k], &mut g);
         for a in 0..NU {
             for t in 0..NX {
                 g[a] += st.b[t][a] * lam[t];
@@ -209,7 +433,7 @@ fn constraint_costates(p: &LqpProblem, y: &[[Real; NC]; N + 1]) -> (Real, Real) 
             shift += lam[t] * st.c[t];
         }
         lam = at_mul(p, k, &lam);
-        add_ct_y(p, k, &y[k], &mut lam);
+        add_ct_y(p, kinds, k, &y[k], &mut lam);
     }
     for t in 0..NX {
         shift += lam[t] * p.x0[t];
@@ -230,34 +454,47 @@ fn at_mul(p: &LqpProblem, k: usize, v: &[Real; NX]) -> [Real; NX] {
     out
 }
 
-/// out += C_k' y_k.
+/// out += C_k' y_k (zero coefficients skipped).
 #[inline(always)]
-fn add_ct_y(p: &LqpProblem, k: usize, y: &[Real; NC], out: &mut [Real; NX]) {
+fn add_ct_y(p: &LqpProblem, kinds: &RowKinds, k: usize, y: &[Real; NC], out: &mut [Real; NX]) {
     let st = &p.stages[k.min(N)];
+    let kinds = &kinds[k.min(N)];
     let rows = st.rows as usize;
+    let mut unused = [0.0; NU];
     for i in 0..NC {
         if i >= rows {
             break;
         }
-        let yi = y[i];
-        for j in 0..NX {
-            out[j] += st.row_x[i][j] * yi;
+        let class = kinds[i] >> CLASS_SHIFT;
+        if class == CLASS_DENSE {
+            // Only the C part here (add_dt_y adds the D part).
+            for j in 0..NX {
+                out[j] += st.row_x[i][j] * y[i];
+            }
+        } else if !(class == CLASS_U0 || class == CLASS_U1) {
+            sparse_add(class, &st.row_x[i], &NO_CONTROLS, y[i], out, &mut unused);
         }
     }
 }
 
-/// out += D_k' y_k.
+/// out += D_k' y_k (zero coefficients skipped; k < N).
 #[inline(always)]
-fn add_dt_y(p: &LqpProblem, k: usize, y: &[Real; NC], out: &mut [Real; NU]) {
+fn add_dt_y(p: &LqpProblem, kinds: &RowKinds, k: usize, y: &[Real; NC], out: &mut [Real; NU]) {
     let st = &p.stages[k.min(N)];
+    let kinds = &kinds[k.min(N)];
     let rows = st.rows as usize;
     for i in 0..NC {
         if i >= rows {
             break;
         }
-        let yi = y[i];
-        for j in 0..NU {
-            out[j] += st.row_u[i][j] * yi;
+        let class = kinds[i] >> CLASS_SHIFT;
+        if class == CLASS_DENSE {
+            for j in 0..NU {
+                out[j] += st.row_u[i][j] * y[i];
+            }
+        } else if class == CLASS_U0 || class == CLASS_U1 {
+            let mut unused = [0.0; NX];
+            sparse_add(class, &[0.0; NX], &st.row_u[i], y[i], &mut unused, out);
         }
     }
 }
@@ -265,6 +502,7 @@ fn add_dt_y(p: &LqpProblem, k: usize, y: &[Real; NC], out: &mut [Real; NU]) {
 /// Residuals of the module documentation at (x, u, z, y).
 fn residuals(
     p: &LqpProblem,
+    kinds: &RowKinds,
     x: &[[Real; NX]; N + 1],
     u: &[[Real; NU]; N],
     z: &[[Real; NC]; N + 1],
@@ -274,27 +512,36 @@ fn residuals(
     let mut prim_scale: Real = 0.0;
     let mut sum = 0.0;
     for k in 0..=N {
-        let st = &p.stages[k];
-        let rows = st.rows as usize;
+        let rows = p.stages[k].rows as usize;
         let uk = if k < N { Some(&u[k]) } else { None };
         for i in 0..NC {
             if i >= rows {
                 break;
             }
-            if RowCost::of(st, i).is_free() {
+            if kinds[k][i] & PROX_MASK == PROX_FREE {
                 continue;
             }
-            let v = row_value(p, k, i, &x[k], uk);
+            let v = row_value(p, kinds, k, i, &x[k], uk);
             let zi = z[k][i];
             prim = max(prim, libm::fabs(v - zi));
             prim_scale = max(prim_scale, max(libm::fabs(v), libm::fabs(zi)));
             sum += libm::fabs(v) + libm::fabs(y[k][i]);
         }
+        // The sparse row values skip zero coefficients, so an overflowed
+        // state or control is caught here.
+        for v in x[k] {
+            sum += libm::fabs(v);
+        }
+        if let Some(uk) = uk {
+            for v in uk {
+                sum += libm::fabs(*v);
+            }
+        }
     }
     // Costates of f (lf) and of y'(C x + D u) (ly).
     let mut lf = grad_x(p, N, &x[N], None);
     let mut ly = [0.0; NX];
-    add_ct_y(p, N, &y[N], &mut ly);
+    add_ct_y(p, kinds, N, &y[N], &mut ly);
     let mut dual: Real = 0.0;
     let mut dual_scale: Real = 0.0;
     for k in (0..N).rev() {
@@ -303,7 +550,7 @@ fn residuals(
         let uk = &u[k];
         let mut gf = st.r_lin;
         let mut gy = [0.0; NU];
-        add_dt_y(p, k, &y[k], &mut gy);
+        add_dt_y(p, kinds, k, &y[k], &mut gy);
         for a in 0..NU {
             for j in 0..NU {
                 gf[a] += 0.5 * (st.r[a][j] + st.r[j][a]) * uk[j];
@@ -323,7 +570,7 @@ fn residuals(
         }
         lf = nf;
         ly = at_mul(p, k, &ly);
-        add_ct_y(p, k, &y[k], &mut ly);
+        add_ct_y(p, kinds, k, &y[k], &mut ly);
     }
     Residuals {
         prim,
@@ -353,10 +600,13 @@ fn grad_x(p: &LqpProblem, k: usize, x: &[Real; NX], u: Option<&[Real; NU]>) -> [
 
 /// Linear terms of the ADMM / polish primal step: gx = q - sigma x^j +
 /// C'(y - rho z), gu = r - sigma u^j + D'(y - rho z), with `rho_row`
-/// (rows with penalty 0 do not enter).
+/// (rows with penalty 0 enter with w = y; zero coefficients skipped). The
+/// ADMM iteration computes the same terms for its successor in its row
+/// pass (see [`iterate`]); this is the standalone version.
 #[allow(clippy::too_many_arguments)]
 fn linear_terms(
     p: &LqpProblem,
+    kinds: &RowKinds,
     sigma: Real,
     rho_row: &[[Real; NC]; N + 1],
     x: &[[Real; NX]; N + 1],
@@ -369,114 +619,227 @@ fn linear_terms(
     for k in 0..=N {
         let st = &p.stages[k];
         let rows = st.rows as usize;
-        let mut w = [0.0; NC];
-        for i in 0..NC {
-            if i >= rows {
-                break;
-            }
-            w[i] = y[k][i] - rho_row[k][i] * z[k][i];
-        }
         let mut g = st.q_lin;
         for i in 0..NX {
             g[i] -= sigma * x[k][i];
         }
-        add_ct_y(p, k, &w, &mut g);
-        gx[k] = g;
-        if k < N {
-            let mut h = st.r_lin;
+        let mut h = if k < N { st.r_lin } else { NO_CONTROLS };
+        if let Some(uk) = u.get(k) {
             for a in 0..NU {
-                h[a] -= sigma * u[k][a];
+                h[a] -= sigma * uk[a];
             }
-            add_dt_y(p, k, &w, &mut h);
-            gu[k] = h;
         }
-    }
-}
-
-/// One ADMM iteration (module documentation). Delta y (hard rows, signs
-/// of infinite bounds zeroed) goes to `ws.dy` and the row values at the new
-/// iterate to `ws.rv` (by the same affine combination as (x, u), so no
-/// second pass over the rows). Returns the primal residual and its scale
-/// computed from those values.
-fn iterate(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace) -> (Real, Real) {
-    let alpha = s.alpha;
-    linear_terms(
-        p,
-        s.sigma,
-        &ws.rho_row,
-        &ws.x,
-        &ws.u,
-        &ws.z,
-        &ws.y,
-        &mut ws.gx,
-        &mut ws.gu,
-    );
-    solve_factored(p, &mut ws.factor, &ws.gx, &ws.gu, &mut ws.xt, &mut ws.ut);
-    let mut prim: Real = 0.0;
-    let mut prim_scale: Real = 0.0;
-    for k in 0..=N {
-        let st = &p.stages[k];
-        let rows = st.rows as usize;
-        let uk = if k < N { Some(&ws.ut[k]) } else { None };
         for i in 0..NC {
             if i >= rows {
                 break;
             }
-            let zt = row_value(p, k, i, &ws.xt[k], uk);
-            let vn = alpha * zt + (1.0 - alpha) * ws.rv[k][i];
-            ws.rv[k][i] = vn;
-            let r = ws.rho_row[k][i];
-            if r == 0.0 {
-                ws.z[k][i] = vn;
-                ws.y[k][i] = 0.0;
-                ws.dy[k][i] = 0.0;
-                continue;
-            }
-            // Fields read one by one (a `RowCost` copy here costs
-            // store-forwarding stalls in this hot loop).
-            let (lo, hi) = (st.lo[i], st.hi[i]);
-            let hard = st.weight_l1[i] == Real::INFINITY;
-            let v = alpha * zt + (1.0 - alpha) * ws.z[k][i];
-            let y0 = ws.y[k][i];
-            let pz = v + y0 / r;
-            // z = prox_{psi / rho}(v + y / rho) (see `penalty`); the plain
-            // projection for hard rows without quadratic part.
-            let zn = if hard && st.weight_l2[i] == 0.0 {
-                project(pz, lo, hi)
-            } else {
-                RowCost::of(st, i).prox(pz, r)
-            };
-            let yn = y0 + r * (v - zn);
-            // Only hard rows enter the infeasibility certificate.
-            let mut d = if hard { yn - y0 } else { 0.0 };
-            if hi == Real::INFINITY && d > 0.0 {
-                d = 0.0;
-            }
-            if lo == Real::NEG_INFINITY && d < 0.0 {
-                d = 0.0;
-            }
-            ws.z[k][i] = zn;
-            ws.y[k][i] = yn;
-            ws.dy[k][i] = d;
-            prim = max(prim, libm::fabs(vn - zn));
-            prim_scale = max(prim_scale, max(libm::fabs(vn), libm::fabs(zn)));
+            let w = y[k][i] - rho_row[k][i] * z[k][i];
+            let class = kinds[k][i] >> CLASS_SHIFT;
+            sparse_add(class, &st.row_x[i], &st.row_u[i], w, &mut g, &mut h);
+        }
+        gx[k] = g;
+        if let Some(guk) = gu.get_mut(k) {
+            *guk = h;
         }
     }
+}
+
+/// The per-stage state of the fused row pass of [`iterate`]: the next
+/// linear terms g (x part) and h (u part) being accumulated, and the primal
+/// residual and its scale.
+struct RowPass {
+    g: [Real; NX],
+    h: [Real; NU],
+    prim: Real,
+    prim_scale: Real,
+}
+
+/// The iterate's row values and row iterates of one row: (rv, z, y, dy).
+type RowIterate<'a> = (&'a mut Real, &'a mut Real, &'a mut Real, &'a mut Real);
+
+/// One row of [`iterate`], for sparsity class `CLASS` (a constant, so each
+/// class gets its own copy without zero coefficients or a second
+/// dispatch): row value of (x~, u~), relaxation, z- and y-update, delta y
+/// at a `check`, and w = y - rho z into the next linear terms.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn admm_row<const CLASS: u8>(
+    st: &LqpStage,
+    i: usize,
+    shape: u8,
+    rho: Real,
+    alpha: Real,
+    check: bool,
+    xt: &[Real; NX],
+    ut: &[Real; NU],
+    (rv, z, y, dy): RowIterate,
+    pass: &mut RowPass,
+) {
+    let i = i.min(NC - 1);
+    let (cx, du) = (&st.row_x[i], &st.row_u[i]);
+    let zt = sparse_dot(CLASS, cx, du, xt, ut);
+    let vn = alpha * zt + (1.0 - alpha) * *rv;
+    *rv = vn;
+    if shape == PROX_FREE {
+        // psi = 0: z follows the row, y = 0, and w = 0 adds nothing.
+        *z = vn;
+        *y = 0.0;
+        if check {
+            *dy = 0.0;
+        }
+        return;
+    }
+    let r = rho;
+    let (lo, hi) = (st.lo[i], st.hi[i]);
+    let v = alpha * zt + (1.0 - alpha) * *z;
+    let y0 = *y;
+    let pz = v + y0 / r;
+    // z = prox_{psi / rho}(v + y / rho) (see `penalty`), by shape.
+    let zn = match shape {
+        PROX_PROJECT => project(pz, lo, hi),
+        PROX_HARD_QUADRATIC => project(
+            prox_quadratic(pz, r, st.soft_lo[i], st.soft_hi[i], st.weight_l2[i]),
+            lo,
+            hi,
+        ),
+        PROX_L1 => prox_l1(pz, r, lo, hi, st.weight_l1[i]),
+        PROX_NESTED_UPPER => {
+            prox_nested(pz, r, st.soft_hi[i], hi, st.weight_l1[i], st.weight_l2[i])
+        }
+        PROX_NESTED_LOWER => -prox_nested(
+            -pz,
+            r,
+            -st.soft_lo[i],
+            -lo,
+            st.weight_l1[i],
+            st.weight_l2[i],
+        ),
+        _ => RowCost::of(st, i).prox(pz, r),
+    };
+    let yn = y0 + r * (v - zn);
+    if check {
+        // Only hard rows enter the infeasibility certificate.
+        let hard = shape == PROX_PROJECT || shape == PROX_HARD_QUADRATIC;
+        let mut d = if hard { yn - y0 } else { 0.0 };
+        if hi == Real::INFINITY && d > 0.0 {
+            d = 0.0;
+        }
+        if lo == Real::NEG_INFINITY && d < 0.0 {
+            d = 0.0;
+        }
+        *dy = d;
+    }
+    *z = zn;
+    *y = yn;
+    pass.prim = max(pass.prim, libm::fabs(vn - zn));
+    pass.prim_scale = max(pass.prim_scale, max(libm::fabs(vn), libm::fabs(zn)));
+    // The next linear terms: w = y - rho z.
+    sparse_add(CLASS, cx, du, yn - r * zn, &mut pass.g, &mut pass.h);
+}
+
+/// One ADMM iteration (module documentation), starting from the linear
+/// terms `ws.gx`, `ws.gu` of the current iterate and leaving those of the
+/// new one (fused into the row pass: w = y - rho z enters C'w and D'w
+/// right after the row's z- and y-update). At a `check`, delta y (hard
+/// rows, signs of infinite bounds zeroed) goes to `ws.dy`. The row values
+/// at the new iterate go to `ws.rv` (by the same affine combination as
+/// (x, u), so no second pass over the rows). Returns the primal residual
+/// and its scale computed from those values.
+fn iterate(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, check: bool) -> (Real, Real) {
+    let alpha = s.alpha;
+    let sigma = s.sigma;
+    solve_factored(p, &mut ws.factor, &ws.gx, &ws.gu, &mut ws.xt, &mut ws.ut);
+    let mut pass = RowPass {
+        g: [0.0; NX],
+        h: NO_CONTROLS,
+        prim: 0.0,
+        prim_scale: 0.0,
+    };
     for k in 0..=N {
+        let st = &p.stages[k];
+        let rows = st.rows as usize;
+        // (x, u)^{j+1} = alpha (x~, u~) + (1 - alpha) (x, u)^j, then the
+        // first part of the next linear terms, q - sigma x^{j+1}.
         for i in 0..NX {
             ws.x[k][i] = alpha * ws.xt[k][i] + (1.0 - alpha) * ws.x[k][i];
         }
-        if k < N {
+        pass.g = st.q_lin;
+        for i in 0..NX {
+            pass.g[i] -= sigma * ws.x[k][i];
+        }
+        pass.h = NO_CONTROLS;
+        let mut ut = &NO_CONTROLS;
+        if let (Some(uk), Some(utk)) = (ws.u.get_mut(k), ws.ut.get(k)) {
             for a in 0..NU {
-                ws.u[k][a] = alpha * ws.ut[k][a] + (1.0 - alpha) * ws.u[k][a];
+                uk[a] = alpha * utk[a] + (1.0 - alpha) * uk[a];
+            }
+            pass.h = st.r_lin;
+            for a in 0..NU {
+                pass.h[a] -= sigma * uk[a];
+            }
+            ut = utk;
+        }
+        let xt = &ws.xt[k];
+        for i in 0..NC {
+            if i >= rows {
+                break;
+            }
+            let kind = ws.kinds[k][i];
+            let shape = kind & PROX_MASK;
+            let row = (
+                &mut ws.rv[k][i],
+                &mut ws.z[k][i],
+                &mut ws.y[k][i],
+                &mut ws.dy[k][i],
+            );
+            let r = ws.rho_row[k][i];
+            let pass = &mut pass;
+            // One dispatch per row on the sparsity class.
+            match kind >> CLASS_SHIFT {
+                CLASS_DENSE => {
+                    admm_row::<CLASS_DENSE>(st, i, shape, r, alpha, check, xt, ut, row, pass)
+                }
+                CLASS_X0 => admm_row::<CLASS_X0>(st, i, shape, r, alpha, check, xt, ut, row, pass),
+                CLASS_X1 => admm_row::<CLASS_X1>(st, i, shape, r, alpha, check, xt, ut, row, pass),
+                CLASS_X2 => admm_row::<CLASS_X2>(st, i, shape, r, alpha, check, xt, ut, row, pass),
+                CLASS_X3 => admm_row::<CLASS_X3>(st, i, shape, r, alpha, check, xt, ut, row, pass),
+                CLASS_X4 => admm_row::<CLASS_X4>(st, i, shape, r, alpha, check, xt, ut, row, pass),
+                CLASS_X5 => admm_row::<CLASS_X5>(st, i, shape, r, alpha, check, xt, ut, row, pass),
+                CLASS_U0 => admm_row::<CLASS_U0>(st, i, shape, r, alpha, check, xt, ut, row, pass),
+                CLASS_U1 => admm_row::<CLASS_U1>(st, i, shape, r, alpha, check, xt, ut, row, pass),
+                CLASS_PREFIX2 => {
+                    admm_row::<CLASS_PREFIX2>(st, i, shape, r, alpha, check, xt, ut, row, pass)
+                }
+                CLASS_PREFIX3 => {
+                    admm_row::<CLASS_PREFIX3>(st, i, shape, r, alpha, check, xt, ut, row, pass)
+                }
+                CLASS_PREFIX4 => {
+                    admm_row::<CLASS_PREFIX4>(st, i, shape, r, alpha, check, xt, ut, row, pass)
+                }
+                CLASS_PREFIX5 => {
+                    admm_row::<CLASS_PREFIX5>(st, i, shape, r, alpha, check, xt, ut, row, pass)
+                }
+                CLASS_PREFIX6 => {
+                    admm_row::<CLASS_PREFIX6>(st, i, shape, r, alpha, check, xt, ut, row, pass)
+                }
+                _ => admm_row::<CLASS_ZERO>(st, i, shape, r, alpha, check, xt, ut, row, pass),
             }
         }
+        ws.gx[k] = pass.g;
+        if let Some(guk) = ws.gu.get_mut(k) {
+            *guk = pass.h;
+        }
     }
-    (prim, prim_scale)
+    (pass.prim, pass.prim_scale)
 }
 
 /// OSQP's primal infeasibility test on `ws.dy` (module documentation).
-fn primal_infeasible(p: &LqpProblem, eps: Real, dy: &[[Real; NC]; N + 1]) -> bool {
+fn primal_infeasible(
+    p: &LqpProblem,
+    kinds: &RowKinds,
+    eps: Real,
+    dy: &[[Real; NC]; N + 1],
+) -> bool {
     let mut norm: Real = 0.0;
     let mut support = 0.0;
     for k in 0..=N {
@@ -498,7 +861,7 @@ fn primal_infeasible(p: &LqpProblem, eps: Real, dy: &[[Real; NC]; N + 1]) -> boo
     if !(norm > DIVISION_TOL) {
         return false;
     }
-    let (g, shift) = constraint_costates(p, dy);
+    let (g, shift) = constraint_costates(p, kinds, dy);
     g <= eps * norm && support - shift < -eps * norm
 }
 
@@ -506,6 +869,7 @@ fn primal_infeasible(p: &LqpProblem, eps: Real, dy: &[[Real; NC]; N + 1]) -> boo
 /// onto [lo, hi]), z = rv on penalised and free ones (psi is finite there).
 fn init_rows(
     p: &LqpProblem,
+    kinds: &RowKinds,
     x: &[[Real; NX]; N + 1],
     u: &[[Real; NU]; N],
     rv: &mut [[Real; NC]; N + 1],
@@ -519,7 +883,7 @@ fn init_rows(
             if i >= rows {
                 break;
             }
-            let v = row_value(p, k, i, &x[k], uk);
+            let v = row_value(p, kinds, k, i, &x[k], uk);
             let c = RowCost::of(st, i);
             rv[k][i] = v;
             z[k][i] = if c.is_hard() {
@@ -542,7 +906,7 @@ fn copy_best(p: &LqpProblem, ws: &mut LqpWorkspace, to_best: bool) {
         ws.x = ws.best_x;
         ws.u = ws.best_u;
         ws.y = ws.best_y;
-        init_rows(p, &ws.x, &ws.u, &mut ws.rv, &mut ws.z);
+        init_rows(p, &ws.kinds, &ws.x, &ws.u, &mut ws.rv, &mut ws.z);
     }
 }
 
@@ -683,6 +1047,7 @@ fn polish(
         for _ in 0..s.polish_iterations {
             linear_terms(
                 p,
+                &ws.kinds,
                 s.polish_sigma,
                 &ws.rho_row,
                 &ws.xt,
@@ -702,7 +1067,7 @@ fn polish(
                     }
                     let side = ws.side[k][i];
                     if side >= 0 && side % 2 == 1 {
-                        let v = row_value(p, k, i, &ws.xt[k], uk);
+                        let v = row_value(p, &ws.kinds, k, i, &ws.xt[k], uk);
                         ws.yp[k][i] += s.polish_rho * (v - ws.dy[k][i]);
                     }
                 }
@@ -720,7 +1085,7 @@ fn polish(
                     continue;
                 }
                 let c = RowCost::of(st, i);
-                let v = row_value(p, k, i, &ws.xt[k], uk);
+                let v = row_value(p, &ws.kinds, k, i, &ws.xt[k], uk);
                 if let Some(next) = transition(&c, side, v, ws.yp[k][i], tol_p, tol_d) {
                     ws.side[k][i] = next;
                     if next % 2 == 1 {
@@ -742,7 +1107,7 @@ fn polish(
                 if i >= rows {
                     break;
                 }
-                let v = row_value(p, k, i, &ws.xt[k], uk);
+                let v = row_value(p, &ws.kinds, k, i, &ws.xt[k], uk);
                 let side = ws.side[k][i];
                 ws.dy[k][i] = v;
                 if side < 0 {
@@ -762,7 +1127,7 @@ fn polish(
                 }
             }
         }
-        let r = residuals(p, &ws.xt, &ws.ut, &ws.dy, &ws.yp);
+        let r = residuals(p, &ws.kinds, &ws.xt, &ws.ut, &ws.dy, &ws.yp);
         let ok = if strict {
             r.converged(s)
         } else {
@@ -784,8 +1149,8 @@ fn polish(
 /// documentation). With `warm_start`, starts from `ws.u`, `ws.y` and
 /// `ws.rho` (see [`LqpWorkspace`]); otherwise from u = 0, y = 0,
 /// rho = `s.rho`. Never panics; every outcome is an [`LqpStatus`] in the
-/// returned statistics. Cost per iteration O(N (n_x^2 + n_c (n_x + n_u))),
-/// plus O(N n_x^3) per factorisation.
+/// returned statistics. Cost per iteration O(N n_x^2 + the rows' nonzeros
+/// (see "Row kinds")), plus O(N n_x^3) per factorisation.
 pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start: bool) -> LqpInfo {
     let mut info = LqpInfo::new(LqpStatus::InvalidInput);
     if !s.is_valid() || !valid_problem(p) {
@@ -806,13 +1171,14 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
         ws.y = [[0.0; NC]; N + 1];
     }
     info.rho = rho;
+    row_kinds(p, &mut ws.kinds);
     set_rho_rows(p, rho, &mut ws.rho_row);
     if !factor(p, s.sigma, &ws.rho_row, &mut ws.factor) {
         info.status = LqpStatus::NotConvex;
         return info;
     }
     rollout(p, &ws.u, &mut ws.x);
-    init_rows(p, &ws.x, &ws.u, &mut ws.rv, &mut ws.z);
+    init_rows(p, &ws.kinds, &ws.x, &ws.u, &mut ws.rv, &mut ws.z);
     // Multipliers of free and unused rows are zero.
     for k in 0..=N {
         for i in 0..NC {
@@ -826,11 +1192,29 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
     let mut have_best = false;
     let interval = s.adaptive_rho_interval;
     let mut next_polish = interval.saturating_mul(POLISH_EARLY_FACTOR);
-    let mut last = residuals(p, &ws.x, &ws.u, &ws.z, &ws.y);
+    let mut last = residuals(p, &ws.kinds, &ws.x, &ws.u, &ws.z, &ws.y);
+    // True while ws.gx, ws.gu are the linear terms of the iterate (left by
+    // `iterate`; stale after a rho change or a polish).
+    let mut terms = false;
     for it in 1..=s.max_iterations {
         info.iterations = it;
-        let (prim, prim_scale) = iterate(p, s, ws);
+        if !terms {
+            linear_terms(
+                p,
+                &ws.kinds,
+                s.sigma,
+                &ws.rho_row,
+                &ws.x,
+                &ws.u,
+                &ws.z,
+                &ws.y,
+                &mut ws.gx,
+                &mut ws.gu,
+            );
+        }
         let check = it % interval == 0 || it == s.max_iterations;
+        let (prim, prim_scale) = iterate(p, s, ws, check);
+        terms = true;
         if !(prim.is_finite() && prim_scale.is_finite()) {
             status = LqpStatus::NonFinite;
             break;
@@ -840,7 +1224,7 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
         if !check && prim > s.eps_abs + s.eps_rel * prim_scale {
             continue;
         }
-        last = residuals(p, &ws.x, &ws.u, &ws.z, &ws.y);
+        last = residuals(p, &ws.kinds, &ws.x, &ws.u, &ws.z, &ws.y);
         if !last.finite {
             status = LqpStatus::NonFinite;
             break;
@@ -850,7 +1234,7 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
             if it == s.max_iterations {
                 status = if converged {
                     LqpStatus::Solved
-                } else if primal_infeasible(p, s.eps_prim_inf, &ws.dy) {
+                } else if primal_infeasible(p, &ws.kinds, s.eps_prim_inf, &ws.dy) {
                     LqpStatus::PrimalInfeasible
                 } else {
                     LqpStatus::MaxIterations
@@ -865,7 +1249,7 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
             if !check {
                 continue;
             }
-            if primal_infeasible(p, s.eps_prim_inf, &ws.dy) {
+            if primal_infeasible(p, &ws.kinds, s.eps_prim_inf, &ws.dy) {
                 status = LqpStatus::PrimalInfeasible;
                 break;
             }
@@ -915,6 +1299,7 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
             refactor = true;
         }
         if refactor {
+            terms = false;
             set_rho_rows(p, rho, &mut ws.rho_row);
             if !factor(p, s.sigma, &ws.rho_row, &mut ws.factor) {
                 status = LqpStatus::NotConvex;
@@ -926,7 +1311,7 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
         let cur = last.score(s);
         if best_score < cur || cur.is_nan() {
             copy_best(p, ws, false);
-            last = residuals(p, &ws.x, &ws.u, &ws.z, &ws.y);
+            last = residuals(p, &ws.kinds, &ws.x, &ws.u, &ws.z, &ws.y);
         }
     }
     if s.polish && !info.polished && status == LqpStatus::Solved {

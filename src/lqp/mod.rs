@@ -46,7 +46,8 @@
 //! # Memory
 //!
 //! All data lives in the caller-owned [`LqpProblem`] (about 134 KB) and all
-//! solver memory in the caller-owned [`LqpWorkspace`] (about 72 KB); the
+//! solver memory in the caller-owned [`LqpWorkspace`] (about 80 KB, of which
+//! one byte per row holds the row's kind, see [`admm`]); the
 //! solver allocates nothing and uses a few hundred bytes of stack per call
 //! level. `size_of` is reported by the tests.
 
@@ -373,6 +374,9 @@ pub struct LqpWorkspace {
     pub(crate) ut: [[Real; NU]; N],
     pub(crate) dy: [[Real; NC]; N + 1],
     pub(crate) side: [[i8; NC]; N + 1],
+    /// Row kinds (prox shape and sparsity class, see [`admm`]), set once
+    /// per solve.
+    pub(crate) kinds: admm::RowKinds,
     pub(crate) rv: [[Real; NC]; N + 1],
     pub(crate) yp: [[Real; NC]; N + 1],
     pub(crate) best_x: [[Real; NX]; N + 1],
@@ -397,6 +401,7 @@ impl LqpWorkspace {
             ut: [[0.0; NU]; N],
             dy: [[0.0; NC]; N + 1],
             side: [[0; NC]; N + 1],
+            kinds: [[0; NC]; N + 1],
             rv: [[0.0; NC]; N + 1],
             yp: [[0.0; NC]; N + 1],
             best_x: [[0.0; NX]; N + 1],

@@ -110,7 +110,7 @@ impl RowCost {
     /// True when the quadratic part is present (w2 > 0, soft box not the
     /// whole line).
     #[inline(always)]
-    fn has_quadratic(&self) -> bool {
+    pub(crate) fn has_quadratic(&self) -> bool {
         self.weight_l2 > 0.0 && (self.soft_lo > NEG_INF || self.soft_hi < INF)
     }
 
@@ -283,13 +283,25 @@ impl RowCost {
     fn quadratic_prox(&self, p: Real, rho: Real) -> Real {
         if !self.has_quadratic() {
             p
-        } else if p > self.soft_hi {
-            (rho * p + self.weight_l2 * self.soft_hi) / (rho + self.weight_l2)
-        } else if p < self.soft_lo {
-            (rho * p + self.weight_l2 * self.soft_lo) / (rho + self.weight_l2)
         } else {
-            p
+            prox_quadratic(p, rho, self.soft_lo, self.soft_hi, self.weight_l2)
         }
+    }
+
+    /// A one-sided soft box nested in a one-sided hard box, both upper:
+    /// psi = w2/2 (z - soft_hi)+^2 + w1 (z - hi)+ with soft_hi <= hi < inf
+    /// (a left tube row).
+    #[inline(always)]
+    pub(crate) fn is_upper_nested(&self) -> bool {
+        self.lo == NEG_INF && self.soft_lo == NEG_INF && self.soft_hi <= self.hi && self.hi < INF
+    }
+
+    /// The mirror image of [`RowCost::is_upper_nested`]: psi = w2/2
+    /// (soft_lo - z)+^2 + w1 (lo - z)+ with -inf < lo <= soft_lo (a right
+    /// tube row).
+    #[inline(always)]
+    pub(crate) fn is_lower_nested(&self) -> bool {
+        self.hi == INF && self.soft_hi == INF && self.soft_lo >= self.lo && self.lo > NEG_INF
     }
 
     /// argmin_z psi(z) + rho/2 (z - p)^2 for rho > 0 (module
@@ -307,56 +319,14 @@ impl RowCost {
         }
         let (w1, w2) = (self.weight_l1, self.weight_l2);
         if w2 == 0.0 {
-            // psi = w1 dist(z, [lo, hi]).
-            let step = w1 / rho;
-            return if p > self.hi {
-                let z = p - step;
-                if z > self.hi {
-                    z
-                } else {
-                    self.hi
-                }
-            } else if p < self.lo {
-                let z = p + step;
-                if z < self.lo {
-                    z
-                } else {
-                    self.lo
-                }
-            } else {
-                p
-            };
+            return prox_l1(p, rho, self.lo, self.hi, w1);
         }
-        let upper_nested = self.lo == NEG_INF
-            && self.soft_lo == NEG_INF
-            && self.soft_hi <= self.hi
-            && self.hi < INF;
-        let lower_nested =
-            self.hi == INF && self.soft_hi == INF && self.soft_lo >= self.lo && self.lo > NEG_INF;
-        if upper_nested || lower_nested {
-            // Mirror the lower case onto the upper one: z -> -z.
-            let (sign, a, b) = if upper_nested {
-                (1.0, self.soft_hi, self.hi)
-            } else {
-                (-1.0, -self.soft_lo, -self.lo)
-            };
-            let q = sign * p;
-            let z = if q <= a {
-                q
-            } else {
-                let quad = (rho * q + w2 * a) / (rho + w2);
-                if quad <= b {
-                    quad
-                } else {
-                    let beyond = (rho * q + w2 * a - w1) / (rho + w2);
-                    if beyond > b {
-                        beyond
-                    } else {
-                        b
-                    }
-                }
-            };
-            return sign * z;
+        if self.is_upper_nested() {
+            return prox_nested(p, rho, self.soft_hi, self.hi, w1, w2);
+        }
+        if self.is_lower_nested() {
+            // Mirrored onto the upper case: z -> -z.
+            return -prox_nested(-p, rho, -self.soft_lo, -self.lo, w1, w2);
         }
         self.prox_general(p, rho)
     }
@@ -389,6 +359,66 @@ impl RowCost {
     fn segment_prox(&self, l: Real, r: Real, p: Real, rho: Real) -> Real {
         let (a, b) = self.segment_slope(l, r);
         super::project((rho * p - b) / (rho + a), l, r)
+    }
+}
+
+/// Unconstrained minimiser of w2/2 dist(z, [sl, sh])^2 + rho/2 (z - p)^2
+/// (the quadratic part present; see [`RowCost::prox`]).
+#[inline(always)]
+pub(crate) fn prox_quadratic(p: Real, rho: Real, sl: Real, sh: Real, w2: Real) -> Real {
+    if p > sh {
+        (rho * p + w2 * sh) / (rho + w2)
+    } else if p < sl {
+        (rho * p + w2 * sl) / (rho + w2)
+    } else {
+        p
+    }
+}
+
+/// The prox of a pure exact-penalty box psi = w1 dist(z, [lo, hi]) (w1
+/// finite, w2 = 0): p shrunk towards the box by at most w1 / rho
+/// (see [`RowCost::prox`]).
+#[inline(always)]
+pub(crate) fn prox_l1(p: Real, rho: Real, lo: Real, hi: Real, w1: Real) -> Real {
+    let step = w1 / rho;
+    if p > hi {
+        let z = p - step;
+        if z > hi {
+            z
+        } else {
+            hi
+        }
+    } else if p < lo {
+        let z = p + step;
+        if z < lo {
+            z
+        } else {
+            lo
+        }
+    } else {
+        p
+    }
+}
+
+/// The prox of the upper nested shape psi = w2/2 (z - a)+^2 + w1 (z - b)+,
+/// a <= b (see [`RowCost::prox`]): the quadratic step, then the L1 step
+/// beyond b, else b.
+#[inline(always)]
+pub(crate) fn prox_nested(q: Real, rho: Real, a: Real, b: Real, w1: Real, w2: Real) -> Real {
+    if q <= a {
+        q
+    } else {
+        let quad = (rho * q + w2 * a) / (rho + w2);
+        if quad <= b {
+            quad
+        } else {
+            let beyond = (rho * q + w2 * a - w1) / (rho + w2);
+            if beyond > b {
+                beyond
+            } else {
+                b
+            }
+        }
     }
 }
 
