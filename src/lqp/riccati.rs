@@ -104,8 +104,14 @@ fn stage_hessian(p: &LqpProblem, k: usize, sigma: Real, rho: &[Real; NC]) -> Sta
         if r == 0.0 {
             continue;
         }
+        // Rank-one updates rho_i c c', rho_i d d', rho_i c d'; a zero
+        // coefficient's row / column is skipped (its products are zero: the
+        // MPC's rows touch 1-3 of the n_x + n_u entries).
         let cx = &st.row_x[row];
         for i in 0..NX {
+            if cx[i] == 0.0 {
+                continue;
+            }
             let rc = r * cx[i];
             for j in 0..NX {
                 hxx[i][j] += rc * cx[j];
@@ -114,6 +120,9 @@ fn stage_hessian(p: &LqpProblem, k: usize, sigma: Real, rho: &[Real; NC]) -> Sta
         if !terminal {
             let du = &st.row_u[row];
             for i in 0..NU {
+                if du[i] == 0.0 {
+                    continue;
+                }
                 let rd = r * du[i];
                 for j in 0..NU {
                     huu[i][j] += rd * du[j];
