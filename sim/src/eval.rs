@@ -204,11 +204,13 @@ type JobOutput = (RunResult, Vec<Frame>);
 
 /// Runs `jobs` on `threads` worker threads (>= 1): each worker takes the
 /// next scenario that has jobs, makes it once and runs all its jobs; draws
-/// a progress bar on stderr when `progress`.
+/// a progress bar on stderr when `progress`. `prediction_noise` [m/s] is
+/// `RunOptions::prediction_noise` (0: exact futures), seeded per run.
 pub fn run_jobs(
     scenarios: &[Entry],
     jobs: &[Job],
     make_planner: &PlannerFactory,
+    prediction_noise: f64,
     threads: usize,
     progress: bool,
 ) -> Batch {
@@ -239,10 +241,12 @@ pub fn run_jobs(
                 let scenario = entry.scenario();
                 for &i in group {
                     let job = &jobs[i];
-                    let mut planner =
-                        make_planner(job.planner, planner_seed(&scenario.name, job.planner));
+                    let seed = planner_seed(&scenario.name, job.planner);
+                    let mut planner = make_planner(job.planner, seed);
                     let options = RunOptions {
                         frame_times: job.frame_times.clone(),
+                        prediction_noise,
+                        noise_seed: seed ^ 0x005e_ed0f_ca11,
                         ..RunOptions::default()
                     };
                     let out = run(&scenario, job.planner, planner.as_mut(), job.mode, &options);

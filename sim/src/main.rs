@@ -3,6 +3,7 @@
 //! ```text
 //! lab2car-sim [run] [--scenarios N] [--seed S] [--out DIR] [--threads T]
 //!                   [--duration SECONDS] [--shard I/N] [--commonroad DIR]
+//!                   [--prediction-noise M_PER_S]
 //! lab2car-sim merge --out DIR SHARD_RUNS.csv...
 //! lab2car-sim record --family F --seed S --planner P --mode M --time T --out FILE
 //! lab2car-sim replay FILE
@@ -41,11 +42,12 @@ struct RunArgs {
     duration: Option<f64>,
     shard: Option<(usize, usize)>,
     commonroad: Option<PathBuf>,
+    prediction_noise: f64,
 }
 
 fn usage() -> &'static str {
     "usage: lab2car-sim [run] [--scenarios N] [--seed S] [--out DIR] [--threads T] \
-     [--duration SECONDS] [--shard I/N] [--commonroad DIR]\n       \
+     [--duration SECONDS] [--shard I/N] [--commonroad DIR] [--prediction-noise M_PER_S]\n       \
      lab2car-sim merge --out DIR SHARD_RUNS.csv...\n       \
      lab2car-sim record --family F --seed S --planner P --mode M --time T --out FILE\n       \
      lab2car-sim replay FILE"
@@ -68,6 +70,7 @@ fn parse_run(args: &[String]) -> Result<RunArgs, String> {
         duration: None,
         shard: None,
         commonroad: None,
+        prediction_noise: 0.0,
     };
     let mut i = 0;
     while i < args.len() {
@@ -109,6 +112,15 @@ fn parse_run(args: &[String]) -> Result<RunArgs, String> {
                 a.shard = Some((x, n));
             }
             "--commonroad" => a.commonroad = Some(PathBuf::from(value(args, &mut i, flag)?)),
+            "--prediction-noise" => {
+                let v: f64 = value(args, &mut i, flag)?
+                    .parse()
+                    .map_err(|_| "--prediction-noise: m/s")?;
+                if !(0.0..=5.0).contains(&v) {
+                    return Err("--prediction-noise: in [0, 5] m/s".into());
+                }
+                a.prediction_noise = v;
+            }
             _ => return Err(format!("unknown option {flag:?}\n{}", usage())),
         }
         i += 1;
@@ -213,7 +225,7 @@ fn cmd_run(args: &[String]) -> Result<(), String> {
         a.seed
     );
     let start = Instant::now();
-    let batch = run_jobs(&scenarios, &all, &make, a.threads, true);
+    let batch = run_jobs(&scenarios, &all, &make, a.prediction_noise, a.threads, true);
     let wall = start.elapsed().as_secs_f64();
     if let Some((i, n)) = a.shard {
         let path = a.out.join(format!("runs-shard-{i}-of-{n}.csv"));
