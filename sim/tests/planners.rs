@@ -153,6 +153,35 @@ fn idm_stops_behind_a_stopped_car() {
 }
 
 #[test]
+fn idm_follows_the_lane_s_current_vehicles_and_does_not_anticipate_a_cut_in() {
+    // A stopped car 30 m ahead in the adjacent lane (y = 3.5) that will be
+    // moved into the ego lane from t = 2 s: the classical IDM does not brake
+    // for it at t = 0; the same car already in the lane makes it brake.
+    let mut cutter = car_on_x(1, 30.0, 3.5, 0.0);
+    for (k, st) in cutter.track.iter_mut().enumerate() {
+        let t = k as f64 * 0.1;
+        st.y = if t < 2.0 {
+            3.5
+        } else {
+            (3.5 - 3.5 * (t - 2.0)).max(0.0)
+        };
+    }
+    let sc = road(straight_route(), 15.0, vec![cutter.clone()]);
+    let free = road(straight_route(), 15.0, Vec::new());
+    let ego = ego_at(0.0, 0.0, 0.0, 10.0);
+    let with = sketch(&mut Idm::new(), &sc, 0.0, ego).unwrap();
+    let without = sketch(&mut Idm::new(), &free, 0.0, ego).unwrap();
+    assert_eq!(
+        with, without,
+        "the IDM anticipated a car not yet in its lane"
+    );
+    // At t = 3 s the car is in the lane: the IDM brakes for it.
+    let later = sketch(&mut Idm::new(), &sc, 3.0, ego).unwrap();
+    let free_later = sketch(&mut Idm::new(), &free, 3.0, ego).unwrap();
+    assert!(at_time(&later, 4.0)[0] < at_time(&free_later, 4.0)[0] - 5.0);
+}
+
+#[test]
 fn idm_reaches_and_holds_the_speed_limit_on_an_empty_road() {
     let limit = 13.9;
     let sc = road(straight_route(), limit, Vec::new());

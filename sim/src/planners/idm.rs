@@ -5,6 +5,14 @@
 //! integration time; the sketch is the route point at the integrated arc
 //! length at 0.5 s intervals (16 waypoints at 2 Hz after the current one).
 //!
+//! As in the car-following model itself, the IDM follows the vehicles that
+//! are in its lane *now*: an actor counts as a lead only if it is one at
+//! the observation time (its predicted motion is then followed over the
+//! horizon, and it stops counting once it leaves the lane). An actor about
+//! to cut in is not anticipated until it reaches the lane, so a late cut-in
+//! meets an IDM that brakes late; the wrapper sees the same predictions and
+//! can constrain for them earlier.
+//!
 //! The lane corridor is 1.75 m either side of the route: an actor is a lead
 //! when its footprint reaches into the corridor and its centre is ahead of
 //! the ego's rear axle along the route (any class, static ones included).
@@ -108,16 +116,27 @@ impl IdmParams {
 
 /// The closest lead in the ego lane at scenario time `t_abs`: (arc length of
 /// its rear [m], its speed along the route [m/s]), for an ego rear axle at
-/// arc length `ego_s`. `hints` holds one projection hint per actor.
+/// arc length `ego_s`. `hints` holds one projection hint per actor; only
+/// actors whose entry of `consider` is true are examined.
 pub fn lane_lead(
     route: &Route,
     obs: &Observation,
     t_abs: f64,
     ego_s: f64,
     hints: &mut [Option<usize>],
+    consider: &[bool],
 ) -> Option<(f64, f64)> {
     let mut best: Option<(f64, f64)> = None;
-    for (actor, hint) in obs.scenario.actors.iter().zip(hints.iter_mut()) {
+    for ((actor, hint), &wanted) in obs
+        .scenario
+        .actors
+        .iter()
+        .zip(hints.iter_mut())
+        .zip(consider)
+    {
+        if !wanted {
+            continue;
+        }
         let Some(st) = actor.state_at(t_abs) else {
             continue;
         };
@@ -161,6 +180,10 @@ pub struct Perception {
     pub lag: f64,
     /// Whether leads are considered at all (the route end always is).
     pub leads: bool,
+    /// Whether actors that will enter the lane later count as leads (the
+    /// predictions anticipate cut-ins); false: only actors in the lane at
+    /// the start of the rollout do (the classical car-following IDM).
+    pub anticipate: bool,
 }
 
 /// The ego's arc length along the route at t = 0, 0.5, ..., 8 s, from arc
@@ -176,6 +199,19 @@ pub fn rollout(
 ) -> [f64; SKETCH_POINTS] {
     let front = obs.scenario.ego_shape.front;
     let mut hints = vec![None; obs.scenario.actors.len()];
+    // Without anticipation, only the actors in the lane at the rollout's
+    // start are leads (one `lane_lead` query per actor alone).
+    let candidates: Vec<bool> = if perception.anticipate {
+        vec![true; obs.scenario.actors.len()]
+    } else {
+        (0..obs.scenario.actors.len())
+            .map(|i| {
+                let mut h = vec![None; obs.scenario.actors.len()];
+                let mask: Vec<bool> = (0..obs.scenario.actors.len()).map(|j| j == i).collect();
+                lane_lead(route, obs, obs.time - perception.lag, s0, &mut h, &mask).is_some()
+            })
+            .collect()
+    };
     let mut out = [s0; SKETCH_POINTS];
     let (mut s, mut v) = (s0, v0.max(0.0));
     let end = route.length();
@@ -183,7 +219,14 @@ pub fn rollout(
         for j in 0..STEPS_PER_POINT {
             let t = ((k - 1) * STEPS_PER_POINT + j) as f64 * INTEGRATION_DT;
             let mut lead = if perception.leads {
-                lane_lead(route, obs, obs.time - perception.lag + t, s, &mut hints)
+                lane_lead(
+                    route,
+                    obs,
+                    obs.time - perception.lag + t,
+                    s,
+                    &mut hints,
+                    &candidates,
+                )
             } else {
                 None
             };
@@ -248,6 +291,7 @@ impl Planner for Idm {
         let perception = Perception {
             lag: 0.0,
             leads: true,
+            anticipate: false,
         };
         let s = rollout(&route, obs, &params, proj.s, ego.v, perception);
         let mut points = Vec::with_capacity(SKETCH_POINTS);

@@ -145,6 +145,7 @@ impl Planner for StandIn {
         let perception = Perception {
             lag: LAG,
             leads: !self.ignores_leads_at(obs.time),
+            anticipate: true,
         };
         let s = rollout(&route, obs, &params, proj.s, ego.v, perception);
         // The ego's offset from the corner-cut path, blended out like the IDM's.
