@@ -137,16 +137,38 @@ pub struct Job {
     pub frame_times: Vec<f64>,
 }
 
+/// Families in the order they are preferred for plots.
+const PLOT_PREFERENCE: [Family; 8] = [
+    Family::CutIn,
+    Family::AccBrake,
+    Family::StopAndGo,
+    Family::AccCruise,
+    Family::Lot,
+    Family::YieldOvertake,
+    Family::ParkedCar,
+    Family::NarrowGap,
+];
+
 /// All jobs: every applicable planner x mode on every scenario, in a fixed
-/// order. Frames are kept for the first scenario with actors of each
-/// planner, in Sketch only and in its most complete configuration, 5 s
-/// after the warm-up.
+/// order. Frames are kept for one scenario with actors per planner (the
+/// first of the most telling family, `PLOT_PREFERENCE`), in Sketch only and
+/// in its most complete configuration, 5 s after the warm-up.
 pub fn jobs(scenarios: &[Entry], planners: &[PlannerKind]) -> Vec<Job> {
     let mut out = Vec::new();
     for &kind in planners {
+        // The most telling family first (an interaction in the ego's lane).
+        let rank = |f: Family| {
+            PLOT_PREFERENCE
+                .iter()
+                .position(|&p| p == f)
+                .unwrap_or(usize::MAX)
+        };
         let plotted = scenarios
             .iter()
-            .position(|s| applies(kind, s) && s.has_actors);
+            .enumerate()
+            .filter(|(_, s)| applies(kind, s) && s.has_actors)
+            .min_by_key(|(i, s)| (rank(s.family), *i))
+            .map(|(i, _)| i);
         let full = *modes_for(kind).last().unwrap_or(&Mode::SketchOnly);
         let full = if full == Mode::StayAheadNoTracking {
             Mode::StayAhead
