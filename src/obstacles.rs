@@ -196,19 +196,29 @@ pub fn distance_lower_bound(baseline: &Baseline, x: Real, y: Real) -> Real {
 /// left side the lower chain in (s, n), every other vertex on or above the
 /// edge's line; for the right side the upper chain) can bound a tube more
 /// tightly than its own vertices. A hull with vertices on both sides, and
-/// hulls of fewer than three points, count every edge.
-fn faces_baseline(vs: &[Real], vn: &[Real], m: usize, a: usize, b: usize) -> bool {
+/// hulls of fewer than three points, count every edge. `one_side` is the
+/// hull's side, `Some(left)` when every vertex has n > 0 (left) or every
+/// vertex n <= 0, else `None` (see `hull_side`; the same for every edge, so
+/// the caller decides it once per hull).
+fn faces_baseline(
+    vs: &[Real],
+    vn: &[Real],
+    m: usize,
+    one_side: Option<bool>,
+    a: usize,
+    b: usize,
+) -> bool {
     if m < 3 {
         return true;
     }
+    let left = match one_side {
+        Some(left) => left,
+        None => return true,
+    };
     let (sa, na, sb, nb) = match (vs.get(a), vn.get(a), vs.get(b), vn.get(b)) {
         (Some(&sa), Some(&na), Some(&sb), Some(&nb)) => (sa, na, sb, nb),
         _ => return true,
     };
-    let left = na > 0.0;
-    if vn.iter().take(m).any(|&n| (n > 0.0) != left) {
-        return true;
-    }
     let (ds, dn) = (sb - sa, nb - na);
     let len = libm::sqrt(ds * ds + dn * dn);
     if !(len > 0.0) {
@@ -230,6 +240,17 @@ fn faces_baseline(vs: &[Real], vn: &[Real], m: usize, a: usize, b: usize) -> boo
     }
     // A nearly vertical edge (along n) is never nearer than its lower vertex.
     ds.abs() > 1e-9
+}
+
+/// The side of the first m projected vertices: `Some(true)` when all have
+/// n > 0 (left), `Some(false)` when none has, `None` for both sides.
+fn hull_side(vn: &[Real], m: usize) -> Option<bool> {
+    let left = vn.first().is_some_and(|&n| n > 0.0);
+    if vn.iter().take(m).any(|&n| (n > 0.0) != left) {
+        None
+    } else {
+        Some(left)
+    }
 }
 
 /// Projects one hull into spline space (Sec. III-B).
@@ -326,6 +347,7 @@ pub fn project_hull(
             perimeter += libm::sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]));
         }
     }
+    let one_side = hull_side(&vn, m);
     let budget = (L2C_MAX_OBSTACLE_SAMPLES - m) as Real;
     let spacing = if perimeter / hull_spacing > budget {
         perimeter / budget
@@ -345,7 +367,7 @@ pub fn project_hull(
         if beyond || inside_band {
             continue;
         }
-        if !faces_baseline(&vs, &vn, m, e, j) {
+        if !faces_baseline(&vs, &vn, m, one_side, e, j) {
             continue;
         }
         let len = libm::sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]));

@@ -280,35 +280,46 @@ impl<'a> RasterView<'a> {
         let mut reached = 0.0;
         for _ in 0..cap {
             let (tx, ty) = (x_axis.t_next, y_axis.t_next);
-            let t = if tx < ty { tx } else { ty };
-            if !(t <= range) {
-                return None;
-            }
-            if !(t < Real::INFINITY) {
-                // No boundary ahead on either axis. A validated raster cannot
-                // get here; answer conservatively.
-                return Some(reached);
-            }
-            reached = t;
-            if tx < ty {
-                if x_axis.left == 0 {
-                    return Some(t); // the raster edge
+            // The boundary crossed next is the nearer one. A strictly nearer
+            // one is finite (it is below the other), so only a tie (a corner,
+            // or both axes inactive) needs the infinity check.
+            if ty < tx {
+                if !(ty <= range) {
+                    return None;
                 }
-                idx = idx.wrapping_add(x_axis.stride);
-                if !self.drivable_at_index(idx) {
-                    return Some(t);
-                }
-                x_axis.advance();
-            } else if ty < tx {
+                reached = ty;
                 if y_axis.left == 0 {
-                    return Some(t);
+                    return Some(ty); // the raster edge
                 }
                 idx = idx.wrapping_add(y_axis.stride);
                 if !self.drivable_at_index(idx) {
-                    return Some(t);
+                    return Some(ty);
                 }
                 y_axis.advance();
+            } else if tx < ty {
+                if !(tx <= range) {
+                    return None;
+                }
+                reached = tx;
+                if x_axis.left == 0 {
+                    return Some(tx);
+                }
+                idx = idx.wrapping_add(x_axis.stride);
+                if !self.drivable_at_index(idx) {
+                    return Some(tx);
+                }
+                x_axis.advance();
             } else {
+                let t = ty;
+                if !(t <= range) {
+                    return None;
+                }
+                if !(t < Real::INFINITY) {
+                    // No boundary ahead on either axis. A validated raster
+                    // cannot get here; answer conservatively.
+                    return Some(reached);
+                }
+                reached = t;
                 // Exact corner: both edge neighbours and the diagonal cell.
                 if x_axis.left == 0 || y_axis.left == 0 {
                     return Some(t);
@@ -562,14 +573,15 @@ pub fn cast_baseline_rays(
             k as Real * step
         };
         *s_out = s;
-        match baseline.point_at_s(s) {
-            Some(pt) => {
-                let (nx, ny) = (-pt.tangent_y, pt.tangent_x);
+        // Only the point and its tangent (as `point_at_s` gives them).
+        match baseline.position_tangent_at_s(s) {
+            Some((x, y, tx, ty)) => {
+                let (nx, ny) = (-ty, tx);
                 *l_out = raster
-                    .cast_ray(pt.x, pt.y, nx, ny, range)
+                    .cast_ray(x, y, nx, ny, range)
                     .unwrap_or(Real::INFINITY);
                 *r_out = raster
-                    .cast_ray(pt.x, pt.y, -nx, -ny, range)
+                    .cast_ray(x, y, -nx, -ny, range)
                     .unwrap_or(Real::INFINITY);
             }
             None => {

@@ -398,6 +398,30 @@ impl Filters<'_> {
         }
     }
 
+    /// The first [`Filters::update`] of a solve, when every knot is flagged
+    /// CHANGED: every prior is recomputed, so the flag tests are left out.
+    /// The same `propagate` calls on the same inputs in the same order as
+    /// that update: the same bits.
+    fn full_pass(&mut self) {
+        let n = self.q.n.min(CAP);
+        for k in 1..n {
+            // (The `min`s as in `update`.)
+            let j = (k - 1).min(CAP - 1);
+            let to = k.min(CAP - 1);
+            let (p, m) = self.propagate(j, self.fp[j], self.fm[j]);
+            self.fp[to] = p;
+            self.fm[to] = m;
+            let i = (n - k).min(CAP - 1);
+            let to = i.saturating_sub(1);
+            let (p, m) = self.propagate(i, self.bp[i], self.bm[i]);
+            self.bp[to] = p;
+            self.bm[to] = m;
+        }
+        for a in self.active.iter_mut() {
+            *a &= FIXED;
+        }
+    }
+
     /// Recomputes the priors that changed with the knots flagged CHANGED_F
     /// (forward) and CHANGED_B (backward), all of them for a fresh start,
     /// and clears the flags. The prior into knot j + 1 changes iff knot j
@@ -641,7 +665,8 @@ fn solve(
     };
     f.fm[0] = first;
     f.bm[end] = last;
-    f.update();
+    // Every knot is flagged CHANGED: the first update is a full pass.
+    f.full_pass();
 
     let mut iterations: u32 = 1;
     let mut releasing = false;

@@ -346,6 +346,28 @@ impl Baseline {
         }
     }
 
+    /// Position (x, y) and unit tangent (tangent_x, tangent_y) at arc length
+    /// s [m]: the same four values as [`Baseline::point_at_s`], bit for bit
+    /// (the same p, the same polynomial forms), without the heading (an
+    /// atan2), the curvature terms and s. For the ray stations of the map
+    /// (Sec. III-C), which need only these. `None` as for `point_at_s`.
+    pub(crate) fn position_tangent_at_s(&self, s: Real) -> Option<(Real, Real, Real, Real)> {
+        if !(s >= 0.0 && s <= self.length) {
+            return None;
+        }
+        let p = self.clamp_p(self.p_of_s(s));
+        let (sx, sy, u) = self.segment_at(p);
+        let (dx, dy) = (segments::slope(sx, u), segments::slope(sy, u));
+        // As `Derivatives::speed` and the normalisation in `point_at_p`.
+        let speed = libm::sqrt(dx * dx + dy * dy);
+        let (tx, ty) = if speed > 0.0 {
+            (dx / speed, dy / speed)
+        } else {
+            (1.0, 0.0)
+        };
+        Some((segments::value(sx, u), segments::value(sy, u), tx, ty))
+    }
+
     /// The point at arc length s [m] with its local geometry. Returns `None`
     /// when s is not finite or lies outside [0, length].
     pub fn point_at_s(&self, s: Real) -> Option<SplinePoint> {
