@@ -11,6 +11,9 @@
 //! and Woo, "A Fast Voxel Traversal Algorithm for Ray Tracing", 1987). It does
 //! not sample at a fixed step, so a thin wall is never jumped over, and a hit
 //! is reported at the boundary where the ray enters the cell.
+//! [`cast_baseline_rays`] gives the same results, bit for bit, but skips the
+//! walk of a ray that provably enters only cells it has already checked
+//! drivable (neighbouring stations' rays cross nearly the same cells).
 //!
 //! # Geometry and tie rules
 //!
@@ -227,6 +230,22 @@ impl<'a> RasterView<'a> {
         dir_y: Real,
         range: Real,
     ) -> Option<Real> {
+        self.cast_ray_cached(x0, y0, dir_x, dir_y, range, None)
+    }
+
+    /// [`RasterView::cast_ray`], with the same result bit for bit; with a
+    /// cache of drivable cells (`free`), a ray that provably enters only
+    /// known drivable cells within `range` returns `None` without the walk
+    /// (see `FreeCells`).
+    fn cast_ray_cached(
+        &self,
+        x0: Real,
+        y0: Real,
+        dir_x: Real,
+        dir_y: Real,
+        range: Real,
+        free: Option<&mut FreeCells>,
+    ) -> Option<Real> {
         const BLOCKED: Option<Real> = Some(0.0);
         let finite = x0.is_finite() && y0.is_finite() && dir_x.is_finite() && dir_y.is_finite();
         if !finite || !(range >= 0.0) {
@@ -276,6 +295,12 @@ impl<'a> RasterView<'a> {
                     .saturating_add(y_axis.crossings_within(range)),
             )
             .min(L2C_MAX_RAY_STEPS);
+
+        if let Some(cache) = free {
+            if self.known_free(u, v, (dx, dy), range, cap, cache) {
+                return None;
+            }
+        }
 
         let mut reached = 0.0;
         for _ in 0..cap {
@@ -342,11 +367,144 @@ impl<'a> RasterView<'a> {
         Some(reached)
     }
 
+    /// True when the walk of [`RasterView::cast_ray`] from (u, v) (cell
+    /// units) along the unit direction d, with step cap `cap`, would return
+    /// `None`, proven without the walk: every boundary it crosses at t <=
+    /// `range` lies within [lo - eps, hi + eps] of the segment's extent on
+    /// its axis (eps = 1e-9 (1 + |u| + |range d| / res), far above the
+    /// rounding of the walk's t = (boundary - start) * scale), so every cell
+    /// it enters (corner neighbours included) lies in the box of cells that
+    /// this interval covers; when that box lies inside the raster and within
+    /// a box of `cache` known drivable, no step hits, none leaves the raster,
+    /// and each step crosses a boundary inside the box, so at most (columns
+    /// - 1) + (rows - 1) + 1 steps (the last finds t > range) run; when that
+    /// fits the cap, the walk ends with `None`. Otherwise false (the caller
+    /// walks): a finite range is needed. On a miss, an enlarged box around
+    /// the ray is checked and kept in `cache` when drivable.
+    fn known_free(
+        &self,
+        u: Real,
+        v: Real,
+        d: (Real, Real),
+        range: Real,
+        cap: usize,
+        cache: &mut FreeCells,
+    ) -> bool {
+        if !(range < Real::INFINITY) {
+            return false;
+        }
+        let res = self.resolution;
+        let extent = |c: Real, dc: Real, n: usize| -> Option<(usize, usize)> {
+            let delta = range * dc / res;
+            let end = c + delta;
+            let eps = 1e-9 * (1.0 + c.abs() + delta.abs());
+            let (lo, hi) = if end < c { (end, c) } else { (c, end) };
+            let (lo, hi) = (lo - eps, hi + eps);
+            if !(lo >= 0.0 && hi < n as Real) {
+                return None;
+            }
+            // lo >= 0: the casts are floor.
+            Some((lo as usize, hi as usize))
+        };
+        let (b, steps) = match (extent(u, d.0, self.width), extent(v, d.1, self.height)) {
+            (Some((i0, i1)), Some((j0, j1))) => (
+                CellBox { i0, i1, j0, j1 },
+                (i1.saturating_sub(i0))
+                    .saturating_add(j1.saturating_sub(j0))
+                    .saturating_add(1),
+            ),
+            _ => return false,
+        };
+        if steps > cap {
+            return false;
+        }
+        if cache.known.is_some_and(|k| k.contains(&b)) {
+            return true;
+        }
+        if cache.cooldown > 0 {
+            cache.cooldown -= 1;
+            return false;
+        }
+        // Grown far across the ray (where the next stations' rays lie) and
+        // little along it (where the nearest blocked cells usually are).
+        let (mi, mj) = if b.i1.saturating_sub(b.i0) <= b.j1.saturating_sub(b.j0) {
+            (FREE_BOX_ACROSS, FREE_BOX_ALONG)
+        } else {
+            (FREE_BOX_ALONG, FREE_BOX_ACROSS)
+        };
+        let grown = CellBox {
+            i0: b.i0.saturating_sub(mi),
+            i1: b.i1.saturating_add(mi).min(self.width.saturating_sub(1)),
+            j0: b.j0.saturating_sub(mj),
+            j1: b.j1.saturating_add(mj).min(self.height.saturating_sub(1)),
+        };
+        if self.all_drivable(&grown) {
+            cache.known = Some(grown);
+            true
+        } else {
+            cache.cooldown = FREE_BOX_COOLDOWN;
+            false
+        }
+    }
+
+    /// True when every cell of the box exists and is drivable.
+    fn all_drivable(&self, b: &CellBox) -> bool {
+        if b.i1 >= self.width || b.j1 >= self.height || b.i0 > b.i1 {
+            return false;
+        }
+        for j in b.j0..=b.j1 {
+            // j < height and i1 < width, and width * height fits (checked in new).
+            let row = j.wrapping_mul(self.width);
+            match self
+                .cells
+                .get(row.wrapping_add(b.i0)..=row.wrapping_add(b.i1))
+            {
+                Some(cells) if !cells.contains(&0) => {}
+                _ => return false,
+            }
+        }
+        true
+    }
+
     /// True when the cell at linear index `idx` is drivable (false past the
     /// end of the buffer, which the walk never reaches).
     fn drivable_at_index(&self, idx: usize) -> bool {
         matches!(self.cells.get(idx), Some(&c) if c != 0)
     }
+}
+
+/// Cells (columns i0..=i1, rows j0..=j1) of the raster.
+#[derive(Clone, Copy, Debug)]
+struct CellBox {
+    i0: usize,
+    i1: usize,
+    j0: usize,
+    j1: usize,
+}
+
+impl CellBox {
+    fn contains(&self, b: &CellBox) -> bool {
+        b.i0 >= self.i0 && b.i1 <= self.i1 && b.j0 >= self.j0 && b.j1 <= self.j1
+    }
+}
+
+/// Cells by which a box of known drivable cells reaches beyond the ray it
+/// was checked for, across the ray's main axis (neighbouring stations'
+/// rays lie there and reuse the box) and along it.
+const FREE_BOX_ACROSS: usize = 16;
+/// See [`FREE_BOX_ACROSS`].
+const FREE_BOX_ALONG: usize = 1;
+/// Rays that skip the box check after a box was found not drivable (a
+/// blocked cell nearby: they walk, and the next box is checked after them).
+const FREE_BOX_COOLDOWN: u32 = 4;
+
+/// A cache of the rays of one side of [`cast_baseline_rays`]: a box of
+/// cells checked drivable, which neighbouring stations' rays mostly stay
+/// in. It changes only how fast a result is found, never the result.
+#[derive(Clone, Copy, Debug, Default)]
+struct FreeCells {
+    known: Option<CellBox>,
+    cooldown: u32,
 }
 
 /// Per-axis state of the grid walk. Coordinates are in cell units along the
@@ -517,7 +675,9 @@ impl Default for RaySamples {
 /// `out.spacing` reports length / m. Each station casts
 /// [`RasterView::cast_ray`] from the baseline point along (-tangent_y,
 /// tangent_x) (left) and its opposite (right) with `range`. `range = +inf`
-/// is allowed and means unlimited.
+/// is allowed and means unlimited. (A ray that stays within a box of cells
+/// checked drivable for an earlier station returns `None` without the walk:
+/// the same result, see `RasterView::known_free`.)
 ///
 /// Returns `Ok`, or on error sets `out.count = 0` and returns:
 /// * `ErrInvalidBaseline`: the baseline is not valid or its length is not
@@ -566,6 +726,8 @@ pub fn cast_baseline_rays(
         .zip(out.left.iter_mut().zip(out.right.iter_mut()))
         .take(intervals + 1);
     let mut count = 0u32;
+    // Left and right rays each keep a box of drivable cells (same results).
+    let (mut free_left, mut free_right) = (FreeCells::default(), FreeCells::default());
     for (k, (s_out, (l_out, r_out))) in stations.enumerate() {
         let s = if k >= intervals {
             length
@@ -578,10 +740,10 @@ pub fn cast_baseline_rays(
             Some((x, y, tx, ty)) => {
                 let (nx, ny) = (-ty, tx);
                 *l_out = raster
-                    .cast_ray(x, y, nx, ny, range)
+                    .cast_ray_cached(x, y, nx, ny, range, Some(&mut free_left))
                     .unwrap_or(Real::INFINITY);
                 *r_out = raster
-                    .cast_ray(x, y, -nx, -ny, range)
+                    .cast_ray_cached(x, y, -nx, -ny, range, Some(&mut free_right))
                     .unwrap_or(Real::INFINITY);
             }
             None => {

@@ -601,6 +601,85 @@ fn curved_road_annulus() {
     }
 }
 
+/// `cast_baseline_rays` (which skips the walk of rays that stay in cells it
+/// has checked drivable) gives, bit for bit, what `cast_ray` gives from each
+/// station's point and normal: on roads with random blocked cells, curbs
+/// near the rays' reach, and rasters that end beside the baseline.
+#[test]
+fn baseline_rays_equal_single_rays() {
+    let mut rng = Lcg(77);
+    let mut hits = 0usize;
+    let mut rays = 0usize;
+    for case in 0..60 {
+        // A wavy sketch along x.
+        let amp = rng.range(0.0, 3.0);
+        let wave = rng.range(10.0, 60.0);
+        let h0 = rng.range(-0.5, 0.5);
+        let xy: Vec<(f64, f64)> = (0..20)
+            .map(|i| {
+                let x = 3.0 * i as f64;
+                let (c, s) = (h0.cos(), h0.sin());
+                let y = amp * (x / wave).sin();
+                (c * x - s * y, s * x + c * y)
+            })
+            .collect();
+        let mut b = new_baseline();
+        let st = fit_baseline(
+            &mut b,
+            &Params::default(),
+            &sketch_from_xy(&xy, false),
+            Some(h0),
+        );
+        assert_eq!(st, Status::Ok);
+        let half = rng.range(4.0, 12.0);
+        let density = [0.0, 0.0005, 0.003, 0.02][case % 4];
+        let (x_lo, y_hi) = (rng.range(-30.0, -2.0), rng.range(6.0, 40.0));
+        // The road follows the sketch (in its rotated frame).
+        let mut g = raster_from(x_lo, -40.0, 80.0, y_hi, |x, y| {
+            let (c, s) = (h0.cos(), h0.sin());
+            let (along, across) = (c * x + s * y, -s * x + c * y);
+            (across - amp * (along / wave).sin()).abs() < half
+        });
+        for c in g.cells.iter_mut() {
+            if rng.uniform() < density {
+                *c = 0;
+            }
+        }
+        let view = g.view();
+        let range = [4.25, 2.0, 4.25, 10.0, f64::INFINITY][(case / 4) % 5];
+        let spacing = [0.125, 0.5, 0.05][case % 3];
+        let mut out = RaySamples::zeroed();
+        assert_eq!(
+            cast_baseline_rays(&b, &view, spacing, range, &mut out),
+            Status::Ok
+        );
+        for k in 0..out.len() {
+            let pt = b.point_at_s(out.s[k]).unwrap();
+            let (nx, ny) = (-pt.tangent_y, pt.tangent_x);
+            let l = view
+                .cast_ray(pt.x, pt.y, nx, ny, range)
+                .unwrap_or(f64::INFINITY);
+            let r = view
+                .cast_ray(pt.x, pt.y, -nx, -ny, range)
+                .unwrap_or(f64::INFINITY);
+            assert_eq!(
+                out.left[k].to_bits(),
+                l.to_bits(),
+                "case {case} station {k}"
+            );
+            assert_eq!(
+                out.right[k].to_bits(),
+                r.to_bits(),
+                "case {case} station {k}"
+            );
+            rays += 2;
+            hits += usize::from(l.is_finite()) + usize::from(r.is_finite());
+        }
+    }
+    println!("{rays} baseline rays equal single rays ({hits} hits)");
+    assert!(hits > rays / 10 && hits < rays * 9 / 10);
+}
+
 #[test]
 fn baseline_rays_spacing_and_errors() {
     let b = straight_baseline(0.0, 0.0, 0.0, 61); // ~122 m
