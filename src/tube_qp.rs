@@ -428,35 +428,65 @@ impl Filters<'_> {
     /// changed or is free and its own prior changed, so a change travels to
     /// the next fixed knot and no further. Each stored prior is a fixed
     /// function of the working set and the data, so the values are those of
-    /// a full pass, bit for bit. Forward and backward passes run in one
-    /// loop: two independent dependency chains.
+    /// a full pass, bit for bit. Only the runs from flagged knots are
+    /// visited (flags found eight at a time), not every knot.
     fn update(&mut self) {
         let n = self.q.n.min(CAP);
-        let mut forward_dirty = false;
-        let mut backward_dirty = false;
-        for k in 1..n {
-            // Forward from j = k - 1 into k, backward from i = n - k into
-            // i - 1. (The `min`s are no-ops that let an optimiser which does
-            // not unroll prove every index in bounds.)
-            let j = (k - 1).min(CAP - 1);
-            let to = k.min(CAP - 1);
-            if self.active[j] & CHANGED_F != 0 || (forward_dirty && self.active[j] & FIXED == 0) {
-                let (p, m) = self.propagate(j, self.fp[j], self.fm[j]);
+        if n == 0 {
+            return;
+        }
+        // Forward, into j + 1 for j in 0..n-1: a run starts at each knot
+        // flagged CHANGED_F and goes on through free (or flagged) knots; a
+        // fixed unflagged knot passes on (lambda, u_j), as stored, and ends
+        // it. Each round starts past the previous run: at most n rounds.
+        let mut j = 0usize;
+        for _ in 0..n {
+            j = match next_flagged(self.active, j, n - 1, CHANGED_F) {
+                Some(c) => c,
+                None => break,
+            };
+            for _ in 0..n {
+                // (The `min`s are no-ops that let an optimiser which does
+                // not unroll prove every index in bounds.)
+                let at = j.min(CAP - 1);
+                let (p, m) = self.propagate(at, self.fp[at], self.fm[at]);
+                let to = (at + 1).min(CAP - 1);
                 self.fp[to] = p;
                 self.fm[to] = m;
-                forward_dirty = true;
-            } else {
-                forward_dirty = false;
+                j += 1;
+                if j + 1 >= n {
+                    break;
+                }
+                let a = self.active[j.min(CAP - 1)];
+                if a & FIXED != 0 && a & CHANGED_F == 0 {
+                    break;
+                }
             }
-            let i = (n - k).min(CAP - 1);
-            let to = i.saturating_sub(1);
-            if self.active[i] & CHANGED_B != 0 || (backward_dirty && self.active[i] & FIXED == 0) {
-                let (p, m) = self.propagate(i, self.bp[i], self.bm[i]);
+        }
+        // Backward, into i - 1 for i in n-1 down to 1, the same way.
+        let mut i = n - 1;
+        for _ in 0..n {
+            i = match prev_flagged(self.active, 1, i + 1, CHANGED_B) {
+                Some(c) => c,
+                None => break,
+            };
+            for _ in 0..n {
+                let at = i.min(CAP - 1);
+                let (p, m) = self.propagate(at, self.bp[at], self.bm[at]);
+                let to = at.saturating_sub(1);
                 self.bp[to] = p;
                 self.bm[to] = m;
-                backward_dirty = true;
-            } else {
-                backward_dirty = false;
+                i = i.saturating_sub(1);
+                if i == 0 {
+                    break;
+                }
+                let a = self.active[i.min(CAP - 1)];
+                if a & FIXED != 0 && a & CHANGED_B == 0 {
+                    break;
+                }
+            }
+            if i == 0 {
+                break;
             }
         }
         for a in self.active.iter_mut() {
@@ -566,6 +596,64 @@ impl Filters<'_> {
             + self.fp[j] * (self.fm[j] - u)
             + self.bp[j] * (self.bm[j] - u)
     }
+}
+
+/// Eight working-set flags as one word (`None` past the end).
+#[inline(always)]
+fn flag_word(active: &[u8; CAP], at: usize) -> Option<u64> {
+    let bytes = active.get(at..at.wrapping_add(8))?;
+    <[u8; 8]>::try_from(bytes).ok().map(u64::from_ne_bytes)
+}
+
+/// The first index in from..to whose flag has `bit`, eight flags at a time
+/// where aligned (the flags changed by one update are few).
+fn next_flagged(active: &[u8; CAP], from: usize, to: usize, bit: u8) -> Option<usize> {
+    let mask = u64::from_ne_bytes([bit; 8]);
+    let mut i = from;
+    // Every round advances i by at least one.
+    for _ in 0..CAP {
+        if i >= to {
+            return None;
+        }
+        if i % 8 == 0 && i + 8 <= to {
+            if let Some(w) = flag_word(active, i) {
+                if w & mask == 0 {
+                    i += 8;
+                    continue;
+                }
+            }
+        }
+        if active.get(i).is_some_and(|&a| a & bit != 0) {
+            return Some(i);
+        }
+        i += 1;
+    }
+    None
+}
+
+/// The last index in lo..hi whose flag has `bit` (as [`next_flagged`]).
+fn prev_flagged(active: &[u8; CAP], lo: usize, hi: usize, bit: u8) -> Option<usize> {
+    let mask = u64::from_ne_bytes([bit; 8]);
+    let mut i = hi;
+    for _ in 0..CAP {
+        if i <= lo {
+            return None;
+        }
+        if i % 8 == 0 && i >= lo + 8 {
+            if let Some(w) = flag_word(active, i - 8) {
+                if w & mask == 0 {
+                    i -= 8;
+                    continue;
+                }
+            }
+        }
+        let j = i - 1;
+        if active.get(j).is_some_and(|&a| a & bit != 0) {
+            return Some(j);
+        }
+        i = j;
+    }
+    None
 }
 
 /// The default iteration cap, 2n + 2 (above the proven bound 2 n_b + 1).
