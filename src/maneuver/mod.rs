@@ -563,7 +563,11 @@ fn extract_validated(
     // Per-knot bounds of every step start from the cap and the map; they
     // are distances (side 0 left, side 1 right, both >= 0) until the step's
     // tubes are fitted, which stores the right side signed.
-    for (bounds, sources) in out.tube_bound.iter_mut().zip(out.tube_source.iter_mut()) {
+    // (Step 0 is filled, the other steps are copies of it.)
+    if let (Some((bounds, other_bounds)), Some((sources, other_sources))) = (
+        out.tube_bound.split_first_mut(),
+        out.tube_source.split_first_mut(),
+    ) {
         for side in 0..2 {
             for j in 0..L2C_MAX_TUBE_KNOTS {
                 let m = scratch.map_bound[side][j];
@@ -575,6 +579,12 @@ fn extract_validated(
                 bounds[side][j] = b;
                 sources[side][j] = source16(src);
             }
+        }
+        for b in other_bounds.iter_mut() {
+            *b = *bounds;
+        }
+        for o in other_sources.iter_mut() {
+            *o = *sources;
         }
     }
     // Deciding footprint at step k: initial (stay-behind) or at the
