@@ -459,7 +459,8 @@ impl<'a> RasterView<'a> {
                 .cells
                 .get(row.wrapping_add(b.i0)..=row.wrapping_add(b.i1))
             {
-                Some(cells) if !cells.contains(&0) => {}
+                // (The minimum, not a search for 0: no early exit, vectorised.)
+                Some(cells) if cells.iter().copied().min().is_some_and(|c| c != 0) => {}
                 _ => return false,
             }
         }

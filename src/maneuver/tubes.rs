@@ -205,12 +205,15 @@ pub fn fit_step_tubes(
                 out.stats.tube_qp_failures += 1;
             }
             if let Some(row) = out.tubes.get_mut(k).and_then(|t| t.get_mut(tube)) {
-                for (j, (v, &g)) in row
+                for (v, &g) in row
                     .iter_mut()
                     .zip(scratch.solution.gamma.iter())
-                    .enumerate()
+                    .take(knots)
                 {
-                    *v = if j < knots { sign * g } else { 0.0 };
+                    *v = sign * g;
+                }
+                for v in row.iter_mut().skip(knots) {
+                    *v = 0.0;
                 }
             }
         }
