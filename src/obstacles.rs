@@ -116,12 +116,15 @@ impl ObstacleSet {
                     return Status::ErrInvalidArgument;
                 }
                 for pt in step.valid_points() {
+                    // In range implies finite: one test per coordinate in
+                    // the common case; otherwise the first failing check.
+                    if coordinate_in_range(pt[0]) && coordinate_in_range(pt[1]) {
+                        continue;
+                    }
                     if !pt[0].is_finite() || !pt[1].is_finite() {
                         return Status::ErrNonFinite;
                     }
-                    if !coordinate_in_range(pt[0]) || !coordinate_in_range(pt[1]) {
-                        return Status::ErrOutOfRange;
-                    }
+                    return Status::ErrOutOfRange;
                 }
             }
         }

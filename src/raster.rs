@@ -246,7 +246,45 @@ impl<'a> RasterView<'a> {
         range: Real,
         free: Option<&mut FreeCells>,
     ) -> Option<Real> {
-        const BLOCKED: Option<Real> = Some(0.0);
+        match self.ray_start(x0, y0, dir_x, dir_y, range) {
+            Ok(start) => self.walk(&start, start.dx, start.dy, range, free),
+            Err(result) => result,
+        }
+    }
+
+    /// The two rays of one baseline station, along (dir_x, dir_y) and its
+    /// opposite: the results of two [`RasterView::cast_ray_cached`] calls,
+    /// bit for bit, from one start (the checks, the unit direction and the
+    /// start cell do not depend on the direction's sign; negation is exact).
+    fn cast_ray_pair(
+        &self,
+        x0: Real,
+        y0: Real,
+        dir: (Real, Real),
+        range: Real,
+        free: (&mut FreeCells, &mut FreeCells),
+    ) -> (Option<Real>, Option<Real>) {
+        match self.ray_start(x0, y0, dir.0, dir.1, range) {
+            Ok(start) => (
+                self.walk(&start, start.dx, start.dy, range, Some(free.0)),
+                self.walk(&start, -start.dx, -start.dy, range, Some(free.1)),
+            ),
+            Err(result) => (result, result),
+        }
+    }
+
+    /// The part of a cast before the walk: the input checks, the unit
+    /// direction and the start cell; `Err` with the result when the ray
+    /// ends there (blocked).
+    fn ray_start(
+        &self,
+        x0: Real,
+        y0: Real,
+        dir_x: Real,
+        dir_y: Real,
+        range: Real,
+    ) -> Result<RayStart, Option<Real>> {
+        const BLOCKED: Result<RayStart, Option<Real>> = Err(Some(0.0));
         let finite = x0.is_finite() && y0.is_finite() && dir_x.is_finite() && dir_y.is_finite();
         if !finite || !(range >= 0.0) {
             return BLOCKED;
@@ -275,7 +313,28 @@ impl<'a> RasterView<'a> {
         if !self.is_drivable_cell(ix, iy) {
             return BLOCKED;
         }
+        Ok(RayStart {
+            u,
+            v,
+            ix,
+            iy,
+            dx,
+            dy,
+        })
+    }
 
+    /// The grid walk of a cast from `start` along the unit direction
+    /// (dx, dy) (the start's, or its negation).
+    fn walk(
+        &self,
+        start: &RayStart,
+        dx: Real,
+        dy: Real,
+        range: Real,
+        free: Option<&mut FreeCells>,
+    ) -> Option<Real> {
+        let RayStart { u, v, ix, iy, .. } = *start;
+        let res = self.resolution;
         let (w, h) = (self.width, self.height);
         let mut x_axis = Axis::new(u, ix, w, dx, res, 1);
         let mut y_axis = Axis::new(v, iy, h, dy, res, w);
@@ -472,6 +531,18 @@ impl<'a> RasterView<'a> {
     fn drivable_at_index(&self, idx: usize) -> bool {
         matches!(self.cells.get(idx), Some(&c) if c != 0)
     }
+}
+
+/// A ray after its input checks: start in cell units (u, v), in the
+/// drivable cell (ix, iy), unit direction (dx, dy).
+#[derive(Clone, Copy, Debug)]
+struct RayStart {
+    u: Real,
+    v: Real,
+    ix: usize,
+    iy: usize,
+    dx: Real,
+    dy: Real,
 }
 
 /// Cells (columns i0..=i1, rows j0..=j1) of the raster.
@@ -739,13 +810,10 @@ pub fn cast_baseline_rays(
         // Only the point and its tangent (as `point_at_s` gives them).
         match baseline.position_tangent_at_s(s) {
             Some((x, y, tx, ty)) => {
-                let (nx, ny) = (-ty, tx);
-                *l_out = raster
-                    .cast_ray_cached(x, y, nx, ny, range, Some(&mut free_left))
-                    .unwrap_or(Real::INFINITY);
-                *r_out = raster
-                    .cast_ray_cached(x, y, -nx, -ny, range, Some(&mut free_right))
-                    .unwrap_or(Real::INFINITY);
+                let (l, r) =
+                    raster.cast_ray_pair(x, y, (-ty, tx), range, (&mut free_left, &mut free_right));
+                *l_out = l.unwrap_or(Real::INFINITY);
+                *r_out = r.unwrap_or(Real::INFINITY);
             }
             None => {
                 // s lies in [0, length] by construction; stay conservative.
