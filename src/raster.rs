@@ -435,9 +435,9 @@ impl<'a> RasterView<'a> {
     /// it enters (corner neighbours included) lies in the box of cells that
     /// this interval covers; when that box lies inside the raster and within
     /// a box of `cache` known drivable, no step hits, none leaves the raster,
-    /// and each step crosses a boundary inside the box, so at most (columns
-    /// - 1) + (rows - 1) + 1 steps (the last finds t > range) run; when that
-    /// fits the cap, the walk ends with `None`. Otherwise false (the caller
+    /// and each step crosses a boundary inside the box, so at most
+    /// (columns - 1) + (rows - 1) + 1 steps (the last finds t > range) run;
+    /// when that fits the cap, the walk ends with `None`. Otherwise false (the caller
     /// walks): a finite range is needed. On a miss, an enlarged box around
     /// the ray is checked and kept in `cache` when drivable.
     fn known_free(
