@@ -11,6 +11,9 @@
 //! and Woo, "A Fast Voxel Traversal Algorithm for Ray Tracing", 1987). It does
 //! not sample at a fixed step, so a thin wall is never jumped over, and a hit
 //! is reported at the boundary where the ray enters the cell.
+//! [`cast_baseline_rays`] gives the same results, bit for bit, but skips the
+//! walk of a ray that provably enters only cells it has already checked
+//! drivable (neighbouring stations' rays cross nearly the same cells).
 //!
 //! # Geometry and tie rules
 //!
@@ -227,7 +230,61 @@ impl<'a> RasterView<'a> {
         dir_y: Real,
         range: Real,
     ) -> Option<Real> {
-        const BLOCKED: Option<Real> = Some(0.0);
+        self.cast_ray_cached(x0, y0, dir_x, dir_y, range, None)
+    }
+
+    /// [`RasterView::cast_ray`], with the same result bit for bit; with a
+    /// cache of drivable cells (`free`), a ray that provably enters only
+    /// known drivable cells within `range` returns `None` without the walk
+    /// (see `FreeCells`).
+    fn cast_ray_cached(
+        &self,
+        x0: Real,
+        y0: Real,
+        dir_x: Real,
+        dir_y: Real,
+        range: Real,
+        free: Option<&mut FreeCells>,
+    ) -> Option<Real> {
+        match self.ray_start(x0, y0, dir_x, dir_y, range) {
+            Ok(start) => self.walk(&start, start.dx, start.dy, range, free),
+            Err(result) => result,
+        }
+    }
+
+    /// The two rays of one baseline station, along (dir_x, dir_y) and its
+    /// opposite: the results of two [`RasterView::cast_ray_cached`] calls,
+    /// bit for bit, from one start (the checks, the unit direction and the
+    /// start cell do not depend on the direction's sign; negation is exact).
+    fn cast_ray_pair(
+        &self,
+        x0: Real,
+        y0: Real,
+        dir: (Real, Real),
+        range: Real,
+        free: (&mut FreeCells, &mut FreeCells),
+    ) -> (Option<Real>, Option<Real>) {
+        match self.ray_start(x0, y0, dir.0, dir.1, range) {
+            Ok(start) => (
+                self.walk(&start, start.dx, start.dy, range, Some(free.0)),
+                self.walk(&start, -start.dx, -start.dy, range, Some(free.1)),
+            ),
+            Err(result) => (result, result),
+        }
+    }
+
+    /// The part of a cast before the walk: the input checks, the unit
+    /// direction and the start cell; `Err` with the result when the ray
+    /// ends there (blocked).
+    fn ray_start(
+        &self,
+        x0: Real,
+        y0: Real,
+        dir_x: Real,
+        dir_y: Real,
+        range: Real,
+    ) -> Result<RayStart, Option<Real>> {
+        const BLOCKED: Result<RayStart, Option<Real>> = Err(Some(0.0));
         let finite = x0.is_finite() && y0.is_finite() && dir_x.is_finite() && dir_y.is_finite();
         if !finite || !(range >= 0.0) {
             return BLOCKED;
@@ -256,7 +313,28 @@ impl<'a> RasterView<'a> {
         if !self.is_drivable_cell(ix, iy) {
             return BLOCKED;
         }
+        Ok(RayStart {
+            u,
+            v,
+            ix,
+            iy,
+            dx,
+            dy,
+        })
+    }
 
+    /// The grid walk of a cast from `start` along the unit direction
+    /// (dx, dy) (the start's, or its negation).
+    fn walk(
+        &self,
+        start: &RayStart,
+        dx: Real,
+        dy: Real,
+        range: Real,
+        free: Option<&mut FreeCells>,
+    ) -> Option<Real> {
+        let RayStart { u, v, ix, iy, .. } = *start;
+        let res = self.resolution;
         let (w, h) = (self.width, self.height);
         let mut x_axis = Axis::new(u, ix, w, dx, res, 1);
         let mut y_axis = Axis::new(v, iy, h, dy, res, w);
@@ -277,38 +355,55 @@ impl<'a> RasterView<'a> {
             )
             .min(L2C_MAX_RAY_STEPS);
 
+        if let Some(cache) = free {
+            if self.known_free(u, v, (dx, dy), range, cap, cache) {
+                return None;
+            }
+        }
+
         let mut reached = 0.0;
         for _ in 0..cap {
             let (tx, ty) = (x_axis.t_next, y_axis.t_next);
-            let t = if tx < ty { tx } else { ty };
-            if !(t <= range) {
-                return None;
-            }
-            if !(t < Real::INFINITY) {
-                // No boundary ahead on either axis. A validated raster cannot
-                // get here; answer conservatively.
-                return Some(reached);
-            }
-            reached = t;
-            if tx < ty {
-                if x_axis.left == 0 {
-                    return Some(t); // the raster edge
+            // The boundary crossed next is the nearer one. A strictly nearer
+            // one is finite (it is below the other), so only a tie (a corner,
+            // or both axes inactive) needs the infinity check.
+            if ty < tx {
+                if !(ty <= range) {
+                    return None;
                 }
-                idx = idx.wrapping_add(x_axis.stride);
-                if !self.drivable_at_index(idx) {
-                    return Some(t);
-                }
-                x_axis.advance();
-            } else if ty < tx {
+                reached = ty;
                 if y_axis.left == 0 {
-                    return Some(t);
+                    return Some(ty); // the raster edge
                 }
                 idx = idx.wrapping_add(y_axis.stride);
                 if !self.drivable_at_index(idx) {
-                    return Some(t);
+                    return Some(ty);
                 }
                 y_axis.advance();
+            } else if tx < ty {
+                if !(tx <= range) {
+                    return None;
+                }
+                reached = tx;
+                if x_axis.left == 0 {
+                    return Some(tx);
+                }
+                idx = idx.wrapping_add(x_axis.stride);
+                if !self.drivable_at_index(idx) {
+                    return Some(tx);
+                }
+                x_axis.advance();
             } else {
+                let t = ty;
+                if !(t <= range) {
+                    return None;
+                }
+                if !(t < Real::INFINITY) {
+                    // No boundary ahead on either axis. A validated raster
+                    // cannot get here; answer conservatively.
+                    return Some(reached);
+                }
+                reached = t;
                 // Exact corner: both edge neighbours and the diagonal cell.
                 if x_axis.left == 0 || y_axis.left == 0 {
                     return Some(t);
@@ -331,11 +426,157 @@ impl<'a> RasterView<'a> {
         Some(reached)
     }
 
+    /// True when the walk of [`RasterView::cast_ray`] from (u, v) (cell
+    /// units) along the unit direction d, with step cap `cap`, would return
+    /// `None`, proven without the walk: every boundary it crosses at t <=
+    /// `range` lies within [lo - eps, hi + eps] of the segment's extent on
+    /// its axis (eps = 1e-9 (1 + |u| + |range d| / res), far above the
+    /// rounding of the walk's t = (boundary - start) * scale), so every cell
+    /// it enters (corner neighbours included) lies in the box of cells that
+    /// this interval covers; when that box lies inside the raster and within
+    /// a box of `cache` known drivable, no step hits, none leaves the raster,
+    /// and each step crosses a boundary inside the box, so at most
+    /// (columns - 1) + (rows - 1) + 1 steps (the last finds t > range) run;
+    /// when that fits the cap, the walk ends with `None`. Otherwise false (the caller
+    /// walks): a finite range is needed. On a miss, an enlarged box around
+    /// the ray is checked and kept in `cache` when drivable.
+    fn known_free(
+        &self,
+        u: Real,
+        v: Real,
+        d: (Real, Real),
+        range: Real,
+        cap: usize,
+        cache: &mut FreeCells,
+    ) -> bool {
+        if !(range < Real::INFINITY) {
+            return false;
+        }
+        let res = self.resolution;
+        let extent = |c: Real, dc: Real, n: usize| -> Option<(usize, usize)> {
+            let delta = range * dc / res;
+            let end = c + delta;
+            let eps = 1e-9 * (1.0 + c.abs() + delta.abs());
+            let (lo, hi) = if end < c { (end, c) } else { (c, end) };
+            let (lo, hi) = (lo - eps, hi + eps);
+            if !(lo >= 0.0 && hi < n as Real) {
+                return None;
+            }
+            // lo >= 0: the casts are floor.
+            Some((lo as usize, hi as usize))
+        };
+        let (b, steps) = match (extent(u, d.0, self.width), extent(v, d.1, self.height)) {
+            (Some((i0, i1)), Some((j0, j1))) => (
+                CellBox { i0, i1, j0, j1 },
+                (i1.saturating_sub(i0))
+                    .saturating_add(j1.saturating_sub(j0))
+                    .saturating_add(1),
+            ),
+            _ => return false,
+        };
+        if steps > cap {
+            return false;
+        }
+        if cache.known.is_some_and(|k| k.contains(&b)) {
+            return true;
+        }
+        if cache.cooldown > 0 {
+            cache.cooldown -= 1;
+            return false;
+        }
+        // Grown far across the ray (where the next stations' rays lie) and
+        // little along it (where the nearest blocked cells usually are).
+        let (mi, mj) = if b.i1.saturating_sub(b.i0) <= b.j1.saturating_sub(b.j0) {
+            (FREE_BOX_ACROSS, FREE_BOX_ALONG)
+        } else {
+            (FREE_BOX_ALONG, FREE_BOX_ACROSS)
+        };
+        let grown = CellBox {
+            i0: b.i0.saturating_sub(mi),
+            i1: b.i1.saturating_add(mi).min(self.width.saturating_sub(1)),
+            j0: b.j0.saturating_sub(mj),
+            j1: b.j1.saturating_add(mj).min(self.height.saturating_sub(1)),
+        };
+        if self.all_drivable(&grown) {
+            cache.known = Some(grown);
+            true
+        } else {
+            cache.cooldown = FREE_BOX_COOLDOWN;
+            false
+        }
+    }
+
+    /// True when every cell of the box exists and is drivable.
+    fn all_drivable(&self, b: &CellBox) -> bool {
+        if b.i1 >= self.width || b.j1 >= self.height || b.i0 > b.i1 {
+            return false;
+        }
+        for j in b.j0..=b.j1 {
+            // j < height and i1 < width, and width * height fits (checked in new).
+            let row = j.wrapping_mul(self.width);
+            match self
+                .cells
+                .get(row.wrapping_add(b.i0)..=row.wrapping_add(b.i1))
+            {
+                // (The minimum, not a search for 0: no early exit, vectorised.)
+                Some(cells) if cells.iter().copied().min().is_some_and(|c| c != 0) => {}
+                _ => return false,
+            }
+        }
+        true
+    }
+
     /// True when the cell at linear index `idx` is drivable (false past the
     /// end of the buffer, which the walk never reaches).
     fn drivable_at_index(&self, idx: usize) -> bool {
         matches!(self.cells.get(idx), Some(&c) if c != 0)
     }
+}
+
+/// A ray after its input checks: start in cell units (u, v), in the
+/// drivable cell (ix, iy), unit direction (dx, dy).
+#[derive(Clone, Copy, Debug)]
+struct RayStart {
+    u: Real,
+    v: Real,
+    ix: usize,
+    iy: usize,
+    dx: Real,
+    dy: Real,
+}
+
+/// Cells (columns i0..=i1, rows j0..=j1) of the raster.
+#[derive(Clone, Copy, Debug)]
+struct CellBox {
+    i0: usize,
+    i1: usize,
+    j0: usize,
+    j1: usize,
+}
+
+impl CellBox {
+    fn contains(&self, b: &CellBox) -> bool {
+        b.i0 >= self.i0 && b.i1 <= self.i1 && b.j0 >= self.j0 && b.j1 <= self.j1
+    }
+}
+
+/// Cells by which a box of known drivable cells reaches beyond the ray it
+/// was checked for, across the ray's main axis (neighbouring stations'
+/// rays lie there and reuse the box) and along it.
+const FREE_BOX_ACROSS: usize = 16;
+/// See [`FREE_BOX_ACROSS`].
+const FREE_BOX_ALONG: usize = 1;
+/// Rays that skip the box check after a box was found not drivable (a
+/// blocked cell nearby: they walk, and the next box is checked after them).
+const FREE_BOX_COOLDOWN: u32 = 4;
+
+/// A cache of the rays of one side of [`cast_baseline_rays`]: a box of
+/// cells checked drivable, which neighbouring stations' rays mostly stay
+/// in. It changes only how fast a result is found, never the result.
+#[derive(Clone, Copy, Debug, Default)]
+struct FreeCells {
+    known: Option<CellBox>,
+    cooldown: u32,
 }
 
 /// Per-axis state of the grid walk. Coordinates are in cell units along the
@@ -506,7 +747,9 @@ impl Default for RaySamples {
 /// `out.spacing` reports length / m. Each station casts
 /// [`RasterView::cast_ray`] from the baseline point along (-tangent_y,
 /// tangent_x) (left) and its opposite (right) with `range`. `range = +inf`
-/// is allowed and means unlimited.
+/// is allowed and means unlimited. (A ray that stays within a box of cells
+/// checked drivable for an earlier station returns `None` without the walk:
+/// the same result, see `RasterView::known_free`.)
 ///
 /// Returns `Ok`, or on error sets `out.count = 0` and returns:
 /// * `ErrInvalidBaseline`: the baseline is not valid or its length is not
@@ -555,6 +798,8 @@ pub fn cast_baseline_rays(
         .zip(out.left.iter_mut().zip(out.right.iter_mut()))
         .take(intervals + 1);
     let mut count = 0u32;
+    // Left and right rays each keep a box of drivable cells (same results).
+    let (mut free_left, mut free_right) = (FreeCells::default(), FreeCells::default());
     for (k, (s_out, (l_out, r_out))) in stations.enumerate() {
         let s = if k >= intervals {
             length
@@ -562,15 +807,13 @@ pub fn cast_baseline_rays(
             k as Real * step
         };
         *s_out = s;
-        match baseline.point_at_s(s) {
-            Some(pt) => {
-                let (nx, ny) = (-pt.tangent_y, pt.tangent_x);
-                *l_out = raster
-                    .cast_ray(pt.x, pt.y, nx, ny, range)
-                    .unwrap_or(Real::INFINITY);
-                *r_out = raster
-                    .cast_ray(pt.x, pt.y, -nx, -ny, range)
-                    .unwrap_or(Real::INFINITY);
+        // Only the point and its tangent (as `point_at_s` gives them).
+        match baseline.position_tangent_at_s(s) {
+            Some((x, y, tx, ty)) => {
+                let (l, r) =
+                    raster.cast_ray_pair(x, y, (-ty, tx), range, (&mut free_left, &mut free_right));
+                *l_out = l.unwrap_or(Real::INFINITY);
+                *r_out = r.unwrap_or(Real::INFINITY);
             }
             None => {
                 // s lies in [0, length] by construction; stay conservative.
