@@ -27,7 +27,7 @@ use lab2car_sim::scenarios::{generate, suite_seeds, GOAL_FAMILIES, STRUCTURED_FA
 
 /// Default number of scenarios: sized so the default run (every planner and
 /// configuration) finishes within about 10 minutes on 2 cores.
-const DEFAULT_SCENARIOS: usize = 30;
+const DEFAULT_SCENARIOS: usize = 40;
 /// The paper's split: 1602 lane follow / ACC of 2015 scenarios, 413 unstructured.
 const PAPER_STRUCTURED: usize = 1602;
 /// The paper's total.
