@@ -906,17 +906,13 @@ fn ns_panel(out: &mut String, frame: &Frame) {
         empty_plot(out, NS_PANEL, "no maneuver");
         return;
     }
-    let plot = Plot {
-        area: NS_PANEL,
-        x: xr,
-        y: yr,
-    };
-    out.push_str(&format!(
-        "<text class=\"ptitle\" x=\"{}\" y=\"{}\">Spline space, n over s (first step; last step dashed)</text>\n",
-        num(NS_PANEL.0),
-        num(NS_PANEL.1 - 8.0)
-    ));
-    plot.axes(out, "s [m]", "n [m]");
+    let plot = titled_plot(
+        out,
+        NS_PANEL,
+        (xr, yr),
+        "Spline space, n over s (first step; last step dashed)",
+        ("s [m]", "n [m]"),
+    );
     broken_polyline(
         out,
         [plot.px(xr.0, 0.0), plot.px(xr.1, 0.0)],
@@ -955,6 +951,28 @@ fn ns_panel(out: &mut String, frame: &Frame) {
     );
 }
 
+/// A plot of `ranges` (x, y) in `area`, with its title above and its axes drawn.
+fn titled_plot(
+    out: &mut String,
+    area: (f64, f64, f64, f64),
+    ranges: ((f64, f64), (f64, f64)),
+    title: &str,
+    labels: (&str, &str),
+) -> Plot {
+    let plot = Plot {
+        area,
+        x: ranges.0,
+        y: ranges.1,
+    };
+    out.push_str(&format!(
+        "<text class=\"ptitle\" x=\"{}\" y=\"{}\">{title}</text>\n",
+        num(area.0),
+        num(area.1 - 8.0)
+    ));
+    plot.axes(out, labels.0, labels.1);
+    plot
+}
+
 /// The s-t plot: s_lower(t), s_upper(t), s_ref(t), and the trajectory's
 /// s(t) with the band from its rear to its front bumper.
 fn st_panel(out: &mut String, frame: &Frame) {
@@ -978,17 +996,13 @@ fn st_panel(out: &mut String, frame: &Frame) {
         empty_plot(out, ST_PANEL, "no maneuver");
         return;
     };
-    let plot = Plot {
-        area: ST_PANEL,
-        x: xr,
-        y: yr,
-    };
-    out.push_str(&format!(
-        "<text class=\"ptitle\" x=\"{}\" y=\"{}\">Longitudinal bounds, s over t</text>\n",
-        num(ST_PANEL.0),
-        num(ST_PANEL.1 - 8.0)
-    ));
-    plot.axes(out, "t [s]", "s [m]");
+    let plot = titled_plot(
+        out,
+        ST_PANEL,
+        (xr, yr),
+        "Longitudinal bounds, s over t",
+        ("t [s]", "s [m]"),
+    );
     let traj = &frame.trajectory;
     let band: Option<Vec<(f64, f64)>> = traj
         .iter()
