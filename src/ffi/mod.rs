@@ -380,7 +380,20 @@ pub unsafe extern "C" fn l2c_init(ws: *mut Workspace, params: *const Params) -> 
 /// # Safety
 /// As for `l2c_init`.
 unsafe fn workspace<'a>(ws: *mut Workspace) -> Result<&'a mut Workspace, Status> {
-    if !writable(ws) {
+    // SAFETY: caller contract (as `workspace_ref`, plus exclusivity).
+    unsafe { workspace_ref(ws) }?;
+    // SAFETY: initialised by `l2c_init` (magic), exclusive per contract.
+    unsafe { ws.as_mut() }.ok_or(Status::ErrNullPointer)
+}
+
+/// Borrows an initialised workspace read-only: NULL or misaligned ->
+/// `ErrNullPointer`, no `l2c_init` magic -> `ErrNotInitialised`.
+///
+/// # Safety
+/// `ws` is NULL or points to a live `l2c_workspace` not mutated by another
+/// thread for the returned lifetime.
+unsafe fn workspace_ref<'a>(ws: *const Workspace) -> Result<&'a Workspace, Status> {
+    if ws.is_null() || !ws.is_aligned() {
         return Err(Status::ErrNullPointer);
     }
     // SAFETY: non-NULL and aligned; reading one u32 field of caller memory.
@@ -388,8 +401,8 @@ unsafe fn workspace<'a>(ws: *mut Workspace) -> Result<&'a mut Workspace, Status>
     if magic != L2C_WORKSPACE_MAGIC {
         return Err(Status::ErrNotInitialised);
     }
-    // SAFETY: initialised by `l2c_init` (magic), exclusive per contract.
-    unsafe { ws.as_mut() }.ok_or(Status::ErrNullPointer)
+    // SAFETY: initialised by `l2c_init` (magic); not mutated per contract.
+    unsafe { ws.as_ref() }.ok_or(Status::ErrNullPointer)
 }
 
 /// Converts the C map description into a raster view (None for "no map").
@@ -561,18 +574,13 @@ pub unsafe extern "C" fn l2c_get_warm_start(
     ws: *const Workspace,
     out: *mut WarmStartState,
 ) -> Status {
-    if ws.is_null() || !ws.is_aligned() || !writable(out) {
+    if !writable(out) {
         return Status::ErrNullPointer;
     }
-    // SAFETY: non-NULL and aligned; reading one u32 field of caller memory.
-    let magic = unsafe { core::ptr::addr_of!((*ws).magic).read() };
-    if magic != L2C_WORKSPACE_MAGIC {
-        return Status::ErrNotInitialised;
-    }
-    // SAFETY: initialised by `l2c_init` (magic); not mutated per contract.
-    let ws = match unsafe { ws.as_ref() } {
-        Some(w) => w,
-        None => return Status::ErrNullPointer,
+    // SAFETY: caller contract.
+    let ws = match unsafe { workspace_ref(ws) } {
+        Ok(w) => w,
+        Err(e) => return e,
     };
     let warm = &mpc_scratch_ref(&ws.mpc).warm;
     let state = WarmStartState {

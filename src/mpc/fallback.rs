@@ -30,6 +30,7 @@
 
 use super::model::{Control, IDX_A, IDX_JERK, IDX_V, L2C_MPC_CONTROLS};
 use super::ocp::OcpContext;
+use super::scalar::{chain_step, clip};
 use crate::config::L2C_HORIZON;
 use crate::Real;
 
@@ -104,27 +105,7 @@ pub fn braking_controls(ctx: &OcpContext, u: &mut [Control; N]) {
             }
         };
         uk[IDX_JERK] = j;
-        v += a * dt + 0.5 * j * dt * dt;
-        a += j * dt;
-        if v.abs() < 1e-12 {
-            v = 0.0;
-        }
-        if a.abs() < 1e-12 {
-            a = 0.0;
-        }
-    }
-}
-
-#[inline]
-fn clip(v: Real, lo: Real, hi: Real) -> Real {
-    if v < lo {
-        lo
-    } else if v > hi {
-        hi
-    } else if v.is_nan() {
-        0.0
-    } else {
-        v
+        (v, a) = chain_step(v, a, j, dt);
     }
 }
 
@@ -192,14 +173,7 @@ pub fn guard_standstill(ctx: &OcpContext, u: &mut [Control; N]) -> bool {
             changed = true;
         }
         uk[IDX_JERK] = j;
-        v += a * dt + 0.5 * j * dt * dt;
-        a += j * dt;
-        if v.abs() < 1e-12 {
-            v = 0.0;
-        }
-        if a.abs() < 1e-12 {
-            a = 0.0;
-        }
+        (v, a) = chain_step(v, a, j, dt);
     }
     changed
 }

@@ -12,11 +12,13 @@
 //! - [`fallback`]: the braking trajectory.
 //! - [`output`]: the C-visible result (`l2c_output`).
 //! - [`solve`]: the stage driver (warm start, fallback, output).
+//! - `scalar`: panic-free min / max / clip and the exact longitudinal chain step.
 
 pub mod curvature;
 pub mod fallback;
 pub mod model;
 pub mod ocp;
 pub mod output;
+mod scalar;
 pub mod solve;
 pub mod sqp;

@@ -74,6 +74,7 @@ use super::model::{
     Control, State, IDX_A, IDX_BETA, IDX_JERK, IDX_N, IDX_OMEGA, IDX_S, IDX_STEER_RATE, IDX_V,
     L2C_MPC_CONTROLS, L2C_MPC_STATES, MIN_FRENET_FACTOR,
 };
+use super::scalar::{max, min};
 use crate::config::{MpcParams, Params, L2C_HORIZON, L2C_MAX_TUBE_KNOTS};
 use crate::lqp::RowCost;
 use crate::maneuver::{Maneuver, L2C_SOURCE_DOMAIN};
@@ -603,24 +604,6 @@ pub fn body_points(params: &Params) -> usize {
         2
     };
     m.clamp(2, MAX_BODY_POINTS)
-}
-
-#[inline]
-fn min(a: Real, b: Real) -> Real {
-    if b < a {
-        b
-    } else {
-        a
-    }
-}
-
-#[inline]
-fn max(a: Real, b: Real) -> Real {
-    if b > a {
-        b
-    } else {
-        a
-    }
 }
 
 /// Smoothing of |sin(omega)| in the bumper-corner rows.

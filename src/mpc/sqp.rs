@@ -42,6 +42,7 @@ use super::ocp::{
     OcpContext, Row, DOMAIN_SLACK_FACTOR, ROWS, ROW_ACCEL, ROW_FRONT, ROW_JERK, ROW_SPEED,
     ROW_STEER, ROW_STEER_RATE, SPEED_SLACK_FACTOR,
 };
+use super::scalar::{clip, max, min};
 use crate::config::L2C_HORIZON;
 use crate::lqp::{self, LqpInfo, LqpProblem, LqpSettings, LqpStatus, LqpWorkspace, LQP_NC};
 use crate::maneuver::L2C_SOURCE_DOMAIN;
@@ -532,35 +533,4 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch) -> SqpInfo {
     info.max_violation = worst;
     info.slack = total;
     info
-}
-
-#[inline]
-fn clip(v: Real, lo: Real, hi: Real) -> Real {
-    if v < lo {
-        lo
-    } else if v > hi {
-        hi
-    } else if v.is_nan() {
-        0.0
-    } else {
-        v
-    }
-}
-
-#[inline]
-fn min(a: Real, b: Real) -> Real {
-    if b < a {
-        b
-    } else {
-        a
-    }
-}
-
-#[inline]
-fn max(a: Real, b: Real) -> Real {
-    if b > a {
-        b
-    } else {
-        a
-    }
 }
