@@ -441,6 +441,7 @@ pub fn run(
             .frame_times
             .iter()
             .any(|&ft| (ft - t).abs() < 0.5 * SIM_DT);
+        let mut cycle_status = None;
         if let (Some(l), Some(sk)) = (l2c.as_mut(), sketch.as_ref()) {
             let noise = Some((&mut noise_rng, options.prediction_noise));
             fill_obstacles(&mut l.obstacles, scenario, &ego, t, dt_plan, noise);
@@ -493,18 +494,7 @@ pub fn run(
                     output: l.output.clone(),
                 });
             }
-            if want_frame {
-                frames.push(make_frame(
-                    scenario,
-                    kind.name(),
-                    mode,
-                    t,
-                    &ego,
-                    sk,
-                    Some((l, status)),
-                    dt_plan,
-                ));
-            }
+            cycle_status = Some(status);
         } else if let Some(sk) = sketch.as_ref() {
             reference = Some(Reference::from_sketch(
                 &sk.points,
@@ -512,7 +502,10 @@ pub fn run(
                 t,
                 scenario.speed_limit,
             ));
-            if want_frame {
+        }
+        if want_frame {
+            if let Some(sk) = sketch.as_ref() {
+                let l2c_cycle = l2c.as_ref().zip(cycle_status);
                 frames.push(make_frame(
                     scenario,
                     kind.name(),
@@ -520,7 +513,7 @@ pub fn run(
                     t,
                     &ego,
                     sk,
-                    None,
+                    l2c_cycle,
                     dt_plan,
                 ));
             }

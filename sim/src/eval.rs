@@ -31,15 +31,7 @@ pub fn modes_for(kind: PlannerKind) -> Vec<Mode> {
             Mode::Map,
             Mode::StayBehind,
         ],
-        _ => vec![
-            Mode::SketchOnly,
-            Mode::Baseline,
-            Mode::Tracking,
-            Mode::Map,
-            Mode::StayBehind,
-            Mode::StayAhead,
-            Mode::StayAheadNoTracking,
-        ],
+        _ => Mode::ALL.to_vec(),
     }
 }
 

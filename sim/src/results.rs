@@ -26,6 +26,17 @@ pub enum Mode {
 }
 
 impl Mode {
+    /// Every mode, in order.
+    pub const ALL: [Mode; 7] = [
+        Mode::SketchOnly,
+        Mode::Baseline,
+        Mode::Tracking,
+        Mode::Map,
+        Mode::StayBehind,
+        Mode::StayAhead,
+        Mode::StayAheadNoTracking,
+    ];
+
     /// Row label as in the paper's tables.
     pub fn label(self) -> &'static str {
         match self {

@@ -114,10 +114,47 @@ impl IdmParams {
     }
 }
 
-/// The closest lead in the ego lane at scenario time `t_abs`: (arc length of
-/// its rear [m], its speed along the route [m/s]), for an ego rear axle at
-/// arc length `ego_s`. `hints` holds one projection hint per actor; only
-/// actors whose entry of `consider` is true are examined.
+/// Whether `actor` is a lead in the ego lane at scenario time `t_abs`:
+/// (arc length of its rear [m], its speed along the route [m/s]), for an
+/// ego rear axle at arc length `ego_s`; `hint` is its projection hint.
+fn actor_lead(
+    route: &Route,
+    actor: &crate::world::Actor,
+    t_abs: f64,
+    ego_s: f64,
+    hint: &mut Option<usize>,
+) -> Option<(f64, f64)> {
+    let st = actor.state_at(t_abs)?;
+    if !(st.x.is_finite() && st.y.is_finite() && st.yaw.is_finite()) {
+        return None;
+    }
+    let c = route.project([st.x, st.y], *hint);
+    *hint = Some(c.segment);
+    if !(c.s > ego_s) {
+        return None;
+    }
+    let half_diag = 0.5 * actor.length.hypot(actor.width);
+    if !(c.lateral.abs() < HALF_LANE + half_diag) {
+        return None;
+    }
+    let fp = actor.footprint_at(t_abs)?;
+    let (mut lmin, mut lmax, mut rear) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY);
+    for corner in fp.corners() {
+        let q = route.project(corner, Some(c.segment));
+        lmin = lmin.min(q.lateral);
+        lmax = lmax.max(q.lateral);
+        rear = rear.min(q.s);
+    }
+    if !(lmax > -HALF_LANE && lmin < HALF_LANE) {
+        return None;
+    }
+    let along = st.v * (st.yaw - route.heading_at(c.s)).cos();
+    Some((rear, if along.is_finite() { along } else { 0.0 }))
+}
+
+/// The closest lead in the ego lane at scenario time `t_abs` (see
+/// `actor_lead`) among the actors whose entry of `consider` is true;
+/// `hints` holds one projection hint per actor.
 pub fn lane_lead(
     route: &Route,
     obs: &Observation,
@@ -137,37 +174,10 @@ pub fn lane_lead(
         if !wanted {
             continue;
         }
-        let Some(st) = actor.state_at(t_abs) else {
-            continue;
-        };
-        if !(st.x.is_finite() && st.y.is_finite() && st.yaw.is_finite()) {
-            continue;
-        }
-        let c = route.project([st.x, st.y], *hint);
-        *hint = Some(c.segment);
-        if !(c.s > ego_s) {
-            continue;
-        }
-        let half_diag = 0.5 * actor.length.hypot(actor.width);
-        if !(c.lateral.abs() < HALF_LANE + half_diag) {
-            continue;
-        }
-        let Some(fp) = actor.footprint_at(t_abs) else {
-            continue;
-        };
-        let (mut lmin, mut lmax, mut rear) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY);
-        for corner in fp.corners() {
-            let q = route.project(corner, Some(c.segment));
-            lmin = lmin.min(q.lateral);
-            lmax = lmax.max(q.lateral);
-            rear = rear.min(q.s);
-        }
-        if !(lmax > -HALF_LANE && lmin < HALF_LANE) {
-            continue;
-        }
-        let along = st.v * (st.yaw - route.heading_at(c.s)).cos();
-        if best.map_or(true, |(r, _)| rear < r) {
-            best = Some((rear, if along.is_finite() { along } else { 0.0 }));
+        if let Some((rear, v)) = actor_lead(route, actor, t_abs, ego_s, hint) {
+            if best.map_or(true, |(r, _)| rear < r) {
+                best = Some((rear, v));
+            }
         }
     }
     best
@@ -200,16 +210,15 @@ pub fn rollout(
     let front = obs.scenario.ego_shape.front;
     let mut hints = vec![None; obs.scenario.actors.len()];
     // Without anticipation, only the actors in the lane at the rollout's
-    // start are leads (one `lane_lead` query per actor alone).
+    // start are leads.
     let candidates: Vec<bool> = if perception.anticipate {
         vec![true; obs.scenario.actors.len()]
     } else {
-        (0..obs.scenario.actors.len())
-            .map(|i| {
-                let mut h = vec![None; obs.scenario.actors.len()];
-                let mask: Vec<bool> = (0..obs.scenario.actors.len()).map(|j| j == i).collect();
-                lane_lead(route, obs, obs.time - perception.lag, s0, &mut h, &mask).is_some()
-            })
+        let t0 = obs.time - perception.lag;
+        obs.scenario
+            .actors
+            .iter()
+            .map(|a| actor_lead(route, a, t0, s0, &mut None).is_some())
             .collect()
     };
     let mut out = [s0; SKETCH_POINTS];

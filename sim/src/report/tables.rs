@@ -24,15 +24,7 @@ use crate::results::{Metrics, Mode, PlanCounts, RunResult, TableRow};
 use crate::world::Family;
 
 /// Every mode, in `Mode` order.
-pub const ALL_MODES: [Mode; 7] = [
-    Mode::SketchOnly,
-    Mode::Baseline,
-    Mode::Tracking,
-    Mode::Map,
-    Mode::StayBehind,
-    Mode::StayAhead,
-    Mode::StayAheadNoTracking,
-];
+pub const ALL_MODES: [Mode; 7] = Mode::ALL;
 
 /// Every planner, in `PlannerKind` order.
 pub const ALL_PLANNERS: [PlannerKind; 4] = [
