@@ -73,19 +73,19 @@ $(LIB): FORCE
 $(BUILD):
 	mkdir -p '$@'
 
-$(BUILD)/test_ffi_c: $(SRC)/test_ffi.c $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
+$(BUILD)/test_ffi_c: $(SRC)/test_ffi.c $(SRC)/check.h $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
 	$(CC) $(CFLAGS_T) -o '$@' '$(SRC)/test_ffi.c' '$(LIB)' $(NATIVE_LIBS)
 
 $(BUILD)/test_ffi_cpp: $(SRC)/test_ffi.cpp $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
 	$(CXX) $(CXXFLAGS_T) -o '$@' '$(SRC)/test_ffi.cpp' '$(LIB)' $(NATIVE_LIBS)
 
-$(BUILD)/test_maneuver_c: $(SRC)/test_maneuver.c $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
+$(BUILD)/test_maneuver_c: $(SRC)/test_maneuver.c $(SRC)/check.h $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
 	$(CC) $(CFLAGS_T) -o '$@' '$(SRC)/test_maneuver.c' '$(LIB)' $(NATIVE_LIBS)
 
 $(BUILD)/test_maneuver_cpp: $(SRC)/test_maneuver.cpp $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
 	$(CXX) $(CXXFLAGS_T) -o '$@' '$(SRC)/test_maneuver.cpp' '$(LIB)' $(NATIVE_LIBS)
 
-$(BUILD)/test_plan_c: $(SRC)/test_plan.c $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
+$(BUILD)/test_plan_c: $(SRC)/test_plan.c $(SRC)/check.h $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
 	$(CC) $(CFLAGS_T) -o '$@' '$(SRC)/test_plan.c' '$(LIB)' $(NATIVE_LIBS)
 
 $(BUILD)/test_plan_cpp: $(SRC)/test_plan.cpp $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)

@@ -20,56 +20,7 @@
 #include <stdio.h>
 #include <string.h>
 
-/* ------------------------------------------------------------------------ */
-/* Check machinery                                                          */
-/* ------------------------------------------------------------------------ */
-
-static unsigned g_passed;
-static unsigned g_failed;
-static const char *g_section = "";
-
-static void check_impl(int ok, const char *what, const char *file, int line)
-{
-    if (ok) {
-        g_passed++;
-    } else {
-        g_failed++;
-        printf("FAIL [%s] %s:%d: %s\n", g_section, file, line, what);
-    }
-}
-
-#define CHECK(cond) check_impl((cond) ? 1 : 0, #cond, __FILE__, __LINE__)
-
-static void check_status_impl(l2c_status got, l2c_status want, const char *call,
-                              const char *file, int line)
-{
-    if (got == want) {
-        g_passed++;
-    } else {
-        g_failed++;
-        printf("FAIL [%s] %s:%d: %s returned %u (%s), expected %u (%s)\n", g_section, file,
-               line, call, (unsigned)got, l2c_status_str(got), (unsigned)want,
-               l2c_status_str(want));
-    }
-}
-
-#define CHECK_STATUS(call, want) check_status_impl((call), (want), #call, __FILE__, __LINE__)
-
-static void check_near_impl(double got, double want, double tol, const char *what,
-                            const char *file, int line)
-{
-    /* NaN never passes: !(x <= tol) is true for NaN. */
-    if (fabs(got - want) <= tol) {
-        g_passed++;
-    } else {
-        g_failed++;
-        printf("FAIL [%s] %s:%d: %s = %.17g, expected %.17g (tol %.3g, diff %.3g)\n",
-               g_section, file, line, what, got, want, tol, fabs(got - want));
-    }
-}
-
-#define CHECK_NEAR(got, want, tol) \
-    check_near_impl((got), (want), (tol), #got, __FILE__, __LINE__)
+#include "check.h"
 
 /* ------------------------------------------------------------------------ */
 /* Sentinel helpers                                                         */
@@ -205,7 +156,6 @@ static l2c_params defaults(void)
     (void)l2c_params_default(&p);
     return p;
 }
-
 
 /* ------------------------------------------------------------------------ */
 /* ABI probe: header and library agree on the struct layouts               */
@@ -1107,7 +1057,6 @@ static void test_query_errors(void)
     /* The queries never modify the (const) baseline. */
     CHECK(memcmp(&g_snapshot, b, sizeof *b) == 0);
 }
-
 
 /* ------------------------------------------------------------------------ */
 /* Map-frame offsets and extreme magnitudes                                 */

@@ -24,64 +24,11 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "check.h"
+
 /* ------------------------------------------------------------------------ */
-/* Check machinery (as in test_maneuver.c)                                  */
+/* Defect markers (the checks themselves: check.h)                         */
 /* ------------------------------------------------------------------------ */
-
-static unsigned g_passed;
-static unsigned g_failed;
-static const char *g_section = "";
-
-static void check_impl(int ok, const char *what, const char *file, int line)
-{
-    if (ok) {
-        g_passed++;
-    } else {
-        g_failed++;
-        printf("FAIL [%s] %s:%d: %s\n", g_section, file, line, what);
-    }
-}
-
-#define CHECK(cond) check_impl((cond) ? 1 : 0, #cond, __FILE__, __LINE__)
-
-static void check_status_impl(l2c_status got, l2c_status want, const char *call,
-                              const char *file, int line)
-{
-    if (got == want) {
-        g_passed++;
-    } else {
-        g_failed++;
-        printf("FAIL [%s] %s:%d: %s returned %u (%s), expected %u (%s)\n", g_section, file,
-               line, call, (unsigned)got, l2c_status_str(got), (unsigned)want,
-               l2c_status_str(want));
-    }
-}
-
-#define CHECK_STATUS(call, want) check_status_impl((call), (want), #call, __FILE__, __LINE__)
-
-static void check_all_impl(int bad_index, const char *what, const char *file, int line)
-{
-    if (bad_index < 0) {
-        g_passed++;
-    } else {
-        g_failed++;
-        printf("FAIL [%s] %s:%d: %s (first failure at index %d)\n", g_section, file, line,
-               what, bad_index);
-    }
-}
-
-/* CHECK_ALL(i, n, cond): cond must hold for every i in [0, n); one check. */
-#define CHECK_ALL(i, n, cond)                                                  \
-    do {                                                                       \
-        int bad_ = -1;                                                         \
-        for (int i = 0; i < (int)(n); i++) {                                   \
-            if (!(cond)) {                                                     \
-                bad_ = i;                                                      \
-                break;                                                         \
-            }                                                                  \
-        }                                                                      \
-        check_all_impl(bad_, "for all " #i " < " #n ": " #cond, __FILE__, __LINE__); \
-    } while (0)
 
 /* Open library defects (found by these tests, not yet fixed): a NOTE line
  * while the defect is present, not a failure, so that CI stays usable;
