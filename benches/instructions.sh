@@ -43,3 +43,18 @@ echo "instructions per plan, fixed_iterations (worst case):       $(( fixed2 - f
 qp100=$(PLAN_QP_ITERS=100 count "$pbin" 1)
 qp300=$(PLAN_QP_ITERS=300 count "$pbin" 1)
 echo "instructions per ADMM iteration (reference QP):             $(( (qp300 - qp100) / 200 ))"
+
+# The plan benchmark's closed loops (benches/closed_loop.rs) through the
+# whole plan: mean instructions per warm-started cycle (cycles 10..30, the
+# difference of a 30- and a 10-cycle run / 20), with the default settings
+# and with fixed_iterations (every cap of a warm-started cycle in full).
+cargo build --release --example plan_loop -q
+lbin=target/release/examples/plan_loop
+for scene in reference lead; do
+    arg=$([ "$scene" = lead ] && echo lead || true)
+    l10=$(count "$lbin" 10 $arg)
+    l30=$(count "$lbin" 30 $arg)
+    f10=$(PLAN_FIXED=1 count "$lbin" 10 $arg)
+    f30=$(PLAN_FIXED=1 count "$lbin" 30 $arg)
+    echo "closed loop ($scene), mean instructions per warm cycle:   $(( (l30 - l10) / 20 )) (fixed_iterations: $(( (f30 - f10) / 20 )))"
+done

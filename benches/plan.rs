@@ -8,87 +8,24 @@
 //! outcomes. Wall-clock figures on a shared machine; the worst case is
 //! measured as an instruction count (`benches/instructions.sh`).
 //!
-//! Run: `cargo bench --bench plan`.
+//! Run: `cargo bench --bench plan` (`PLAN_SQP_CAP`, `PLAN_ADMM_CAP` override
+//! the SQP and ADMM iteration caps of the reference parameters).
 
-use lab2car::config::L2C_TIME_POINTS;
-use lab2car::maneuver::{extract_maneuver, EgoState, Maneuver, ManeuverInput, ManeuverScratch};
+use lab2car::maneuver::{extract_maneuver, Maneuver, ManeuverInput, ManeuverScratch};
 use lab2car::mpc::output::Output;
 use lab2car::mpc::solve::{solve_maneuver, MpcScratch};
-use lab2car::obstacles::{HullStep, Obstacle, ObstacleSet};
+use lab2car::obstacles::ObstacleSet;
 use lab2car::raster::RasterView;
-use lab2car::{fit_baseline, Baseline, Sketch, Status, Waypoint};
+use lab2car::{fit_baseline, Baseline, Status};
 use std::hint::black_box;
 use std::time::Instant;
 
 #[path = "reference_scene.rs"]
 mod reference_scene;
 use reference_scene::{reference, reference_obstacles_at};
-
-/// The reference sketch shape from the ego's x forward: 16 waypoints at 2 Hz, 10 m/s.
-fn sketch_from(x0: f64) -> Sketch {
-    let pts: Vec<Waypoint> = (0..16)
-        .map(|k| {
-            let t = 0.5 * k as f64;
-            let x = x0 + 10.0 * t;
-            Waypoint {
-                x,
-                y: 1.5 * (x / 40.0).sin(),
-                t,
-            }
-        })
-        .collect();
-    Sketch::from_points(&pts, true).unwrap()
-}
-
-/// The ego state 0.1 s into the plan (linear interpolation between points).
-fn advance(out: &Output, dt_cycle: f64) -> EgoState {
-    let dt = out.dt;
-    let k = ((dt_cycle / dt) as usize).min(L2C_TIME_POINTS - 2);
-    let w = (dt_cycle - k as f64 * dt) / dt;
-    let (a, b) = (out.points[k], out.points[k + 1]);
-    let lerp = |p: f64, q: f64| p + w * (q - p);
-    let mut dyaw = b.yaw - a.yaw;
-    dyaw -= (dyaw / std::f64::consts::TAU).round() * std::f64::consts::TAU;
-    EgoState {
-        x: lerp(a.x, b.x),
-        y: lerp(a.y, b.y),
-        heading: a.yaw + w * dyaw,
-        v: lerp(a.v, b.v).max(0.0),
-        a: lerp(a.a, b.a),
-        steer: lerp(a.steer, b.steer),
-    }
-}
-
-fn percentile(v: &mut [f64], q: f64) -> f64 {
-    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    v[((v.len() as f64 - 1.0) * q).round() as usize]
-}
-
-/// A lead car 30 m ahead at 12 m/s braking at 6 m/s^2 to a stop from
-/// t = 5 s, in the ego's lane of the reference road: a feasible closed loop.
-fn lead_car_at(t0: f64) -> Box<ObstacleSet> {
-    let mut set = Box::new(ObstacleSet::EMPTY);
-    let mut ob = Obstacle::EMPTY;
-    ob.id = 1;
-    for k in 0..L2C_TIME_POINTS {
-        let t = t0 + 0.2 * k as f64;
-        let tb = (t - 5.0).clamp(0.0, 2.0);
-        let x = 30.0 + 12.0 * t.min(5.0) + 12.0 * tb - 3.0 * tb * tb;
-        let mut h = HullStep::EMPTY;
-        h.count = 4;
-        h.points = [[0.0; 2]; 8];
-        for (i, (dx, dy)) in [(2.3, -0.95), (2.3, 0.95), (-2.3, 0.95), (-2.3, -0.95)]
-            .iter()
-            .enumerate()
-        {
-            h.points[i] = [x + dx, 1.5 * (x / 40.0).sin() + dy];
-        }
-        ob.steps[k] = h;
-    }
-    set.obstacles[0] = ob;
-    set.count = 1;
-    set
-}
+#[path = "closed_loop.rs"]
+mod closed_loop;
+use closed_loop::{advance, lead_car_at, percentile, sketch_from};
 
 fn main() {
     run_loop(
@@ -106,7 +43,19 @@ fn run_loop(name: &str, obstacles_at: &dyn Fn(f64) -> Box<ObstacleSet>) {
     let mut maneuver = Box::new(Maneuver::ZEROED);
     let mut mpc = Box::new(MpcScratch::new());
     let mut out = Box::new(Output::ZEROED);
-    let params = r.params;
+    let mut params = r.params;
+    if let Some(v) = std::env::var("PLAN_ADMM_CAP")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        params.mpc.admm_max_iterations = v;
+    }
+    if let Some(v) = std::env::var("PLAN_SQP_CAP")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        params.mpc.sqp_max_iterations = v;
+    }
     let (mut t_fit, mut t_ext, mut t_mpc, mut t_all) = (vec![], vec![], vec![], vec![]);
     let (mut sqp_it, mut admm_it) = (vec![], vec![]);
     let mut outcomes = [0usize; 5];

@@ -258,11 +258,13 @@ static void check_valid_output(const l2c_output *o, const l2c_params *p, double 
                 "v_{k+1} == v_k + a_k dt + jerk_k dt^2 / 2");
     EVERY_POINT(o->deviation[k].cause <= L2C_CAUSE_TUBE_RIGHT, "cause is an L2C_CAUSE_*");
 #undef EVERY_POINT
-    /* A stop or a fallback may be written without any SQP iteration. */
-    check_impl(o->stats.sqp_iterations <= m->sqp_max_iterations &&
+    /* A stop or a fallback may be written without any SQP iteration; a cold
+       start (no previous plan) may run L2C_COLD_START_SQP_FACTOR times the cap. */
+    check_impl(o->stats.sqp_iterations <= m->sqp_max_iterations * L2C_COLD_START_SQP_FACTOR &&
                    (o->stats.sqp_iterations >= 1u || o->outcome == L2C_OUTCOME_STOP ||
                     o->outcome == L2C_OUTCOME_FALLBACK),
-               "sqp_iterations in 1..=sqp_max_iterations (0 for a stop)", __FILE__, line);
+               "sqp_iterations in 1..=sqp_max_iterations x cold factor (0 for a stop)", __FILE__,
+               line);
     check_impl(isfinite(o->stats.cost) && o->stats.max_violation >= 0.0,
                "finite cost, max_violation >= 0", __FILE__, line);
 }
@@ -611,7 +613,8 @@ static void test_determinism(void)
     const l2c_status sf2 = l2c_plan(&g_ws2, &g_in, &g_out2);
     CHECK(is_success(sf1) && sf1 == sf2);
     CHECK(memcmp(&g_out, &g_out2, sizeof g_out) == 0);
-    CHECK(g_out.stats.sqp_iterations == pf.mpc.sqp_max_iterations);
+    /* The first plan after l2c_init is a cold start: its cap is scaled. */
+    CHECK(g_out.stats.sqp_iterations == pf.mpc.sqp_max_iterations * L2C_COLD_START_SQP_FACTOR);
 }
 
 /* ------------------------------------------------------------------------ */

@@ -106,6 +106,21 @@
 #define L2C_MAX_RAY_SAMPLES 1024
 
 /*
+ Factor on `sqp_max_iterations` for a cold start: a plan without a
+ previous plan to refine (the first after `l2c_init`, or after a stop or
+ a fallback) runs up to this many times the SQP cap (its QPs up to
+ `L2C_COLD_START_ADMM_FACTOR` times the ADMM cap). The worst case of a
+ plan is therefore the cold start's.
+ */
+#define L2C_COLD_START_SQP_FACTOR 3
+
+/*
+ Factor on `admm_max_iterations` for a cold start (see
+ `L2C_COLD_START_SQP_FACTOR`).
+ */
+#define L2C_COLD_START_ADMM_FACTOR 8
+
+/*
  Projection samples per chunk of the sampled argmin.
  */
 #define L2C_PROJECTION_CHUNK 16
@@ -814,11 +829,13 @@ typedef struct {
    */
   l2c_real violation_tolerance;
   /*
-   SQP iteration cap, 1..=50.
+   SQP iteration cap of a warm-started plan, 1..=50 (a cold start: times
+   `L2C_COLD_START_SQP_FACTOR`).
    */
   uint32_t sqp_max_iterations;
   /*
-   ADMM iteration cap per QP, 1..=10000.
+   ADMM iteration cap per QP of a warm-started plan, 1..=10000 (a cold
+   start: times `L2C_COLD_START_ADMM_FACTOR`).
    */
   uint32_t admm_max_iterations;
   /*

@@ -118,10 +118,25 @@ pub const DEFAULT_ACCEL_MAX: Real = 3.0;
 pub const DEFAULT_LATERAL_ACCEL_MAX: Real = 4.0;
 /// Default deceleration of the fallback (braking) trajectory [m/s^2], negative.
 pub const DEFAULT_FALLBACK_ACCEL: Real = -4.0;
-/// Default SQP iteration cap.
-pub const DEFAULT_SQP_MAX_ITERATIONS: u32 = 8;
-/// Default ADMM iteration cap per QP.
-pub const DEFAULT_ADMM_MAX_ITERATIONS: u32 = 400;
+/// Default SQP iteration cap: real-time iterations. Each cycle starts from
+/// the previous plan, so a few SQP iterations per 10 Hz cycle track the
+/// optimum (the closed-loop tables of the README were measured with these
+/// defaults); raise it (and the ADMM cap) for a converged solve.
+pub const DEFAULT_SQP_MAX_ITERATIONS: u32 = 3;
+/// Default ADMM iteration cap per QP. ADMM converges linearly and slowly on
+/// the MPC's QPs (hundreds to thousands of iterations to 1e-4, OSQP 0.6
+/// likewise), so the real-time default caps each QP and lets the SQP's line
+/// search and the next cycles refine the plan.
+pub const DEFAULT_ADMM_MAX_ITERATIONS: u32 = 50;
+/// Factor on `sqp_max_iterations` for a cold start: a plan without a
+/// previous plan to refine (the first after `l2c_init`, or after a stop or
+/// a fallback) runs up to this many times the SQP cap (its QPs up to
+/// `L2C_COLD_START_ADMM_FACTOR` times the ADMM cap). The worst case of a
+/// plan is therefore the cold start's.
+pub const L2C_COLD_START_SQP_FACTOR: u32 = 3;
+/// Factor on `admm_max_iterations` for a cold start (see
+/// `L2C_COLD_START_SQP_FACTOR`).
+pub const L2C_COLD_START_ADMM_FACTOR: u32 = 8;
 /// Default RK4 substeps per time step of the MPC model.
 pub const DEFAULT_RK4_SUBSTEPS: u32 = 2;
 /// Default ADMM tolerance (absolute and relative).
@@ -321,9 +336,11 @@ pub struct MpcParams {
     pub sqp_tolerance: Real,
     /// Slack of a hard constraint above this is a violation [m], in [1e-6, 1].
     pub violation_tolerance: Real,
-    /// SQP iteration cap, 1..=50.
+    /// SQP iteration cap of a warm-started plan, 1..=50 (a cold start: times
+    /// `L2C_COLD_START_SQP_FACTOR`).
     pub sqp_max_iterations: u32,
-    /// ADMM iteration cap per QP, 1..=10000.
+    /// ADMM iteration cap per QP of a warm-started plan, 1..=10000 (a cold
+    /// start: times `L2C_COLD_START_ADMM_FACTOR`).
     pub admm_max_iterations: u32,
     /// RK4 substeps per time step, 1..=16.
     pub rk4_substeps: u32,

@@ -97,6 +97,7 @@ struct Result {
     ref_violation: f64,
     iterations: u32,
     outcome: sqp::SqpOutcome,
+    stop: u32,
     status: String,
     active: Vec<String>,
 }
@@ -154,7 +155,7 @@ fn sqp_matches_ipopt_on_the_reference_problems() {
 
         // The library's SQP on the stored OCP, from u = 0.
         let mut sq = Box::new(SqpScratch::new());
-        let info = sqp::solve(&ctx, &mut sq);
+        let info = sqp::solve(&ctx, &mut sq, false);
         let (cost, penalty, worst, _) = sqp::merit(&ctx, &sq.x, &sq.u);
         if info.outcome != sqp::SqpOutcome::Failed {
             assert_eq!(info.merit, cost + penalty, "{name}");
@@ -205,6 +206,7 @@ fn sqp_matches_ipopt_on_the_reference_problems() {
             ref_violation,
             iterations: info.iterations,
             outcome: info.outcome,
+            stop: info.stop,
             status: sol.get("status").s().to_string(),
             active,
         });
@@ -224,7 +226,7 @@ fn sqp_matches_ipopt_on_the_reference_problems() {
             r.violation,
             r.ref_violation,
             r.iterations,
-            format!("{:?}", r.outcome),
+            format!("{:?}/{}", r.outcome, r.stop),
             r.status,
             r.active.join(",")
         );

@@ -108,7 +108,8 @@
 //! count has doubled); when the polished point passes the convergence test
 //! itself the solve ends `Solved` there, otherwise ADMM goes on (its
 //! factorisation restored). At the cap, a polished point that passes the
-//! test turns `MaxIterations` into `Solved`.
+//! test turns `MaxIterations` into `Solved` (a single pass there,
+//! `CAP_POLISH_PASSES`).
 
 use super::penalty::{prox_l1, prox_nested, prox_quadratic, RowCost};
 use super::riccati::{factor, rollout, solve_factored};
@@ -121,6 +122,11 @@ use crate::Real;
 /// Polish passes: after each, rows whose state is inconsistent change it
 /// and the polish is repeated.
 const POLISH_PASSES: u32 = 4;
+
+/// Polish passes at the iteration cap: one (the cap's iterate is rough;
+/// when its guessed active set is wrong, further passes rarely repair it
+/// and each costs a factorisation).
+const CAP_POLISH_PASSES: u32 = 1;
 
 /// The first early polish is tried after this many rho-update intervals,
 /// the next ones each time the iteration count has doubled.
@@ -993,6 +999,7 @@ fn polish(
     ws: &mut LqpWorkspace,
     admm: &Residuals,
     strict: bool,
+    passes: u32,
 ) -> Option<Residuals> {
     let (tol_p, tol_d) = (admm.eps_prim(s), admm.eps_dual(s));
     for k in 0..=N {
@@ -1008,7 +1015,7 @@ fn polish(
             ws.yp[k][i] = ws.y[k][i];
         }
     }
-    for _pass in 0..POLISH_PASSES {
+    for _pass in 0..passes {
         // Per state: a segment (a, b) adds curvature a (penalty a, target
         // 0) and the fixed multiplier b; a breakpoint is an active row with
         // penalty `polish_rho`, target t and a multiplier to be found.
@@ -1289,7 +1296,7 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
             && last.score(s) <= POLISH_EARLY_SCORE
         {
             next_polish = it.saturating_mul(2);
-            if let Some(r) = polish(p, s, ws, &last, true) {
+            if let Some(r) = polish(p, s, ws, &last, true, POLISH_PASSES) {
                 last = r;
                 info.polished = true;
                 status = LqpStatus::Solved;
@@ -1315,13 +1322,13 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
         }
     }
     if s.polish && !info.polished && status == LqpStatus::Solved {
-        if let Some(r) = polish(p, s, ws, &last, false) {
+        if let Some(r) = polish(p, s, ws, &last, false, POLISH_PASSES) {
             last = r;
             info.polished = true;
         }
     } else if s.polish && status == LqpStatus::MaxIterations {
         // A polished point that passes the test is a solution.
-        if let Some(r) = polish(p, s, ws, &last, true) {
+        if let Some(r) = polish(p, s, ws, &last, true, CAP_POLISH_PASSES) {
             last = r;
             info.polished = true;
             status = LqpStatus::Solved;

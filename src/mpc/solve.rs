@@ -125,15 +125,16 @@ impl Default for MpcScratch {
 
 /// The initial guess: the previous plan's controls shifted by the elapsed
 /// time (zero-order hold sampled at each new step's midpoint; beyond its
-/// end, jerk and steer rate 0), or zeros.
-fn initial_controls(warm: &WarmStart, time: Real, dt: Real, u: &mut [Control; N]) {
+/// end, jerk and steer rate 0), or zeros. Returns true for the former (a
+/// warm start).
+fn initial_controls(warm: &WarmStart, time: Real, dt: Real, u: &mut [Control; N]) -> bool {
     *u = [[0.0; L2C_MPC_CONTROLS]; N];
     if warm.valid == 0 || !(warm.dt > 0.0) {
-        return;
+        return false;
     }
     let elapsed = time - warm.time;
     if !(elapsed >= 0.0) || elapsed > N as Real * warm.dt {
-        return;
+        return false;
     }
     for (k, uk) in u.iter_mut().enumerate() {
         let t = elapsed + (k as Real + 0.5) * dt;
@@ -144,6 +145,7 @@ fn initial_controls(warm: &WarmStart, time: Real, dt: Real, u: &mut [Control; N]
             }
         }
     }
+    true
 }
 
 /// Solves the MPC on `maneuver` (extracted on `baseline`) from `ego` at
@@ -200,8 +202,8 @@ pub fn solve_maneuver(
         braking_controls(&ctx, &mut sq.u);
         (L2C_OUTCOME_STOP, None)
     } else {
-        initial_controls(&scratch.warm, time, maneuver.dt, &mut sq.u);
-        let mut info = sqp::solve(&ctx, sq);
+        let warm = initial_controls(&scratch.warm, time, maneuver.dt, &mut sq.u);
+        let mut info = sqp::solve(&ctx, sq, !warm);
         // Exact v >= 0 at standstill (`fallback::guard_standstill`); the
         // merit and violation then describe the guarded trajectory.
         if info.outcome != SqpOutcome::Failed && guard_standstill(&ctx, &mut sq.u) {

@@ -13,8 +13,10 @@
 //! 1. Linearise at (x, u): A_k, B_k (exact derivatives of the RK4 map), the
 //!    Gauss-Newton cost blocks and the constraint rows of every stage.
 //! 2. Solve the QP in the deltas (dx_0 = 0, dx_{k+1} = A_k dx_k + B_k du_k,
-//!    rows g + G d within their boxes, row penalties psi): the LQP, warm-
-//!    started with the previous multipliers.
+//!    rows g + G d within their boxes, row penalties psi): the LQP with the
+//!    slack rows as exact penalties (always feasible; the speed row v >= 0
+//!    and the limit rows hard), warm-started from the previous iteration's
+//!    multipliers (the first QP of a solve starts from zero).
 //! 3. Line search: u(alpha) = P(u + alpha du), alpha = 1, 1/2, ...
 //!    (`LINE_SEARCH_STEPS`), P the limit projection below; accept the first
 //!    alpha with phi(u(alpha)) <= phi(u) + `ARMIJO` alpha (m(du) - m(0)),
@@ -43,8 +45,8 @@ use super::ocp::{
     ROW_STEER, ROW_STEER_RATE, SPEED_SLACK_FACTOR,
 };
 use super::scalar::{clip, max, min};
-use crate::config::L2C_HORIZON;
-use crate::lqp::{self, LqpInfo, LqpProblem, LqpSettings, LqpStatus, LqpWorkspace, LQP_NC};
+use crate::config::{L2C_COLD_START_ADMM_FACTOR, L2C_COLD_START_SQP_FACTOR, L2C_HORIZON};
+use crate::lqp::{self, LqpProblem, LqpSettings, LqpStatus, LqpWorkspace, LQP_NC};
 use crate::maneuver::L2C_SOURCE_DOMAIN;
 use crate::Real;
 
@@ -238,8 +240,8 @@ pub fn merit(ctx: &OcpContext, x: &[State; N + 1], u: &[Control; N]) -> (Real, R
 }
 
 /// The OCP's exact-penalty weight of row i (finite for every slack row),
-/// whatever the QP was given: `lqp_weight` is +inf for the rows made hard
-/// by [`set_slack_rows`] and for the limit rows.
+/// whatever the QP was given: `lqp_weight` is +inf for the speed row (hard
+/// in the QP, see [`set_penalty_weights`]) and for the limit rows.
 fn ocp_weight_l1(ctx: &OcpContext, k: usize, i: usize, lqp_weight: Real) -> Real {
     let w = ctx.params.mpc.weights.hard_slack;
     let domain = ctx.maneuver.upper_source.get(k).copied() == Some(L2C_SOURCE_DOMAIN);
@@ -254,11 +256,9 @@ fn ocp_weight_l1(ctx: &OcpContext, k: usize, i: usize, lqp_weight: Real) -> Real
     }
 }
 
-/// Makes the slack rows of the QP hard (`hard`: weight_l1 = +inf, the
-/// first attempt of every SQP iteration, on which ADMM converges fastest)
-/// or gives them back their exact-penalty weights (when the hard QP is
-/// infeasible or does not converge).
-fn set_slack_rows(ctx: &OcpContext, problem: &mut LqpProblem, hard: bool) {
+/// Gives the slack rows of the QP their exact-penalty weights (the OCP's
+/// rows arrive with `weight_l1` = +inf from [`linearise`]).
+fn set_penalty_weights(ctx: &OcpContext, problem: &mut LqpProblem) {
     for (k, st) in problem.stages.iter_mut().enumerate() {
         for i in 0..ROWS {
             if projected_row(i) {
@@ -267,12 +267,12 @@ fn set_slack_rows(ctx: &OcpContext, problem: &mut LqpProblem, hard: bool) {
             let constrained = st.lo[i] > Real::NEG_INFINITY || st.hi[i] < Real::INFINITY;
             if constrained {
                 // v >= 0 is linear in u (exact integrator chain): it stays
-                // hard in both QPs, so that slack elsewhere (an overrun
-                // baseline end, a tracking reference that the car cannot
-                // follow) is never paid for by reversing. Infeasible only when
-                // no jerk within the limits stops the car in time: then the
-                // QP fails and the plan falls back to braking.
-                st.weight_l1[i] = if hard || i == ROW_SPEED {
+                // hard, so that slack elsewhere (an overrun baseline end, a
+                // tracking reference that the car cannot follow) is never
+                // paid for by reversing. Infeasible only when no jerk within
+                // the limits stops the car in time: then the QP fails and
+                // the plan falls back to braking.
+                st.weight_l1[i] = if i == ROW_SPEED {
                     Real::INFINITY
                 } else {
                     ocp_weight_l1(ctx, k, i, Real::INFINITY)
@@ -388,10 +388,19 @@ fn predicted_change(ctx: &OcpContext, scratch: &SqpScratch) -> Real {
 }
 
 /// Runs the SQP from the initial controls in `scratch.u` (projected first).
-/// On return `scratch.x`, `scratch.u` hold the best iterate (a rollout).
-pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch) -> SqpInfo {
+/// `cold`: there is no previous plan in `scratch.u` (the caps are then
+/// multiplied by [`L2C_COLD_START_SQP_FACTOR`] and [`L2C_COLD_START_ADMM_FACTOR`]). On return `scratch.x`, `scratch.u`
+/// hold the best iterate (a rollout).
+pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch, cold: bool) -> SqpInfo {
     let model = FrenetBicycle::new(&ctx.params.vehicle);
-    let settings = qp_settings(ctx);
+    let mut settings = qp_settings(ctx);
+    let mut sqp_cap = ctx.params.mpc.sqp_max_iterations;
+    if cold {
+        settings.max_iterations = settings
+            .max_iterations
+            .saturating_mul(L2C_COLD_START_ADMM_FACTOR);
+        sqp_cap = sqp_cap.saturating_mul(L2C_COLD_START_SQP_FACTOR);
+    }
     let fixed = ctx.params.mpc.fixed_iterations != 0;
     let tol = ctx.params.mpc.sqp_tolerance;
     let mut info = SqpInfo {
@@ -422,36 +431,17 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch) -> SqpInfo {
         return info;
     }
     let mut converged = false;
-    let mut warm = false;
-    let mut penalised = false;
-    for it in 0..ctx.params.mpc.sqp_max_iterations {
+    for it in 0..sqp_cap {
         info.iterations = it + 1;
         linearise(ctx, &model, scratch);
-        // First the QP with the slack rows hard (ADMM converges fastest on
-        // it, and a feasible linearisation needs no slack); when that QP is
-        // infeasible or does not converge, the exact-penalty QP (always feasible).
-        let mut qp = LqpInfo::new(LqpStatus::InvalidInput);
-        let mut admm = 0u32;
-        let first_hard = !penalised;
-        for attempt in 0..2 {
-            if attempt == 1 && !first_hard {
-                break;
-            }
-            let hard = attempt == 0 && first_hard;
-            set_slack_rows(ctx, &mut scratch.problem, hard);
-            scratch.lqp.u = [[0.0; NU]; N];
-            // The multipliers of a hard QP are no start for a penalised one.
-            qp = lqp::solve(&scratch.problem, &settings, &mut scratch.lqp, warm && hard);
-            admm = admm.saturating_add(qp.iterations);
-            let usable =
-                qp.status == LqpStatus::Solved || (qp.status == LqpStatus::MaxIterations && !hard);
-            if usable {
-                break;
-            }
-            // Sticky: once a QP of this solve needed slack, the later ones use it directly.
-            penalised = true;
-        }
-        warm = true;
+        // The exact-penalty QP (always feasible; with a feasible
+        // linearisation and weights above the multipliers its solution is
+        // the hard-constrained one), warm-started from the previous
+        // iteration's multipliers (the rows keep their meaning).
+        set_penalty_weights(ctx, &mut scratch.problem);
+        scratch.lqp.u = [[0.0; NU]; N];
+        let qp = lqp::solve(&scratch.problem, &settings, &mut scratch.lqp, it > 0);
+        let admm = qp.iterations;
         info.admm_iterations = info.admm_iterations.saturating_add(admm);
         info.primal_residual = qp.primal_residual;
         info.dual_residual = qp.dual_residual;
