@@ -110,6 +110,19 @@
 //! factorisation restored). At the cap, a polished point that passes the
 //! test turns `MaxIterations` into `Solved` (a single pass there,
 //! `CAP_POLISH_PASSES`).
+//!
+//! # Fixed iterations
+//!
+//! With `fixed_iterations` every loop runs to its cap and every
+//! per-iteration test takes its costliest path, so the work does not depend
+//! on the data (beyond O(1) branches of the prox and projection): exactly
+//! `max_iterations` iterations with the full residuals at each, the
+//! infeasibility test and the best-iterate store at every check, an early
+//! polish at every slot of its schedule whatever the residuals (ADMM then
+//! goes on from its result), and `POLISH_PASSES` polish passes at the end
+//! whatever the status (a pass that finds its row states consistent is repeated,
+//! its method-of-multipliers iteration continuing, and only the last pass
+//! may accept).
 
 use super::penalty::{prox_l1, prox_nested, prox_quadratic, RowCost};
 use super::riccati::{factor, rollout, solve_factored};
@@ -1015,7 +1028,7 @@ fn polish(
             ws.yp[k][i] = ws.y[k][i];
         }
     }
-    for _pass in 0..passes {
+    for pass in 0..passes {
         // Per state: a segment (a, b) adds curvature a (penalty a, target
         // 0) and the fixed multiplier b; a breakpoint is an active row with
         // penalty `polish_rho`, target t and a multiplier to be found.
@@ -1102,7 +1115,10 @@ fn polish(
                 }
             }
         }
-        if changed {
+        // With fixed iterations a consistent pass is repeated (its
+        // multiplier iteration continuing) until the last pass, so that
+        // every pass runs (module documentation).
+        if changed || (s.fixed_iterations && pass + 1 < passes) {
             continue;
         }
         // Consistent: z on the state's piece, y in the subdifferential.
@@ -1227,8 +1243,8 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
             break;
         }
         // The full residuals (a costate pass) only when the primal test
-        // passes or at a check.
-        if !check && prim > s.eps_abs + s.eps_rel * prim_scale {
+        // passes or at a check (at every iteration with fixed iterations).
+        if !check && !s.fixed_iterations && prim > s.eps_abs + s.eps_rel * prim_scale {
             continue;
         }
         last = residuals(p, &ws.kinds, &ws.x, &ws.u, &ws.z, &ws.y);
@@ -1237,35 +1253,33 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
             break;
         }
         let converged = last.converged(s);
-        if s.fixed_iterations {
-            if it == s.max_iterations {
-                status = if converged {
-                    LqpStatus::Solved
-                } else if primal_infeasible(p, &ws.kinds, s.eps_prim_inf, &ws.dy) {
-                    LqpStatus::PrimalInfeasible
-                } else {
-                    LqpStatus::MaxIterations
-                };
-                break;
-            }
-        } else {
-            if converged {
-                status = LqpStatus::Solved;
-                break;
-            }
-            if !check {
-                continue;
-            }
-            if primal_infeasible(p, &ws.kinds, s.eps_prim_inf, &ws.dy) {
-                status = LqpStatus::PrimalInfeasible;
-                break;
-            }
-            let score = last.score(s);
-            if score < best_score && it < s.max_iterations {
-                best_score = score;
-                have_best = true;
-                copy_best(p, ws, true);
-            }
+        if converged && !s.fixed_iterations {
+            status = LqpStatus::Solved;
+            break;
+        }
+        if !check {
+            continue;
+        }
+        let infeasible = primal_infeasible(p, &ws.kinds, s.eps_prim_inf, &ws.dy);
+        if it == s.max_iterations && s.fixed_iterations {
+            status = if converged {
+                LqpStatus::Solved
+            } else if infeasible {
+                LqpStatus::PrimalInfeasible
+            } else {
+                LqpStatus::MaxIterations
+            };
+            break;
+        }
+        if infeasible && !s.fixed_iterations {
+            status = LqpStatus::PrimalInfeasible;
+            break;
+        }
+        let score = last.score(s);
+        if score < best_score && it < s.max_iterations {
+            best_score = score;
+            have_best = true;
+            copy_best(p, ws, true);
         }
         if !check || it == s.max_iterations {
             continue;
@@ -1289,18 +1303,20 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
             }
         }
         // Early polish (doubling schedule): accepted only when the polished
-        // point passes the convergence test itself.
+        // point passes the convergence test itself. With fixed iterations it
+        // runs at every slot and ADMM goes on from an accepted point.
         if s.polish
-            && !s.fixed_iterations
             && it >= next_polish
-            && last.score(s) <= POLISH_EARLY_SCORE
+            && (s.fixed_iterations || last.score(s) <= POLISH_EARLY_SCORE)
         {
             next_polish = it.saturating_mul(2);
             if let Some(r) = polish(p, s, ws, &last, true, POLISH_PASSES) {
                 last = r;
                 info.polished = true;
-                status = LqpStatus::Solved;
-                break;
+                if !s.fixed_iterations {
+                    status = LqpStatus::Solved;
+                    break;
+                }
             }
             // The polish used the factorisation and the penalties.
             refactor = true;
@@ -1314,21 +1330,26 @@ pub fn solve(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, warm_start:
             }
         }
     }
-    if status == LqpStatus::MaxIterations && !s.fixed_iterations && have_best {
+    if status == LqpStatus::MaxIterations && have_best {
         let cur = last.score(s);
         if best_score < cur || cur.is_nan() {
             copy_best(p, ws, false);
             last = residuals(p, &ws.kinds, &ws.x, &ws.u, &ws.z, &ws.y);
         }
     }
-    if s.polish && !info.polished && status == LqpStatus::Solved {
+    if s.polish && (!info.polished || s.fixed_iterations) && status == LqpStatus::Solved {
         if let Some(r) = polish(p, s, ws, &last, false, POLISH_PASSES) {
             last = r;
             info.polished = true;
         }
     } else if s.polish && status == LqpStatus::MaxIterations {
         // A polished point that passes the test is a solution.
-        if let Some(r) = polish(p, s, ws, &last, true, CAP_POLISH_PASSES) {
+        let passes = if s.fixed_iterations {
+            POLISH_PASSES
+        } else {
+            CAP_POLISH_PASSES
+        };
+        if let Some(r) = polish(p, s, ws, &last, true, passes) {
             last = r;
             info.polished = true;
             status = LqpStatus::Solved;

@@ -96,8 +96,8 @@ pub enum LqpStatus {
     Solved = 0,
     /// The iteration cap was reached first. The workspace holds the best
     /// iterate among the checks (every `adaptive_rho_interval` iterations;
-    /// smallest max of the two residual-to-tolerance ratios), or the last
-    /// one with `fixed_iterations`.
+    /// smallest max of the two residual-to-tolerance ratios) and the last
+    /// one.
     MaxIterations = 1,
     /// The dual increment delta y is an (approximate) Farkas certificate of
     /// primal infeasibility (OSQP's test, in the reduced space of the
@@ -235,8 +235,9 @@ pub struct LqpSettings {
     pub adaptive_rho_tolerance: Real,
     /// Cap on rho-update refactorisations per solve.
     pub max_refactorisations: u32,
-    /// Run exactly `max_iterations` iterations (no early exit; status from
-    /// the last iterate).
+    /// Run exactly `max_iterations` iterations and every polish pass (no
+    /// early exit, the costliest path of every per-iteration test: constant
+    /// work, see [`admm`]); the status describes the returned iterate.
     pub fixed_iterations: bool,
     /// After `Solved`, polish on the guessed active set (see [`admm`]).
     pub polish: bool,

@@ -387,6 +387,69 @@ fn predicted_change(ctx: &OcpContext, scratch: &SqpScratch) -> Real {
     change
 }
 
+/// The backtracking line search of the module documentation along the QP
+/// step in `scratch.lqp.u` from the iterate (merit `phi`, predicted change
+/// `predicted` < 0): the largest alpha of 1, 1/2, ... (`LINE_SEARCH_STEPS`)
+/// that passes the Armijo test, with its merit parts (cost, penalty, max
+/// slack, slack sum), its controls and rollout left in `scratch.u_trial`,
+/// `scratch.x_trial`. `exhaustive` (fixed iterations): every trial runs,
+/// and the accepted one is evaluated again at the end (constant work).
+fn line_search(
+    ctx: &OcpContext,
+    model: &FrenetBicycle,
+    scratch: &mut SqpScratch,
+    phi: Real,
+    predicted: Real,
+    exhaustive: bool,
+) -> Option<(Real, Real, Real, Real, Real)> {
+    let mut alpha = 1.0;
+    let mut accepted: Option<(Real, Real, Real, Real, Real)> = None;
+    for _ in 0..LINE_SEARCH_STEPS {
+        if let Some(t) = trial(ctx, model, scratch, alpha) {
+            if accepted.is_none() && t.0 + t.1 <= phi + ARMIJO * alpha * predicted {
+                accepted = Some((alpha, t.0, t.1, t.2, t.3));
+                if !exhaustive {
+                    return accepted;
+                }
+            }
+        }
+        alpha *= 0.5;
+    }
+    if exhaustive {
+        // The trial buffers hold the last trial: evaluate the accepted one
+        // again (or a dummy trial, for the same work).
+        let again = accepted.map_or(1.0, |a| a.0);
+        let _ = trial(ctx, model, scratch, again);
+    }
+    accepted
+}
+
+/// The trial point u + alpha du (projected) and its rollout into
+/// `scratch.u_trial`, `scratch.x_trial`; its merit parts, or None when the
+/// rollout or the merit is not finite.
+fn trial(
+    ctx: &OcpContext,
+    model: &FrenetBicycle,
+    scratch: &mut SqpScratch,
+    alpha: Real,
+) -> Option<(Real, Real, Real, Real)> {
+    for k in 0..N {
+        for j in 0..NU {
+            scratch.u_trial[k][j] = scratch.u[k][j] + alpha * scratch.lqp.u[k][j];
+        }
+    }
+    project_limits(ctx, &mut scratch.u_trial);
+    if !rollout(ctx, model, &scratch.u_trial, &mut scratch.x_trial) {
+        return None;
+    }
+    let (c, p, w, t) = merit(ctx, &scratch.x_trial, &scratch.u_trial);
+    if (c + p).is_finite() {
+        Some((c, p, w, t))
+    } else {
+        None
+    }
+}
+
 /// Runs the SQP from the initial controls in `scratch.u` (projected first).
 /// `cold`: there is no previous plan in `scratch.u` (the caps are then
 /// multiplied by [`L2C_COLD_START_SQP_FACTOR`] and [`L2C_COLD_START_ADMM_FACTOR`]). On return `scratch.x`, `scratch.u`
@@ -458,36 +521,23 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch, cold: bool) -> SqpInfo 
             info.stop = STOP_QP_FAILED;
             break;
         }
-        if predicted >= -1e-12 * (1.0 + phi.abs()) {
+        let no_decrease = predicted >= -1e-12 * (1.0 + phi.abs());
+        if no_decrease && !fixed {
             info.stop = STOP_NO_DECREASE;
             converged = true;
-            if !fixed {
-                break;
-            }
-            continue;
+            break;
         }
-        let mut alpha = 1.0;
-        let mut accepted: Option<(Real, Real, Real, Real, Real)> = None;
-        for _ in 0..LINE_SEARCH_STEPS {
-            for k in 0..N {
-                for j in 0..NU {
-                    scratch.u_trial[k][j] = scratch.u[k][j] + alpha * scratch.lqp.u[k][j];
-                }
-            }
-            project_limits(ctx, &mut scratch.u_trial);
-            if rollout(ctx, &model, &scratch.u_trial, &mut scratch.x_trial) {
-                let (c, p, w, t) = merit(ctx, &scratch.x_trial, &scratch.u_trial);
-                let trial = c + p;
-                if trial.is_finite() && trial <= phi + ARMIJO * alpha * predicted {
-                    accepted = Some((alpha, c, p, w, t));
-                    break;
-                }
-            }
-            alpha *= 0.5;
-        }
+        // With fixed iterations the line search runs even without a
+        // predicted decrease (its trials then decide nothing): constant work.
+        let accepted = line_search(ctx, &model, scratch, phi, predicted, fixed);
+        let accepted = if no_decrease { None } else { accepted };
         let Some((alpha, c, p, w, t)) = accepted else {
             // No decrease along the QP direction: the iterate is (numerically) stationary.
-            info.stop = STOP_LINE_SEARCH;
+            info.stop = if no_decrease {
+                STOP_NO_DECREASE
+            } else {
+                STOP_LINE_SEARCH
+            };
             converged = true;
             if !fixed {
                 break;
