@@ -31,11 +31,22 @@ fn main() {
     run_loop(
         "reference problem (16 obstacles, StayAhead)",
         &reference_obstacles_at,
+        None,
     );
-    run_loop("lead car braking to a stop (feasible)", &lead_car_at);
+    run_loop(
+        "lead car braking to a stop (StayBehind: feasible)",
+        &lead_car_at,
+        Some(lab2car::config::Configuration::StayBehind),
+    );
 }
 
-fn run_loop(name: &str, obstacles_at: &dyn Fn(f64) -> Box<ObstacleSet>) {
+/// The closed loop on the reference scene's road with `obstacles_at`, in
+/// the reference parameters' configuration or in `configuration`.
+fn run_loop(
+    name: &str,
+    obstacles_at: &dyn Fn(f64) -> Box<ObstacleSet>,
+    configuration: Option<lab2car::config::Configuration>,
+) {
     let r = reference();
     let map = RasterView::new(&r.cells, 800, 160, 0.25, -50.0, -20.0).unwrap();
     let mut baseline = Box::new(Baseline::zeroed());
@@ -44,6 +55,9 @@ fn run_loop(name: &str, obstacles_at: &dyn Fn(f64) -> Box<ObstacleSet>) {
     let mut mpc = Box::new(MpcScratch::new());
     let mut out = Box::new(Output::ZEROED);
     let mut params = r.params;
+    if let Some(c) = configuration {
+        params.maneuver.configuration = c as u32;
+    }
     if let Some(v) = std::env::var("PLAN_ADMM_CAP")
         .ok()
         .and_then(|v| v.parse().ok())

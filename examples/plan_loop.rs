@@ -4,7 +4,8 @@
 //! (`benches/instructions.sh`), the difference of two cycle counts is the
 //! cost of those cycles. Usage: `plan_loop CYCLES [lead]`; prints the summed
 //! SQP / ADMM iterations and the outcomes. `PLAN_FIXED=1` sets
-//! `fixed_iterations`; `PLAN_SQP_CAP`, `PLAN_ADMM_CAP` override the caps.
+//! `fixed_iterations`; `PLAN_SQP_CAP`, `PLAN_ADMM_CAP` override the caps;
+//! `PLAN_TRACE=1` prints every cycle's outcome, statistics and causes.
 #[path = "../benches/closed_loop.rs"]
 mod closed_loop;
 #[path = "../benches/reference_scene.rs"]
@@ -26,6 +27,10 @@ fn main() {
     let mut params = r.params;
     if std::env::var_os("PLAN_FIXED").is_some() {
         params.mpc.fixed_iterations = 1;
+    }
+    if lead {
+        // As in the plan benchmark: the lead-car loop in StayBehind.
+        params.maneuver.configuration = lab2car::config::Configuration::StayBehind as u32;
     }
     if let Some(v) = std::env::var("PLAN_ADMM_CAP")
         .ok()
@@ -69,6 +74,31 @@ fn main() {
         };
         let st = plan(&mut b, &sketch_from(ego.x), &input, t, &mut out);
         assert!(st.is_success(), "cycle {cycle}: {st:?}");
+        if std::env::var_os("PLAN_TRACE").is_some() {
+            let causes: Vec<String> = (0..out.deviation.len())
+                .filter(|&k| out.deviation[k].cause != 0)
+                .map(|k| format!("{k}:{}", out.deviation[k].cause))
+                .collect();
+            // The largest overrun of the front bumper (rear axle + front
+            // length, along the baseline) past s_upper, and its step.
+            let fl = params.vehicle.front_length;
+            let (mut over, mut at) = (f64::NEG_INFINITY, 0);
+            for k in 0..out.points.len() {
+                let d = out.points[k].s + fl - maneuver.s_upper[k];
+                if d > over {
+                    (over, at) = (d, k);
+                }
+            }
+            println!("  front overrun {over:.3} m at step {at}");
+            println!(
+                "cycle {cycle} x {:.2} v {:.2} outcome {} {:?} causes {}",
+                ego.x,
+                ego.v,
+                out.outcome,
+                out.stats,
+                causes.join(",")
+            );
+        }
         sqp += out.stats.sqp_iterations as u64;
         admm += out.stats.admm_iterations as u64;
         outcomes[(out.outcome as usize).min(4)] += 1;

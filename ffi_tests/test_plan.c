@@ -674,6 +674,15 @@ static void test_record_replay(void)
     CHECK(is_success(l2c_plan(&g_ws, &g_in, &g_out)));
     CHECK_STATUS(l2c_get_warm_start(&g_ws, &warm), L2C_OK);
     CHECK(warm.valid == 1u && warm.time == g_in.time && warm.dt == p.maneuver.dt);
+    /* The last QP's penalty and multipliers are part of it (some nonzero:
+       the stopped car's bound and the limits are active). */
+    CHECK(warm.rho >= 1e-6 && warm.rho <= 1e6);
+    {
+        int nonzero = 0;
+        for (int k = 0; k <= L2C_HORIZON; ++k)
+            for (int i = 0; i < L2C_MPC_ROWS; ++i) nonzero += warm.multipliers[k][i] != 0.0;
+        CHECK(nonzero > 0);
+    }
     g_in.time += 0.1;
     g_in.ego.x += 0.1 * g_in.ego.v;
     memcpy(&g_in_copy, &g_in, sizeof g_in);
@@ -715,6 +724,18 @@ static void test_record_replay(void)
     bad = warm;
     bad.controls[0][0] = 1e4;
     CHECK_STATUS(l2c_set_warm_start(&g_ws2, &bad), L2C_ERR_OUT_OF_RANGE);
+    bad = warm;
+    bad.multipliers[L2C_HORIZON][L2C_MPC_ROWS - 1] = INFINITY;
+    CHECK_STATUS(l2c_set_warm_start(&g_ws2, &bad), L2C_ERR_NON_FINITE);
+    bad = warm;
+    bad.multipliers[5][9] = 1e16;
+    CHECK_STATUS(l2c_set_warm_start(&g_ws2, &bad), L2C_ERR_OUT_OF_RANGE);
+    bad = warm;
+    bad.rho = 0.0;
+    CHECK_STATUS(l2c_set_warm_start(&g_ws2, &bad), L2C_ERR_OUT_OF_RANGE);
+    bad = warm;
+    bad.rho = NAN;
+    CHECK_STATUS(l2c_set_warm_start(&g_ws2, &bad), L2C_ERR_NON_FINITE);
     bad = warm;
     bad.valid = 2u;
     CHECK_STATUS(l2c_set_warm_start(&g_ws2, &bad), L2C_ERR_INVALID_ARGUMENT);

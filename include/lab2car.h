@@ -106,6 +106,13 @@
 #define L2C_MAX_RAY_SAMPLES 1024
 
 /*
+ QP rows per MPC stage (actuator, state and lateral-acceleration limits,
+ Frenet factor, bumper bounds, 12 tube rows): the second dimension of
+ `l2c_warm_start.multipliers`.
+ */
+#define L2C_MPC_ROWS 21
+
+/*
  Factor on `sqp_max_iterations` for a cold start: a plan without a
  previous plan to refine (the first after `l2c_init`, or after a stop or
  a fallback) runs up to this many times the SQP cap (its QPs up to
@@ -1730,15 +1737,17 @@ typedef struct {
 
 /*
  The state `l2c_plan` carries from one cycle to the next: the previous
- plan's controls, which warm-start the next solve (Sec. IV; shifted by
- the elapsed time). Everything else a cycle computes comes from its
- `l2c_input` and the parameters, so an `l2c_input` plus this state is a
- complete record of a cycle: replaying both into a workspace initialised
- with the same parameters reproduces the cycle's output bit for bit.
+ plan's controls and its last QP's multipliers and ADMM penalty, which
+ warm-start the next solve (Sec. IV; shifted by the elapsed time).
+ Everything else a cycle computes comes from its `l2c_input` and the
+ parameters, so an `l2c_input` plus this state is a complete record of a
+ cycle: replaying both into a workspace initialised with the same
+ parameters reproduces the cycle's output bit for bit. About 7.6 KB.
  */
 typedef struct {
   /*
-   1 when `controls` hold a plan, 0 for none (a cold start).
+   1 when the fields hold a plan, 0 for none (the next plan is a cold
+   start).
    */
   uint32_t valid;
   /*
@@ -1754,10 +1763,20 @@ typedef struct {
    */
   l2c_real dt;
   /*
+   The ADMM penalty rho of the plan's last QP.
+   */
+  l2c_real rho;
+  /*
    The plan's controls per step k = 0..`L2C_HORIZON`-1: jerk [m/s^3]
    and steering rate [rad/s].
    */
   l2c_real controls[L2C_HORIZON][2];
+  /*
+   The multipliers of the plan's last QP, per step k =
+   0..=`L2C_HORIZON` and QP row (`L2C_MPC_ROWS` per step; units of the
+   cost per unit of the row).
+   */
+  l2c_real multipliers[L2C_TIME_POINTS][L2C_MPC_ROWS];
 } l2c_warm_start;
 
 /*
@@ -2117,8 +2136,9 @@ l2c_status l2c_get_warm_start(const l2c_workspace *ws, l2c_warm_start *out);
  a cold start with `valid = 0`).
 
  `warm`: read only. With `valid = 1`, `time` must be finite with
- |time| <= 1e6 s, `dt` in [0.01, 1] s and every control finite with
- magnitude <= 1e3; `reserved` must be 0.
+ |time| <= 1e6 s, `dt` in [0.01, 1] s, every control finite with
+ magnitude <= 1e3, `rho` in [1e-6, 1e6] and every multiplier finite with
+ magnitude <= 1e15; `reserved` must be 0.
  Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`,
  `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_RANGE` or
  `L2C_ERR_INVALID_ARGUMENT`; on an error `ws` is unchanged.

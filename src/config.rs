@@ -128,6 +128,10 @@ pub const DEFAULT_SQP_MAX_ITERATIONS: u32 = 3;
 /// likewise), so the real-time default caps each QP and lets the SQP's line
 /// search and the next cycles refine the plan.
 pub const DEFAULT_ADMM_MAX_ITERATIONS: u32 = 50;
+/// QP rows per MPC stage (actuator, state and lateral-acceleration limits,
+/// Frenet factor, bumper bounds, 12 tube rows): the second dimension of
+/// `l2c_warm_start.multipliers`.
+pub const L2C_MPC_ROWS: usize = 21;
 /// Factor on `sqp_max_iterations` for a cold start: a plan without a
 /// previous plan to refine (the first after `l2c_init`, or after a stop or
 /// a fallback) runs up to this many times the SQP cap (its QPs up to

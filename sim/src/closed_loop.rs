@@ -59,7 +59,7 @@ pub struct CycleInput {
     /// Cycle time [s].
     pub time: f64,
     /// The MPC's warm start before the cycle (the state carried between cycles).
-    pub warm: lab2car::mpc::solve::WarmStart,
+    pub warm: lab2car::mpc::solve::WarmStartState,
     /// The status the cycle returned.
     pub status: Status,
     /// The output it wrote.
@@ -99,13 +99,14 @@ impl Lab2Car {
     }
 
     /// The MPC's warm start (carried between cycles).
-    pub fn warm_start(&self) -> lab2car::mpc::solve::WarmStart {
-        self.mpc.warm
+    pub fn warm_start(&self) -> lab2car::mpc::solve::WarmStartState {
+        self.mpc.warm_start_state()
     }
 
-    /// Replaces the warm start (for replaying a recorded cycle).
-    pub fn set_warm_start(&mut self, warm: lab2car::mpc::solve::WarmStart) {
-        self.mpc.warm = warm;
+    /// Replaces the warm start (for replaying a recorded cycle); the status
+    /// of `MpcScratch::set_warm_start_state`.
+    pub fn set_warm_start(&mut self, warm: &lab2car::mpc::solve::WarmStartState) -> Status {
+        self.mpc.set_warm_start_state(warm)
     }
 
     /// The baseline of the latest cycle.

@@ -12,10 +12,11 @@
 
 use std::fmt::Write as _;
 
-use lab2car::config::{L2C_HORIZON, L2C_MAX_HULL_POINTS, L2C_MAX_OBSTACLES, L2C_TIME_POINTS};
+use lab2car::config::{
+    L2C_HORIZON, L2C_MAX_HULL_POINTS, L2C_MAX_OBSTACLES, L2C_MPC_ROWS, L2C_TIME_POINTS,
+};
 use lab2car::ffi::{PlanInput, WarmStartState};
 use lab2car::mpc::output::Output;
-use lab2car::mpc::solve::WarmStart;
 use lab2car::obstacles::ObstacleSet;
 use lab2car::{Params, Sketch, Status, Waypoint};
 
@@ -179,12 +180,22 @@ pub fn write_record(c: &CycleInput) -> String {
         }
     }
     let w = &c.warm;
-    let _ = writeln!(s, "warm {} {} {}", w.valid, hx(w.time), hx(w.dt));
-    let controls: Vec<String> =
-        w.u.iter()
-            .map(|u| format!("{} {}", hx(u[0]), hx(u[1])))
-            .collect();
+    let _ = writeln!(
+        s,
+        "warm {} {} {} {}",
+        w.valid,
+        hx(w.time),
+        hx(w.dt),
+        hx(w.rho)
+    );
+    let controls: Vec<String> = w
+        .controls
+        .iter()
+        .map(|u| format!("{} {}", hx(u[0]), hx(u[1])))
+        .collect();
     let _ = writeln!(s, "warm_u {}", controls.join(" "));
+    let multipliers: Vec<String> = w.multipliers.iter().flatten().map(|&y| hx(y)).collect();
+    let _ = writeln!(s, "warm_y {}", multipliers.join(" "));
     let _ = writeln!(
         s,
         "expect {} {:016x}",
@@ -334,15 +345,22 @@ pub fn parse_record(text: &str) -> Result<Record, String> {
         }
     };
     let mut l = next("warm")?;
-    let mut warm = WarmStart {
+    let mut warm = WarmStartState {
         valid: l.int()?,
+        reserved: 0,
         time: l.real()?,
         dt: l.real()?,
-        u: [[0.0; 2]; L2C_HORIZON],
+        rho: l.real()?,
+        controls: [[0.0; 2]; L2C_HORIZON],
+        multipliers: [[0.0; L2C_MPC_ROWS]; L2C_TIME_POINTS],
     };
     let mut l = next("warm_u")?;
-    for u in warm.u.iter_mut() {
+    for u in warm.controls.iter_mut() {
         *u = [l.real()?, l.real()?];
+    }
+    let mut l = next("warm_y")?;
+    for y in warm.multipliers.iter_mut().flatten() {
+        *y = l.real()?;
     }
     let mut l = next("expect")?;
     let expected_status: u32 = l.int()?;
@@ -376,14 +394,7 @@ pub fn replay(record: &Record) -> Result<(Status, Box<Output>, bool), String> {
     let c = &record.input;
     let mut ws = CWorkspace::new(&c.params)
         .map_err(|e| format!("l2c_init rejected the recorded parameters: {e:?}"))?;
-    let warm = WarmStartState {
-        valid: c.warm.valid,
-        reserved: 0,
-        time: c.warm.time,
-        dt: c.warm.dt,
-        controls: c.warm.u,
-    };
-    let st = ws.set_warm_start(&warm);
+    let st = ws.set_warm_start(&c.warm);
     if st != Status::Ok {
         return Err(format!(
             "l2c_set_warm_start rejected the recorded warm start: {st:?}"

@@ -537,27 +537,7 @@ fn mpc_scratch_ref(storage: &MpcStorage) -> &MpcScratch {
     unsafe { &*ptr }
 }
 
-/// The state `l2c_plan` carries from one cycle to the next: the previous
-/// plan's controls, which warm-start the next solve (Sec. IV; shifted by
-/// the elapsed time). Everything else a cycle computes comes from its
-/// `l2c_input` and the parameters, so an `l2c_input` plus this state is a
-/// complete record of a cycle: replaying both into a workspace initialised
-/// with the same parameters reproduces the cycle's output bit for bit.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WarmStartState {
-    /// 1 when `controls` hold a plan, 0 for none (a cold start).
-    pub valid: u32,
-    /// Always 0 (keeps the struct free of padding bytes).
-    pub reserved: u32,
-    /// Time of the plan's first point [s] (the `time` of its cycle).
-    pub time: Real,
-    /// The plan's time step [s].
-    pub dt: Real,
-    /// The plan's controls per step k = 0..`L2C_HORIZON`-1: jerk [m/s^3]
-    /// and steering rate [rad/s].
-    pub controls: [[Real; 2]; crate::config::L2C_HORIZON],
-}
+pub use crate::mpc::solve::WarmStartState;
 
 /// Reads the warm start the next `l2c_plan` / `l2c_solve_mpc` on `ws` will
 /// use (for recording a cycle's complete input before it runs).
@@ -582,14 +562,7 @@ pub unsafe extern "C" fn l2c_get_warm_start(
         Ok(w) => w,
         Err(e) => return e,
     };
-    let warm = &mpc_scratch_ref(&ws.mpc).warm;
-    let state = WarmStartState {
-        valid: u32::from(warm.valid == 1),
-        reserved: 0,
-        time: warm.time,
-        dt: warm.dt,
-        controls: warm.u,
-    };
+    let state = mpc_scratch_ref(&ws.mpc).warm_start_state();
     // SAFETY: checked writable above.
     unsafe { write(out, state) };
     Status::Ok
@@ -599,8 +572,9 @@ pub unsafe extern "C" fn l2c_get_warm_start(
 /// a cold start with `valid = 0`).
 ///
 /// `warm`: read only. With `valid = 1`, `time` must be finite with
-/// |time| <= 1e6 s, `dt` in [0.01, 1] s and every control finite with
-/// magnitude <= 1e3; `reserved` must be 0.
+/// |time| <= 1e6 s, `dt` in [0.01, 1] s, every control finite with
+/// magnitude <= 1e3, `rho` in [1e-6, 1e6] and every multiplier finite with
+/// magnitude <= 1e15; `reserved` must be 0.
 /// Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`,
 /// `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_RANGE` or
 /// `L2C_ERR_INVALID_ARGUMENT`; on an error `ws` is unchanged.
@@ -623,31 +597,7 @@ pub unsafe extern "C" fn l2c_set_warm_start(
         Some(w) => *w,
         None => return Status::ErrNullPointer,
     };
-    if warm.valid > 1 || warm.reserved != 0 {
-        return Status::ErrInvalidArgument;
-    }
-    let target = &mut mpc_scratch(&mut ws.mpc).warm;
-    if warm.valid == 0 {
-        target.valid = 0;
-        return Status::Ok;
-    }
-    let finite = warm.time.is_finite()
-        && warm.dt.is_finite()
-        && warm.controls.iter().flatten().all(|c| c.is_finite());
-    if !finite {
-        return Status::ErrNonFinite;
-    }
-    let in_range = warm.time.abs() <= crate::config::L2C_MAX_ABS_TIME
-        && (0.01..=1.0).contains(&warm.dt)
-        && warm.controls.iter().flatten().all(|c| c.abs() <= 1e3);
-    if !in_range {
-        return Status::ErrOutOfRange;
-    }
-    target.valid = 1;
-    target.time = warm.time;
-    target.dt = warm.dt;
-    target.u = warm.controls;
-    Status::Ok
+    mpc_scratch(&mut ws.mpc).set_warm_start_state(&warm)
 }
 
 /// Runs one whole planning cycle (Sec. III and IV): fits the baseline to

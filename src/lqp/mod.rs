@@ -67,7 +67,7 @@ pub const LQP_NX: usize = 6;
 /// Number of controls n_u.
 pub const LQP_NU: usize = 2;
 /// Capacity of rows per stage (the MPC uses 9 + 12 tube rows).
-pub const LQP_NC: usize = 21;
+pub const LQP_NC: usize = crate::config::L2C_MPC_ROWS;
 /// Largest accepted `weight_l2` of a row.
 pub const LQP_WEIGHT_L2_MAX: Real = 1e12;
 /// Horizon N (stages 0..N-1 have (x_k, u_k), x_N is terminal).

@@ -22,8 +22,12 @@ use super::ocp::{
     ROW_SPEED, ROW_STEER, ROW_STEER_RATE, ROW_TUBE,
 };
 use super::output::*;
+use super::scalar::min;
 use super::sqp::{self, rollout, SqpOutcome, SqpScratch};
-use crate::config::{Params, L2C_HORIZON, L2C_MAX_ABS_TIME, L2C_MAX_WAYPOINTS};
+use crate::config::{
+    Params, L2C_HORIZON, L2C_MAX_ABS_TIME, L2C_MAX_WAYPOINTS, L2C_MPC_ROWS, L2C_TIME_POINTS,
+};
+use crate::lqp::{LQP_NC, LQP_RHO_MAX, LQP_RHO_MIN};
 use crate::maneuver::{EgoState, Maneuver};
 use crate::mpc::model::FrenetBicycle;
 use crate::sketch::Sketch;
@@ -62,6 +66,41 @@ pub struct MpcScratch {
     pub sketch_count: usize,
 }
 
+/// The state `l2c_plan` carries from one cycle to the next: the previous
+/// plan's controls and its last QP's multipliers and ADMM penalty, which
+/// warm-start the next solve (Sec. IV; shifted by the elapsed time).
+/// Everything else a cycle computes comes from its `l2c_input` and the
+/// parameters, so an `l2c_input` plus this state is a complete record of a
+/// cycle: replaying both into a workspace initialised with the same
+/// parameters reproduces the cycle's output bit for bit. About 7.6 KB.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WarmStartState {
+    /// 1 when the fields hold a plan, 0 for none (the next plan is a cold
+    /// start).
+    pub valid: u32,
+    /// Always 0 (keeps the struct free of padding bytes).
+    pub reserved: u32,
+    /// Time of the plan's first point [s] (the `time` of its cycle).
+    pub time: Real,
+    /// The plan's time step [s].
+    pub dt: Real,
+    /// The ADMM penalty rho of the plan's last QP.
+    pub rho: Real,
+    /// The plan's controls per step k = 0..`L2C_HORIZON`-1: jerk [m/s^3]
+    /// and steering rate [rad/s].
+    pub controls: [[Real; 2]; L2C_HORIZON],
+    /// The multipliers of the plan's last QP, per step k =
+    /// 0..=`L2C_HORIZON` and QP row (`L2C_MPC_ROWS` per step; units of the
+    /// cost per unit of the row).
+    pub multipliers: [[Real; L2C_MPC_ROWS]; L2C_TIME_POINTS],
+}
+
+const _: () = assert!(L2C_MPC_CONTROLS == 2 && L2C_MPC_ROWS == LQP_NC);
+
+/// Largest accepted |multiplier| of a warm start set from outside.
+const WARM_MULTIPLIER_MAX: Real = 1e15;
+
 impl MpcScratch {
     /// Empty scratch, no warm start.
     pub const fn new() -> MpcScratch {
@@ -77,6 +116,61 @@ impl MpcScratch {
             sketch_sn: [[0.0; 2]; L2C_MAX_WAYPOINTS],
             sketch_count: 0,
         }
+    }
+
+    /// The warm start the next solve will use (see [`WarmStartState`]).
+    pub fn warm_start_state(&self) -> WarmStartState {
+        WarmStartState {
+            valid: u32::from(self.warm.valid == 1),
+            reserved: 0,
+            time: self.warm.time,
+            dt: self.warm.dt,
+            rho: self.sqp.lqp.rho,
+            controls: self.warm.u,
+            multipliers: self.sqp.lqp.y,
+        }
+    }
+
+    /// Replaces the warm start (for replaying a recorded cycle, or a cold
+    /// start with `valid = 0`), validated as `l2c_set_warm_start` documents;
+    /// on an error nothing changes.
+    pub fn set_warm_start_state(&mut self, warm: &WarmStartState) -> Status {
+        if warm.valid > 1 || warm.reserved != 0 {
+            return Status::ErrInvalidArgument;
+        }
+        if warm.valid == 0 {
+            self.warm.valid = 0;
+            return Status::Ok;
+        }
+        let finite = warm.time.is_finite()
+            && warm.dt.is_finite()
+            && warm.rho.is_finite()
+            && warm.controls.iter().flatten().all(|c| c.is_finite())
+            && warm.multipliers.iter().flatten().all(|y| y.is_finite());
+        if !finite {
+            return Status::ErrNonFinite;
+        }
+        let in_range = warm.time.abs() <= L2C_MAX_ABS_TIME
+            && (0.01..=1.0).contains(&warm.dt)
+            && (LQP_RHO_MIN..=LQP_RHO_MAX).contains(&warm.rho)
+            && warm.controls.iter().flatten().all(|c| c.abs() <= 1e3)
+            && warm
+                .multipliers
+                .iter()
+                .flatten()
+                .all(|y| y.abs() <= WARM_MULTIPLIER_MAX);
+        if !in_range {
+            return Status::ErrOutOfRange;
+        }
+        self.warm = WarmStart {
+            valid: 1,
+            time: warm.time,
+            dt: warm.dt,
+            u: warm.controls,
+        };
+        self.sqp.lqp.rho = warm.rho;
+        self.sqp.lqp.y = warm.multipliers;
+        Status::Ok
     }
 
     /// Projects the sketch's waypoints onto `baseline` for the deviation report.
@@ -148,6 +242,43 @@ fn initial_controls(warm: &WarmStart, time: Real, dt: Real, u: &mut [Control; N]
     true
 }
 
+/// The previous plan's QP multipliers (rows of stage k at its time
+/// warm.time + k warm.dt) moved in place onto this cycle's grid (time +
+/// k dt): stage k < N takes the linear interpolation of the previous
+/// stages around its time (at most N - 1, the terminal stage's rows mean
+/// something else), the terminal stage keeps the previous terminal's.
+/// False (nothing moved) unless the grids have the same step and this
+/// cycle is not earlier (so every source stage is at or after its target
+/// and the in-place pass reads nothing it wrote).
+fn shift_multipliers(
+    warm: &WarmStart,
+    time: Real,
+    dt: Real,
+    y: &mut [[Real; LQP_NC]; N + 1],
+) -> bool {
+    let elapsed = time - warm.time;
+    if warm.dt != dt || !(elapsed >= 0.0) || elapsed > N as Real * dt {
+        return false;
+    }
+    let shift = elapsed / dt;
+    for k in 0..N {
+        let f = min(k as Real + shift, (N - 1) as Real);
+        let i0 = libm::floor(f);
+        let w = f - i0;
+        let i0 = i0 as usize;
+        let i1 = (i0 + 1).min(N - 1);
+        let (Some(a), Some(b)) = (y.get(i0).copied(), y.get(i1).copied()) else {
+            return false;
+        };
+        if let Some(row) = y.get_mut(k) {
+            for i in 0..LQP_NC {
+                row[i] = a[i] + w * (b[i] - a[i]);
+            }
+        }
+    }
+    true
+}
+
 /// Solves the MPC on `maneuver` (extracted on `baseline`) from `ego` at
 /// `time` [s] and writes `out`. `stationary`: the sketch was stationary,
 /// the plan is a stop. On an input error `out` is untouched.
@@ -202,7 +333,8 @@ pub fn solve_maneuver(
         braking_controls(&ctx, &mut sq.u);
         (L2C_OUTCOME_STOP, None)
     } else {
-        let warm = initial_controls(&scratch.warm, time, maneuver.dt, &mut sq.u);
+        let warm = initial_controls(&scratch.warm, time, maneuver.dt, &mut sq.u)
+            && shift_multipliers(&scratch.warm, time, maneuver.dt, &mut sq.lqp.y);
         let mut info = sqp::solve(&ctx, sq, !warm);
         // Exact v >= 0 at standstill (`fallback::guard_standstill`); the
         // merit and violation then describe the guarded trajectory.

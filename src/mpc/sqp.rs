@@ -479,11 +479,12 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch, cold: bool) -> SqpInfo 
         last_qp: LqpStatus::InvalidInput,
         stop: STOP_CAP,
     };
-    // No multiplier estimate before the first QP of this solve: the
-    // terminal safe set's curvature term (`linearise`) must not read the
-    // previous cycle's multipliers, which would make the plan depend on
-    // state beyond the documented warm start (and break replay).
-    scratch.lqp.y = [[0.0; LQP_NC]; N + 1];
+    // A cold start has no multiplier estimate; a warm one starts from the
+    // previous plan's multipliers, shifted to this cycle's time grid by the
+    // caller (part of the documented warm start, so replay stays exact).
+    if cold {
+        scratch.lqp.y = [[0.0; LQP_NC]; N + 1];
+    }
     project_limits(ctx, &mut scratch.u);
     if !rollout(ctx, &model, &scratch.u, &mut scratch.x) {
         return info;
@@ -503,7 +504,12 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch, cold: bool) -> SqpInfo 
         // iteration's multipliers (the rows keep their meaning).
         set_penalty_weights(ctx, &mut scratch.problem);
         scratch.lqp.u = [[0.0; NU]; N];
-        let qp = lqp::solve(&scratch.problem, &settings, &mut scratch.lqp, it > 0);
+        let qp = lqp::solve(
+            &scratch.problem,
+            &settings,
+            &mut scratch.lqp,
+            it > 0 || !cold,
+        );
         let admm = qp.iterations;
         info.admm_iterations = info.admm_iterations.saturating_add(admm);
         info.primal_residual = qp.primal_residual;

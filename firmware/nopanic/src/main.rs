@@ -223,8 +223,15 @@ fn main() -> ! {
         );
         ok &= st.is_success() && out.valid == 1;
         let warm: &'static mut WarmStartState = match cortex_m::singleton!(: WarmStartState =
-            WarmStartState { valid: 0, reserved: 0, time: 0.0, dt: 0.0, controls: [[0.0; 2]; 40] })
-        {
+        WarmStartState {
+            valid: 0,
+            reserved: 0,
+            time: 0.0,
+            dt: 0.0,
+            rho: 0.0,
+            controls: [[0.0; 2]; 40],
+            multipliers: [[0.0; 21]; 41],
+        }) {
             Some(w) => w,
             None => fail(),
         };
