@@ -4,9 +4,9 @@
 //! ADMM and line-search cap runs in full, the constant-time mode), so
 //! `valgrind --tool=callgrind` counts the worst case
 //! (`benches/instructions.sh`). `PLAN_QP_ITERS=n` then solves the plan's
-//! last QP once more, cold, with exactly n ADMM iterations
-//! (`fixed_iterations`): the difference of two such counts is the cost per
-//! ADMM iteration on the reference QP.
+//! last QP once more, cold, with exactly n ADMM iterations (tolerance 0,
+//! no polish, as the default mode iterates): the difference of two such
+//! counts is the cost per ADMM iteration on the reference QP.
 #[path = "../benches/reference_scene.rs"]
 mod reference_scene;
 
@@ -57,11 +57,13 @@ fn main() {
         .ok()
         .and_then(|v| v.parse::<u32>().ok())
     {
+        // Exactly n plain ADMM iterations as the default mode runs them
+        // (tolerance 0: no early exit, no early polish; no final polish).
         let mut s = lab2car::lqp::LqpSettings::defaults();
-        s.eps_abs = params.mpc.admm_tolerance;
-        s.eps_rel = params.mpc.admm_tolerance;
+        s.eps_abs = 0.0;
+        s.eps_rel = 0.0;
         s.max_iterations = n;
-        s.fixed_iterations = true;
+        s.polish = false;
         let sqp = &mut mpc.sqp;
         let info = lab2car::lqp::solve(black_box(&sqp.problem), &s, &mut sqp.lqp, false);
         println!("QP {:?} {} iterations", info.status, info.iterations);

@@ -585,3 +585,68 @@ fn stop_violation(ctx: &OcpContext, x: &[State; N + 1], u: &[Control; N]) -> Rea
     }
     worst
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn warm_at(time: Real, dt: Real) -> WarmStart {
+        WarmStart {
+            valid: 1,
+            time,
+            dt,
+            u: [[0.0; L2C_MPC_CONTROLS]; N],
+        }
+    }
+
+    /// y[k][i] = k + 100 i, linear in k: the shift is exact, by hand.
+    fn ramp() -> [[Real; LQP_NC]; N + 1] {
+        let mut y = [[0.0; LQP_NC]; N + 1];
+        for (k, row) in y.iter_mut().enumerate() {
+            for (i, v) in row.iter_mut().enumerate() {
+                *v = k as Real + 100.0 * i as Real;
+            }
+        }
+        y
+    }
+
+    #[test]
+    fn multipliers_move_onto_the_new_grid() {
+        // Half a step later: stage k takes the value at k + 1/2, capped at
+        // the last non-terminal stage; the terminal stage keeps its own.
+        let mut y = ramp();
+        assert!(shift_multipliers(&warm_at(1.0, 0.2), 1.1, 0.2, &mut y));
+        for k in 0..N {
+            let expect = (k as Real + 0.5).min((N - 1) as Real);
+            for i in 0..LQP_NC {
+                let e = expect + 100.0 * i as Real;
+                assert!(
+                    (y[k][i] - e).abs() <= 1e-9,
+                    "k {k} i {i}: {} vs {e}",
+                    y[k][i]
+                );
+            }
+        }
+        assert_eq!(y[N], ramp()[N]);
+        // Two whole steps: an exact copy from k + 2.
+        let mut y = ramp();
+        assert!(shift_multipliers(&warm_at(0.0, 0.2), 0.4, 0.2, &mut y));
+        assert_eq!(y[0], ramp()[2]);
+        assert_eq!(y[N - 3], ramp()[N - 1]);
+        assert_eq!(y[N - 1], ramp()[N - 1]);
+    }
+
+    #[test]
+    fn multipliers_stay_when_the_grids_do_not_match() {
+        for (warm, time, dt) in [
+            (warm_at(1.0, 0.2), 0.9, 0.2),       // earlier cycle
+            (warm_at(1.0, 0.1), 1.1, 0.2),       // other step
+            (warm_at(0.0, 0.2), 8.5, 0.2),       // beyond the horizon
+            (warm_at(0.0, 0.2), Real::NAN, 0.2), // no time
+        ] {
+            let mut y = ramp();
+            assert!(!shift_multipliers(&warm, time, dt, &mut y));
+            assert_eq!(y, ramp());
+        }
+    }
+}
