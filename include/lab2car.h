@@ -850,7 +850,9 @@ typedef struct {
    */
   uint32_t rk4_substeps;
   /*
-   1: run every iteration cap in full (constant-time mode), 0: stop early.
+   1: constant work (every SQP, ADMM, polish and line-search loop runs to
+   its cap, every per-iteration test takes its costliest path; a cold
+   start runs the cold caps), 0: stop early.
    */
   uint32_t fixed_iterations;
 } l2c_mpc_params;

@@ -348,7 +348,9 @@ pub struct MpcParams {
     pub admm_max_iterations: u32,
     /// RK4 substeps per time step, 1..=16.
     pub rk4_substeps: u32,
-    /// 1: run every iteration cap in full (constant-time mode), 0: stop early.
+    /// 1: constant work (every SQP, ADMM, polish and line-search loop runs to
+    /// its cap, every per-iteration test takes its costliest path; a cold
+    /// start runs the cold caps), 0: stop early.
     pub fixed_iterations: u32,
 }
 

@@ -153,6 +153,22 @@ fn sqp_matches_ipopt_on_the_reference_problems() {
             "{name}: IPOPT's u violates a limit"
         );
 
+        // The library's SQP started at IPOPT's solution: it must stay there
+        // (IPOPT's point is a KKT point of the same problem for the SQP too).
+        let mut sq = Box::new(SqpScratch::new());
+        sq.u = u_ref;
+        let at_ref = sqp::solve(&ctx, &mut sq, false);
+        let (c_at, p_at, _, _) = sqp::merit(&ctx, &sq.x, &sq.u);
+        let from_ref_rel = (c_at + p_at - reference) / reference.abs();
+        println!(
+            "{name}: SQP from IPOPT's point: rel {from_ref_rel:+.2e} ({:?}/{})",
+            at_ref.outcome, at_ref.stop
+        );
+        assert!(
+            from_ref_rel.abs() <= 1e-6,
+            "{name}: the SQP leaves IPOPT's optimum ({from_ref_rel:+.2e})"
+        );
+
         // The library's SQP on the stored OCP, from u = 0.
         let mut sq = Box::new(SqpScratch::new());
         let info = sqp::solve(&ctx, &mut sq, false);
@@ -299,11 +315,15 @@ fn sqp_matches_ipopt_on_the_reference_problems() {
         );
     }
     // The issue asks for at least 20 reference problems within 1e-3 of the
-    // reference optimum. Known exceptions (see the issue note): on 4 of the
-    // 29 the SQP stops at a point where its QP predicts no decrease (or no
-    // step passes the line search) although IPOPT finds a lower merit,
-    // all with the piecewise-linear (non-smooth) soft tubes active. They are
-    // bounded here so that a regression in any problem fails the test.
+    // reference optimum. Known exceptions (see the issue note): on 3 of the
+    // 29 the SQP from u = 0 stops where its QP predicts no decrease (or no
+    // step passes the line search) although IPOPT, warm-started from that
+    // very point (`solve_ipopt.py`'s "warm" run), finds a lower merit: a
+    // non-stationary stop, all with the soft tubes active, whose piecewise-
+    // linear gamma(s) has kinks at the tube knots (the linearisation takes
+    // one side's slope). Started at IPOPT's optimum the SQP stays there on
+    // all 29 (checked above). The exceptions are bounded here so that a
+    // regression in any problem fails the test.
     let within = results.len() - bad.len();
     println!("{within} of {} problems within {REL_TOL:e}", results.len());
     assert!(within >= 24, "only {within} problems within tolerance");
