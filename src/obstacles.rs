@@ -138,7 +138,8 @@ impl ObstacleSet {
 pub struct ObstacleSamples {
     /// Number of valid samples.
     pub count: usize,
-    /// Arc length s [m] of each sample.
+    /// Arc length s [m] of each sample (beyond an end of the baseline:
+    /// continued along the end's tangent, so below 0 or above the length).
     pub s: [Real; L2C_MAX_OBSTACLE_SAMPLES],
     /// Lateral offset n [m] of each sample (> 0 left).
     pub n: [Real; L2C_MAX_OBSTACLE_SAMPLES],
@@ -290,12 +291,30 @@ pub fn project_hull(
         return false;
     }
     let iterations = baseline.projection_iterations.max(1);
-    let record = |f: crate::frenet::FrenetPoint, out: &mut ObstacleSamples| {
+    // A point beyond an end of the baseline projects onto that end; its
+    // sample is placed along the end's tangent instead (s below 0 or above
+    // the length), so that a longitudinal bound sits where the obstacle is
+    // and not at the end of a short baseline (a stop's stub, say).
+    let ends = [
+        baseline.point_at_p(baseline.p_min),
+        baseline.point_at_p(baseline.p_max),
+    ];
+    let record = |f: crate::frenet::FrenetPoint, q: [Real; 2], out: &mut ObstacleSamples| {
+        let mut s_sample = f.s;
         if f.domain != DomainFlag::Inside as u32 {
             out.clamped = 1;
+            let end = if f.domain == DomainFlag::AfterEnd as u32 {
+                &ends[1]
+            } else {
+                &ends[0]
+            };
+            let along = (q[0] - end.x) * end.tangent_x + (q[1] - end.y) * end.tangent_y;
+            if along.is_finite() {
+                s_sample = end.s + along;
+            }
         }
         if let (Some(s), Some(n)) = (out.s.get_mut(out.count), out.n.get_mut(out.count)) {
-            *s = f.s;
+            *s = s_sample;
             *n = f.n;
             out.count += 1;
             if f.n.abs() < out.min_abs_n {
@@ -308,6 +327,7 @@ pub fn project_hull(
     let mut vn = [0.0; L2C_MAX_HULL_POINTS];
     // The local frame at each vertex's result, where its edge's chain starts.
     let mut frames = [LocalFrame::default(); L2C_MAX_HULL_POINTS];
+    let mut clamped_vertex = [false; L2C_MAX_HULL_POINTS];
     let mut from = warm;
     // Warm-started vertices stop once converged (see `CONVERGED_STEP`).
     let stop = crate::frenet::CONVERGED_STEP;
@@ -339,8 +359,19 @@ pub fn project_hull(
             *b = f.n;
             *c = f.s;
         }
-        from = Some((pt[0], pt[1], f.p));
-        record(f, out);
+        // A vertex beyond an end of the baseline is no warm start: the
+        // tangent step from the end would carry the next point back along
+        // the baseline although its closest point may be the same end.
+        let inside = f.domain == DomainFlag::Inside as u32;
+        if let Some(slot) = clamped_vertex.get_mut(i) {
+            *slot = !inside;
+        }
+        from = if inside {
+            Some((pt[0], pt[1], f.p))
+        } else {
+            None
+        };
+        record(f, *pt, out);
     }
     // 2. Interior points of the edges that need them.
     let edges = if m <= 2 { m - 1 } else { m };
@@ -381,14 +412,14 @@ pub fn project_hull(
         for i in 1..pieces {
             let t = i as Real / pieces as Real;
             // Neighbours are at most `spacing` apart: one circle step suffices.
-            let f = baseline.refine_from::<true>(
-                a[0] + (b[0] - a[0]) * t,
-                a[1] + (b[1] - a[1]) * t,
-                &mut at,
-                1,
-                0.0,
-            );
-            record(f, out);
+            let q = [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t];
+            // From a vertex beyond an end, the exact projection (see above).
+            let f = if clamped_vertex.get(e).copied().unwrap_or(false) {
+                baseline.project(q[0], q[1], iterations)
+            } else {
+                baseline.refine_from::<true>(q[0], q[1], &mut at, 1, 0.0)
+            };
+            record(f, q, out);
         }
     }
     true

@@ -714,3 +714,57 @@ fn harsh_stop_request_never_reverses() {
     assert_limits(&out, &pl.params);
     assert!(out.points[L2C_HORIZON].v < 0.1);
 }
+
+/// A car stopped 3.75 m behind a stopped car, with a stationary sketch:
+/// the stop's baseline is a 6 m stub, and the car ahead lies beyond its
+/// end. Its samples must sit where the car is (continued along the end's
+/// tangent, by hand: s = x + 2 on this straight stub), not at or before
+/// the stub's end, so that the stop is not reported as violating a bound
+/// placed inside the ego (stay-behind and stay-ahead).
+#[test]
+fn stop_behind_a_car_beyond_the_stub_baseline() {
+    let pts = [
+        Waypoint {
+            x: 0.0,
+            y: 0.0,
+            t: 0.0,
+        },
+        Waypoint {
+            x: 0.0,
+            y: 0.0,
+            t: 1.0,
+        },
+    ];
+    let mut sc = scene(Sketch::from_points(&pts, true).unwrap(), 0.02, 0.0);
+    let rear = 3.85 + 3.75;
+    let hull = rect(rear + 2.25, 0.0, 0.0, 4.5, 1.8);
+    add_obstacle(&mut sc, |_| Some(hull));
+    set_map(&mut sc, -20.0, -3.0, 0.25, 560, 24, |_, y| y.abs() < 3.0);
+    for c in [Configuration::StayBehind, Configuration::StayAhead] {
+        let mut params = Params::default();
+        params.maneuver.configuration = c as u32;
+        let mut pl = Planner::new(params);
+        let (st, out) = pl.plan(&sc, 0.0);
+        assert_eq!(st, Status::StationarySketch, "{c:?}");
+        assert_eq!(out.stats.max_violation, 0.0, "{c:?}");
+        // The stub: 6 m long, the ego's rear axle at s = 2 (x = 0).
+        assert!((pl.maneuver.ego.s - 2.0).abs() < 1e-9);
+        assert!(pl.baseline.length < rear + 2.0);
+        let mut smp = Box::new(lab2car::obstacles::ObstacleSamples::EMPTY);
+        assert!(lab2car::obstacles::project_hull(
+            &pl.baseline,
+            &hull,
+            0.25,
+            (2.0, 4.0),
+            None,
+            &mut smp
+        ));
+        for i in 0..smp.count {
+            // Every sample is on the car's rear (x = 7.6) or front (12.1) edge.
+            let s = smp.s[i];
+            let on_edge = (s - (rear + 2.0)).abs() < 1e-9 || (s - (rear + 4.5 + 2.0)).abs() < 1e-9;
+            assert!(on_edge, "{c:?}: sample {i} at s = {s}");
+        }
+        assert!(pl.maneuver.s_upper.iter().all(|&u| u >= 2.0 + 3.85));
+    }
+}
