@@ -1174,7 +1174,8 @@ typedef struct {
    */
   size_t count;
   /*
-   Arc length s [m] of each sample.
+   Arc length s [m] of each sample (beyond an end of the baseline:
+   continued along the end's tangent, so below 0 or above the length).
    */
   l2c_real s[L2C_MAX_OBSTACLE_SAMPLES];
   /*
