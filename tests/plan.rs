@@ -768,3 +768,48 @@ fn stop_behind_a_car_beyond_the_stub_baseline() {
         assert!(pl.maneuver.s_upper.iter().all(|&u| u >= 2.0 + 3.85));
     }
 }
+
+/// A warm start set from outside with extreme but accepted values (the
+/// largest multipliers `l2c_set_warm_start` takes, either end of the rho
+/// range, controls at 1e3) never panics and never yields a half-written or
+/// non-finite plan: the solve either uses it or falls back to braking.
+#[test]
+fn extreme_warm_starts_give_a_finite_plan() {
+    let sc = scene(
+        timed_sketch(|t| (10.0 * t, 0.5 * (t / 2.0).sin())),
+        10.0,
+        0.0,
+    );
+    for (y, rho, u) in [
+        (1e15, 1e-6, 1e3),
+        (-1e15, 1e6, -1e3),
+        (1e15, 1e6, 0.0),
+        (0.0, 1e-6, 1e3),
+    ] {
+        let mut pl = Planner::new(Params::default());
+        let (st, first) = pl.plan(&sc, 0.0);
+        assert!(st.is_success());
+        let mut warm = pl.mpc.warm_start_state();
+        assert_eq!(warm.valid, 1);
+        for row in warm.multipliers.iter_mut() {
+            row.fill(y);
+        }
+        warm.rho = rho;
+        for c in warm.controls.iter_mut() {
+            *c = [u, -u];
+        }
+        assert_eq!(pl.mpc.set_warm_start_state(&warm), Status::Ok);
+        let (st, out) = pl.plan(&sc, 0.1);
+        assert!(st.is_success(), "y {y} rho {rho} u {u}: {st:?}");
+        assert_eq!(out.valid, 1);
+        assert!(out
+            .points
+            .iter()
+            .all(|q| q.x.is_finite() && q.v.is_finite() && q.v >= -1e-9));
+        assert_limits(&out, &pl.params);
+        println!(
+            "y {y:e} rho {rho:e} u {u}: outcome {} (first plan {}), stats {:?}",
+            out.outcome, first.outcome, out.stats
+        );
+    }
+}
