@@ -4,11 +4,85 @@
 //! the plan, and the feasible-by-construction lead-car obstacle set.
 #![allow(dead_code)]
 
-use lab2car::config::L2C_TIME_POINTS;
-use lab2car::maneuver::EgoState;
+use lab2car::config::{Configuration, L2C_TIME_POINTS};
+use lab2car::maneuver::{EgoState, Maneuver, ManeuverInput, ManeuverScratch};
 use lab2car::mpc::output::Output;
+use lab2car::mpc::solve::MpcScratch;
 use lab2car::obstacles::{HullStep, Obstacle, ObstacleSet};
-use lab2car::{Sketch, Waypoint};
+use lab2car::plan::{plan, PlanBuffers};
+use lab2car::raster::RasterView;
+use lab2car::{Baseline, Params, Sketch, Status, Waypoint};
+
+/// The plan's memory, boxed (the parts of an `l2c_workspace`) and its output.
+pub struct Buffers {
+    pub baseline: Box<Baseline>,
+    pub scratch: Box<ManeuverScratch>,
+    pub maneuver: Box<Maneuver>,
+    pub mpc: Box<MpcScratch>,
+    pub out: Box<Output>,
+}
+
+impl Default for Buffers {
+    fn default() -> Buffers {
+        Buffers::new()
+    }
+}
+
+impl Buffers {
+    /// Zeroed buffers: the first plan is a cold start.
+    pub fn new() -> Buffers {
+        Buffers {
+            baseline: Box::new(Baseline::zeroed()),
+            scratch: Box::new(ManeuverScratch::ZEROED),
+            maneuver: Box::new(Maneuver::ZEROED),
+            mpc: Box::new(MpcScratch::new()),
+            out: Box::new(Output::ZEROED),
+        }
+    }
+
+    /// One whole cycle (`plan`, what `l2c_plan` wraps) at time `t` from
+    /// `ego` with the sketch drawn from the ego's x; the plan in `self.out`.
+    pub fn plan_cycle(
+        &mut self,
+        params: &Params,
+        map: RasterView,
+        ego: EgoState,
+        t: f64,
+        obstacles: &ObstacleSet,
+    ) -> Status {
+        let input = ManeuverInput {
+            ego,
+            speed_limit: 15.0,
+            obstacles,
+            map: Some(map),
+        };
+        let mut b = PlanBuffers {
+            params,
+            baseline: &mut self.baseline,
+            maneuver_scratch: &mut self.scratch,
+            maneuver: &mut self.maneuver,
+            mpc: &mut self.mpc,
+        };
+        plan(&mut b, &sketch_from(ego.x), &input, t, &mut self.out)
+    }
+}
+
+/// `base` in `configuration` (when given), with the SQP and ADMM caps from
+/// `PLAN_SQP_CAP` and `PLAN_ADMM_CAP` when set.
+pub fn loop_params(base: Params, configuration: Option<Configuration>) -> Params {
+    let mut params = base;
+    if let Some(c) = configuration {
+        params.maneuver.configuration = c as u32;
+    }
+    let cap = |name: &str| std::env::var(name).ok().and_then(|v| v.parse().ok());
+    if let Some(v) = cap("PLAN_ADMM_CAP") {
+        params.mpc.admm_max_iterations = v;
+    }
+    if let Some(v) = cap("PLAN_SQP_CAP") {
+        params.mpc.sqp_max_iterations = v;
+    }
+    params
+}
 
 /// The reference sketch shape from the ego's x forward: 16 waypoints at 2 Hz, 10 m/s.
 pub fn sketch_from(x0: f64) -> Sketch {

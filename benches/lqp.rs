@@ -19,12 +19,14 @@
 #[allow(unused)]
 #[path = "../tests/lqp.rs"]
 mod cases;
+#[path = "osqp_data.rs"]
+mod osqp_data;
 
 use cases::*;
 use criterion::{criterion_group, criterion_main, Criterion};
 use lab2car::lqp::{solve, LqpProblem, LqpSettings, LqpStatus, LqpWorkspace};
-use osqp::{CscMatrix as OsqpCsc, Problem as OsqpProblem, Settings as OsqpSettings, Status};
-use std::borrow::Cow;
+use osqp::{Problem as OsqpProblem, Settings as OsqpSettings, Status};
+use osqp_data::{osqp_data, OsqpData};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -47,62 +49,6 @@ fn per_call(reps: u32, mut f: impl FnMut()) -> f64 {
         f();
     }
     t.elapsed().as_secs_f64() / reps as f64
-}
-
-/// CSC from (row, col, value) triplets (duplicates summed).
-fn osqp_csc(nrows: usize, ncols: usize, mut t: Vec<(usize, usize, f64)>) -> OsqpCsc<'static> {
-    t.sort_by_key(|&(r, c, _)| (c, r));
-    let (mut indptr, mut indices, mut data) = (vec![0usize; ncols + 1], vec![], vec![]);
-    let mut last = None;
-    for (r, c, v) in t {
-        if last == Some((r, c)) {
-            *data.last_mut().unwrap() += v;
-            continue;
-        }
-        last = Some((r, c));
-        indices.push(r);
-        data.push(v);
-        indptr[c + 1] += 1;
-    }
-    for c in 0..ncols {
-        indptr[c + 1] += indptr[c];
-    }
-    OsqpCsc {
-        nrows,
-        ncols,
-        indptr: Cow::Owned(indptr),
-        indices: Cow::Owned(indices),
-        data: Cow::Owned(data),
-    }
-}
-
-/// OSQP data (P upper, q, A, l, u) of a stacked QP; infinite bounds as
-/// +-1e30 (OSQP's `OSQP_INFTY`).
-struct OsqpData {
-    p: OsqpCsc<'static>,
-    q: Vec<f64>,
-    a: OsqpCsc<'static>,
-    l: Vec<f64>,
-    u: Vec<f64>,
-}
-
-fn osqp_data(q: &Stacked) -> OsqpData {
-    let mut at = vec![];
-    let (mut l, mut u) = (vec![], vec![]);
-    for (r, (row, lo, hi)) in q.rows.iter().enumerate() {
-        for &(j, v) in row {
-            at.push((r, j, v));
-        }
-        l.push(lo.max(-1e30));
-        u.push(hi.min(1e30));
-    }
-    OsqpData {
-        p: osqp_csc(q.nv, q.nv, q.p.clone()),
-        q: q.q.clone(),
-        a: osqp_csc(q.rows.len(), q.nv, at),
-        l,
-        u,
-    }
 }
 
 fn osqp_settings(s: &LqpSettings) -> OsqpSettings {
@@ -147,7 +93,8 @@ fn versus_osqp() {
         (vec![], vec![], vec![], vec![]);
     let (mut f_ours, mut f_theirs, mut f_diff) = (vec![], vec![], vec![]);
     for p in &problems {
-        let d = osqp_data(&stacked(p));
+        let q = stacked(p);
+        let d = osqp_data(q.nv, &q.p, &q.q, &q.rows);
         ours.push(per_call(10, || {
             black_box(solve(p, &s, &mut ws, false));
         }));

@@ -11,12 +11,11 @@
 //! Run: `cargo bench --bench plan` (`PLAN_SQP_CAP`, `PLAN_ADMM_CAP` override
 //! the SQP and ADMM iteration caps of the reference parameters).
 
-use lab2car::maneuver::{extract_maneuver, Maneuver, ManeuverInput, ManeuverScratch};
-use lab2car::mpc::output::Output;
+use lab2car::maneuver::{extract_maneuver, ManeuverInput};
 use lab2car::mpc::solve::{solve_maneuver, MpcScratch};
 use lab2car::obstacles::ObstacleSet;
 use lab2car::raster::RasterView;
-use lab2car::{fit_baseline, Baseline, Status};
+use lab2car::{fit_baseline, Status};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -25,7 +24,7 @@ mod reference_scene;
 use reference_scene::{reference, reference_obstacles_at};
 #[path = "closed_loop.rs"]
 mod closed_loop;
-use closed_loop::{advance, lead_car_at, percentile, sketch_from};
+use closed_loop::{advance, lead_car_at, loop_params, percentile, sketch_from, Buffers};
 
 fn main() {
     run_loop(
@@ -49,27 +48,14 @@ fn run_loop(
 ) {
     let r = reference();
     let map = RasterView::new(&r.cells, 800, 160, 0.25, -50.0, -20.0).unwrap();
-    let mut baseline = Box::new(Baseline::zeroed());
-    let mut scratch = Box::new(ManeuverScratch::ZEROED);
-    let mut maneuver = Box::new(Maneuver::ZEROED);
-    let mut mpc = Box::new(MpcScratch::new());
-    let mut out = Box::new(Output::ZEROED);
-    let mut params = r.params;
-    if let Some(c) = configuration {
-        params.maneuver.configuration = c as u32;
-    }
-    if let Some(v) = std::env::var("PLAN_ADMM_CAP")
-        .ok()
-        .and_then(|v| v.parse().ok())
-    {
-        params.mpc.admm_max_iterations = v;
-    }
-    if let Some(v) = std::env::var("PLAN_SQP_CAP")
-        .ok()
-        .and_then(|v| v.parse().ok())
-    {
-        params.mpc.sqp_max_iterations = v;
-    }
+    let Buffers {
+        mut baseline,
+        mut scratch,
+        mut maneuver,
+        mut mpc,
+        mut out,
+    } = Buffers::new();
+    let params = loop_params(r.params, configuration);
     let (mut t_fit, mut t_ext, mut t_mpc, mut t_all) = (vec![], vec![], vec![], vec![]);
     let (mut sqp_it, mut admm_it) = (vec![], vec![]);
     let mut outcomes = [0usize; 5];
