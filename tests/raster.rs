@@ -8,7 +8,7 @@ mod common;
 use common::*;
 use lab2car::config::L2C_MAX_RAY_SAMPLES;
 use lab2car::raster::{cast_baseline_rays, RasterView, RaySamples, L2C_MAX_RAY_STEPS};
-use lab2car::{fit_baseline, Baseline, Params, Status};
+use lab2car::{Baseline, Status};
 use proptest::prelude::*;
 
 /// An owned raster for tests.
@@ -426,15 +426,7 @@ fn straight_baseline(x0: f64, y0: f64, h: f64, k: usize) -> Box<Baseline> {
             (x0 + d * h.cos(), y0 + d * h.sin())
         })
         .collect();
-    let mut b = new_baseline();
-    let st = fit_baseline(
-        &mut b,
-        &Params::default(),
-        &sketch_from_xy(&xy, false),
-        Some(h),
-    );
-    assert_eq!(st, Status::Ok);
-    b
+    fitted_path(&xy, h)
 }
 
 /// A raster of 0.25 m cells over the box [x0, x1] x [y0, y1] whose cells
@@ -568,15 +560,8 @@ fn curved_road_annulus() {
             (cx + radius * a.sin(), cy - radius * a.cos())
         })
         .collect();
-    let mut b = new_baseline();
     let h0 = -1.2f64;
-    let st = fit_baseline(
-        &mut b,
-        &Params::default(),
-        &sketch_from_xy(&xy, false),
-        Some(h0),
-    );
-    assert_eq!(st, Status::Ok);
+    let b = fitted_path(&xy, h0);
     for &(width, centre_radius) in &[(7.0, 25.0), (6.3, 25.6)] {
         let (r_in, r_out) = (centre_radius - width / 2.0, centre_radius + width / 2.0);
         let g = raster_from(cx - 40.0, cy - 40.0, cx + 40.0, cy + 40.0, |x, y| {
@@ -623,14 +608,7 @@ fn baseline_rays_equal_single_rays() {
                 (c * x - s * y, s * x + c * y)
             })
             .collect();
-        let mut b = new_baseline();
-        let st = fit_baseline(
-            &mut b,
-            &Params::default(),
-            &sketch_from_xy(&xy, false),
-            Some(h0),
-        );
-        assert_eq!(st, Status::Ok);
+        let b = fitted_path(&xy, h0);
         let half = rng.range(4.0, 12.0);
         let density = [0.0, 0.0005, 0.003, 0.02][case % 4];
         let (x_lo, y_hi) = (rng.range(-30.0, -2.0), rng.range(6.0, 40.0));

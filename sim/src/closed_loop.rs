@@ -447,7 +447,11 @@ pub fn run(
             let noise = Some((&mut noise_rng, options.prediction_noise));
             fill_obstacles(&mut l.obstacles, scenario, &ego, t, dt_plan, noise);
             let map = if uses_map { Some(&scenario.map) } else { None };
-            let warm = l.warm_start();
+            // The warm start before the cycle, only for the cycle recorded.
+            let recording = options
+                .record_time
+                .is_some_and(|rt| (rt - t).abs() < 0.5 * SIM_DT);
+            let warm = recording.then(|| l.warm_start());
             // The AV stack's usual initialisation: measured pose, speed and
             // steering, but the acceleration the previous plan commands now
             // (the measured one lags behind the actuator, and replanning from
@@ -474,10 +478,7 @@ pub fn run(
             if l.output.valid == 1 && (status as u32) < 100 {
                 reference = Some(reference_of(&l.output, scenario.speed_limit));
             }
-            if options
-                .record_time
-                .is_some_and(|rt| (rt - t).abs() < 0.5 * SIM_DT)
-            {
+            if let Some(warm) = warm {
                 record = Some(CycleInput {
                     params: l.params,
                     sketch: converted

@@ -177,15 +177,7 @@ fn runs_csv_round_trips_exactly() {
         PlannerKind::ConstantVelocity,
         PlannerKind::AStar,
     ];
-    let modes = [
-        Mode::SketchOnly,
-        Mode::Baseline,
-        Mode::Tracking,
-        Mode::Map,
-        Mode::StayBehind,
-        Mode::StayAhead,
-        Mode::StayAheadNoTracking,
-    ];
+    let modes = Mode::ALL;
     let families = [
         Family::LaneFollow,
         Family::AccCruise,

@@ -41,13 +41,12 @@ use super::model::{
     L2C_MPC_CONTROLS, L2C_MPC_STATES,
 };
 use super::ocp::{
-    OcpContext, Row, DOMAIN_SLACK_FACTOR, ROWS, ROW_ACCEL, ROW_FRONT, ROW_JERK, ROW_SPEED,
-    ROW_STEER, ROW_STEER_RATE, SPEED_SLACK_FACTOR,
+    OcpContext, Row, ROWS, ROW_ACCEL, ROW_FRONT, ROW_JERK, ROW_SPEED, ROW_STEER, ROW_STEER_RATE,
+    SPEED_SLACK_FACTOR,
 };
 use super::scalar::{clip, max, min};
 use crate::config::{L2C_COLD_START_ADMM_FACTOR, L2C_COLD_START_SQP_FACTOR, L2C_HORIZON};
 use crate::lqp::{self, LqpProblem, LqpSettings, LqpStatus, LqpWorkspace, LQP_NC};
-use crate::maneuver::L2C_SOURCE_DOMAIN;
 use crate::Real;
 
 const N: usize = L2C_HORIZON;
@@ -239,49 +238,6 @@ pub fn merit(ctx: &OcpContext, x: &[State; N + 1], u: &[Control; N]) -> (Real, R
     (cost, penalty, worst, total)
 }
 
-/// The OCP's exact-penalty weight of row i (finite for every slack row),
-/// whatever the QP was given: `lqp_weight` is +inf for the speed row (hard
-/// in the QP, see [`set_penalty_weights`]) and for the limit rows.
-fn ocp_weight_l1(ctx: &OcpContext, k: usize, i: usize, lqp_weight: Real) -> Real {
-    let w = ctx.params.mpc.weights.hard_slack;
-    let domain = ctx.maneuver.upper_source.get(k).copied() == Some(L2C_SOURCE_DOMAIN);
-    if lqp_weight < Real::INFINITY || projected_row(i) {
-        lqp_weight
-    } else if i == ROW_SPEED {
-        SPEED_SLACK_FACTOR * w
-    } else if i == ROW_FRONT && domain {
-        DOMAIN_SLACK_FACTOR * w
-    } else {
-        w
-    }
-}
-
-/// Gives the slack rows of the QP their exact-penalty weights (the OCP's
-/// rows arrive with `weight_l1` = +inf from [`linearise`]).
-fn set_penalty_weights(ctx: &OcpContext, problem: &mut LqpProblem) {
-    for (k, st) in problem.stages.iter_mut().enumerate() {
-        for i in 0..ROWS {
-            if projected_row(i) {
-                continue;
-            }
-            let constrained = st.lo[i] > Real::NEG_INFINITY || st.hi[i] < Real::INFINITY;
-            if constrained {
-                // v >= 0 is linear in u (exact integrator chain): it stays
-                // hard, so that slack elsewhere (an overrun baseline end, a
-                // tracking reference that the car cannot follow) is never
-                // paid for by reversing. Infeasible only when no jerk within
-                // the limits stops the car in time: then the QP fails and
-                // the plan falls back to braking.
-                st.weight_l1[i] = if i == ROW_SPEED {
-                    Real::INFINITY
-                } else {
-                    ocp_weight_l1(ctx, k, i, Real::INFINITY)
-                };
-            }
-        }
-    }
-}
-
 /// Fills the QP in the deltas at the iterate (scratch.x, scratch.u).
 fn linearise(ctx: &OcpContext, model: &FrenetBicycle, scratch: &mut SqpScratch) {
     let dt = ctx.maneuver.dt;
@@ -330,7 +286,14 @@ fn linearise(ctx: &OcpContext, model: &FrenetBicycle, scratch: &mut SqpScratch) 
             st.hi[i] = r.hi - r.value;
             st.soft_lo[i] = r.soft_lo - r.value;
             st.soft_hi[i] = r.soft_hi - r.value;
-            st.weight_l1[i] = r.w1;
+            // The slack rows keep their exact-penalty weights (the QP is
+            // always feasible), but v >= 0 is linear in u (exact integrator
+            // chain) and stays hard, so that slack elsewhere (an overrun
+            // baseline end, a tracking reference that the car cannot follow)
+            // is never paid for by reversing. Infeasible only when no jerk
+            // within the limits stops the car in time: then the QP fails and
+            // the plan falls back to braking.
+            st.weight_l1[i] = if i == ROW_SPEED { Real::INFINITY } else { r.w1 };
             st.weight_l2[i] = r.w2;
             if !active {
                 st.lo[i] = Real::NEG_INFINITY;
@@ -376,7 +339,12 @@ fn predicted_change(ctx: &OcpContext, scratch: &SqpScratch) -> Real {
                 hi: st.hi[i],
                 soft_lo: st.soft_lo[i],
                 soft_hi: st.soft_hi[i],
-                weight_l1: ocp_weight_l1(ctx, k, i, st.weight_l1[i]),
+                // The merit's weight of the speed row, hard in the QP.
+                weight_l1: if i == ROW_SPEED {
+                    SPEED_SLACK_FACTOR * ctx.params.mpc.weights.hard_slack
+                } else {
+                    st.weight_l1[i]
+                },
                 weight_l2: st.weight_l2[i],
             };
             if !row.is_free() {
@@ -502,7 +470,6 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch, cold: bool) -> SqpInfo 
         // linearisation and weights above the multipliers its solution is
         // the hard-constrained one), warm-started from the previous
         // iteration's multipliers (the rows keep their meaning).
-        set_penalty_weights(ctx, &mut scratch.problem);
         scratch.lqp.u = [[0.0; NU]; N];
         let qp = lqp::solve(
             &scratch.problem,
@@ -510,8 +477,7 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch, cold: bool) -> SqpInfo 
             &mut scratch.lqp,
             it > 0 || !cold,
         );
-        let admm = qp.iterations;
-        info.admm_iterations = info.admm_iterations.saturating_add(admm);
+        info.admm_iterations = info.admm_iterations.saturating_add(qp.iterations);
         info.primal_residual = qp.primal_residual;
         info.dual_residual = qp.dual_residual;
         info.last_qp = qp.status;

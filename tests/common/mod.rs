@@ -275,3 +275,17 @@ pub fn sketch_from_xy(xy: &[(f64, f64)], timed: bool) -> Sketch {
 pub fn new_baseline() -> Box<Baseline> {
     Box::new(Baseline::zeroed())
 }
+
+/// The baseline of the path `xy` (no timestamps) with the default
+/// parameters and ego heading `heading`; the fit must succeed.
+pub fn fitted_path(xy: &[(f64, f64)], heading: f64) -> Box<Baseline> {
+    let mut b = new_baseline();
+    let st = lab2car::fit_baseline(
+        &mut b,
+        &lab2car::Params::default(),
+        &sketch_from_xy(xy, false),
+        Some(heading),
+    );
+    assert_eq!(st, lab2car::Status::Ok);
+    b
+}
