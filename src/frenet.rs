@@ -479,6 +479,13 @@ impl Baseline {
         stop: Real,
     ) -> (FrenetPoint, LocalFrame) {
         let (x0, y0, p0) = from;
+        // A start clamped to an end of the domain is no guide: the start
+        // point lies beyond the end, so its displacement along the end's
+        // tangent is not the foot's (it would carry a point that is still
+        // beyond the end back inside). The exact projection instead.
+        if !(p0 > self.p_min && p0 < self.p_max) {
+            return self.project_framed(qx, qy, iterations);
+        }
         let (dx, dy) = tangent;
         let speed2 = dx * dx + dy * dy;
         let guess = if speed2 > 0.0 {

@@ -295,19 +295,12 @@ pub fn project_hull(
     // sample is placed along the end's tangent instead (s below 0 or above
     // the length), so that a longitudinal bound sits where the obstacle is
     // and not at the end of a short baseline (a stop's stub, say).
-    let ends = [
-        baseline.point_at_p(baseline.p_min),
-        baseline.point_at_p(baseline.p_max),
-    ];
     let record = |f: crate::frenet::FrenetPoint, q: [Real; 2], out: &mut ObstacleSamples| {
         let mut s_sample = f.s;
         if f.domain != DomainFlag::Inside as u32 {
             out.clamped = 1;
-            let end = if f.domain == DomainFlag::AfterEnd as u32 {
-                &ends[1]
-            } else {
-                &ends[0]
-            };
+            // f.p is the end's progress.
+            let end = baseline.point_at_p(f.p);
             let along = (q[0] - end.x) * end.tangent_x + (q[1] - end.y) * end.tangent_y;
             if along.is_finite() {
                 s_sample = end.s + along;
@@ -327,7 +320,6 @@ pub fn project_hull(
     let mut vn = [0.0; L2C_MAX_HULL_POINTS];
     // The local frame at each vertex's result, where its edge's chain starts.
     let mut frames = [LocalFrame::default(); L2C_MAX_HULL_POINTS];
-    let mut clamped_vertex = [false; L2C_MAX_HULL_POINTS];
     let mut from = warm;
     // Warm-started vertices stop once converged (see `CONVERGED_STEP`).
     let stop = crate::frenet::CONVERGED_STEP;
@@ -359,18 +351,7 @@ pub fn project_hull(
             *b = f.n;
             *c = f.s;
         }
-        // A vertex beyond an end of the baseline is no warm start: the
-        // tangent step from the end would carry the next point back along
-        // the baseline although its closest point may be the same end.
-        let inside = f.domain == DomainFlag::Inside as u32;
-        if let Some(slot) = clamped_vertex.get_mut(i) {
-            *slot = !inside;
-        }
-        from = if inside {
-            Some((pt[0], pt[1], f.p))
-        } else {
-            None
-        };
+        from = Some((pt[0], pt[1], f.p));
         record(f, *pt, out);
     }
     // 2. Interior points of the edges that need them.
@@ -413,12 +394,7 @@ pub fn project_hull(
             let t = i as Real / pieces as Real;
             // Neighbours are at most `spacing` apart: one circle step suffices.
             let q = [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t];
-            // From a vertex beyond an end, the exact projection (see above).
-            let f = if clamped_vertex.get(e).copied().unwrap_or(false) {
-                baseline.project(q[0], q[1], iterations)
-            } else {
-                baseline.refine_from::<true>(q[0], q[1], &mut at, 1, 0.0)
-            };
+            let f = baseline.refine_from::<true>(q[0], q[1], &mut at, 1, 0.0);
             record(f, q, out);
         }
     }
