@@ -179,3 +179,30 @@ proptest! {
         }
     }
 }
+
+/// A warm start from a point beyond the end of the baseline (its result
+/// clamped to the end) must not carry the next point inside: on a straight
+/// baseline along x, a point still beyond the end projects onto the end,
+/// by hand, and the warm-started projection agrees with the cold one.
+#[test]
+fn warm_start_from_beyond_the_end_stays_at_the_end() {
+    let xy: Vec<(f64, f64)> = (0..6).map(|i| (2.0 * i as f64, 0.0)).collect();
+    let b = fitted_path(&xy, 0.0);
+    let end = b.point_at_p(b.p_max);
+    let far = (end.x + 8.0, 0.9);
+    let first = b.project(far.0, far.1, 3);
+    assert_eq!(first.domain, DomainFlag::AfterEnd as u32);
+    for dx in [0.5, 2.0, 4.5, 7.0] {
+        let q = (far.0 - dx, 0.9);
+        let warm = b.project_near(q.0, q.1, (far.0, far.1, first.p), 3);
+        let cold = b.project(q.0, q.1, 3);
+        assert_eq!(warm.domain, DomainFlag::AfterEnd as u32, "dx {dx}");
+        assert!(
+            (warm.s - end.s).abs() < 1e-9,
+            "dx {dx}: s {} vs {}",
+            warm.s,
+            end.s
+        );
+        assert!((warm.s - cold.s).abs() < 1e-9 && (warm.n - cold.n).abs() < 1e-9);
+    }
+}
