@@ -29,8 +29,9 @@
 // Capacities, as documented in the header.
 static_assert(L2C_MAX_WAYPOINTS == 64);
 static_assert(L2C_MAX_CONTROL_POINTS == 128);
-static_assert(L2C_MAX_EXTENSION_POINTS == 16);
-static_assert(L2C_MAX_FIT_POINTS == L2C_MAX_WAYPOINTS + L2C_MAX_EXTENSION_POINTS);
+static_assert(L2C_MAX_EXTENSION_POINTS == L2C_MAX_BEHIND_POINTS + L2C_MAX_CONNECTION_POINTS);
+static_assert(L2C_MAX_FIT_POINTS ==
+              L2C_MAX_WAYPOINTS + L2C_MAX_EXTENSION_POINTS + L2C_MAX_END_EXTENSION_POINTS);
 static_assert(L2C_MAX_SPLINE_UNITS == L2C_MAX_CONTROL_POINTS - 4);
 static_assert(L2C_MAX_SAMPLES_PER_UNIT == 8);
 static_assert(L2C_MAX_PROJECTION_SAMPLES == L2C_MAX_SPLINE_UNITS * L2C_MAX_SAMPLES_PER_UNIT + 1);
@@ -262,7 +263,7 @@ void test_version_and_status()
     CHECK(v != nullptr);
     CHECK(v != nullptr && std::string_view(v) == "0.1.0");
 
-    constexpr std::array<l2c_status, 16> codes{
+    constexpr std::array<l2c_status, 17> codes{
         L2C_OK,
         L2C_STATIONARY_SKETCH,
         L2C_CONSTRAINT_VIOLATED,
@@ -279,6 +280,7 @@ void test_version_and_status()
         L2C_ERR_INVALID_ARGUMENT,
         L2C_ERR_OUT_OF_RANGE,
         L2C_ERR_NOT_INITIALISED,
+        L2C_ERR_SKETCH_NOT_CONNECTED,
     };
     std::set<std::string_view> texts;
     for (l2c_status code : codes) {
@@ -295,7 +297,7 @@ void test_version_and_status()
     CHECK(texts.size() == codes.size());  // all distinct
     CHECK(std::string_view(l2c_status_str(L2C_OK)) == "ok");
 
-    for (std::uint32_t unknown : {4u, 99u, 112u, 9999u, std::numeric_limits<std::uint32_t>::max()}) {
+    for (std::uint32_t unknown : {4u, 99u, 113u, 9999u, std::numeric_limits<std::uint32_t>::max()}) {
         const char *s = l2c_status_str(unknown);
         CHECK(s != nullptr && std::string_view(s) == "unknown status");
     }

@@ -206,7 +206,10 @@ static void check_valid_output(const l2c_output *o, const l2c_params *p, double 
     check_impl(o->valid == 1u, "valid == 1", __FILE__, line);
     check_impl(o->count == (uint32_t)L2C_TIME_POINTS, "count == L2C_TIME_POINTS", __FILE__,
                line);
-    check_impl(o->reserved == 0u, "reserved == 0", __FILE__, line);
+    check_impl((o->outcome == L2C_OUTCOME_FALLBACK) == (o->fallback_reason != L2C_FALLBACK_NONE),
+               "fallback_reason set exactly for a fallback", __FILE__, line);
+    check_impl(o->fallback_reason <= L2C_FALLBACK_LIMITS, "fallback_reason is an L2C_FALLBACK_*",
+               __FILE__, line);
     check_impl(o->outcome <= L2C_OUTCOME_STOP, "outcome is an L2C_OUTCOME_*", __FILE__, line);
     check_impl(o->dt == p->maneuver.dt, "dt == params.maneuver.dt", __FILE__, line);
 

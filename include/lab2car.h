@@ -29,15 +29,35 @@
 #define L2C_MAX_CONTROL_POINTS 128
 
 /*
- Maximum number of synthetic points that extend the baseline behind the
- first waypoint (their spacing grows when the extension is long).
+ Maximum number of synthetic points of the straight extension behind the
+ first waypoint, or behind the ego when the sketch starts ahead of it
+ (their spacing grows when the extension is long).
  */
-#define L2C_MAX_EXTENSION_POINTS 16
+#define L2C_MAX_BEHIND_POINTS 8
 
 /*
- Maximum number of points in the least-squares fit (sketch + extension).
+ Maximum number of synthetic points of the connection from the ego to a
+ sketch that starts ahead of it (spacing grows beyond `dist_max` when
+ the gap is longer than this many `dist_max`).
  */
-#define L2C_MAX_FIT_POINTS (L2C_MAX_WAYPOINTS + L2C_MAX_EXTENSION_POINTS)
+#define L2C_MAX_CONNECTION_POINTS 24
+
+/*
+ Maximum number of synthetic points before the first waypoint (the
+ extension behind plus the connection from the ego).
+ */
+#define L2C_MAX_EXTENSION_POINTS (L2C_MAX_BEHIND_POINTS + L2C_MAX_CONNECTION_POINTS)
+
+/*
+ Maximum number of synthetic points that continue the baseline beyond the
+ last waypoint (their spacing grows when the continuation is long).
+ */
+#define L2C_MAX_END_EXTENSION_POINTS 16
+
+/*
+ Maximum number of points in the least-squares fit (sketch + extensions).
+ */
+#define L2C_MAX_FIT_POINTS ((L2C_MAX_WAYPOINTS + L2C_MAX_EXTENSION_POINTS) + L2C_MAX_END_EXTENSION_POINTS)
 
 /*
  Maximum number of unit progress intervals on the valid domain (N - 4).
@@ -185,6 +205,41 @@
 #define L2C_TUBE_RIGHT_SOFT 3
 
 /*
+ `fallback_reason`: no fallback.
+ */
+#define L2C_FALLBACK_NONE 0
+
+/*
+ `fallback_reason`: the SQP failed or produced non-finite values.
+ */
+#define L2C_FALLBACK_SOLVER_FAILED 1
+
+/*
+ `fallback_reason`: the plan's lateral acceleration v^2 tan(beta) / L
+ exceeded `lateral_accel_max` by more than `L2C_ADMISSIBLE_RELATIVE`.
+ */
+#define L2C_FALLBACK_LATERAL_ACCEL 2
+
+/*
+ `fallback_reason`: the heading relative to the baseline left (-pi/2,
+ pi/2): the plan turns back or loops.
+ */
+#define L2C_FALLBACK_LOOP 3
+
+/*
+ `fallback_reason`: the lateral offset ran away from the baseline,
+ |n| > max(lateral_threshold, |n_0|) + vehicle width.
+ */
+#define L2C_FALLBACK_LATERAL_RUNAWAY 4
+
+/*
+ `fallback_reason`: a state or actuator limit (speed >= 0, acceleration,
+ steering angle, jerk, steering rate) broken by more than
+ `L2C_ADMISSIBLE_RELATIVE` of its range.
+ */
+#define L2C_FALLBACK_LIMITS 5
+
+/*
  Solve outcome: the SQP converged (step below `sqp_tolerance`).
  */
 #define L2C_OUTCOME_CONVERGED 0
@@ -315,6 +370,23 @@
 #define L2C_MAX_RAY_STEPS (1 << 20)
 
 /*
+ `FitReport::ego_connection`: the fit had no ego state (`l2c_fit_baseline`).
+ */
+#define L2C_EGO_NOT_GIVEN 0
+
+/*
+ `FitReport::ego_connection`: the sketch passes within the lateral
+ threshold of the ego; the ego lies on the fitted sketch.
+ */
+#define L2C_EGO_ON_SKETCH 1
+
+/*
+ `FitReport::ego_connection`: the sketch starts ahead of the ego; the
+ baseline runs from behind the ego through it to the first waypoint.
+ */
+#define L2C_EGO_CONNECTED 2
+
+/*
  Value of `Workspace::magic` after `l2c_init` ("L2C" and the ABI version 1).
  */
 #define L2C_WORKSPACE_MAGIC 1278362369
@@ -409,6 +481,13 @@ enum l2c_status
    The workspace was not initialised by `l2c_init`.
    */
   L2C_ERR_NOT_INITIALISED = 111,
+  /*
+   The sketch cannot be connected to the ego: it starts behind the ego
+   and never passes within the lateral threshold of it, starts far
+   beside it, or leaves its first waypoint backwards. Nothing is
+   planned (no baseline through the ego follows such a sketch).
+   */
+  L2C_ERR_SKETCH_NOT_CONNECTED = 112,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -653,6 +732,19 @@ typedef struct {
    in 1..=`L2C_MAX_PROJECTION_ITERATIONS`.
    */
   uint32_t projection_iterations;
+  /*
+   1: an untimed path ends in a stop (the rear axle stops at most 1 m,
+   plus up to one `dist_max`, past its last waypoint); 0 (default): the
+   baseline continues beyond the path's end along its end tangent for
+   the horizon's reach, so the end of a path is not a wall. A timed
+   sketch asks for a stop by itself (its last segment slower than
+   `L2C_SKETCH_STOP_SPEED`). Only the plan's ego-anchored fit uses it.
+   */
+  uint32_t stop_at_path_end;
+  /*
+   Always 0 (keeps the struct free of padding bytes).
+   */
+  uint32_t reserved;
 } l2c_baseline_params;
 
 /*
@@ -911,9 +1003,12 @@ typedef struct {
    */
   uint32_t extension_direction;
   /*
-   Always 0 (keeps the struct free of padding bytes).
+   How the ego was placed on the baseline: `L2C_EGO_NOT_GIVEN` (fit
+   without an ego state), `L2C_EGO_ON_SKETCH` (the sketch passes the
+   ego) or `L2C_EGO_CONNECTED` (the sketch starts ahead of the ego and
+   the baseline connects the ego to its first waypoint).
    */
-  uint32_t reserved;
+  uint32_t ego_connection;
   /*
    Progress p of the first sketch waypoint (Eq. 1, shifted into the domain).
    */
@@ -930,6 +1025,29 @@ typedef struct {
    Root-mean-square of those distances [m].
    */
   l2c_real rms_residual;
+  /*
+   Progress p where the ego lies (the start of its projection); the
+   first waypoint's progress when no ego was given.
+   */
+  l2c_real ego_p;
+  /*
+   Arc length s at `ego_p` [m].
+   */
+  l2c_real ego_s;
+  /*
+   Number of synthetic points connecting the ego to the first waypoint
+   (0 unless `ego_connection` is `L2C_EGO_CONNECTED`).
+   */
+  uint32_t connection_points;
+  /*
+   Always 0 (keeps the struct free of padding bytes).
+   */
+  uint32_t reserved;
+  /*
+   Length of the continuation beyond the last waypoint [m] (0 without
+   an ego state or for a stationary sketch).
+   */
+  l2c_real end_extension;
 } l2c_fit_report;
 
 /*
@@ -1346,9 +1464,19 @@ typedef struct {
    */
   l2c_real previous_bound[2][L2C_MAX_TUBE_KNOTS];
   /*
-   Arc lengths of map stations narrower than `min_tube_width`.
+   Indices (into `rays`) of map stations narrower than `min_tube_width`.
    */
-  l2c_real narrow_s[L2C_MAX_RAY_SAMPLES];
+  uint16_t narrow_station[L2C_MAX_RAY_SAMPLES];
+  /*
+   Lowest front-bumper arc length the ego can have at t_k [m] (its
+   hardest stop, `reach::braking_distance`).
+   */
+  l2c_real front_min[L2C_TIME_POINTS];
+  /*
+   Highest rear-bumper arc length the ego can have at t_k [m] (full
+   acceleration, `reach::accelerating_distance`).
+   */
+  l2c_real rear_max[L2C_TIME_POINTS];
   /*
    The QP of one tube.
    */
@@ -1425,6 +1553,38 @@ typedef struct {
    fit was reused (no QP).
    */
   uint32_t reused_tubes;
+  /*
+   Obstacles the ego stays behind (their longitudinal points bound the
+   front bumper from above), decided once per obstacle.
+   */
+  uint32_t obstacles_behind;
+  /*
+   Obstacles the ego stays ahead of (lower bounds on the rear bumper).
+   */
+  uint32_t obstacles_ahead;
+  /*
+   Obstacle-steps whose upper bound lay closer than the ego's hardest
+   stop allows: the bound was moved to that stop (the ego brakes as hard
+   as it can; the scene forces what is left).
+   */
+  uint32_t clamped_upper_steps;
+  /*
+   Obstacle-steps whose lower bound lay beyond what the ego can reach
+   at full acceleration: dropped from that step on (an actor faster than
+   the ego from behind is not something it can stay ahead of).
+   */
+  uint32_t dropped_lower_steps;
+  /*
+   Map-narrowing and narrow-tube bounds (per step and station) that the
+   ego cannot meet from its state (an upper bound before its hardest
+   stop, a lower bound beyond its reach): dropped; the tubes still bound
+   the narrow stretch laterally.
+   */
+  uint32_t dropped_narrow_bounds;
+  /*
+   Always 0 (keeps the struct free of padding bytes).
+   */
+  uint32_t reserved;
 } l2c_maneuver_stats;
 
 /*
@@ -1920,9 +2080,11 @@ typedef struct {
    */
   uint32_t count;
   /*
-   Always 0 (keeps the struct free of padding bytes).
+   Why the trajectory is the braking fallback (`L2C_FALLBACK_*`): 0
+   unless `outcome` is `L2C_OUTCOME_FALLBACK`. A plan outside the
+   vehicle's physical limits is never returned: the fallback replaces it.
    */
-  uint32_t reserved;
+  uint32_t fallback_reason;
   /*
    Time step [s].
    */
@@ -1952,6 +2114,19 @@ typedef struct {
  Largest accepted magnitude of a timestamp [s].
  */
 #define L2C_MAX_ABS_TIME 1e6
+
+/*
+ Relative tolerance of the admissibility gate on each limit (the QP
+ meets its rows to its own tolerance; beyond this the plan is not one
+ the vehicle can drive).
+ */
+#define L2C_ADMISSIBLE_RELATIVE 0.1
+
+/*
+ Speed [m/s] below which the last segment of a timed sketch counts as
+ standing still: the sketch asks for a stop at its last waypoint.
+ */
+#define L2C_SKETCH_STOP_SPEED 0.1
 
 /*
  Smallest accepted knot weight w_j.

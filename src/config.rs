@@ -11,11 +11,23 @@ use crate::Real;
 pub const L2C_MAX_WAYPOINTS: usize = 64;
 /// Maximum number of baseline control points N.
 pub const L2C_MAX_CONTROL_POINTS: usize = 128;
-/// Maximum number of synthetic points that extend the baseline behind the
-/// first waypoint (their spacing grows when the extension is long).
-pub const L2C_MAX_EXTENSION_POINTS: usize = 16;
-/// Maximum number of points in the least-squares fit (sketch + extension).
-pub const L2C_MAX_FIT_POINTS: usize = L2C_MAX_WAYPOINTS + L2C_MAX_EXTENSION_POINTS;
+/// Maximum number of synthetic points of the straight extension behind the
+/// first waypoint, or behind the ego when the sketch starts ahead of it
+/// (their spacing grows when the extension is long).
+pub const L2C_MAX_BEHIND_POINTS: usize = 8;
+/// Maximum number of synthetic points of the connection from the ego to a
+/// sketch that starts ahead of it (spacing grows beyond `dist_max` when
+/// the gap is longer than this many `dist_max`).
+pub const L2C_MAX_CONNECTION_POINTS: usize = 24;
+/// Maximum number of synthetic points before the first waypoint (the
+/// extension behind plus the connection from the ego).
+pub const L2C_MAX_EXTENSION_POINTS: usize = L2C_MAX_BEHIND_POINTS + L2C_MAX_CONNECTION_POINTS;
+/// Maximum number of synthetic points that continue the baseline beyond the
+/// last waypoint (their spacing grows when the continuation is long).
+pub const L2C_MAX_END_EXTENSION_POINTS: usize = 16;
+/// Maximum number of points in the least-squares fit (sketch + extensions).
+pub const L2C_MAX_FIT_POINTS: usize =
+    L2C_MAX_WAYPOINTS + L2C_MAX_EXTENSION_POINTS + L2C_MAX_END_EXTENSION_POINTS;
 /// Maximum number of unit progress intervals on the valid domain (N - 4).
 pub const L2C_MAX_SPLINE_UNITS: usize = L2C_MAX_CONTROL_POINTS - 4;
 /// Maximum projection samples per unit of progress (`projection_samples_per_unit`).
@@ -389,6 +401,15 @@ pub struct BaselineParams {
     /// Circle-approximation steps after the sampled argmin (Alg. 1 uses 3),
     /// in 1..=`L2C_MAX_PROJECTION_ITERATIONS`.
     pub projection_iterations: u32,
+    /// 1: an untimed path ends in a stop (the rear axle stops at most 1 m,
+    /// plus up to one `dist_max`, past its last waypoint); 0 (default): the
+    /// baseline continues beyond the path's end along its end tangent for
+    /// the horizon's reach, so the end of a path is not a wall. A timed
+    /// sketch asks for a stop by itself (its last segment slower than
+    /// `L2C_SKETCH_STOP_SPEED`). Only the plan's ego-anchored fit uses it.
+    pub stop_at_path_end: u32,
+    /// Always 0 (keeps the struct free of padding bytes).
+    pub reserved: u32,
 }
 
 /// All run-time parameters. Fill with `l2c_params_default`, change what you
@@ -429,6 +450,8 @@ impl Params {
                 merge_distance: DEFAULT_MERGE_DISTANCE,
                 projection_samples_per_unit: DEFAULT_PROJECTION_SAMPLES_PER_UNIT,
                 projection_iterations: DEFAULT_PROJECTION_ITERATIONS,
+                stop_at_path_end: 0,
+                reserved: 0,
             },
             maneuver: ManeuverParams {
                 configuration: Configuration::StayAhead as u32,
@@ -517,6 +540,8 @@ impl Params {
             && b.projection_samples_per_unit as usize <= L2C_MAX_SAMPLES_PER_UNIT
             && b.projection_iterations >= 1
             && b.projection_iterations <= L2C_MAX_PROJECTION_ITERATIONS
+            && b.stop_at_path_end <= 1
+            && b.reserved == 0
             && Configuration::from_u32(m.configuration).is_some()
             && within(m.dt, 0.01, 1.0)
             && within(m.lateral_threshold, 0.5, 50.0)

@@ -8,7 +8,8 @@ use crate::maneuver::{extract_maneuver, Maneuver, ManeuverInput, ManeuverScratch
 use crate::mpc::output::Output;
 use crate::mpc::solve::{solve_maneuver, MpcScratch};
 use crate::sketch::Sketch;
-use crate::spline::fit::fit_baseline;
+use crate::spline::anchor::FitAnchor;
+use crate::spline::fit::fit_baseline_anchored;
 use crate::spline::Baseline;
 use crate::status::Status;
 use crate::Real;
@@ -32,7 +33,10 @@ pub struct PlanBuffers<'a> {
 ///
 /// Returns `Status::Ok` (converged or iteration cap with an admissible
 /// plan), `Status::StationarySketch` (a stop), `Status::ConstraintViolated`,
-/// `Status::Fallback`, or an error code; on an error `out` is untouched.
+/// `Status::Fallback`, or an error code (`ErrSketchNotConnected` for a
+/// sketch no baseline through the ego can follow); on an error `out` is
+/// untouched. The baseline is fitted from the ego (`fit_baseline_anchored`),
+/// so plan point 0 is the ego state.
 pub fn plan(
     buffers: &mut PlanBuffers,
     sketch: &Sketch,
@@ -50,12 +54,14 @@ pub fn plan(
     if st != Status::Ok {
         return st;
     }
-    let fit = fit_baseline(
-        buffers.baseline,
-        buffers.params,
-        sketch,
-        Some(input.ego.heading),
-    );
+    let anchor = FitAnchor {
+        x: input.ego.x,
+        y: input.ego.y,
+        heading: input.ego.heading,
+        speed: input.ego.v,
+        speed_limit: input.speed_limit,
+    };
+    let fit = fit_baseline_anchored(buffers.baseline, buffers.params, sketch, &anchor);
     if !fit.is_success() {
         return fit;
     }

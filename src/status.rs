@@ -51,6 +51,11 @@ pub enum Status {
     ErrOutOfRange = 110,
     /// The workspace was not initialised by `l2c_init`.
     ErrNotInitialised = 111,
+    /// The sketch cannot be connected to the ego: it starts behind the ego
+    /// and never passes within the lateral threshold of it, starts far
+    /// beside it, or leaves its first waypoint backwards. Nothing is
+    /// planned (no baseline through the ego follows such a sketch).
+    ErrSketchNotConnected = 112,
 }
 
 impl Status {
@@ -89,6 +94,9 @@ impl Status {
             Status::ErrInvalidArgument => c"a count or flag argument is out of range",
             Status::ErrOutOfRange => c"a coordinate or timestamp exceeds its documented magnitude",
             Status::ErrNotInitialised => c"the workspace was not initialised by l2c_init",
+            Status::ErrSketchNotConnected => {
+                c"the sketch cannot be connected to the ego (behind it, beside it, or backwards)"
+            }
         }
     }
 
@@ -111,6 +119,7 @@ impl Status {
             109 => Status::ErrInvalidArgument,
             110 => Status::ErrOutOfRange,
             111 => Status::ErrNotInitialised,
+            112 => Status::ErrSketchNotConnected,
             _ => return None,
         })
     }
@@ -135,6 +144,6 @@ mod tests {
                 seen += 1;
             }
         }
-        assert_eq!(seen, 16);
+        assert_eq!(seen, 17);
     }
 }

@@ -267,12 +267,42 @@ fn reference_passing_first_gives_stay_ahead_lower_bound() {
         assert_eq!(m.lower_source[k], L2C_SOURCE_OBSTACLE);
         assert_eq!(m.upper_source[k], L2C_SOURCE_DOMAIN);
     }
-    // The same scene in stay-behind: an upper bound instead.
+    // Stay-behind decides at the ego's footprint carried forward at its
+    // speed (10 m/s: rear bumper at x = 29 > 25.3 at t = 3 s), so the
+    // pedestrian, which appears where the ego has already passed, is
+    // stayed ahead of too: the same lower bounds.
     sc.params.maneuver.configuration = Configuration::StayBehind as u32;
     let (_, m2) = run(&sc);
     for k in 15..=20 {
-        assert!((m2.s_upper[k] - (24.7 + ext - 1.0)).abs() < 1e-6);
+        assert!((m2.s_lower[k] - (25.3 + ext + 1.0)).abs() < 1e-6, "k={k}");
+        assert_eq!(m2.upper_source[k], L2C_SOURCE_DOMAIN);
     }
+    assert_eq!(
+        (m2.stats.obstacles_ahead, m2.stats.obstacles_behind),
+        (1, 0)
+    );
+    // At 3 m/s the carried footprint's front is at x = 12.85 at t = 3 s:
+    // stay-behind keeps behind the pedestrian (front bumper <= 24.7 - 1).
+    sc.ego.v = 3.0;
+    let (_, m3) = run(&sc);
+    for k in 15..=20 {
+        assert!((m3.s_upper[k] - (24.7 + ext - 1.0)).abs() < 1e-6, "k={k}");
+    }
+    assert_eq!(
+        (m3.stats.obstacles_ahead, m3.stats.obstacles_behind),
+        (0, 1)
+    );
+    // Stay-ahead at 3 m/s: the 15 m/s reference passes the pedestrian, but
+    // the ego cannot get its rear bumper past x = 26.3 by t = 3 s (from 3
+    // m/s at most 3 * 3 + 1.5 * 9 = 22.5 m, less the jerk ramp, rear bumper
+    // at x <= 21.5): the lower bounds are dropped, not imposed.
+    sc.params.maneuver.configuration = Configuration::StayAhead as u32;
+    let (_, m4) = run(&sc);
+    for k in 15..=20 {
+        assert_eq!(m4.lower_source[k], L2C_SOURCE_DOMAIN, "k={k}");
+        assert_eq!(m4.upper_source[k], L2C_SOURCE_DOMAIN, "k={k}");
+    }
+    assert_eq!(m4.stats.dropped_lower_steps, 6);
 }
 
 #[test]

@@ -562,7 +562,7 @@ fn consecutive_cycles_warm_start_and_are_deterministic() {
         steer: q.steer,
     };
     let (s3, o3) = a.plan(&sc2, 0.1);
-    assert!(s3.is_success());
+    assert!(s3.is_success(), "{s3:?}");
     assert!((o3.points[0].t - 0.1).abs() < 1e-12);
     println!(
         "cold {} warm {} SQP iterations",
@@ -812,4 +812,286 @@ fn extreme_warm_starts_give_a_finite_plan() {
             out.outcome, first.outcome, out.stats
         );
     }
+}
+
+// ---------------------------------------------------------------------------
+// Real-traffic behaviour (issue 11, items 1-4): the plan starts at the ego,
+// the sketch's end is not a wall, longitudinal bounds are ones the ego can
+// meet, and nothing outside the vehicle's limits is returned but as the
+// braking fallback. Each answer is derived by hand in the test.
+// ---------------------------------------------------------------------------
+
+/// The paper's ML format: 16 timed points at 2 Hz from t = 0.5 s.
+fn ml_sketch(f: impl Fn(f64) -> (f64, f64)) -> Sketch {
+    let pts: Vec<Waypoint> = (1..=16)
+        .map(|k| {
+            let t = 0.5 * k as f64;
+            let (x, y) = f(t);
+            Waypoint { x, y, t }
+        })
+        .collect();
+    Sketch::from_points(&pts, true).unwrap()
+}
+
+fn ego_at(x: f64, y: f64, heading: f64, v: f64) -> EgoState {
+    EgoState {
+        x,
+        y,
+        heading,
+        v,
+        ..Default::default()
+    }
+}
+
+/// Plan point 0 is the ego state (position to rounding, the rest exactly).
+fn assert_starts_at_ego(out: &Output, ego: &EgoState) {
+    let q = out.points[0];
+    let d = ((q.x - ego.x).powi(2) + (q.y - ego.y).powi(2)).sqrt();
+    assert!(d < 1e-6, "plan starts {d} m from the ego");
+    let dyaw = (q.yaw - ego.heading).sin().abs();
+    assert!(dyaw < 1e-9, "yaw {} vs {}", q.yaw, ego.heading);
+    assert_eq!((q.v, q.a, q.steer), (ego.v, ego.a, ego.steer));
+}
+
+#[test]
+fn a_sketch_starting_15_m_ahead_at_30_m_s_is_planned_from_the_ego() {
+    // First waypoint at t = 0.5 s, x = 15: the ego at x = 0 lies 15 m
+    // behind the sketch's start.
+    let mut sc = scene(ml_sketch(|t| (30.0 * t, 0.0)), 30.0, 0.0);
+    sc.ego = ego_at(0.0, 0.0, 0.0, 30.0);
+    sc.speed_limit = 35.0;
+    let mut pl = Planner::new(Params::default());
+    let (st, out) = pl.plan(&sc, 0.0);
+    assert_eq!(st, Status::Ok, "{:?}", out.stats);
+    assert_starts_at_ego(&out, &sc.ego);
+    assert_limits(&out, &pl.params);
+    assert_eq!(
+        pl.baseline.report.ego_connection, 2,
+        "connected from the ego"
+    );
+    // The baseline is the x axis; on it s_ref(t) = s_ego + 30 t exactly (the
+    // Hermite from (0, s_ego, 30 m/s) to (0.5 s, s_ego + 15, 30 m/s) is that
+    // line): references continuous from the ego, no jump to the first waypoint.
+    let m = &pl.maneuver;
+    for k in 0..L2C_TIME_POINTS {
+        let expect = m.ego.s + 30.0 * 0.2 * k as f64;
+        assert!(
+            (m.s_ref[k] - expect).abs() < 1e-3,
+            "k={k}: {} vs {expect}",
+            m.s_ref[k]
+        );
+    }
+    // And the plan itself keeps driving at 30 m/s along y = 0.
+    let last = out.points[L2C_HORIZON];
+    assert!(
+        (last.x - 240.0).abs() < 2.0 && last.y.abs() < 0.05,
+        "{last:?}"
+    );
+}
+
+#[test]
+fn a_100_m_path_at_35_m_s_is_not_a_wall() {
+    // Untimed 100 m route; the horizon reaches 35 * 8 = 280 m. Before the
+    // continuation the front bumper had to stop within 100 m (impossible
+    // from 35 m/s: 102 m at -6 m/s^2).
+    let pts: Vec<Waypoint> = (0..=50)
+        .map(|k| Waypoint {
+            x: 2.0 * k as f64,
+            y: 0.0,
+            t: 0.0,
+        })
+        .collect();
+    let mut sc = scene(Sketch::from_points(&pts, false).unwrap(), 35.0, 0.0);
+    sc.speed_limit = 35.0;
+    let mut pl = Planner::new(Params::default());
+    let (st, out) = pl.plan(&sc, 0.0);
+    assert_eq!(st, Status::Ok, "{:?}", out.stats);
+    assert_starts_at_ego(&out, &sc.ego);
+    assert_limits(&out, &pl.params);
+    let front = pl.params.vehicle.front_length;
+    assert!(
+        pl.baseline.length >= 280.0 + front,
+        "{} {:?}",
+        pl.baseline.length,
+        pl.baseline.report
+    );
+    assert!(
+        out.points[L2C_HORIZON].v > 34.0,
+        "no forced stop: {:?}",
+        out.points[L2C_HORIZON]
+    );
+    // The same path with `stop_at_path_end`: the rear axle may pass the
+    // last waypoint by 1 m (plus the domain's rounding) at most.
+    let mut params = Params::default();
+    params.baseline.stop_at_path_end = 1;
+    let mut pl2 = Planner::new(params);
+    sc.ego.v = 10.0; // 8.3 m to stop at -6 m/s^2: a stop the ego can make
+    let (st2, out2) = pl2.plan(&sc, 0.0);
+    assert!(st2.is_success(), "{st2:?}");
+    // The domain ends within one control-point spacing (2 m) after the
+    // last fit point, which lies 1 m past the last waypoint: the rear axle
+    // (the model's reference point, which the domain's end bounds) stops
+    // there. Without the stop it would reach x = 106 (10 -> 15 m/s).
+    let end = pl2.baseline.length - pl2.baseline.report.ego_s; // metres ahead of the ego
+    let last_fit = 100.0 + 1.0;
+    assert!(end >= last_fit - 1e-6 && end <= last_fit + 2.0, "{end}");
+    assert!(
+        out2.points[L2C_HORIZON].x <= end + 1e-3,
+        "{st2:?} {:?} {:?}",
+        out2.points[L2C_HORIZON],
+        out2.stats
+    );
+}
+
+#[test]
+fn the_last_timed_waypoint_at_8_s_is_reachable_by_the_rear_axle() {
+    // 10 m/s from x = 0 at t = 0 to x = 80 at t = 8 s: tracking puts the rear
+    // axle on the last waypoint and the front bumper 3.85 m beyond it.
+    let sc = scene(timed_sketch(|t| (10.0 * t, 0.0)), 10.0, 0.0);
+    let mut pl = Planner::new(Params::default());
+    let (st, out) = pl.plan(&sc, 0.0);
+    assert_eq!(st, Status::Ok, "{:?}", out.stats);
+    assert!(out.stats.max_violation <= pl.params.mpc.violation_tolerance);
+    assert!(
+        (out.points[L2C_HORIZON].x - 80.0).abs() < 1.0,
+        "{:?}",
+        out.points[L2C_HORIZON]
+    );
+    assert!(pl.baseline.report.end_extension >= pl.params.vehicle.front_length + 1.0);
+}
+
+/// A car (4.6 x 1.8 m) at centre x(t), y(t) on the time grid.
+fn car(sc: &mut Scene, f: impl Fn(f64) -> Option<(f64, f64)>) {
+    add_obstacle(sc, |k| {
+        f(0.2 * k as f64).map(|(x, y)| rect(x, y, 0.0, 4.6, 1.8))
+    });
+}
+
+#[test]
+fn a_follower_20_m_behind_at_plus_5_m_s_is_not_stayed_behind() {
+    // Ego at 10 m/s = the speed limit; the follower's centre 20 m behind at
+    // 15 m/s passes the ego's start at t = 1.33 s. It is behind the ego at
+    // t = 0, so the ego stays ahead of it while it can: its front + 1 m,
+    // x = -16.7 + 15 t, passes the farthest the ego's rear bumper can be,
+    // x = -1 + 10 t, at t = 3.14 s; from step 16 on the lower bounds are
+    // dropped. No upper bound from it, and no braking.
+    for config in [Configuration::StayBehind, Configuration::StayAhead] {
+        let mut sc = scene(timed_sketch(|t| (10.0 * t, 0.0)), 10.0, 0.0);
+        sc.speed_limit = 10.0;
+        car(&mut sc, |t| Some((-20.0 + 15.0 * t, 0.0)));
+        let mut params = Params::default();
+        params.maneuver.configuration = config as u32;
+        let mut pl = Planner::new(params);
+        let (st, out) = pl.plan(&sc, 0.0);
+        let m = &pl.maneuver;
+        assert!(
+            m.upper_source.iter().all(|&s| s < 100),
+            "{config:?}: an upper bound from it: {:?} {:?} {:?}",
+            m.upper_source,
+            m.s_upper,
+            m.stats
+        );
+        assert_eq!((m.stats.obstacles_ahead, m.stats.obstacles_behind), (1, 0));
+        // (Steps 38-40 are not counted: the follower is then more than the
+        // lateral threshold beyond the baseline's end and not projected.)
+        assert_eq!(m.stats.dropped_lower_steps, 38 - 16, "{config:?}");
+        // (Before t = 1 s its front + 1 m lies behind the baseline's start,
+        // s = -14.7 + 15 t: no tighter than the domain's s >= 0.)
+        assert!((5..16).all(|k| m.lower_source[k] == 100), "{config:?}");
+        assert!((16..41).all(|k| m.lower_source[k] < 100), "{config:?}");
+        assert!(
+            st == Status::Ok || st == Status::ConstraintViolated,
+            "{st:?}"
+        );
+        assert_starts_at_ego(&out, &sc.ego);
+        let slowest = out.points.iter().map(|q| q.v).fold(f64::INFINITY, f64::min);
+        assert!(slowest > 9.5, "{config:?}: the ego brakes to {slowest}");
+    }
+}
+
+#[test]
+fn a_cut_in_ahead_is_still_yielded_to() {
+    // A car in the left lane (y = 3.5) 20 m ahead at 8 m/s moves into the
+    // ego's lane between t = 1 and 3 s. It is ahead of the ego (10 m/s) when
+    // it enters the longitudinal threshold: the ego stays behind it.
+    for config in [Configuration::StayBehind, Configuration::StayAhead] {
+        let mut sc = scene(timed_sketch(|t| (10.0 * t, 0.0)), 10.0, 0.0);
+        car(&mut sc, |t| {
+            let y = 3.5 * (1.0 - ((t - 1.0) / 2.0).clamp(0.0, 1.0));
+            Some((20.0 + 8.0 * t, y))
+        });
+        let mut params = Params::default();
+        params.maneuver.configuration = config as u32;
+        let mut pl = Planner::new(params);
+        let (st, out) = pl.plan(&sc, 0.0);
+        let m = &pl.maneuver;
+        assert_eq!(
+            (m.stats.obstacles_ahead, m.stats.obstacles_behind),
+            (0, 1),
+            "{config:?}"
+        );
+        assert_eq!(m.stats.clamped_upper_steps, 0);
+        assert_eq!(st, Status::Ok, "{config:?}: {:?}", out.stats);
+        // Its rear at t = 8 s: 20 + 64 - 2.3 = 81.7 m; front bumper behind it.
+        let bound_k = (0..L2C_TIME_POINTS)
+            .filter(|&k| m.upper_source[k] == 100)
+            .count();
+        assert!(bound_k >= 25, "{config:?}: {bound_k} steps bounded");
+        let front = out.points[L2C_HORIZON].x + pl.params.vehicle.front_length;
+        assert!(
+            front <= 81.7 - 1.0 + 1e-2,
+            "{config:?}: front bumper at {front}"
+        );
+        assert_eq!(collides(&sc, &out, &pl.params), None);
+    }
+}
+
+#[test]
+fn inputs_beyond_the_vehicle_never_return_a_plan_outside_its_limits() {
+    // Sketches the car cannot follow at the given speed: a 6 m-radius circle
+    // at 20 m/s (66 m/s^2 to follow), a hairpin, and a sketch swinging 30 m
+    // sideways within 20 m. Whatever the status, a returned plan that is not
+    // the fallback stays within the limits (lateral acceleration from the
+    // points' own v and curvature, within 10 % of the limit) and on its side
+    // of the baseline (|n| <= 4 + 1.85 m), independent of the library's gate.
+    let sketches = [
+        timed_sketch(|t| {
+            (
+                6.0 * (20.0 * t / 6.0).sin(),
+                6.0 - 6.0 * (20.0 * t / 6.0).cos(),
+            )
+        }),
+        timed_sketch(|t| {
+            if t < 2.0 {
+                (20.0 * t, 0.0)
+            } else {
+                (40.0 - 20.0 * (t - 2.0), 8.0)
+            }
+        }),
+        timed_sketch(|t| (10.0 * t, if t > 1.0 { 30.0 } else { 0.0 })),
+    ];
+    let mut fallbacks = 0;
+    for (i, sk) in sketches.into_iter().enumerate() {
+        let sc = scene(sk, 20.0, 0.0);
+        let mut pl = Planner::new(Params::default());
+        let (st, out) = pl.plan(&sc, 0.0);
+        assert!(st.is_success(), "{i}: {st:?}");
+        assert_starts_at_ego(&out, &sc.ego);
+        assert_limits(&out, &pl.params);
+        if st == Status::Fallback {
+            fallbacks += 1;
+            assert_ne!(out.fallback_reason, 0, "{i}");
+            continue;
+        }
+        let lat_max = 1.1 * pl.params.mpc.lateral_accel_max;
+        for (k, q) in out.points.iter().enumerate() {
+            let lat = q.v * q.v * q.curvature.abs();
+            assert!(
+                lat <= lat_max + 1e-9,
+                "{i}: k={k} lateral accel {lat} ({st:?})"
+            );
+            assert!(q.n.abs() <= 4.0 + 1.85, "{i}: k={k} n = {} ({st:?})", q.n);
+        }
+    }
+    println!("{fallbacks} of 3 replaced by the fallback");
 }

@@ -8,6 +8,7 @@
 //! the bumpers), fits the four tubes by QP, and turns too-narrow tubes into
 //! longitudinal bounds.
 
+pub mod reach;
 pub mod references;
 pub mod tubes;
 
@@ -111,6 +112,26 @@ pub struct ManeuverStats {
     /// Hard tubes whose bounds equal the step before's (bit for bit), whose
     /// fit was reused (no QP).
     pub reused_tubes: u32,
+    /// Obstacles the ego stays behind (their longitudinal points bound the
+    /// front bumper from above), decided once per obstacle.
+    pub obstacles_behind: u32,
+    /// Obstacles the ego stays ahead of (lower bounds on the rear bumper).
+    pub obstacles_ahead: u32,
+    /// Obstacle-steps whose upper bound lay closer than the ego's hardest
+    /// stop allows: the bound was moved to that stop (the ego brakes as hard
+    /// as it can; the scene forces what is left).
+    pub clamped_upper_steps: u32,
+    /// Obstacle-steps whose lower bound lay beyond what the ego can reach
+    /// at full acceleration: dropped from that step on (an actor faster than
+    /// the ego from behind is not something it can stay ahead of).
+    pub dropped_lower_steps: u32,
+    /// Map-narrowing and narrow-tube bounds (per step and station) that the
+    /// ego cannot meet from its state (an upper bound before its hardest
+    /// stop, a lower bound beyond its reach): dropped; the tubes still bound
+    /// the narrow stretch laterally.
+    pub dropped_narrow_bounds: u32,
+    /// Always 0 (keeps the struct free of padding bytes).
+    pub reserved: u32,
 }
 
 /// Index of the four tubes: the left hard tube, row 0 of `tubes` in
@@ -214,7 +235,7 @@ const _: () = {
         + T * 2 * J * 2 // tube_source
         + size_of::<ManeuverStats>();
     assert!(size_of::<Maneuver>() == fields);
-    assert!(size_of::<ManeuverStats>() == 14 * 4);
+    assert!(size_of::<ManeuverStats>() == 20 * 4);
 };
 
 /// Scratch memory of the extraction (internal; all-zero bytes are a valid value).
@@ -230,8 +251,14 @@ pub struct ManeuverScratch {
     /// Per-knot bounds (left, right distance) [m] of the latest step whose
     /// tubes were fitted (a step with equal bounds reuses its tubes).
     pub previous_bound: [[Real; L2C_MAX_TUBE_KNOTS]; 2],
-    /// Arc lengths of map stations narrower than `min_tube_width`.
-    pub narrow_s: [Real; crate::config::L2C_MAX_RAY_SAMPLES],
+    /// Indices (into `rays`) of map stations narrower than `min_tube_width`.
+    pub narrow_station: [u16; crate::config::L2C_MAX_RAY_SAMPLES],
+    /// Lowest front-bumper arc length the ego can have at t_k [m] (its
+    /// hardest stop, `reach::braking_distance`).
+    pub front_min: [Real; L2C_TIME_POINTS],
+    /// Highest rear-bumper arc length the ego can have at t_k [m] (full
+    /// acceleration, `reach::accelerating_distance`).
+    pub rear_max: [Real; L2C_TIME_POINTS],
     /// The QP of one tube.
     pub problem: TubeProblem,
     /// Its solution.
@@ -247,7 +274,9 @@ impl ManeuverScratch {
         rays: RaySamples::zeroed(),
         map_bound: [[0.0; L2C_MAX_TUBE_KNOTS]; 2],
         previous_bound: [[0.0; L2C_MAX_TUBE_KNOTS]; 2],
-        narrow_s: [0.0; crate::config::L2C_MAX_RAY_SAMPLES],
+        narrow_station: [0; crate::config::L2C_MAX_RAY_SAMPLES],
+        front_min: [0.0; L2C_TIME_POINTS],
+        rear_max: [0.0; L2C_TIME_POINTS],
         problem: TubeProblem::new(0, crate::tube_qp::BoundSide::Upper),
         solution: TubeSolution::zeroed(),
         warm: [[0; L2C_MAX_TUBE_KNOTS]; 4],
@@ -302,6 +331,12 @@ impl Maneuver {
             tube_qp_failures: 0,
             reused_obstacle_steps: 0,
             reused_tubes: 0,
+            obstacles_behind: 0,
+            obstacles_ahead: 0,
+            clamped_upper_steps: 0,
+            dropped_lower_steps: 0,
+            dropped_narrow_bounds: 0,
+            reserved: 0,
         },
     };
 
@@ -366,55 +401,159 @@ pub struct ManeuverInput<'a> {
     pub map: Option<RasterView<'a>>,
 }
 
-/// The side an obstacle's longitudinal points put the ego on (stay-ahead).
+/// The side of an obstacle the ego keeps to, decided once per obstacle at
+/// its first step with longitudinal points.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum LongitudinalSide {
-    /// Not decided yet.
+    /// Not decided yet (no longitudinal points so far, or only points
+    /// overlapping the ego's footprint at t = 0).
     Undecided,
-    /// The ego stays behind: upper bounds.
+    /// The ego stays behind: upper bounds on the front bumper.
     Behind,
-    /// The ego stays ahead: lower bounds.
+    /// The ego stays ahead: lower bounds on the rear bumper.
     Ahead,
 }
 
-/// How longitudinal obstacle points are decided at one step.
-struct LongitudinalRule {
-    /// The deciding footprint (rear, front) at this step.
-    footprint: (Real, Real),
-    /// The ego's initial footprint (rear, front).
-    initial: (Real, Real),
-    /// Stay-ahead regime.
-    stay_ahead: bool,
+/// One obstacle's longitudinal state over the horizon.
+#[derive(Clone, Copy, Debug)]
+struct ObstacleLongitudinal {
+    /// The side decided.
+    side: LongitudinalSide,
+    /// False once a lower bound was out of the ego's reach (the rest of the
+    /// horizon's lower bounds of this obstacle are dropped).
+    lower_alive: bool,
 }
 
-/// Where a longitudinal sample at arc length s lies relative to a footprint.
-fn classify_longitudinal(
+/// The ego's footprints and reach that decide longitudinal bounds at one step.
+#[derive(Clone, Copy, Debug)]
+struct StepFootprint {
+    /// Deciding footprint (rear, front) for moving obstacles [m]: the
+    /// footprint at the reference (stay-ahead) or carried forward at the
+    /// current speed (stay-behind; the initial footprint at t = 0).
+    moving: (Real, Real),
+    /// Deciding footprint for static bounds (map narrowing, narrow tubes):
+    /// the reference's (stay-ahead) or the initial one (stay-behind).
+    fixed: (Real, Real),
+    /// Lowest reachable front bumper and highest reachable rear bumper.
+    front_min: Real,
+    /// See `front_min`.
+    rear_max: Real,
+}
+
+/// Tightens the upper bound of step k to `bound` (first source wins ties).
+fn set_upper(out: &mut Maneuver, k: usize, bound: Real, source: u32) {
+    if let (Some(u), Some(src)) = (out.s_upper.get_mut(k), out.upper_source.get_mut(k)) {
+        if bound < *u {
+            *u = bound;
+            *src = source;
+        }
+    }
+}
+
+/// Tightens the lower bound of step k to `bound`.
+fn set_lower(out: &mut Maneuver, k: usize, bound: Real, source: u32) {
+    if let (Some(l), Some(src)) = (out.s_lower.get_mut(k), out.lower_source.get_mut(k)) {
+        if bound > *l {
+            *l = bound;
+            *src = source;
+        }
+    }
+}
+
+/// A static longitudinal bound (a narrow map station or tube knot at arc
+/// length s) at step k: ahead of the deciding footprint it bounds the front
+/// bumper, behind it the rear bumper, overlapping it nothing; a bound the
+/// ego cannot meet from its state is dropped (counted).
+fn bound_static(
     s: Real,
-    rear: Real,
-    front: Real,
+    at: &StepFootprint,
     margin: Real,
     k: usize,
     source: u32,
     out: &mut Maneuver,
 ) {
+    let (rear, front) = at.fixed;
     if s >= front {
-        if let (Some(u), Some(src)) = (out.s_upper.get_mut(k), out.upper_source.get_mut(k)) {
-            if s - margin < *u {
-                *u = s - margin;
-                *src = source;
-            }
+        if s - margin >= at.front_min {
+            set_upper(out, k, s - margin, source);
+            out.stats.longitudinal_samples += 1;
+        } else {
+            out.stats.dropped_narrow_bounds += 1;
         }
-        out.stats.longitudinal_samples += 1;
     } else if s <= rear {
-        if let (Some(l), Some(src)) = (out.s_lower.get_mut(k), out.lower_source.get_mut(k)) {
-            if s + margin > *l {
-                *l = s + margin;
-                *src = source;
-            }
+        if s + margin <= at.rear_max {
+            set_lower(out, k, s + margin, source);
+            out.stats.longitudinal_samples += 1;
+        } else {
+            out.stats.dropped_narrow_bounds += 1;
         }
-        out.stats.longitudinal_samples += 1;
     } else {
         out.stats.dropped_overlapping += 1;
+    }
+}
+
+/// An obstacle's longitudinal points at step k, spanning arc lengths
+/// [lo, hi] (`count` points). The first step with points decides the side
+/// against the moving footprint: wholly ahead -> behind it, wholly behind
+/// -> ahead of it, overlapping -> by the midpoints (at t = 0 an overlap
+/// is the ego's own position: those points are dropped and the decision
+/// waits). Then: behind -> front bumper <= lo - margin, moved to the
+/// ego's hardest stop where that is closer (clamped, counted); ahead ->
+/// rear bumper >= hi + margin while the ego can reach it at full
+/// acceleration, dropped from the first step it cannot.
+#[allow(clippy::too_many_arguments)]
+fn bound_obstacle(
+    (lo, hi, count): (Real, Real, u32),
+    at: &StepFootprint,
+    state: &mut ObstacleLongitudinal,
+    margin: Real,
+    k: usize,
+    source: u32,
+    out: &mut Maneuver,
+) {
+    if state.side == LongitudinalSide::Undecided {
+        let (rear, front) = at.moving;
+        state.side = if lo >= front {
+            LongitudinalSide::Behind
+        } else if hi <= rear {
+            LongitudinalSide::Ahead
+        } else if k == 0 {
+            LongitudinalSide::Undecided
+        } else if lo + hi >= rear + front {
+            LongitudinalSide::Behind
+        } else {
+            LongitudinalSide::Ahead
+        };
+        match state.side {
+            LongitudinalSide::Behind => out.stats.obstacles_behind += 1,
+            LongitudinalSide::Ahead => out.stats.obstacles_ahead += 1,
+            LongitudinalSide::Undecided => {
+                out.stats.dropped_overlapping += count;
+                return;
+            }
+        }
+    }
+    out.stats.longitudinal_samples += count;
+    match state.side {
+        LongitudinalSide::Behind => {
+            let bound = lo - margin;
+            if bound >= at.front_min {
+                set_upper(out, k, bound, source);
+            } else {
+                out.stats.clamped_upper_steps += 1;
+                set_upper(out, k, at.front_min, source);
+            }
+        }
+        LongitudinalSide::Ahead => {
+            let bound = hi + margin;
+            if state.lower_alive && bound <= at.rear_max {
+                set_lower(out, k, bound, source);
+            } else {
+                state.lower_alive = false;
+                out.stats.dropped_lower_steps += 1;
+            }
+        }
+        LongitudinalSide::Undecided => {}
     }
 }
 
@@ -453,8 +592,22 @@ pub fn extract_maneuver(
         Some(c) => c,
         None => return Status::ErrInvalidParams,
     };
+    // The ego in spline space, from where the fit placed it (the ego's own
+    // progress for a fit from the ego, else the first waypoint's), so a
+    // looping sketch cannot capture the ego elsewhere. An ego off either
+    // end of the baseline's domain has no plan on it.
+    let ego = baseline.refine(
+        input.ego.x,
+        input.ego.y,
+        baseline.report.ego_p,
+        baseline.projection_iterations.max(1),
+    );
+    if ego.domain != crate::frenet::DomainFlag::Inside as u32 || ego.s < params.vehicle.rear_length
+    {
+        return Status::ErrSketchNotConnected;
+    }
     out.valid = 0;
-    extract_validated(baseline, params, config, input, scratch, out);
+    extract_validated(baseline, params, config, input, ego, scratch, out);
     out.valid = 1;
     Status::Ok
 }
@@ -464,6 +617,7 @@ fn extract_validated(
     params: &Params,
     config: Configuration,
     input: &ManeuverInput,
+    ego: FrenetPoint,
     scratch: &mut ManeuverScratch,
     out: &mut Maneuver,
 ) {
@@ -474,16 +628,6 @@ fn extract_validated(
     out.dt = mp.dt;
     out.speed_limit = input.speed_limit;
     out.soft_clearance = mp.soft_clearance;
-    let iterations = baseline.projection_iterations.max(1);
-
-    // Ego in spline space: from the first waypoint's progress, where the fit
-    // put it, so a looping sketch cannot capture the ego elsewhere.
-    let ego = baseline.refine(
-        input.ego.x,
-        input.ego.y,
-        baseline.report.first_waypoint_p,
-        iterations,
-    );
     out.ego = ego;
     let tangent = baseline.point_at_p(ego.p);
     out.ego_heading_error = wrap_angle(input.ego.heading - tangent.heading);
@@ -492,6 +636,7 @@ fn extract_validated(
     // switches their cost on).
     let has_refs = references::tracking_references(
         baseline,
+        (ego.s, input.ego.v),
         mp.dt,
         &mut out.s_ref,
         &mut out.v_ref,
@@ -548,8 +693,8 @@ fn extract_validated(
                 if l + r < mp.min_tube_width {
                     // Too narrow to pass: a longitudinal bound at this station
                     // (the tube is still bounded, so it never covers the cells).
-                    if let Some(slot) = scratch.narrow_s.get_mut(narrow_count) {
-                        *slot = s;
+                    if let Some(slot) = scratch.narrow_station.get_mut(narrow_count) {
+                        *slot = u16::try_from(i).unwrap_or(u16::MAX);
                         narrow_count += 1;
                     }
                 }
@@ -587,14 +732,46 @@ fn extract_validated(
             *o = *sources;
         }
     }
-    // Deciding footprint at step k: initial (stay-behind) or at the
-    // reference (stay-ahead).
-    let footprint = |k: usize, out: &Maneuver| {
-        if stay_ahead {
-            let s = out.s_ref.get(k).copied().unwrap_or(ego.s);
-            (s - veh.rear_length, s + veh.front_length)
+    // The ego's reach (Sec. III-D bounds must be meetable from its state).
+    reach::braking_distance(
+        input.ego.v,
+        input.ego.a,
+        &params.mpc,
+        mp.dt,
+        &mut scratch.front_min,
+    );
+    reach::accelerating_distance(
+        input.ego.v,
+        input.ego.a,
+        input.speed_limit,
+        &params.mpc,
+        mp.dt,
+        &mut scratch.rear_max,
+    );
+    for (f, r) in scratch
+        .front_min
+        .iter_mut()
+        .zip(scratch.rear_max.iter_mut())
+    {
+        *f += front0;
+        *r += rear0;
+    }
+    // Deciding footprints at step k (see `StepFootprint`).
+    let (ego_v, dt) = (input.ego.v, mp.dt);
+    let footprint = |k: usize, out: &Maneuver, scratch: &ManeuverScratch| {
+        let reference = if stay_ahead {
+            out.s_ref
+                .get(k)
+                .map(|&s| (s - veh.rear_length, s + veh.front_length))
         } else {
-            (rear0, front0)
+            None
+        };
+        let carried = ego_v * dt * k as Real;
+        StepFootprint {
+            moving: reference.unwrap_or((rear0 + carried, front0 + carried)),
+            fixed: reference.unwrap_or((rear0, front0)),
+            front_min: scratch.front_min.get(k).copied().unwrap_or(front0),
+            rear_max: scratch.rear_max.get(k).copied().unwrap_or(rear0),
         }
     };
     // Every step sees the bounds in the same order as a step-by-step pass
@@ -602,18 +779,11 @@ fn extract_validated(
     // order, then the narrow tube knots); ties keep the first source, so the
     // result does not depend on the loop order.
     for k in 0..L2C_TIME_POINTS {
-        let (rear, front) = footprint(k, out);
+        let at = footprint(k, out, scratch);
         for i in 0..narrow_count {
-            let s = scratch.narrow_s.get(i).copied().unwrap_or(0.0);
-            classify_longitudinal(
-                s,
-                rear,
-                front,
-                mp.longitudinal_margin,
-                k,
-                L2C_SOURCE_MAP,
-                out,
-            );
+            let station = scratch.narrow_station.get(i).copied().unwrap_or(0) as usize;
+            let s = scratch.rays.s.get(station).copied().unwrap_or(0.0);
+            bound_static(s, &at, mp.longitudinal_margin, k, L2C_SOURCE_MAP, out);
         }
     }
 
@@ -628,9 +798,12 @@ fn extract_validated(
             // decision and the same samples, which are still in
             // `scratch.samples` (static obstacles are projected once).
             let mut previous: Option<(&HullStep, HullOutcome)> = None;
-            // Stay-ahead: the side (ahead / behind) this obstacle's
-            // longitudinal points were first decided on (see `apply_samples`).
-            let mut side = LongitudinalSide::Undecided;
+            // The side (ahead / behind) this obstacle's longitudinal points
+            // were first decided on (see `bound_obstacle`).
+            let mut state = ObstacleLongitudinal {
+                side: LongitudinalSide::Undecided,
+                lower_alive: true,
+            };
             for (k, hull) in ob.steps.iter().enumerate() {
                 if hull.count == 0 {
                     previous = None;
@@ -664,17 +837,12 @@ fn extract_validated(
                     }
                     HullOutcome::Considered => out.stats.considered += 1,
                 }
-                let (rear, front) = footprint(k, out);
-                let rule = LongitudinalRule {
-                    footprint: (rear, front),
-                    initial: (rear0, front0),
-                    stay_ahead,
-                };
+                let at = footprint(k, out, scratch);
                 apply_samples(
                     &scratch.samples,
                     mp,
-                    &rule,
-                    &mut side,
+                    &at,
+                    &mut state,
                     (spacing, knots),
                     k,
                     source,
@@ -692,7 +860,7 @@ fn extract_validated(
 
         // Tubes narrower than the minimum become longitudinal bounds.
         if constrained {
-            let (rear, front) = footprint(k, out);
+            let at = footprint(k, out, scratch);
             let tube = match out.tubes.get(k) {
                 Some(t) => *t,
                 None => continue,
@@ -702,10 +870,9 @@ fn extract_validated(
                 if width < mp.min_tube_width {
                     out.stats.narrow_tube_knots += 1;
                     let s = j as Real * spacing;
-                    classify_longitudinal(
+                    bound_static(
                         s,
-                        rear,
-                        front,
+                        &at,
                         mp.longitudinal_margin,
                         k,
                         L2C_SOURCE_NARROW_TUBE,
@@ -786,59 +953,35 @@ fn project_obstacle_step(
     }
 }
 
-/// Applies one obstacle's samples at step k: lateral samples bound the tube
-/// knots of step k (`out.tube_bound[k]`, as distances), longitudinal ones the
-/// bumpers, decided by the footprint (rear, front).
+/// Applies one obstacle's samples at step k: lateral samples (|n| at
+/// least the longitudinal threshold) bound the tube knots of step k
+/// (`out.tube_bound[k]`, as distances), the others the bumpers
+/// (`bound_obstacle`).
 #[allow(clippy::too_many_arguments)]
 fn apply_samples(
     samples: &ObstacleSamples,
     mp: &crate::config::ManeuverParams,
-    rule: &LongitudinalRule,
-    side_state: &mut LongitudinalSide,
+    at: &StepFootprint,
+    state: &mut ObstacleLongitudinal,
     grid: (Real, usize),
     k: usize,
     source: u32,
     out: &mut Maneuver,
 ) {
-    let (rear, front) = rule.footprint;
     let (spacing, knots) = grid;
     // Per side: s-range and smallest |n| of the lateral samples.
     let mut range = [(Real::INFINITY, Real::NEG_INFINITY, Real::INFINITY); 2];
+    // s-range and count of the longitudinal samples.
+    let mut longitudinal = (Real::INFINITY, Real::NEG_INFINITY, 0u32);
     for (s, n) in samples.pairs() {
         if n.abs() < mp.longitudinal_threshold {
-            if !rule.stay_ahead {
-                classify_longitudinal(s, rear, front, mp.longitudinal_margin, k, source, out);
-                continue;
+            if s < longitudinal.0 {
+                longitudinal.0 = s;
             }
-            // Stay-ahead: the first decision of an obstacle holds for all
-            // its later points, so that a reference passing through an
-            // in-lane obstacle cannot turn "behind it" into "ahead of it"
-            // (the ego cannot pass an obstacle within the longitudinal
-            // threshold). A point overlapping the reference footprint is
-            // decided by the initial footprint instead, and dropped only
-            // when it overlaps that too.
-            if *side_state == LongitudinalSide::Undecided {
-                let decide = |(r, f): (Real, Real)| {
-                    if s >= f {
-                        LongitudinalSide::Behind
-                    } else if s <= r {
-                        LongitudinalSide::Ahead
-                    } else {
-                        LongitudinalSide::Undecided
-                    }
-                };
-                *side_state = match decide(rule.footprint) {
-                    LongitudinalSide::Undecided => decide(rule.initial),
-                    d => d,
-                };
+            if s > longitudinal.1 {
+                longitudinal.1 = s;
             }
-            let (r, f) = match *side_state {
-                // Bound as an upper (lower) bound whatever the footprint.
-                LongitudinalSide::Behind => (Real::NEG_INFINITY, Real::NEG_INFINITY),
-                LongitudinalSide::Ahead => (Real::INFINITY, Real::INFINITY),
-                LongitudinalSide::Undecided => (Real::NEG_INFINITY, Real::INFINITY),
-            };
-            classify_longitudinal(s, r, f, mp.longitudinal_margin, k, source, out);
+            longitudinal.2 += 1;
             continue;
         }
         let side = usize::from(n < 0.0);
@@ -861,6 +1004,17 @@ fn apply_samples(
         if d < r.2 {
             r.2 = d;
         }
+    }
+    if longitudinal.2 > 0 {
+        bound_obstacle(
+            longitudinal,
+            at,
+            state,
+            mp.longitudinal_margin,
+            k,
+            source,
+            out,
+        );
     }
     // Every knot inside the obstacle's s-interval is constrained.
     for (side, r) in range.iter().enumerate() {

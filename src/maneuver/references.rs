@@ -11,12 +11,18 @@ use crate::Real;
 ///
 /// Waypoints are projected in sketch order, each warm-started from the
 /// previous one, so that a self-crossing sketch keeps its order. Between
-/// waypoint times s_ref is linear in t; before the first waypoint time it
-/// is the first waypoint's s; after the last it continues at the last
-/// segment's speed (never backwards), clamped to the baseline's end. v_ref
-/// uses central differences (one-sided at the ends), a_ref the same on v_ref.
+/// waypoint times s_ref is linear in t. Before the first waypoint's time
+/// t_0 > 0 it runs from the ego: the cubic Hermite in t from (0, s_ego,
+/// v_ego) to (t_0, s_0, v_0), v_0 the first segment's speed, never
+/// backwards (an ML planner's sketch starts at t = 0.5 s, metres ahead of
+/// the ego). After the last waypoint it continues at the last segment's
+/// speed (never backwards), clamped to the baseline's end. v_ref uses
+/// central differences (one-sided at the ends), a_ref the same on v_ref.
+///
+/// `ego`: the ego's (arc length s [m], speed [m/s]) at t = 0.
 pub fn tracking_references(
     baseline: &Baseline,
+    ego: (Real, Real),
     dt: Real,
     s_ref: &mut [Real; L2C_TIME_POINTS],
     v_ref: &mut [Real; L2C_TIME_POINTS],
@@ -66,10 +72,28 @@ pub fn tracking_references(
     } else {
         0.0
     };
+    // Speed of the first segment (for the approach from the ego).
+    let head_speed = match (pts.get(1), wp_s.get(1)) {
+        (Some(w), Some(&s)) if n >= 2 && w.t > first_t => {
+            ((s - first_s) / (w.t - first_t)).max(0.0)
+        }
+        _ => tail_speed,
+    };
+    let (ego_s, ego_v) = ego;
     let mut seg = 0usize;
+    let mut previous = Real::NEG_INFINITY;
     for (k, out) in s_ref.iter_mut().enumerate() {
         let t = k as Real * dt;
-        let s = if t <= first_t {
+        let s = if t <= first_t && first_t > 0.0 {
+            // Hermite basis on u = t / t_0, tangents scaled by t_0.
+            let u = t / first_t;
+            let (u2, u3) = (u * u, u * u * u);
+            let h = (2.0 * u3 - 3.0 * u2 + 1.0) * ego_s
+                + (u3 - 2.0 * u2 + u) * first_t * ego_v
+                + (-2.0 * u3 + 3.0 * u2) * first_s
+                + (u3 - u2) * first_t * head_speed;
+            h.max(previous)
+        } else if t <= first_t {
             first_s
         } else if t >= last_t {
             last_s + tail_speed * (t - last_t)
@@ -90,6 +114,7 @@ pub fn tracking_references(
                 _ => last_s,
             }
         };
+        previous = s;
         // Manual clamp: f64::clamp asserts its bounds are ordered.
         *out = if !(s >= 0.0) {
             0.0

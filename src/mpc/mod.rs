@@ -14,6 +14,7 @@
 //! - [`solve`]: the stage driver (warm start, fallback, output).
 //! - `scalar`: panic-free min / max / clip and the exact longitudinal chain step.
 
+pub mod admissible;
 pub mod curvature;
 pub mod fallback;
 pub mod model;

@@ -124,8 +124,10 @@ pub struct Output {
     pub outcome: u32,
     /// Number of points, `L2C_TIME_POINTS` when valid.
     pub count: u32,
-    /// Always 0 (keeps the struct free of padding bytes).
-    pub reserved: u32,
+    /// Why the trajectory is the braking fallback (`L2C_FALLBACK_*`): 0
+    /// unless `outcome` is `L2C_OUTCOME_FALLBACK`. A plan outside the
+    /// vehicle's physical limits is never returned: the fallback replaces it.
+    pub fallback_reason: u32,
     /// Time step [s].
     pub dt: Real,
     /// The trajectory at t_k = time + k dt, k = 0..`L2C_HORIZON`.
@@ -142,7 +144,7 @@ impl Output {
         valid: 0,
         outcome: 0,
         count: 0,
-        reserved: 0,
+        fallback_reason: 0,
         dt: 0.0,
         points: [TrajectoryPoint {
             t: 0.0,

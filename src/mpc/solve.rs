@@ -11,6 +11,7 @@
 //! the new state on the new baseline; the states of the previous plan are
 //! thereby re-expressed on the new baseline exactly, not approximately.
 
+use super::admissible::{self, L2C_FALLBACK_NONE, L2C_FALLBACK_SOLVER_FAILED};
 use super::curvature::CurvatureTable;
 use super::fallback::{braking_controls, guard_standstill};
 use super::model::{
@@ -359,6 +360,19 @@ pub fn solve_maneuver(
             (L2C_OUTCOME_MAX_ITERATIONS, Some(info))
         }
     };
+    // The physical-limits gate (`admissible`): an SQP plan the vehicle
+    // cannot drive is replaced by the braking fallback.
+    let (outcome, fallback_reason) = match outcome {
+        L2C_OUTCOME_FALLBACK => (outcome, L2C_FALLBACK_SOLVER_FAILED),
+        L2C_OUTCOME_STOP => (outcome, L2C_FALLBACK_NONE),
+        _ => match admissible::check(params, &sq.x, &sq.u) {
+            L2C_FALLBACK_NONE => (outcome, L2C_FALLBACK_NONE),
+            reason => {
+                braking_controls(&ctx, &mut sq.u);
+                (L2C_OUTCOME_FALLBACK, reason)
+            }
+        },
+    };
     if matches!(outcome, L2C_OUTCOME_STOP | L2C_OUTCOME_FALLBACK) {
         // The stop's controls satisfy the limits by construction; its
         // rollout is finite for finite inputs (1 - kappa n is guarded).
@@ -391,7 +405,7 @@ pub fn solve_maneuver(
     out.valid = 1;
     out.outcome = outcome;
     out.count = (N + 1) as u32;
-    out.reserved = 0;
+    out.fallback_reason = fallback_reason;
     out.dt = maneuver.dt;
     let wheelbase = params.vehicle.wheelbase;
     let use_multipliers = matches!(

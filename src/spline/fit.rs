@@ -3,13 +3,18 @@
 //! supplement, solved through the banded normal equations.
 
 use crate::config::{
-    coordinate_in_range, Params, L2C_MAX_ABS_TIME, L2C_MAX_CONTROL_POINTS,
-    L2C_MAX_EXTENSION_POINTS, L2C_MAX_FIT_POINTS, L2C_MAX_WAYPOINTS,
+    coordinate_in_range, Params, L2C_MAX_ABS_TIME, L2C_MAX_BEHIND_POINTS,
+    L2C_MAX_CONNECTION_POINTS, L2C_MAX_CONTROL_POINTS, L2C_MAX_END_EXTENSION_POINTS,
+    L2C_MAX_FIT_POINTS, L2C_MAX_WAYPOINTS,
 };
 use crate::sketch::Sketch;
+use crate::spline::anchor::{
+    end_extension, hermite, locate_ego, sketch_ends_in_stop, EgoConnection, FitAnchor,
+};
 use crate::spline::banded::{cholesky_in_place, solve_in_place};
 use crate::spline::basis::{eval_values, ACTIVE};
 use crate::spline::{Baseline, ExtensionDirection, P_MIN};
+use crate::spline::{L2C_EGO_CONNECTED, L2C_EGO_NOT_GIVEN, L2C_EGO_ON_SKETCH};
 use crate::status::Status;
 use crate::Real;
 
@@ -72,7 +77,9 @@ fn hypot(dx: Real, dy: Real) -> Real {
 /// written) `out` is untouched; on `ErrNumerical` it is marked invalid.
 ///
 /// `ego_heading` [rad] orients the extension behind the first waypoint;
-/// without it the first segment does.
+/// without it the first segment does. The baseline covers the sketch and
+/// `extension_behind` metres behind its first waypoint, nothing more: for
+/// planning from an ego state use [`fit_baseline_anchored`].
 pub fn fit_baseline(
     out: &mut Baseline,
     params: &Params,
@@ -88,11 +95,95 @@ pub fn fit_baseline(
         return st;
     }
     out.valid = 0;
-    let status = fit_validated(out, params, sketch, ego_heading);
+    let status = fit_validated(out, params, sketch, ego_heading, None);
     if status.is_success() {
         out.valid = 1;
     }
     status
+}
+
+/// Fits the baseline a plan from `anchor` (the ego) runs on (DESIGN.md,
+/// "Conventions"): the sketch, connected back to the ego and past its rear
+/// bumper wherever the sketch starts, and continued beyond the last
+/// waypoint along the end tangent (`spline::anchor::end_extension`).
+///
+/// Returns `ErrSketchNotConnected`, with `out` untouched, when the sketch
+/// cannot be connected to the ego (it starts behind the ego and never
+/// passes within the lateral threshold of it, starts far beside it, or
+/// leaves its first waypoint backwards); the other statuses as
+/// [`fit_baseline`]. `report.ego_p` is the ego's progress.
+pub fn fit_baseline_anchored(
+    out: &mut Baseline,
+    params: &Params,
+    sketch: &Sketch,
+    anchor: &FitAnchor,
+) -> Status {
+    let st = params.validate();
+    if st != Status::Ok {
+        return st;
+    }
+    let st = validate_sketch(sketch, Some(anchor.heading));
+    if st != Status::Ok {
+        return st;
+    }
+    let reals = [anchor.x, anchor.y, anchor.speed, anchor.speed_limit];
+    if reals.iter().any(|v| !v.is_finite()) {
+        return Status::ErrNonFinite;
+    }
+    if !coordinate_in_range(anchor.x)
+        || !coordinate_in_range(anchor.y)
+        || !(0.0..=100.0).contains(&anchor.speed)
+        || !(0.0..=100.0).contains(&anchor.speed_limit)
+    {
+        return Status::ErrOutOfRange;
+    }
+    let mut merged = [[0.0; 2]; L2C_MAX_WAYPOINTS];
+    let (count, _) = merge_waypoints(sketch, params.baseline.merge_distance, &mut merged);
+    let poly = merged.get(..count).unwrap_or(&[]);
+    let connection = locate_ego(poly, anchor, params.maneuver.lateral_threshold);
+    if connection == EgoConnection::NotConnected {
+        return Status::ErrSketchNotConnected;
+    }
+    out.valid = 0;
+    let status = fit_validated(
+        out,
+        params,
+        sketch,
+        Some(anchor.heading),
+        Some((anchor, connection)),
+    );
+    if status.is_success() {
+        out.valid = 1;
+    }
+    status
+}
+
+/// The sketch's waypoints with consecutive near-duplicates (closer than
+/// `merge_distance`) merged into `out`: (count, number merged).
+fn merge_waypoints(
+    sketch: &Sketch,
+    merge_distance: Real,
+    out: &mut [[Real; 2]; L2C_MAX_WAYPOINTS],
+) -> (usize, u32) {
+    let mut count = 0usize;
+    let mut merged = 0u32;
+    let mut last: Option<[Real; 2]> = None;
+    for w in sketch.valid_points() {
+        let is_new = match last {
+            Some(l) => hypot(w.x - l[0], w.y - l[1]) >= merge_distance,
+            None => true,
+        };
+        if is_new {
+            if let Some(slot) = out.get_mut(count) {
+                *slot = [w.x, w.y];
+                count += 1;
+            }
+            last = Some([w.x, w.y]);
+        } else {
+            merged += 1;
+        }
+    }
+    (count, merged)
 }
 
 /// Appends a fit point to the scratch arrays (ignored beyond capacity,
@@ -112,46 +203,68 @@ fn add_at(a: &mut [Real], i: usize, v: Real) {
     }
 }
 
+/// Number of points (>= 1, <= `cap`) that split `length` into pieces of at
+/// most `spacing` (more spacing when the cap binds).
+fn pieces(length: Real, spacing: Real, cap: usize) -> usize {
+    (libm::ceil(length / spacing) as usize).clamp(1, cap)
+}
+
 fn fit_validated(
     out: &mut Baseline,
     params: &Params,
     sketch: &Sketch,
     ego_heading: Option<Real>,
+    anchor: Option<(&FitAnchor, EgoConnection)>,
 ) -> Status {
     let bp = &params.baseline;
-    let points = sketch.valid_points();
-    let first = match points.first() {
+    let mut poly = [[0.0; 2]; L2C_MAX_WAYPOINTS];
+    let (count, merged) = merge_waypoints(sketch, bp.merge_distance, &mut poly);
+    let poly = poly.get(..count).unwrap_or(&[]);
+    let first = match poly.first() {
         Some(w) => *w,
         None => return Status::ErrEmptySketch,
     };
-    let is_new = |last: (Real, Real), w: &crate::sketch::Waypoint| {
-        hypot(w.x - last.0, w.y - last.1) >= bp.merge_distance
-    };
+    let last = poly.last().copied().unwrap_or(first);
+    let stationary = poly.len() < 2;
 
     // 1. Direction of the extension (and of a stationary baseline): the ego
     //    heading, else towards the first waypoint that is not merged into the first.
-    let second = points.iter().find(|w| is_new((first.x, first.y), w));
-    let stationary = second.is_none();
-    let (dir_x, dir_y, dir_src) = match (ego_heading, second) {
+    let (dir_x, dir_y, dir_src) = match (ego_heading, poly.get(1)) {
         (Some(h), _) => (libm::cos(h), libm::sin(h), ExtensionDirection::EgoHeading),
         (None, Some(w)) => {
-            let d = hypot(w.x - first.x, w.y - first.y);
+            let d = hypot(w[0] - first[0], w[1] - first[1]);
             (
-                (w.x - first.x) / d,
-                (w.y - first.y) / d,
+                (w[0] - first[0]) / d,
+                (w[1] - first[1]) / d,
                 ExtensionDirection::FirstSegment,
             )
         }
         (None, None) => (1.0, 0.0, ExtensionDirection::MapXAxis),
     };
+    let poly_len: Real = poly
+        .windows(2)
+        .map(|w| match (w.first(), w.get(1)) {
+            (Some(a), Some(b)) => hypot(b[0] - a[0], b[1] - a[1]),
+            _ => 0.0,
+        })
+        .sum();
 
-    // 2. Extension behind the first waypoint: m points at spacing ext/m <=
-    //    dist_max (farthest first), so the ego footprint lies on the domain.
+    // 2. Behind the sketch: either `extension_behind` metres behind the
+    //    first waypoint (the ego is on the sketch, or no ego is given), or,
+    //    when the sketch starts ahead of the ego, the same length behind the
+    //    ego followed by a cubic Hermite connection from the ego (along its
+    //    heading) to the first waypoint (along the first segment), m points
+    //    at spacing <= dist_max each (farthest first).
     let scratch = &mut out.scratch;
     let mut n_fit = 0usize;
     let ext = bp.extension_behind;
+    let ahead = matches!(anchor, Some((_, EgoConnection::Ahead)));
+    let (origin_x, origin_y) = match anchor {
+        Some((a, EgoConnection::Ahead)) => (a.x, a.y),
+        _ => (first[0], first[1]),
+    };
     let m = if ext > 0.0 {
-        (libm::ceil(ext / bp.dist_max) as usize).clamp(1, L2C_MAX_EXTENSION_POINTS)
+        pieces(ext, bp.dist_max, L2C_MAX_BEHIND_POINTS)
     } else {
         0
     };
@@ -160,32 +273,70 @@ fn fit_validated(
         push_point(
             scratch,
             &mut n_fit,
-            first.x - back * dir_x,
-            first.y - back * dir_y,
+            origin_x - back * dir_x,
+            origin_y - back * dir_y,
         );
     }
+    let ego_index = n_fit;
+    let mut connection_len = 0.0;
+    if let Some((a, EgoConnection::Ahead)) = anchor {
+        let chord = hypot(first[0] - a.x, first[1] - a.y);
+        let (tx, ty) = match poly.get(1) {
+            Some(w) => {
+                let d = hypot(w[0] - first[0], w[1] - first[1]);
+                ((w[0] - first[0]) / d, (w[1] - first[1]) / d)
+            }
+            None => ((first[0] - a.x) / chord, (first[1] - a.y) / chord),
+        };
+        let mc = pieces(chord, bp.dist_max, L2C_MAX_CONNECTION_POINTS);
+        for j in 0..mc {
+            let u = j as Real / mc as Real;
+            let q = hermite(
+                [a.x, a.y],
+                [chord * dir_x, chord * dir_y],
+                first,
+                [chord * tx, chord * ty],
+                u,
+            );
+            push_point(scratch, &mut n_fit, q[0], q[1]);
+        }
+        connection_len = chord;
+    }
+    let first_index = n_fit;
 
     // 3. The sketch, with consecutive near-duplicates merged.
-    let mut merged = 0u32;
-    let mut last = (first.x, first.y);
-    push_point(scratch, &mut n_fit, first.x, first.y);
-    for w in points.iter().skip(1) {
-        if is_new(last, w) {
-            push_point(scratch, &mut n_fit, w.x, w.y);
-            last = (w.x, w.y);
-        } else {
-            merged += 1;
-        }
+    for w in poly {
+        push_point(scratch, &mut n_fit, w[0], w[1]);
     }
+    let mut end_extension_len = 0.0;
     if stationary {
         // A straight stub ahead of the single point, so that the baseline has
         // a valid domain; the planner stops on it.
         push_point(
             scratch,
             &mut n_fit,
-            first.x + 2.0 * bp.dist_max * dir_x,
-            first.y + 2.0 * bp.dist_max * dir_y,
+            first[0] + 2.0 * bp.dist_max * dir_x,
+            first[1] + 2.0 * bp.dist_max * dir_y,
         );
+    } else if let Some((a, conn)) = anchor {
+        // 3b. Beyond the last waypoint, along the last segment.
+        let ahead_of_ego = match conn {
+            EgoConnection::OnSketch { progress } => poly_len - progress,
+            _ => connection_len + poly_len,
+        };
+        let stops = sketch_ends_in_stop(sketch, bp.stop_at_path_end == 1);
+        let len = end_extension(params, a, ahead_of_ego, stops);
+        let before = poly.len().checked_sub(2).and_then(|i| poly.get(i));
+        if let Some(b) = before {
+            let d = hypot(last[0] - b[0], last[1] - b[1]);
+            let (ex, ey) = ((last[0] - b[0]) / d, (last[1] - b[1]) / d);
+            let me = pieces(len, bp.dist_max, L2C_MAX_END_EXTENSION_POINTS);
+            for j in 1..=me {
+                let f = len * j as Real / me as Real;
+                push_point(scratch, &mut n_fit, last[0] + f * ex, last[1] + f * ey);
+            }
+            end_extension_len = len;
+        }
     }
     let n_fit = n_fit.min(L2C_MAX_FIT_POINTS);
     let (fx, fy, sp) = match (
@@ -230,7 +381,7 @@ fn fit_validated(
     for row in band.iter_mut().take(n_ctrl) {
         *row = [0.0; ACTIVE];
     }
-    let (ox, oy) = (first.x, first.y);
+    let (ox, oy) = (first[0], first[1]);
     let mut rhs_x = [0.0; L2C_MAX_CONTROL_POINTS];
     let mut rhs_y = [0.0; L2C_MAX_CONTROL_POINTS];
     for ((&p, &x), &y) in sp.iter().zip(fx).zip(fy) {
@@ -300,7 +451,19 @@ fn fit_validated(
         max_res = max_res.max(r);
         sum_sq += r * r;
     }
-    let first_p = scratch.p.get(m).copied().unwrap_or(P_MIN);
+    let first_p = scratch.p.get(first_index).copied().unwrap_or(P_MIN);
+    let (ego_p, ego_connection) = match anchor {
+        None => (first_p, L2C_EGO_NOT_GIVEN),
+        Some((_, EgoConnection::OnSketch { progress })) => {
+            let p = first_p + progress / dist;
+            (if p > p_max { p_max } else { p }, L2C_EGO_ON_SKETCH)
+        }
+        Some(_) => (
+            scratch.p.get(ego_index).copied().unwrap_or(P_MIN),
+            L2C_EGO_CONNECTED,
+        ),
+    };
+    debug_assert!(ahead == (ego_connection == L2C_EGO_CONNECTED));
     out.report = crate::spline::FitReport {
         effective_dist_max: dist,
         stretched,
@@ -308,11 +471,16 @@ fn fit_validated(
         extension_points: m as u32,
         fit_points: n_fit as u32,
         extension_direction: dir_src as u32,
-        reserved: 0,
+        ego_connection,
         first_waypoint_p: first_p,
         first_waypoint_s: out.s_of_p(first_p),
         max_residual: max_res,
         rms_residual: libm::sqrt(sum_sq / n_fit.max(1) as Real),
+        ego_p,
+        ego_s: out.s_of_p(ego_p),
+        connection_points: (first_index - ego_index) as u32,
+        reserved: 0,
+        end_extension: end_extension_len,
     };
     if stationary {
         Status::StationarySketch

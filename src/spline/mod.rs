@@ -5,6 +5,7 @@
 //! is not a length); `s` is arc length in metres from the start of the valid
 //! domain p = 1.5. Every stage after this one works in `s`.
 
+pub mod anchor;
 pub mod arclength;
 pub mod banded;
 pub mod basis;
@@ -53,8 +54,11 @@ pub struct FitReport {
     /// Source of the extension direction, an `ExtensionDirection` value
     /// (0 ego heading, 1 first segment, 2 map +x axis).
     pub extension_direction: u32,
-    /// Always 0 (keeps the struct free of padding bytes).
-    pub reserved: u32,
+    /// How the ego was placed on the baseline: `L2C_EGO_NOT_GIVEN` (fit
+    /// without an ego state), `L2C_EGO_ON_SKETCH` (the sketch passes the
+    /// ego) or `L2C_EGO_CONNECTED` (the sketch starts ahead of the ego and
+    /// the baseline connects the ego to its first waypoint).
+    pub ego_connection: u32,
     /// Progress p of the first sketch waypoint (Eq. 1, shifted into the domain).
     pub first_waypoint_p: Real,
     /// Arc length s of the first sketch waypoint along the baseline [m].
@@ -63,7 +67,29 @@ pub struct FitReport {
     pub max_residual: Real,
     /// Root-mean-square of those distances [m].
     pub rms_residual: Real,
+    /// Progress p where the ego lies (the start of its projection); the
+    /// first waypoint's progress when no ego was given.
+    pub ego_p: Real,
+    /// Arc length s at `ego_p` [m].
+    pub ego_s: Real,
+    /// Number of synthetic points connecting the ego to the first waypoint
+    /// (0 unless `ego_connection` is `L2C_EGO_CONNECTED`).
+    pub connection_points: u32,
+    /// Always 0 (keeps the struct free of padding bytes).
+    pub reserved: u32,
+    /// Length of the continuation beyond the last waypoint [m] (0 without
+    /// an ego state or for a stationary sketch).
+    pub end_extension: Real,
 }
+
+/// `FitReport::ego_connection`: the fit had no ego state (`l2c_fit_baseline`).
+pub const L2C_EGO_NOT_GIVEN: u32 = 0;
+/// `FitReport::ego_connection`: the sketch passes within the lateral
+/// threshold of the ego; the ego lies on the fitted sketch.
+pub const L2C_EGO_ON_SKETCH: u32 = 1;
+/// `FitReport::ego_connection`: the sketch starts ahead of the ego; the
+/// baseline runs from behind the ego through it to the first waypoint.
+pub const L2C_EGO_CONNECTED: u32 = 2;
 
 impl Default for FitReport {
     fn default() -> Self {
@@ -74,11 +100,16 @@ impl Default for FitReport {
             extension_points: 0,
             fit_points: 0,
             extension_direction: ExtensionDirection::FirstSegment as u32,
-            reserved: 0,
+            ego_connection: L2C_EGO_NOT_GIVEN,
             first_waypoint_p: 0.0,
             first_waypoint_s: 0.0,
             max_residual: 0.0,
             rms_residual: 0.0,
+            ego_p: 0.0,
+            ego_s: 0.0,
+            connection_points: 0,
+            reserved: 0,
+            end_extension: 0.0,
         }
     }
 }
@@ -256,11 +287,16 @@ impl Baseline {
                 extension_points: 0,
                 fit_points: 0,
                 extension_direction: ExtensionDirection::FirstSegment as u32,
-                reserved: 0,
+                ego_connection: L2C_EGO_NOT_GIVEN,
                 first_waypoint_p: 0.0,
                 first_waypoint_s: 0.0,
                 max_residual: 0.0,
                 rms_residual: 0.0,
+                ego_p: 0.0,
+                ego_s: 0.0,
+                connection_points: 0,
+                reserved: 0,
+                end_extension: 0.0,
             },
             sketch: Sketch {
                 count: 0,
