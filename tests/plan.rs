@@ -1095,3 +1095,44 @@ fn inputs_beyond_the_vehicle_never_return_a_plan_outside_its_limits() {
     }
     println!("{fallbacks} of 3 replaced by the fallback");
 }
+
+#[test]
+fn sketches_starting_behind_or_far_ahead_of_the_ego_are_planned_from_it() {
+    // Issue 16, item 1: 30 timed waypoints x_k = x0 + 3 k, y = 0, t_k = 0.3 k
+    // + (x0 - 0.5) / 10, ego at the origin at 10 m/s. Behind (-10, -20) the
+    // sketch passes the ego; ahead (5, 100) the baseline is connected to it.
+    for x0 in [-20.0, -10.0, 5.0, 100.0] {
+        let pts: Vec<Waypoint> = (0..30)
+            .map(|k| Waypoint {
+                x: x0 + 3.0 * k as f64,
+                y: 0.0,
+                t: 0.3 * k as f64 + (x0 - 0.5) / 10.0,
+            })
+            .collect();
+        let mut sc = scene(Sketch::from_points(&pts, true).unwrap(), 10.0, 0.0);
+        sc.ego = ego_at(0.0, 0.0, 0.0, 10.0);
+        let mut pl = Planner::new(Params::default());
+        let (st, out) = pl.plan(&sc, 0.0);
+        assert!(st.is_success(), "x0 = {x0}: {st:?}");
+        assert_starts_at_ego(&out, &sc.ego);
+        let expect = if x0 < 0.0 { 1 } else { 2 };
+        assert_eq!(pl.baseline.report.ego_connection, expect, "x0 = {x0}");
+    }
+    // A sketch pointing back at the ego, and one 30 m behind it that never
+    // comes near: no baseline through the ego follows them.
+    for (x0, dx) in [(20.0, -3.0), (-120.0, 3.0)] {
+        let pts: Vec<Waypoint> = (0..30)
+            .map(|k| Waypoint {
+                x: x0 + dx * k as f64,
+                y: 0.0,
+                t: 0.3 * k as f64,
+            })
+            .collect();
+        let mut sc = scene(Sketch::from_points(&pts, true).unwrap(), 10.0, 0.0);
+        sc.ego = ego_at(0.0, 0.0, 0.0, 10.0);
+        let mut pl = Planner::new(Params::default());
+        let (st, out) = pl.plan(&sc, 0.0);
+        assert_eq!(st, Status::ErrSketchNotConnected, "x0 = {x0}");
+        assert_eq!(out.valid, 0, "no output written");
+    }
+}

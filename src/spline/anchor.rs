@@ -89,7 +89,8 @@ fn segment_closest(a: [Real; 2], b: [Real; 2], q: [Real; 2]) -> (Real, Real, boo
 /// case; so is a first waypoint farther than `radius` that lies ahead of
 /// the ego within the cone |lateral| <= longitudinal + radius, provided the
 /// sketch leaves it forwards (its first segment within 90 degrees of the
-/// ego heading).
+/// ego heading). A closest segment that runs against the ego's heading
+/// (more than 90 degrees off) connects nothing.
 pub fn locate_ego(pts: &[[Real; 2]], anchor: &FitAnchor, radius: Real) -> EgoConnection {
     let q = [anchor.x, anchor.y];
     let (hx, hy) = (libm::cos(anchor.heading), libm::sin(anchor.heading));
@@ -106,14 +107,14 @@ pub fn locate_ego(pts: &[[Real; 2]], anchor: &FitAnchor, radius: Real) -> EgoCon
     };
     let ahead_ok = along >= 0.0 && leaves_forwards && beside.abs() <= along + radius;
 
-    // (progress, distance, clamped at the polyline's start) of the best point
-    // of the first run within `radius`.
-    let mut best: Option<(Real, Real, bool)> = None;
+    // (progress, distance, clamped at the polyline's start, segment
+    // forwards) of the best point of the first run within `radius`.
+    let mut best: Option<(Real, Real, bool, bool)> = None;
     let mut walked = 0.0;
     if pts.len() == 1 {
         let d = hypot(first[0] - q[0], first[1] - q[1]);
         if d <= radius {
-            best = Some((0.0, d, along > 0.0));
+            best = Some((0.0, d, along > 0.0, true));
         }
     }
     for (i, pair) in pts.windows(2).enumerate() {
@@ -123,8 +124,11 @@ pub fn locate_ego(pts: &[[Real; 2]], anchor: &FitAnchor, radius: Real) -> EgoCon
         };
         let len = hypot(b[0] - a[0], b[1] - a[1]);
         let (u, d, before) = segment_closest(a, b, q);
+        // A segment running against the ego's heading (more than 90 degrees
+        // off) is no place for it: the car cannot reverse onto it.
+        let forwards = (b[0] - a[0]) * hx + (b[1] - a[1]) * hy > 0.0;
         if d <= radius {
-            let cand = (walked + u * len, d, i == 0 && before);
+            let cand = (walked + u * len, d, i == 0 && before, forwards);
             best = match best {
                 Some(bst) if bst.1 <= d => Some(bst),
                 _ => Some(cand),
@@ -135,13 +139,14 @@ pub fn locate_ego(pts: &[[Real; 2]], anchor: &FitAnchor, radius: Real) -> EgoCon
         walked += len;
     }
     match best {
-        Some((progress, _, false)) => EgoConnection::OnSketch { progress },
+        Some((_, _, false, false)) => EgoConnection::NotConnected,
+        Some((progress, _, false, true)) => EgoConnection::OnSketch { progress },
         // Before the start, or nowhere near the polyline.
         _ if ahead_ok => EgoConnection::Ahead,
         // At the start up to rounding (a first waypoint beside the ego, the
         // first segment leaving forwards): the extension behind the first
         // waypoint covers the ego.
-        Some((_, d, true)) if d <= START_TOLERANCE && leaves_forwards => {
+        Some((_, d, true, _)) if d <= START_TOLERANCE && leaves_forwards => {
             EgoConnection::OnSketch { progress: 0.0 }
         }
         _ => EgoConnection::NotConnected,
