@@ -93,7 +93,7 @@ static l2c_maneuver g_ref;       /* a reference result                  */
 #define MAP_RES 0.25
 #define MAP_X0 (-10.0)
 #define MAP_Y0 (-6.0)
-#define MAP_W 480u
+#define MAP_W 560u
 #define MAP_H 48u
 static uint8_t g_cells[MAP_W * MAP_H];
 
@@ -131,6 +131,27 @@ static void straight_input(l2c_input *in)
     in->map.cells = NULL;
     in->map.width = 0;
     in->map.height = 0;
+}
+
+/* The continuation of straight_input's baseline beyond x = 100 [m]: the
+ * horizon's reach from 10 m/s (10 -> 13.9 m/s at accel_max = 3 m/s^2 takes
+ * 1.3 s, then 13.9 m/s until t = 8 s: 108.665 m) plus the front bumper and
+ * 1 m, less the 100 m of sketch ahead of the ego. */
+static double straight_end_extension(const l2c_params *p)
+{
+    const double t_acc = (13.9 - 10.0) / p->mpc.accel_max;
+    const double reach = 10.0 * t_acc + 0.5 * p->mpc.accel_max * t_acc * t_acc +
+                         13.9 * (L2C_HORIZON * p->maneuver.dt - t_acc);
+    return reach + p->vehicle.front_length + 1.0 - 100.0;
+}
+
+/* straight_input's baseline length: from x = -extension_behind to the end
+ * of the continuation, the domain rounded up to whole control-point
+ * spacings (N - 4 units of dist_max on a straight line). */
+static double straight_length(const l2c_params *p)
+{
+    const double fit = p->baseline.extension_behind + 100.0 + straight_end_extension(p);
+    return p->baseline.dist_max * ceil(fit / p->baseline.dist_max);
 }
 
 /* An axis-aligned-or-rotated rectangle (length along heading) as a 4-point
@@ -430,7 +451,7 @@ static void test_straight_free(void)
     const double ext = p.baseline.extension_behind;
     const double dt = p.maneuver.dt;
     const double cap = p.maneuver.lateral_threshold;
-    const double length = 100.0 + ext; /* baseline from x = -ext to 100 */
+    const double length = straight_length(&p); /* x = -ext to 100, continued */
     CHECK(p.maneuver.configuration == (uint32_t)L2C_CONFIG_STAY_AHEAD); /* the default */
     CHECK(init_with(&g_ws, &p));
 
@@ -455,6 +476,8 @@ static void test_straight_free(void)
     CHECK(m->ego.domain == L2C_DOMAIN_INSIDE);
     CHECK_NEAR(m->ego_heading_error, 0.0, 1e-9);
     CHECK_NEAR(g_ws.baseline.length, length, 1e-6);
+    CHECK_NEAR(g_ws.baseline.report.end_extension, straight_end_extension(&p), 1e-9);
+    CHECK(g_ws.baseline.report.ego_connection == L2C_EGO_ON_SKETCH);
 
     /* s_ref(t_k) = 10 t_k + ext; v_ref = 10; a_ref = 0 (8 s < 100 m / 10 m/s). */
     CHECK(L2C_HORIZON * dt * 10.0 + ext < length);
@@ -475,7 +498,7 @@ static void test_straight_free(void)
     /* Knots every tube_knot_spacing over [0, length]. */
     CHECK(m->knot_spacing == p.maneuver.tube_knot_spacing);
     CHECK(m->knot_count == (uint32_t)floor(g_ws.baseline.length / p.maneuver.tube_knot_spacing) + 1u);
-    CHECK(m->knot_count == 102u || m->knot_count == 103u);
+    CHECK(m->knot_count == 117u); /* length 116 m (13.515 m continuation) */
 
     /* Nothing constrains laterally: the hard tubes sit at the lateral
      * threshold, the soft ones soft_clearance inside, all sources NONE. */
@@ -533,7 +556,7 @@ static void test_configurations(void)
     attach_map(&g_in);
     g_in.obstacles.count = 1;
     parked_car(&g_in.obstacles.obstacles[0], 7, 40.0, 0.0);
-    const double length = 100.0 + p.baseline.extension_behind;
+    const double length = straight_length(&p);
 
     /* expected flags per configuration, from the header's descriptions */
     static const struct {
@@ -595,10 +618,11 @@ static void test_map_band(void)
     band_map(3.0);
     attach_map(&g_in);
 
-    /* The raster covers the whole baseline (x from -ext to 100) and the
-     * lateral threshold beyond the band. */
+    /* The raster covers the whole baseline (x from -ext to its continued
+     * end) and the lateral threshold beyond the band. */
     CHECK(MAP_X0 < -p.baseline.extension_behind - p.maneuver.lateral_threshold);
-    CHECK(MAP_X0 + MAP_W * MAP_RES > 100.0 + p.maneuver.lateral_threshold);
+    CHECK(MAP_X0 + MAP_W * MAP_RES >
+          straight_length(&p) - p.baseline.extension_behind + p.maneuver.lateral_threshold);
     CHECK(MAP_Y0 < -3.0 - MAP_RES && MAP_Y0 + MAP_H * MAP_RES > 3.0 + MAP_RES);
 
     fill_sentinel(&g_out, sizeof g_out);
@@ -607,7 +631,7 @@ static void test_map_band(void)
     CHECK(m->valid == 1u && m->configuration == (uint32_t)L2C_CONFIG_MAP);
     CHECK(m->stay_ahead == 0u && m->tracking == 1u);
     const int nk = (int)m->knot_count;
-    CHECK(nk >= 102 && nk <= 103);
+    CHECK(nk == 117);
 
     const double lo = 3.0 - MAP_RES; /* within one cell inside the band edge */
     const double clearance = p.maneuver.soft_clearance;
@@ -728,7 +752,7 @@ static void test_parked_car(void)
                          m->upper_source[k] == L2C_SOURCE_OBSTACLE);
     CHECK_ALL(k, L2C_TIME_POINTS - 20,
               m->upper_source[k + 20] == L2C_SOURCE_DOMAIN &&
-                  fabs(m->s_upper[k + 20] - (100.0 + ext)) <= 1e-6);
+                  fabs(m->s_upper[k + 20] - straight_length(&p)) <= 1e-6);
     CHECK(m->stats.considered == 20u);
 }
 

@@ -317,10 +317,25 @@ void straight_input(l2c_input &in)
     in.map = l2c_map_input{nullptr, 0, 0, 0.0, 0.0, 0.0};
 }
 
-// Raster: x in [-10, 110), y in [-8, 8), 0.25 m cells; drivable band.
+// straight_input's baseline length: from x = -extension_behind to x = 100
+// continued by the horizon's reach from 10 m/s (at accel_max up to the
+// 15 m/s limit, then 15 m/s until t = 8 s) plus the front bumper and 1 m,
+// less the 100 m of sketch ahead of the ego; the domain rounded up to
+// whole control-point spacings (N - 4 units of dist_max on a straight line).
+double straight_length(const l2c_params &p)
+{
+    const double t_acc = (15.0 - 10.0) / p.mpc.accel_max;
+    const double reach = 10.0 * t_acc + 0.5 * p.mpc.accel_max * t_acc * t_acc +
+                         15.0 * (L2C_HORIZON * p.maneuver.dt - t_acc);
+    const double end = reach + p.vehicle.front_length + 1.0 - 100.0;
+    const double fit = p.baseline.extension_behind + 100.0 + end;
+    return p.baseline.dist_max * std::ceil(fit / p.baseline.dist_max);
+}
+
+// Raster: x in [-10, 130), y in [-8, 8), 0.25 m cells; drivable band.
 struct Raster {
     static constexpr double kRes = 0.25, kX0 = -10.0, kY0 = -8.0;
-    static constexpr std::uint32_t kW = 480, kH = 64;
+    static constexpr std::uint32_t kW = 560, kH = 64;
     std::array<std::uint8_t, kW * kH> cells{};
 
     void band(double half_width)
@@ -492,7 +507,7 @@ void test_straight()
     const l2c_params p = default_params();
     const double ext = p.baseline.extension_behind, dt = p.maneuver.dt;
     const double cap = p.maneuver.lateral_threshold;
-    const double length = 100.0 + ext;
+    const double length = straight_length(p);
     CHECK_STATUS(l2c_init(&g_ws, &p), L2C_OK);
     straight_input(*g_in);
     fill_sentinel(*g_out);

@@ -2270,8 +2270,10 @@ l2c_status l2c_spline_to_cartesian(const l2c_baseline *baseline,
 l2c_status l2c_init(l2c_workspace *ws, const l2c_params *params);
 
 /*
- Fits the baseline to `input->sketch` (extension along the ego heading)
- and extracts the maneuver (Sec. III of the paper) into `*out`: tracking
+ Fits the baseline to `input->sketch` from the ego, as `l2c_plan` does
+ (connected back to the ego when the sketch starts ahead of it, continued
+ beyond its last waypoint) and extracts the maneuver (Sec. III of the
+ paper) into `*out`: tracking
  references, longitudinal bounds, the hard tubes per time step (the soft
  tubes follow from them, see `l2c_maneuver.tubes`), and the source of
  every bound, for drawing and debugging.
@@ -2286,7 +2288,10 @@ l2c_status l2c_init(l2c_workspace *ws, const l2c_params *params);
  nonzero width or height; `L2C_ERR_OUT_OF_RANGE` for coordinates beyond
  `L2C_MAX_ABS_COORDINATE`, a speed limit outside [0, 100] m/s, or an ego
  state outside v in [0, 100] m/s, |a| <= 50 m/s^2, |steer| <= 1.5 rad,
- |heading| <= 1000 rad.
+ |heading| <= 1000 rad; `L2C_ERR_SKETCH_NOT_CONNECTED` when no baseline
+ through the ego follows the sketch (it starts behind the ego and never
+ comes within `lateral_threshold` of it, starts far beside it, or runs
+ against the ego's heading).
 
  # Safety
  Each pointer is NULL or points to a valid, aligned object of its type;

@@ -18,7 +18,8 @@ use crate::obstacles::ObstacleSet;
 use crate::plan::{plan, PlanBuffers};
 use crate::raster::RasterView;
 use crate::sketch::Sketch;
-use crate::spline::fit::fit_baseline;
+use crate::spline::anchor::FitAnchor;
+use crate::spline::fit::{fit_baseline, fit_baseline_anchored};
 use crate::spline::{Baseline, SplinePoint};
 use crate::status::Status;
 use crate::workspace::{MpcStorage, Workspace, L2C_WORKSPACE_MAGIC};
@@ -438,8 +439,10 @@ unsafe fn map_view<'a>(map: &MapInput) -> Result<Option<RasterView<'a>>, Status>
     .map(Some)
 }
 
-/// Fits the baseline to `input->sketch` (extension along the ego heading)
-/// and extracts the maneuver (Sec. III of the paper) into `*out`: tracking
+/// Fits the baseline to `input->sketch` from the ego, as `l2c_plan` does
+/// (connected back to the ego when the sketch starts ahead of it, continued
+/// beyond its last waypoint) and extracts the maneuver (Sec. III of the
+/// paper) into `*out`: tracking
 /// references, longitudinal bounds, the hard tubes per time step (the soft
 /// tubes follow from them, see `l2c_maneuver.tubes`), and the source of
 /// every bound, for drawing and debugging.
@@ -454,7 +457,10 @@ unsafe fn map_view<'a>(map: &MapInput) -> Result<Option<RasterView<'a>>, Status>
 /// nonzero width or height; `L2C_ERR_OUT_OF_RANGE` for coordinates beyond
 /// `L2C_MAX_ABS_COORDINATE`, a speed limit outside [0, 100] m/s, or an ego
 /// state outside v in [0, 100] m/s, |a| <= 50 m/s^2, |steer| <= 1.5 rad,
-/// |heading| <= 1000 rad.
+/// |heading| <= 1000 rad; `L2C_ERR_SKETCH_NOT_CONNECTED` when no baseline
+/// through the ego follows the sketch (it starts behind the ego and never
+/// comes within `lateral_threshold` of it, starts far beside it, or runs
+/// against the ego's heading).
 ///
 /// # Safety
 /// Each pointer is NULL or points to a valid, aligned object of its type;
@@ -488,12 +494,15 @@ pub unsafe extern "C" fn l2c_extract_maneuver(
     if st != Status::Ok {
         return st;
     }
-    let fit = fit_baseline(
-        &mut ws.baseline,
-        &ws.params,
-        &input.sketch,
-        Some(input.ego.heading),
-    );
+    // The same baseline as `l2c_plan` fits: from the ego.
+    let anchor = FitAnchor {
+        x: input.ego.x,
+        y: input.ego.y,
+        heading: input.ego.heading,
+        speed: input.ego.v,
+        speed_limit: input.speed_limit,
+    };
+    let fit = fit_baseline_anchored(&mut ws.baseline, &ws.params, &input.sketch, &anchor);
     if !fit.is_success() {
         return fit;
     }
