@@ -53,7 +53,7 @@ impl Buffers {
         let input = ManeuverInput {
             ego,
             speed_limit: 15.0,
-            obstacles,
+            obstacles: obstacles.valid(),
             map: Some(map),
         };
         let mut b = PlanBuffers {

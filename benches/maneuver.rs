@@ -26,7 +26,6 @@ fn benches(c: &mut Criterion) {
     fit_baseline(&mut baseline, &r.params, &r.sketch, Some(r.ego.heading));
     let mut scratch = Box::new(ManeuverScratch::ZEROED);
     let mut out = Box::new(Maneuver::ZEROED);
-    let empty = Box::new(ObstacleSet::EMPTY);
     let run = |config: Configuration,
                with_map: bool,
                with_obstacles: bool,
@@ -37,7 +36,11 @@ fn benches(c: &mut Criterion) {
         let input = ManeuverInput {
             ego: r.ego,
             speed_limit: 15.0,
-            obstacles: if with_obstacles { &r.obstacles } else { &empty },
+            obstacles: if with_obstacles {
+                r.obstacles.valid()
+            } else {
+                &[]
+            },
             map: if with_map { Some(map) } else { None },
         };
         extract_maneuver(black_box(&baseline), &params, &input, scratch, out)

@@ -70,7 +70,7 @@ fn run_loop(
             let input = ManeuverInput {
                 ego,
                 speed_limit: 15.0,
-                obstacles: &obstacles,
+                obstacles: obstacles.valid(),
                 map: Some(map),
             };
             let t0 = Instant::now();

@@ -173,7 +173,8 @@ int main(void)
     input.ego.v = speed;
     input.speed_limit = 13.9;
     input.sketch = sketch;
-    input.obstacles.count = 0;
+    input.obstacles = NULL; /* no obstacle predictions (an array of */
+    input.obstacle_count = 0; /* l2c_obstacle in your memory otherwise) */
     input.map.cells = NULL; /* no map */
     input.time = 100.0;
     st = l2c_plan(&workspace, &input, &output);

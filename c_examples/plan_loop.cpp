@@ -18,7 +18,7 @@
 //
 // Build and run:   make -C c_examples run
 //
-// Memory: l2c_workspace (~600 KB) and l2c_input (~180 KB) are far too big
+// Memory: l2c_workspace (~600 KB) and the predictions (~5.6 KB per obstacle) are too big
 // for a thread's stack; they live on the heap behind std::unique_ptr here
 // (static storage works as well). The library itself never allocates.
 
@@ -376,12 +376,15 @@ int main(int argc, char **argv)
     const LeadCar lead;
     const IdmPlanner idm(veh.front_length, mode == "constant");
 
-    auto input = std::make_unique<l2c_input>();    // ~180 KB, zeroed
+    auto input = std::make_unique<l2c_input>();    // ~2 KB, zeroed
     auto output = std::make_unique<l2c_output>();  // ~5 KB
+    // The predictions stay in the stack's own memory; the input points to them.
+    auto predictions = std::make_unique<l2c_obstacle[]>(1);
     input->speed_limit = kSpeedLimit;
     input->map = road.view();
-    input->obstacles.count = 1;
-    l2c_obstacle &lead_pred = input->obstacles.obstacles[0];
+    input->obstacles = predictions.get();
+    input->obstacle_count = 1;
+    l2c_obstacle &lead_pred = predictions[0];
     lead_pred.id = 7;
     lead_pred.class_ = L2C_CLASS_VEHICLE;
 

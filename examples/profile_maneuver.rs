@@ -22,7 +22,7 @@ fn main() {
     let input = ManeuverInput {
         ego: r.ego,
         speed_limit: 15.0,
-        obstacles: &r.obstacles,
+        obstacles: r.obstacles.valid(),
         map: Some(map),
     };
     for _ in 0..reps {

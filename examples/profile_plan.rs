@@ -37,7 +37,7 @@ fn main() {
     let input = ManeuverInput {
         ego: r.ego,
         speed_limit: 15.0,
-        obstacles: &r.obstacles,
+        obstacles: r.obstacles.valid(),
         map: Some(map),
     };
     let mut st = lab2car::Status::Ok;

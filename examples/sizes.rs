@@ -5,8 +5,9 @@ fn main() {
     println!("l2c_sketch       {}", size_of::<lab2car::Sketch>());
     println!("l2c_baseline     {}", size_of::<lab2car::Baseline>());
     println!(
-        "l2c_obstacle_set {}",
-        size_of::<lab2car::obstacles::ObstacleSet>()
+        "l2c_obstacle     {} (one prediction; the caller's array holds up to L2C_MAX_OBSTACLES = {})",
+        size_of::<lab2car::obstacles::Obstacle>(),
+        lab2car::config::L2C_MAX_OBSTACLES
     );
     println!(
         "l2c_maneuver     {}",

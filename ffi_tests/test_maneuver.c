@@ -85,6 +85,10 @@ static l2c_workspace g_ws_copy;  /* snapshot to prove "untouched"       */
 static l2c_input g_in;           /* the input under test                */
 static l2c_input g_good;         /* a valid input to derive bad ones    */
 static l2c_input g_in_copy;      /* snapshot to prove "const"           */
+/* The obstacle predictions g_in and g_good point to (caller memory). */
+static l2c_obstacle g_in_obs[L2C_MAX_OBSTACLES];
+static l2c_obstacle g_good_obs[L2C_MAX_OBSTACLES];
+static l2c_obstacle g_obs_copy[L2C_MAX_OBSTACLES];
 static l2c_maneuver g_out;
 static l2c_maneuver g_out2;
 static l2c_maneuver g_ref;       /* a reference result                  */
@@ -127,7 +131,11 @@ static void straight_input(l2c_input *in)
         in->sketch.points[k].y = 0.0;
         in->sketch.points[k].t = 0.2 * (double)k; /* 2 m at 10 m/s */
     }
-    in->obstacles.count = 0;
+    /* The predictions live beside the input, in the caller's memory. */
+    l2c_obstacle *obs = in == &g_good ? g_good_obs : g_in_obs;
+    memset(obs, 0, sizeof g_in_obs);
+    in->obstacles = obs;
+    in->obstacle_count = 0;
     in->map.cells = NULL;
     in->map.width = 0;
     in->map.height = 0;
@@ -457,9 +465,11 @@ static void test_straight_free(void)
 
     straight_input(&g_in);
     memcpy(&g_in_copy, &g_in, sizeof g_in);
+    memcpy(g_obs_copy, g_in_obs, sizeof g_in_obs);
     fill_sentinel(&g_out, sizeof g_out);
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_in, &g_out), L2C_OK);
     CHECK(memcmp(&g_in_copy, &g_in, sizeof g_in) == 0); /* const input */
+    CHECK(memcmp(g_obs_copy, g_in_obs, sizeof g_in_obs) == 0); /* and predictions */
     const l2c_maneuver *m = &g_out;
 
     CHECK(m->valid == 1u);
@@ -554,8 +564,8 @@ static void test_configurations(void)
     straight_input(&g_in);
     band_map(3.0);
     attach_map(&g_in);
-    g_in.obstacles.count = 1;
-    parked_car(&g_in.obstacles.obstacles[0], 7, 40.0, 0.0);
+    g_in.obstacle_count = 1;
+    parked_car(&g_in_obs[0], 7, 40.0, 0.0);
     const double length = straight_length(&p);
 
     /* expected flags per configuration, from the header's descriptions */
@@ -702,8 +712,8 @@ static void test_parked_car(void)
     const double margin = p.maneuver.longitudinal_margin;
 
     straight_input(&g_in);
-    g_in.obstacles.count = 1;
-    parked_car(&g_in.obstacles.obstacles[0], 4711, 40.0, 0.0);
+    g_in.obstacle_count = 1;
+    parked_car(&g_in_obs[0], 4711, 40.0, 0.0);
     /* the whole car is within the longitudinal threshold of the baseline */
     CHECK(1.9 / 2.0 < p.maneuver.longitudinal_threshold);
 
@@ -728,11 +738,11 @@ static void test_parked_car(void)
     CHECK(m->stats.crossed_bounds == 0u);
 
     /* The source names the obstacle's index in the input, not its id. */
-    g_in.obstacles.count = 3;
-    parked_car(&g_in.obstacles.obstacles[0], 1, 40.0, 30.0); /* far to the left */
-    parked_car(&g_in.obstacles.obstacles[1], 2, 90.0, 0.0);  /* farther ahead  */
-    parked_car(&g_in.obstacles.obstacles[2], 3, 40.0, 0.0);  /* the one        */
-    g_in.obstacles.obstacles[2].class_ = L2C_CLASS_STATIC_OBJECT;
+    g_in.obstacle_count = 3;
+    parked_car(&g_in_obs[0], 1, 40.0, 30.0); /* far to the left */
+    parked_car(&g_in_obs[1], 2, 90.0, 0.0);  /* farther ahead  */
+    parked_car(&g_in_obs[2], 3, 40.0, 0.0);  /* the one        */
+    g_in_obs[2].class_ = L2C_CLASS_STATIC_OBJECT;
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_in, &g_out), L2C_OK);
     CHECK_ALL(k, L2C_TIME_POINTS, fabs(m->s_upper[k] - want) <= 1e-6);
     CHECK_ALL(k, L2C_TIME_POINTS, m->upper_source[k] == L2C_SOURCE_OBSTACLE + 2u);
@@ -742,10 +752,10 @@ static void test_parked_car(void)
     CHECK(m->stats.considered == 2u * (uint32_t)L2C_TIME_POINTS);
 
     /* A hull absent at some steps (count 0) bounds only the others. */
-    g_in.obstacles.count = 1;
-    parked_car(&g_in.obstacles.obstacles[0], 1, 40.0, 0.0);
+    g_in.obstacle_count = 1;
+    parked_car(&g_in_obs[0], 1, 40.0, 0.0);
     for (int k = 20; k < L2C_TIME_POINTS; k++) {
-        g_in.obstacles.obstacles[0].steps[k].count = 0;
+        g_in_obs[0].steps[k].count = 0;
     }
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_in, &g_out), L2C_OK);
     CHECK_ALL(k, 20, fabs(m->s_upper[k] - want) <= 1e-6 &&
@@ -781,6 +791,8 @@ static void expect_extract(l2c_status want, const char *what, int line)
 #define BAD_CASE(stmt, want)                                               \
     do {                                                                   \
         memcpy(&g_in, &g_good, sizeof g_in);                               \
+        memcpy(g_in_obs, g_good_obs, sizeof g_in_obs);                     \
+        g_in.obstacles = g_in_obs;                                         \
         stmt;                                                              \
         expect_extract((want), #stmt " -> " #want, __LINE__);              \
     } while (0)
@@ -794,9 +806,9 @@ static void test_bad_input(void)
     straight_input(&g_good);
     band_map(3.0);
     attach_map(&g_good);
-    g_good.obstacles.count = 2;
-    parked_car(&g_good.obstacles.obstacles[0], 10, 40.0, 0.0);
-    parked_car(&g_good.obstacles.obstacles[1], 11, 70.0, 2.5);
+    g_good.obstacle_count = 2;
+    parked_car(&g_good_obs[0], 10, 40.0, 0.0);
+    parked_car(&g_good_obs[1], 11, 70.0, 2.5);
 
     /* The good input works, and gives the reference result. */
     BAD_CASE((void)0, L2C_OK);
@@ -815,30 +827,30 @@ static void test_bad_input(void)
     CHECK(memcmp(&g_ws_copy, &g_ws, sizeof g_ws) == 0); /* nothing was done */
 
     /* Obstacles: non-finite or huge hull points, counts, classes. */
-    BAD_CASE(g_in.obstacles.obstacles[0].steps[5].points[2][1] = NAN, L2C_ERR_NON_FINITE);
-    BAD_CASE(g_in.obstacles.obstacles[1].steps[L2C_HORIZON].points[0][0] = INFINITY,
+    BAD_CASE(g_in_obs[0].steps[5].points[2][1] = NAN, L2C_ERR_NON_FINITE);
+    BAD_CASE(g_in_obs[1].steps[L2C_HORIZON].points[0][0] = INFINITY,
              L2C_ERR_NON_FINITE);
-    BAD_CASE(g_in.obstacles.obstacles[1].steps[0].points[3][0] = -INFINITY,
+    BAD_CASE(g_in_obs[1].steps[0].points[3][0] = -INFINITY,
              L2C_ERR_NON_FINITE);
-    BAD_CASE(g_in.obstacles.obstacles[0].steps[7].points[1][0] = 2.0 * L2C_MAX_ABS_COORDINATE,
+    BAD_CASE(g_in_obs[0].steps[7].points[1][0] = 2.0 * L2C_MAX_ABS_COORDINATE,
              L2C_ERR_OUT_OF_RANGE);
-    BAD_CASE(g_in.obstacles.count = L2C_MAX_OBSTACLES + 1, L2C_ERR_INVALID_ARGUMENT);
-    BAD_CASE(g_in.obstacles.count = UINT32_MAX, L2C_ERR_INVALID_ARGUMENT);
-    BAD_CASE(g_in.obstacles.obstacles[1].steps[3].count = L2C_MAX_HULL_POINTS + 1,
+    BAD_CASE(g_in.obstacle_count = L2C_MAX_OBSTACLES + 1, L2C_ERR_INVALID_ARGUMENT);
+    BAD_CASE(g_in.obstacle_count = UINT32_MAX, L2C_ERR_INVALID_ARGUMENT);
+    BAD_CASE(g_in_obs[1].steps[3].count = L2C_MAX_HULL_POINTS + 1,
              L2C_ERR_INVALID_ARGUMENT);
-    BAD_CASE(g_in.obstacles.obstacles[0].steps[0].count = UINT32_MAX,
+    BAD_CASE(g_in_obs[0].steps[0].count = UINT32_MAX,
              L2C_ERR_INVALID_ARGUMENT);
-    BAD_CASE(g_in.obstacles.obstacles[0].class_ = 99, L2C_ERR_INVALID_ARGUMENT);
-    BAD_CASE(g_in.obstacles.obstacles[1].class_ = L2C_CLASS_STATIC_OBJECT + 1,
+    BAD_CASE(g_in_obs[0].class_ = 99, L2C_ERR_INVALID_ARGUMENT);
+    BAD_CASE(g_in_obs[1].class_ = L2C_CLASS_STATIC_OBJECT + 1,
              L2C_ERR_INVALID_ARGUMENT);
     /* ... entries past a count are ignored */
-    BAD_CASE(g_in.obstacles.obstacles[0].steps[5].points[L2C_MAX_HULL_POINTS - 1][0] = NAN,
+    BAD_CASE(g_in_obs[0].steps[5].points[L2C_MAX_HULL_POINTS - 1][0] = NAN,
              L2C_OK);
-    BAD_CASE(g_in.obstacles.obstacles[2].steps[0].points[0][0] = NAN;
-             g_in.obstacles.obstacles[2].steps[0].count = 99;
-             g_in.obstacles.obstacles[2].class_ = 99, L2C_OK);
-    BAD_CASE(g_in.obstacles.obstacles[0].steps[5].count = L2C_MAX_HULL_POINTS, L2C_OK);
-    BAD_CASE(g_in.obstacles.count = L2C_MAX_OBSTACLES, L2C_OK); /* the rest are empty */
+    BAD_CASE(g_in_obs[2].steps[0].points[0][0] = NAN;
+             g_in_obs[2].steps[0].count = 99;
+             g_in_obs[2].class_ = 99, L2C_OK);
+    BAD_CASE(g_in_obs[0].steps[5].count = L2C_MAX_HULL_POINTS, L2C_OK);
+    BAD_CASE(g_in.obstacle_count = L2C_MAX_OBSTACLES, L2C_OK); /* the rest are empty */
 
     /* Map: sizes, NULL cells, resolution, origin. */
     BAD_CASE(g_in.map.width = 0, L2C_ERR_INVALID_ARGUMENT);
@@ -896,7 +908,7 @@ static void test_bad_input(void)
 
     /* A stationary sketch is not an error: a valid maneuver that stops. */
     memcpy(&g_in, &g_good, sizeof g_in);
-    g_in.obstacles.count = 0;
+    g_in.obstacle_count = 0;
     g_in.sketch.count = 5;
     for (uint32_t k = 0; k < 5; k++) {
         g_in.sketch.points[k].x = 0.0;
@@ -919,15 +931,15 @@ static void test_determinism(void)
     straight_input(&g_in);
     band_map(3.0);
     attach_map(&g_in);
-    g_in.obstacles.count = 2;
-    parked_car(&g_in.obstacles.obstacles[0], 1, 40.0, 0.0);
-    parked_car(&g_in.obstacles.obstacles[1], 2, 60.0, 3.5);
+    g_in.obstacle_count = 2;
+    parked_car(&g_in_obs[0], 1, 40.0, 0.0);
+    parked_car(&g_in_obs[1], 2, 60.0, 3.5);
     /* a moving one, too, so that the steps differ */
-    g_in.obstacles.count = 3;
-    g_in.obstacles.obstacles[2].id = 3;
-    g_in.obstacles.obstacles[2].class_ = L2C_CLASS_CYCLIST;
+    g_in.obstacle_count = 3;
+    g_in_obs[2].id = 3;
+    g_in_obs[2].class_ = L2C_CLASS_CYCLIST;
     for (int k = 0; k < L2C_TIME_POINTS; k++) {
-        rect_hull(&g_in.obstacles.obstacles[2].steps[k], 20.0 + 5.0 * k * p.maneuver.dt, -2.0,
+        rect_hull(&g_in_obs[2].steps[k], 20.0 + 5.0 * k * p.maneuver.dt, -2.0,
                   0.1, 1.8, 0.6);
     }
 
@@ -949,17 +961,20 @@ static void test_determinism(void)
 
     /* Other inputs in between leave no trace (warm starts are per call). */
     memcpy(&g_in_copy, &g_in, sizeof g_in);
+    memcpy(g_obs_copy, g_in_obs, sizeof g_in_obs);
+    g_in_copy.obstacles = g_obs_copy; /* the copy's own predictions */
     straight_input(&g_in);
     g_in.ego.y = 0.7;
-    g_in.obstacles.count = 1;
-    parked_car(&g_in.obstacles.obstacles[0], 9, 15.0, -1.0);
+    g_in.obstacle_count = 1;
+    parked_car(&g_in_obs[0], 9, 15.0, -1.0);
     CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_in, &g_out2), L2C_OK);
     CHECK(memcmp(&g_out, &g_out2, sizeof g_out) != 0);
     fill_sentinel(&g_out2, sizeof g_out2);
     CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_in_copy, &g_out2), L2C_OK);
     CHECK(memcmp(&g_out, &g_out2, sizeof g_out) == 0);
 
-    /* A copy of the input (another address) gives the same result. */
+    /* A copy of the input and its predictions (other addresses) gives the
+     * same result. */
     memcpy(&g_in, &g_in_copy, sizeof g_in);
     fill_sentinel(&g_out2, sizeof g_out2);
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_in, &g_out2), L2C_OK);

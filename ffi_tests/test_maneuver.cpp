@@ -36,7 +36,7 @@
 // Capacities of the maneuver part, as documented in the header.
 static_assert(L2C_HORIZON == 40);
 static_assert(L2C_TIME_POINTS == L2C_HORIZON + 1);
-static_assert(L2C_MAX_OBSTACLES == 32);
+static_assert(L2C_MAX_OBSTACLES == 64);
 static_assert(L2C_MAX_HULL_POINTS == 8);
 static_assert(L2C_MAX_TUBE_KNOTS == 128);
 static_assert(L2C_MAX_RAY_SAMPLES == 1024);
@@ -64,7 +64,6 @@ static_assert(L2C_ERR_OUT_OF_RANGE == 110 && L2C_ERR_NOT_INITIALISED == 111);
 static_assert(std::extent_v<decltype(l2c_hull_step::points)> == L2C_MAX_HULL_POINTS);
 static_assert(std::extent_v<decltype(l2c_hull_step::points), 1> == 2);
 static_assert(std::extent_v<decltype(l2c_obstacle::steps)> == L2C_TIME_POINTS);
-static_assert(std::extent_v<decltype(l2c_obstacle_set::obstacles)> == L2C_MAX_OBSTACLES);
 static_assert(std::extent_v<decltype(l2c_maneuver::s_ref)> == L2C_TIME_POINTS);
 static_assert(std::extent_v<decltype(l2c_maneuver::upper_source)> == L2C_TIME_POINTS);
 static_assert(std::extent_v<decltype(l2c_maneuver::tubes)> == L2C_TIME_POINTS);
@@ -82,7 +81,7 @@ static_assert(std::is_same_v<decltype(l2c_maneuver_params::configuration), std::
 template <class... T>
 constexpr bool all_pod = (... && (std::is_trivially_copyable_v<T> && std::is_standard_layout_v<T>));
 static_assert(all_pod<l2c_workspace, l2c_input, l2c_maneuver, l2c_ego_state, l2c_hull_step,
-                      l2c_obstacle, l2c_obstacle_set, l2c_map_input, l2c_maneuver_stats,
+                      l2c_obstacle, l2c_map_input, l2c_maneuver_stats,
                       l2c_maneuver_params>);
 static_assert(offsetof(l2c_workspace, magic) == 0);
 
@@ -302,6 +301,14 @@ void set_parked(l2c_obstacle &ob, std::uint32_t id, const Rect &r,
 
 constexpr Rect car_at(double x, double y) { return Rect{x, y, 0.0, 4.6, 1.9}; }
 
+// Value-initialised (zeroed) inputs on the heap; they live until exit.
+const auto g_in = std::make_unique<l2c_input>();
+const auto g_good = std::make_unique<l2c_input>();
+// The obstacle predictions g_in and g_good point to (caller memory).
+using Predictions = std::array<l2c_obstacle, L2C_MAX_OBSTACLES>;
+const auto g_in_obs = std::make_unique<Predictions>();
+const auto g_good_obs = std::make_unique<Predictions>();
+
 // Straight trajectory along +x: waypoints every 2 m, x = 0..100, 10 m/s;
 // ego at the origin, heading 0, v = 10. No obstacles, no map.
 void straight_input(l2c_input &in)
@@ -315,6 +322,11 @@ void straight_input(l2c_input &in)
         in.sketch.points[k] = l2c_waypoint{2.0 * k, 0.0, 0.2 * k};
     }
     in.map = l2c_map_input{nullptr, 0, 0, 0.0, 0.0, 0.0};
+    // The predictions live beside the input, in the caller's memory.
+    Predictions &obs = &in == g_good.get() ? *g_good_obs : *g_in_obs;
+    obs.fill(l2c_obstacle{});
+    in.obstacles = obs.data();
+    in.obstacle_count = 0;
 }
 
 // straight_input's baseline length: from x = -extension_behind to x = 100
@@ -369,8 +381,6 @@ static l2c_workspace g_ws_copy;
 static Raster g_raster;
 
 // Value-initialised (zeroed) on the heap; they live until exit.
-const auto g_in = std::make_unique<l2c_input>();
-const auto g_good = std::make_unique<l2c_input>();
 const auto g_out = std::make_unique<l2c_maneuver>();
 const auto g_out2 = std::make_unique<l2c_maneuver>();
 const auto g_ref = std::make_unique<l2c_maneuver>();
@@ -614,8 +624,8 @@ void test_obstacles()
     const double car_s_min = (40.0 - 2.3) + ext, car_s_max = (40.0 + 2.3) + ext;
     CHECK_STATUS(l2c_init(&g_ws, &pb), L2C_OK);
     straight_input(*g_in);
-    g_in->obstacles.count = 1;
-    set_parked(g_in->obstacles.obstacles[0], 77, car_at(40.0, 0.0));
+    g_in->obstacle_count = 1;
+    set_parked((*g_in_obs)[0], 77, car_at(40.0, 0.0));
     fill_sentinel(*g_out);
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, g_in.get(), g_out.get()), L2C_OK);
     {
@@ -653,7 +663,7 @@ void test_obstacles()
     // knots within its s-range, to its nearest edge.
     const double near_n = 3.2 - 0.95;
     CHECK(near_n > pa.maneuver.longitudinal_threshold && near_n < pa.maneuver.lateral_threshold);
-    set_parked(g_in->obstacles.obstacles[0], 78, car_at(40.0, 3.2), L2C_CLASS_STATIC_OBJECT);
+    set_parked((*g_in_obs)[0], 78, car_at(40.0, 3.2), L2C_CLASS_STATIC_OBJECT);
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, g_in.get(), g_out.get()), L2C_OK);
     {
         const l2c_maneuver &m = *g_out;
@@ -687,7 +697,7 @@ void test_obstacles()
     }
 
     // Beyond the lateral threshold: ignored.
-    set_parked(g_in->obstacles.obstacles[0], 79, car_at(40.0, 10.0));
+    set_parked((*g_in_obs)[0], 79, car_at(40.0, 10.0));
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, g_in.get(), g_out.get()), L2C_OK);
     CHECK(g_out->stats.considered == 0);
     CHECK(g_out->stats.rejected_far + g_out->stats.ignored_beyond_threshold == L2C_TIME_POINTS);
@@ -702,9 +712,9 @@ void test_bad_input()
     straight_input(good);
     g_raster.band(3.0);
     good.map = g_raster.view();
-    good.obstacles.count = 2;
-    set_parked(good.obstacles.obstacles[0], 1, car_at(40.0, 0.0));
-    set_parked(good.obstacles.obstacles[1], 2, car_at(70.0, -2.5), L2C_CLASS_CYCLIST);
+    good.obstacle_count = 2;
+    set_parked((*g_good_obs)[0], 1, car_at(40.0, 0.0));
+    set_parked((*g_good_obs)[1], 2, car_at(70.0, -2.5), L2C_CLASS_CYCLIST);
     fill_sentinel(*g_ref);
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, &good, g_ref.get()), L2C_OK);
 
@@ -722,17 +732,17 @@ void test_bad_input()
         l2c_status want;
     };
     const Case cases[] = {
-        {"hull NaN", [](l2c_input &in) { in.obstacles.obstacles[0].steps[9].points[1][1] = kNaN; },
+        {"hull NaN", [](l2c_input &) { (*g_in_obs)[0].steps[9].points[1][1] = kNaN; },
          L2C_ERR_NON_FINITE},
-        {"hull -inf", [](l2c_input &in) { in.obstacles.obstacles[1].steps[0].points[0][0] = -kInf; },
+        {"hull -inf", [](l2c_input &) { (*g_in_obs)[1].steps[0].points[0][0] = -kInf; },
          L2C_ERR_NON_FINITE},
-        {"hull far", [](l2c_input &in) { in.obstacles.obstacles[1].steps[40].points[3][1] = -1.5e8; },
+        {"hull far", [](l2c_input &) { (*g_in_obs)[1].steps[40].points[3][1] = -1.5e8; },
          L2C_ERR_OUT_OF_RANGE},
-        {"obstacle count", [](l2c_input &in) { in.obstacles.count = L2C_MAX_OBSTACLES + 1; },
+        {"obstacle count", [](l2c_input &in) { in.obstacle_count = L2C_MAX_OBSTACLES + 1; },
          L2C_ERR_INVALID_ARGUMENT},
-        {"hull count", [](l2c_input &in) { in.obstacles.obstacles[0].steps[2].count = L2C_MAX_HULL_POINTS + 1; },
+        {"hull count", [](l2c_input &) { (*g_in_obs)[0].steps[2].count = L2C_MAX_HULL_POINTS + 1; },
          L2C_ERR_INVALID_ARGUMENT},
-        {"class 99", [](l2c_input &in) { in.obstacles.obstacles[1].class_ = 99; }, L2C_ERR_INVALID_ARGUMENT},
+        {"class 99", [](l2c_input &) { (*g_in_obs)[1].class_ = 99; }, L2C_ERR_INVALID_ARGUMENT},
         {"map width 0", [](l2c_input &in) { in.map.width = 0; }, L2C_ERR_INVALID_ARGUMENT},
         {"map height 0", [](l2c_input &in) { in.map.height = 0; }, L2C_ERR_INVALID_ARGUMENT},
         {"map NULL, width 5",
@@ -758,12 +768,14 @@ void test_bad_input()
         {"sketch flag", [](l2c_input &in) { in.sketch.has_timestamps = 3; }, L2C_ERR_INVALID_ARGUMENT},
         // Valid variations.
         {"no map", [](l2c_input &in) { in.map = l2c_map_input{}; }, L2C_OK},
-        {"32 obstacles", [](l2c_input &in) { in.obstacles.count = L2C_MAX_OBSTACLES; }, L2C_OK},
-        {"ignored past count", [](l2c_input &in) { in.obstacles.obstacles[0].steps[0].points[7][0] = kNaN; },
+        {"L2C_MAX_OBSTACLES obstacles", [](l2c_input &in) { in.obstacle_count = L2C_MAX_OBSTACLES; }, L2C_OK},
+        {"ignored past count", [](l2c_input &) { (*g_in_obs)[0].steps[0].points[7][0] = kNaN; },
          L2C_OK},
     };
     for (const Case &c : cases) {
         *g_in = good;
+        *g_in_obs = *g_good_obs;
+        g_in->obstacles = g_in_obs->data();
         c.mutate(*g_in);
         fill_sentinel(*g_gout);
         record_status(l2c_extract_maneuver(&g_ws, g_in.get(), &g_gout->m), c.want, c.what, __LINE__);
@@ -793,9 +805,9 @@ void test_determinism()
     straight_input(*g_in);
     g_raster.band(3.0);
     g_in->map = g_raster.view();
-    g_in->obstacles.count = 2;
-    set_parked(g_in->obstacles.obstacles[0], 1, car_at(45.0, 0.3));
-    l2c_obstacle &walker = g_in->obstacles.obstacles[1];
+    g_in->obstacle_count = 2;
+    set_parked((*g_in_obs)[0], 1, car_at(45.0, 0.3));
+    l2c_obstacle &walker = (*g_in_obs)[1];
     walker.id = 2;
     walker.class_ = L2C_CLASS_PEDESTRIAN;
     for (int k = 0; k < L2C_TIME_POINTS; ++k) {

@@ -79,6 +79,9 @@ static l2c_workspace g_ws_zero;  /* all-zero: never initialised        */
 static l2c_input g_in;           /* the input under test               */
 static l2c_input g_good;         /* a valid input to derive bad ones   */
 static l2c_input g_in_copy;      /* snapshot to prove "const"          */
+/* The obstacle predictions g_in and g_good point to (caller memory). */
+static l2c_obstacle g_in_obs[L2C_MAX_OBSTACLES];
+static l2c_obstacle g_good_obs[L2C_MAX_OBSTACLES];
 static l2c_maneuver g_man;
 static l2c_output g_out;
 static l2c_output g_out2;
@@ -126,7 +129,11 @@ static void straight_input(l2c_input *in)
         in->sketch.points[k].y = 0.0;
         in->sketch.points[k].t = 0.2 * (double)k; /* 2 m at 10 m/s */
     }
-    in->obstacles.count = 0;
+    /* The predictions live beside the input, in the caller's memory. */
+    l2c_obstacle *obs = in == &g_good ? g_good_obs : g_in_obs;
+    memset(obs, 0, sizeof g_in_obs);
+    in->obstacles = obs;
+    in->obstacle_count = 0;
     in->map.cells = NULL;
     in->time = PLAN_TIME;
 }
@@ -577,12 +584,12 @@ static void test_determinism(void)
     straight_input(&g_in);
     band_map(3.0);
     attach_map(&g_in);
-    g_in.obstacles.count = 2;
-    stopped_car(&g_in.obstacles.obstacles[0], 1, 60.0, 0.0);
-    g_in.obstacles.obstacles[1].id = 2;
-    g_in.obstacles.obstacles[1].class_ = L2C_CLASS_CYCLIST;
+    g_in.obstacle_count = 2;
+    stopped_car(&g_in_obs[0], 1, 60.0, 0.0);
+    g_in_obs[1].id = 2;
+    g_in_obs[1].class_ = L2C_CLASS_CYCLIST;
     for (int k = 0; k < L2C_TIME_POINTS; k++) {
-        rect_hull(&g_in.obstacles.obstacles[1].steps[k], 20.0 + 5.0 * k * p.maneuver.dt, -2.0,
+        rect_hull(&g_in_obs[1].steps[k], 20.0 + 5.0 * k * p.maneuver.dt, -2.0,
                   0.0, 1.8, 0.6);
     }
 
@@ -641,8 +648,9 @@ static void lead_car_input(l2c_input *in, const l2c_params *p)
     straight_input(in);
     band_map(3.0);
     attach_map(in);
-    in->obstacles.count = 1;
-    stopped_car(&in->obstacles.obstacles[0], 42, lead_rear(p) + 0.5 * CAR_LENGTH, 0.0);
+    l2c_obstacle *obs = in == &g_good ? g_good_obs : g_in_obs; /* what in->obstacles points to */
+    in->obstacle_count = 1;
+    stopped_car(&obs[0], 42, lead_rear(p) + 0.5 * CAR_LENGTH, 0.0);
 }
 
 /* Index of the first point whose front bumper passes the lead car's rear
@@ -671,8 +679,8 @@ static void test_record_replay(void)
     straight_input(&g_in);
     band_map(3.0);
     attach_map(&g_in);
-    g_in.obstacles.count = 1;
-    stopped_car(&g_in.obstacles.obstacles[0], 7, 45.0, 0.0);
+    g_in.obstacle_count = 1;
+    stopped_car(&g_in_obs[0], 7, 45.0, 0.0);
 
     /* A fresh workspace has no warm start. */
     CHECK(init_with(&g_ws, &p));

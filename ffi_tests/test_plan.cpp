@@ -380,8 +380,10 @@ void test_lead_car()
     const double rear = p.vehicle.front_length + 25.0;  // 25 m ahead of the front bumper
     const double limit = rear - p.maneuver.longitudinal_margin + p.mpc.violation_tolerance;
     auto in = straight_input();
-    in->obstacles.count = 1;
-    stopped_car(in->obstacles.obstacles[0], 5, rear + 0.5 * kCarLength, 0.0);
+    static l2c_obstacle predictions[1]{};  // caller memory, read during each plan
+    in->obstacles = predictions;
+    in->obstacle_count = 1;
+    stopped_car(predictions[0], 5, rear + 0.5 * kCarLength, 0.0);
     auto out = std::make_unique<l2c_output>();
     auto front_ok = [&](const l2c_output &o) {
         return [&](int k) {
@@ -427,8 +429,10 @@ void test_determinism_and_threads()
     g_section = "determinism";
     const l2c_params p = defaults();
     auto in = straight_input();
-    in->obstacles.count = 1;
-    stopped_car(in->obstacles.obstacles[0], 1, 60.0, 2.2);  // beside the lane: lateral
+    static l2c_obstacle predictions[1]{};  // caller memory, read by every thread
+    in->obstacles = predictions;
+    in->obstacle_count = 1;
+    stopped_car(predictions[0], 1, 60.0, 2.2);  // beside the lane: lateral
 
     auto out_a = std::make_unique<l2c_output>();
     auto out_b = std::make_unique<l2c_output>();

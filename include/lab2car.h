@@ -106,9 +106,12 @@
 #define L2C_TIME_POINTS (L2C_HORIZON + 1)
 
 /*
- Maximum number of dynamic obstacles.
+ Maximum number of dynamic obstacles of one plan (real scenes exceed 32
+ predicted actors in about 9 % of cycles). The predictions stay in the
+ caller's memory (`l2c_input.obstacles`), so the capacity does not grow
+ the input struct.
  */
-#define L2C_MAX_OBSTACLES 32
+#define L2C_MAX_OBSTACLES 64
 
 /*
  Maximum number of convex-hull points per obstacle and time step.
@@ -1818,20 +1821,6 @@ typedef struct {
 } l2c_obstacle;
 
 /*
- All dynamic obstacles of one planning cycle.
- */
-typedef struct {
-  /*
-   Number of valid obstacles, 0..=`L2C_MAX_OBSTACLES`.
-   */
-  uint32_t count;
-  /*
-   Obstacles `[0, count)`.
-   */
-  l2c_obstacle obstacles[L2C_MAX_OBSTACLES];
-} l2c_obstacle_set;
-
-/*
  Raster of the drivable map, borrowed for the duration of a call.
 
  `cells`: `width * height` bytes, row-major, row 0 at `origin_y`; nonzero
@@ -1883,9 +1872,21 @@ typedef struct {
    */
   l2c_sketch sketch;
   /*
-   Obstacle predictions on the time grid t_k = k dt.
+   Obstacle predictions on the time grid t_k = k dt: an array of
+   `obstacle_count` `l2c_obstacle`s in the caller's memory (read only,
+   during the call; NULL when `obstacle_count` is 0). Obstacle i is
+   bound source `L2C_SOURCE_OBSTACLE + i`.
    */
-  l2c_obstacle_set obstacles;
+  const l2c_obstacle *obstacles;
+  /*
+   Number of obstacles in `obstacles`, 0..=`L2C_MAX_OBSTACLES` (more is
+   `L2C_ERR_INVALID_ARGUMENT`).
+   */
+  uint32_t obstacle_count;
+  /*
+   Always 0 (keeps the struct free of padding bytes).
+   */
+  uint32_t reserved;
   /*
    The drivable map.
    */

@@ -48,8 +48,11 @@ pub const L2C_ARC_TABLE_LEN: usize = L2C_MAX_SPLINE_UNITS * L2C_ARC_SUBDIVISIONS
 pub const L2C_HORIZON: usize = 40;
 /// Number of time points of the grid, `L2C_HORIZON + 1`.
 pub const L2C_TIME_POINTS: usize = L2C_HORIZON + 1;
-/// Maximum number of dynamic obstacles.
-pub const L2C_MAX_OBSTACLES: usize = 32;
+/// Maximum number of dynamic obstacles of one plan (real scenes exceed 32
+/// predicted actors in about 9 % of cycles). The predictions stay in the
+/// caller's memory (`l2c_input.obstacles`), so the capacity does not grow
+/// the input struct.
+pub const L2C_MAX_OBSTACLES: usize = 64;
 /// Maximum number of convex-hull points per obstacle and time step.
 pub const L2C_MAX_HULL_POINTS: usize = 8;
 /// Maximum number of knots of one lateral tube along the baseline.

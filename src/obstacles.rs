@@ -107,29 +107,40 @@ impl ObstacleSet {
         if self.count as usize > L2C_MAX_OBSTACLES {
             return Status::ErrInvalidArgument;
         }
-        for ob in self.valid() {
-            if ob.class > ObstacleClass::StaticObject as u32 {
+        validate_obstacles(self.valid())
+    }
+}
+
+/// Checks a list of obstacles (the maneuver's input) without writing
+/// anything: at most `L2C_MAX_OBSTACLES` (else `ErrInvalidArgument`), known
+/// classes, hull counts within `L2C_MAX_HULL_POINTS`, finite coordinates
+/// within `L2C_MAX_ABS_COORDINATE`.
+pub fn validate_obstacles(obstacles: &[Obstacle]) -> Status {
+    if obstacles.len() > L2C_MAX_OBSTACLES {
+        return Status::ErrInvalidArgument;
+    }
+    for ob in obstacles {
+        if ob.class > ObstacleClass::StaticObject as u32 {
+            return Status::ErrInvalidArgument;
+        }
+        for step in ob.steps.iter() {
+            if step.count as usize > L2C_MAX_HULL_POINTS {
                 return Status::ErrInvalidArgument;
             }
-            for step in ob.steps.iter() {
-                if step.count as usize > L2C_MAX_HULL_POINTS {
-                    return Status::ErrInvalidArgument;
+            for pt in step.valid_points() {
+                // In range implies finite: one test per coordinate in
+                // the common case; otherwise the first failing check.
+                if coordinate_in_range(pt[0]) && coordinate_in_range(pt[1]) {
+                    continue;
                 }
-                for pt in step.valid_points() {
-                    // In range implies finite: one test per coordinate in
-                    // the common case; otherwise the first failing check.
-                    if coordinate_in_range(pt[0]) && coordinate_in_range(pt[1]) {
-                        continue;
-                    }
-                    if !pt[0].is_finite() || !pt[1].is_finite() {
-                        return Status::ErrNonFinite;
-                    }
-                    return Status::ErrOutOfRange;
+                if !pt[0].is_finite() || !pt[1].is_finite() {
+                    return Status::ErrNonFinite;
                 }
+                return Status::ErrOutOfRange;
             }
         }
-        Status::Ok
     }
+    Status::Ok
 }
 
 /// Spline-space samples of one obstacle at one time step (internal scratch).

@@ -113,7 +113,7 @@ fn run(sc: &Scene) -> (Status, Box<Maneuver>) {
     let input = ManeuverInput {
         ego: sc.ego,
         speed_limit: 15.0,
-        obstacles: &sc.obstacles,
+        obstacles: sc.obstacles.valid(),
         map,
     };
     let st = extract_maneuver(&sc.baseline, &sc.params, &input, &mut scratch, &mut out);
@@ -384,7 +384,7 @@ fn bad_input_gets_a_status_and_leaves_the_output_untouched() {
         let input = ManeuverInput {
             ego: sc.ego,
             speed_limit: 15.0,
-            obstacles: &sc.obstacles,
+            obstacles: sc.obstacles.valid(),
             map: None,
         };
         assert_eq!(
@@ -401,8 +401,29 @@ fn bad_input_gets_a_status_and_leaves_the_output_untouched() {
     bad.obstacles.obstacles[0].steps[5].points[1][0] = f64::NAN;
     check(&bad, Status::ErrNonFinite);
     bad.obstacles.obstacles[0].steps[5].points[1][0] = 1.0;
-    bad.obstacles.count = 33;
-    check(&bad, Status::ErrInvalidArgument);
+    // More obstacles than L2C_MAX_OBSTACLES (a slice of 65).
+    let many = vec![sc.obstacles.obstacles[0]; lab2car::config::L2C_MAX_OBSTACLES + 1];
+    let mut out = Box::new(Maneuver::ZEROED);
+    let mut scratch = Box::new(ManeuverScratch::ZEROED);
+    let input = ManeuverInput {
+        ego: bad.ego,
+        speed_limit: 15.0,
+        obstacles: &many,
+        map: None,
+    };
+    assert_eq!(
+        extract_maneuver(&bad.baseline, &bad.params, &input, &mut scratch, &mut out),
+        Status::ErrInvalidArgument
+    );
+    assert_eq!(out.valid, 0);
+    let input = ManeuverInput {
+        obstacles: &many[..lab2car::config::L2C_MAX_OBSTACLES],
+        ..input
+    };
+    assert_eq!(
+        extract_maneuver(&bad.baseline, &bad.params, &input, &mut scratch, &mut out),
+        Status::Ok
+    );
     bad.obstacles.count = 1;
     bad.obstacles.obstacles[0].steps[3].count = 9;
     check(&bad, Status::ErrInvalidArgument);
@@ -815,7 +836,7 @@ mod arbitrary_input {
             let input = ManeuverInput {
                 ego: sc.ego,
                 speed_limit,
-                obstacles: &sc.obstacles,
+                obstacles: sc.obstacles.valid(),
                 map: view,
             };
             let st = extract_maneuver(&sc.baseline, &sc.params, &input, &mut scratch, &mut out);

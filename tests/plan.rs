@@ -41,7 +41,7 @@ impl Planner {
         let input = ManeuverInput {
             ego: scene.ego,
             speed_limit: scene.speed_limit,
-            obstacles: &scene.obstacles,
+            obstacles: scene.obstacles.valid(),
             map,
         };
         let mut b = PlanBuffers {

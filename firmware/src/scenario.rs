@@ -467,7 +467,7 @@ pub fn run_maneuver(mem: &mut ManeuverMemory, emit: &mut dyn FnMut(&str, u64)) -
     let input = ManeuverInput {
         ego,
         speed_limit: 15.0,
-        obstacles: &mem.obstacles,
+        obstacles: mem.obstacles.valid(),
         map,
     };
     let st = extract_maneuver(
@@ -600,7 +600,7 @@ pub fn run_plan(
         let input = ManeuverInput {
             ego,
             speed_limit: 15.0,
-            obstacles: &mem.obstacles,
+            obstacles: mem.obstacles.valid(),
             map,
         };
         let mut buffers = PlanBuffers {

@@ -605,6 +605,7 @@ fn decode_plan_input(
     data: &[u8],
     params: &mut Params,
     input: &mut PlanInput,
+    obstacles: &mut ObstacleSet,
     cells: &mut Cells,
 ) -> PlanShape {
     let mut b = Bytes::new(data);
@@ -640,12 +641,12 @@ fn decode_plan_input(
     input.speed_limit = b.real(0.0, 40.0);
     input.time = b.real(-100.0, 100.0);
     decode_sketch(&mut b, &mut input.sketch, ego.x, ego.y, ego.heading, off);
-    decode_obstacles(
-        &mut b,
-        &mut input.obstacles,
-        (ego.x, ego.y, ego.heading),
-        off,
-    );
+    decode_obstacles(&mut b, obstacles, (ego.x, ego.y, ego.heading), off);
+    // The predictions stay in the harness's memory; the count may exceed
+    // the capacity (the library must refuse it without reading).
+    input.obstacles = obstacles.obstacles.as_ptr();
+    input.obstacle_count = obstacles.count;
+    input.reserved = 0;
     let (scale, _default) = decode_map(&mut b, &mut input.map, cells, (ego.x, ego.y));
     if input.map.width > 0 && input.map.height > 0 && !input.map.cells.is_null() {
         fill_cells(b.rest(), cells, scale);
@@ -662,6 +663,7 @@ struct PlanState {
     ws: Box<Workspace>,
     ws2: Box<Workspace>,
     input: Box<PlanInput>,
+    obstacles: Box<ObstacleSet>,
     out: Box<Output>,
     out2: Box<Output>,
     before: Box<Output>,
@@ -811,6 +813,8 @@ pub fn run_plan(data: &[u8]) {
             // SAFETY: as above.
             input: unsafe { boxed_zeroed() },
             // SAFETY: as above.
+            obstacles: unsafe { boxed_zeroed() },
+            // SAFETY: as above.
             out: unsafe { boxed_zeroed() },
             // SAFETY: as above.
             out2: unsafe { boxed_zeroed() },
@@ -819,7 +823,13 @@ pub fn run_plan(data: &[u8]) {
             cells: Cells::default(),
         });
         let mut params = default_params();
-        let shape = decode_plan_input(data, &mut params, &mut state.input, &mut state.cells);
+        let shape = decode_plan_input(
+            data,
+            &mut params,
+            &mut state.input,
+            &mut state.obstacles,
+            &mut state.cells,
+        );
         let s1 = plan_cycles(
             &mut state.ws,
             &params,

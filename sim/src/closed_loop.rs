@@ -140,7 +140,7 @@ impl Lab2Car {
         let input = ManeuverInput {
             ego,
             speed_limit,
-            obstacles: &self.obstacles,
+            obstacles: self.obstacles.valid(),
             map: view,
         };
         let mut buffers = PlanBuffers {

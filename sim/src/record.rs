@@ -410,12 +410,16 @@ pub fn replay(record: &Record) -> Result<(Status, Box<Output>, bool), String> {
         })
         .collect();
     let sketch = Sketch::from_points(&wps, c.timed).ok_or("sketch beyond capacity")?;
-    // `cells` of the map input borrow `c.map`, alive until the end of this function.
+    // `cells` of the map input borrow `c.map`, and `obstacles` borrows
+    // `c.obstacles`, both alive until the end of this function.
+    let obstacles = c.obstacles.valid();
     let input = Box::new(PlanInput {
         ego: c.ego,
         speed_limit: c.speed_limit,
         sketch,
-        obstacles: *c.obstacles,
+        obstacles: obstacles.as_ptr(),
+        obstacle_count: obstacles.len() as u32,
+        reserved: 0,
         map: map_input(c.map.as_ref()),
         time: c.time,
     });

@@ -9,12 +9,13 @@
 
 use core::ffi::c_char;
 
+use crate::config::L2C_MAX_OBSTACLES;
 use crate::config::{coordinate_in_range, Params};
 use crate::frenet::FrenetPoint;
 use crate::maneuver::{extract_maneuver, EgoState, Maneuver, ManeuverInput};
 use crate::mpc::output::Output;
 use crate::mpc::solve::{solve_maneuver, MpcScratch};
-use crate::obstacles::ObstacleSet;
+use crate::obstacles::Obstacle;
 use crate::plan::{plan, PlanBuffers};
 use crate::raster::RasterView;
 use crate::sketch::Sketch;
@@ -324,8 +325,16 @@ pub struct PlanInput {
     pub speed_limit: Real,
     /// The experimental planner's sketch.
     pub sketch: Sketch,
-    /// Obstacle predictions on the time grid t_k = k dt.
-    pub obstacles: ObstacleSet,
+    /// Obstacle predictions on the time grid t_k = k dt: an array of
+    /// `obstacle_count` `l2c_obstacle`s in the caller's memory (read only,
+    /// during the call; NULL when `obstacle_count` is 0). Obstacle i is
+    /// bound source `L2C_SOURCE_OBSTACLE + i`.
+    pub obstacles: *const Obstacle,
+    /// Number of obstacles in `obstacles`, 0..=`L2C_MAX_OBSTACLES` (more is
+    /// `L2C_ERR_INVALID_ARGUMENT`).
+    pub obstacle_count: u32,
+    /// Always 0 (keeps the struct free of padding bytes).
+    pub reserved: u32,
     /// The drivable map.
     pub map: MapInput,
     /// Time of the ego state [s] (any clock, |time| <= `L2C_MAX_ABS_TIME`):
@@ -411,6 +420,31 @@ unsafe fn workspace_ref<'a>(ws: *const Workspace) -> Result<&'a Workspace, Statu
 /// # Safety
 /// `map.cells` is NULL or points to `width * height` readable bytes that
 /// stay unchanged during the call.
+/// The obstacle predictions of an input as a slice.
+///
+/// # Safety
+/// `input.obstacles` is NULL or points to `input.obstacle_count` valid,
+/// aligned `l2c_obstacle`s that stay unchanged during the call.
+unsafe fn obstacle_slice<'a>(input: &PlanInput) -> Result<&'a [Obstacle], Status> {
+    let count = input.obstacle_count as usize;
+    if count > L2C_MAX_OBSTACLES || input.reserved != 0 {
+        return Err(Status::ErrInvalidArgument);
+    }
+    if count == 0 {
+        return Ok(&[]);
+    }
+    if input.obstacles.is_null() {
+        return Err(Status::ErrNullPointer);
+    }
+    if !input.obstacles.is_aligned() {
+        return Err(Status::ErrInvalidArgument);
+    }
+    // SAFETY: non-NULL, aligned, `count` (<= L2C_MAX_OBSTACLES, so the byte
+    // size is far below isize::MAX) valid obstacles per the caller contract;
+    // an `Obstacle` is plain numbers, valid for any bit pattern.
+    Ok(unsafe { core::slice::from_raw_parts(input.obstacles, count) })
+}
+
 unsafe fn map_view<'a>(map: &MapInput) -> Result<Option<RasterView<'a>>, Status> {
     if map.cells.is_null() {
         return if map.width == 0 && map.height == 0 {
@@ -490,6 +524,11 @@ pub unsafe extern "C" fn l2c_extract_maneuver(
         Ok(m) => m,
         Err(e) => return e,
     };
+    // SAFETY: caller contract on the obstacle array.
+    let obstacles = match unsafe { obstacle_slice(input) } {
+        Ok(o) => o,
+        Err(e) => return e,
+    };
     let st = input.ego.validate();
     if st != Status::Ok {
         return st;
@@ -509,7 +548,7 @@ pub unsafe extern "C" fn l2c_extract_maneuver(
     let minput = ManeuverInput {
         ego: input.ego,
         speed_limit: input.speed_limit,
-        obstacles: &input.obstacles,
+        obstacles,
         map,
     };
     // SAFETY: checked writable; the maneuver is plain numbers, and
@@ -653,6 +692,11 @@ pub unsafe extern "C" fn l2c_plan(
         Ok(m) => m,
         Err(e) => return e,
     };
+    // SAFETY: caller contract on the obstacle array.
+    let obstacles = match unsafe { obstacle_slice(input) } {
+        Ok(o) => o,
+        Err(e) => return e,
+    };
     // SAFETY: checked writable; plain numbers, written only after validation.
     let out = match unsafe { out.as_mut() } {
         Some(o) => o,
@@ -661,7 +705,7 @@ pub unsafe extern "C" fn l2c_plan(
     let minput = ManeuverInput {
         ego: input.ego,
         speed_limit: input.speed_limit,
-        obstacles: &input.obstacles,
+        obstacles,
         map,
     };
     let params = ws.params;

@@ -18,7 +18,7 @@ use crate::config::{
 };
 use crate::frenet::FrenetPoint;
 use crate::obstacles::{
-    distance_lower_bound, project_hull, HullStep, ObstacleSamples, ObstacleSet,
+    distance_lower_bound, project_hull, validate_obstacles, HullStep, Obstacle, ObstacleSamples,
 };
 use crate::raster::{cast_baseline_rays, RasterView, RaySamples};
 use crate::spline::Baseline;
@@ -395,8 +395,10 @@ pub struct ManeuverInput<'a> {
     pub ego: EgoState,
     /// Speed limit [m/s], >= 0.
     pub speed_limit: Real,
-    /// Dynamic obstacles (predictions on the time grid).
-    pub obstacles: &'a ObstacleSet,
+    /// Dynamic obstacles (predictions on the time grid), at most
+    /// `L2C_MAX_OBSTACLES`; the bound source of obstacle i is
+    /// `L2C_SOURCE_OBSTACLE + i`.
+    pub obstacles: &'a [Obstacle],
     /// The drivable map, if any.
     pub map: Option<RasterView<'a>>,
 }
@@ -584,7 +586,7 @@ pub fn extract_maneuver(
     if !(0.0..=100.0).contains(&input.speed_limit) {
         return Status::ErrOutOfRange;
     }
-    let st = input.obstacles.validate();
+    let st = validate_obstacles(input.obstacles);
     if st != Status::Ok {
         return st;
     }
@@ -788,7 +790,7 @@ fn extract_validated(
     }
 
     if config.uses_obstacles() {
-        for (i, ob) in input.obstacles.valid().iter().enumerate() {
+        for (i, ob) in input.obstacles.iter().enumerate() {
             let source = L2C_SOURCE_OBSTACLE + i as u32;
             // Warm start: (x, y, p) of the first vertex at the latest step
             // this obstacle was projected.

@@ -83,7 +83,7 @@ pub fn run(scene: &Scene, params: &Params) -> Run {
     let input = ManeuverInput {
         ego: scene.ego,
         speed_limit: scene.speed_limit,
-        obstacles: &scene.obstacles,
+        obstacles: scene.obstacles.valid(),
         map,
     };
     let mut b = PlanBuffers {

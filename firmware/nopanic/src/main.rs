@@ -172,6 +172,11 @@ fn main() -> ! {
             Some(i) => i,
             None => fail(),
         };
+        let obstacles: &'static mut ObstacleSet =
+            match cortex_m::singleton!(: ObstacleSet = ObstacleSet::EMPTY) {
+                Some(o) => o,
+                None => fail(),
+            };
         let man: &'static mut Maneuver = match cortex_m::singleton!(: Maneuver = Maneuver::ZEROED) {
             Some(m) => m,
             None => fail(),
@@ -188,8 +193,10 @@ fn main() -> ! {
         };
         input.speed_limit = 10.0;
         input.sketch = sketch;
-        input.obstacles.count = 1;
-        for (k, step) in input.obstacles.obstacles[0].steps.iter_mut().enumerate() {
+        obstacles.count = 1;
+        input.obstacles = black_box(obstacles.obstacles.as_ptr());
+        input.obstacle_count = black_box(1);
+        for (k, step) in obstacles.obstacles[0].steps.iter_mut().enumerate() {
             step.count = 4;
             for (dst, src) in step.points.iter_mut().zip(OBSTACLE_CORNERS.iter()) {
                 let [x, y] = vol(src);
@@ -291,7 +298,9 @@ const INPUT_ZERO: PlanInput = PlanInput {
             t: 0.0,
         }; lab2car::config::L2C_MAX_WAYPOINTS],
     },
-    obstacles: ObstacleSet::EMPTY,
+    obstacles: core::ptr::null(),
+    obstacle_count: 0,
+    reserved: 0,
     map: MapInput {
         cells: core::ptr::null(),
         width: 0,
