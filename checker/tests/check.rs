@@ -1,0 +1,408 @@
+//! The checker against hand-computed answers.
+
+use lab2car_check::geometry::{convex_hull, footprint, penetration_depth, signed_distance};
+use lab2car_check::*;
+
+const DT: f64 = 0.2;
+const L: f64 = 2.85;
+
+fn ego_at(x: f64, v: f64) -> EgoState {
+    EgoState {
+        x,
+        v,
+        ..EgoState::default()
+    }
+}
+
+fn scene<'a>(ego: EgoState, obstacles: &'a [Obstacle], raster: Option<Raster<'a>>) -> Scene<'a> {
+    Scene {
+        ego,
+        vehicle: Vehicle::EXAMPLE,
+        limits: Limits::EXAMPLE,
+        obstacles,
+        raster,
+    }
+}
+
+/// A straight plan along +x from x = 0 at v0, jerk `jerk(k)` held on step
+/// k, in closed form: x(t) = x0 + v t + a t^2 / 2 + j t^3 / 6 per step.
+fn straight(v0: f64, jerk: impl Fn(usize) -> f64) -> Vec<PlanPoint> {
+    let mut out = Vec::new();
+    let (mut x, mut v, mut a) = (0.0, v0, 0.0);
+    for k in 0..=40 {
+        let j = if k < 40 { jerk(k) } else { 0.0 };
+        out.push(PlanPoint {
+            t: DT * k as f64,
+            x,
+            v,
+            a,
+            jerk: j,
+            ..PlanPoint::default()
+        });
+        x += v * DT + a * DT * DT / 2.0 + j * DT.powi(3) / 6.0;
+        v += a * DT + j * DT * DT / 2.0;
+        a += j * DT;
+    }
+    out
+}
+
+/// A circle of radius r to the left from the origin (heading 0) at speed v.
+fn circle(r: f64, v: f64) -> Vec<PlanPoint> {
+    let w = v / r;
+    (0..=40)
+        .map(|k| {
+            let t = DT * k as f64;
+            PlanPoint {
+                t,
+                x: r * (w * t).sin(),
+                y: r * (1.0 - (w * t).cos()),
+                yaw: w * t,
+                v,
+                steer: (L / r).atan(),
+                ..PlanPoint::default()
+            }
+        })
+        .collect()
+}
+
+/// The ego at the start of `circle(r, v)`.
+fn circle_ego(r: f64, v: f64) -> EgoState {
+    EgoState {
+        v,
+        steer: (L / r).atan(),
+        ..EgoState::default()
+    }
+}
+
+fn rect(x0: f64, x1: f64, y0: f64, y1: f64) -> Vec<Point> {
+    vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
+}
+
+#[test]
+fn rectangles_overlapping_by_half_a_metre() {
+    // Ego footprint at the origin: x in [-1, 3.85], y in [-0.925, 0.925].
+    let fp = footprint(0.0, 0.0, 0.0, 3.85, 1.0, 1.85);
+    let car = rect(3.35, 7.85, -0.9, 0.9);
+    // Overlap 3.85 - 3.35 = 0.5 along x, 1.8 along y: depth 0.5.
+    assert!((penetration_depth(&fp, &car) - 0.5).abs() < 1e-12);
+    assert!((signed_distance(&fp, &car) + 0.5).abs() < 1e-12);
+    // Moved 2.5 m ahead: 2 m apart.
+    let ahead = rect(5.85, 10.35, -0.9, 0.9);
+    assert!((signed_distance(&fp, &ahead) - 2.0).abs() < 1e-12);
+    // A diamond (square rotated 45 degrees, half diagonal 1) whose left
+    // vertex pokes 0.3 m into the front bumper: along the diamond's own
+    // normals the overlap is (3.85 + 0.925 - 4.55) / sqrt 2 + 1 / sqrt 2
+    // = 0.866 m, so the depth is the 0.3 m along x.
+    let c = 3.85 + 0.7;
+    let diamond = vec![[c - 1.0, 0.0], [c, -1.0], [c + 1.0, 0.0], [c, 1.0]];
+    assert!((penetration_depth(&fp, &diamond) - 0.3).abs() < 1e-12);
+    // Its vertex 0.5 m ahead of the bumper: 0.5 m clearance.
+    let c = 3.85 + 1.5;
+    let diamond = vec![[c - 1.0, 0.0], [c, -1.0], [c + 1.0, 0.0], [c, 1.0]];
+    assert!((signed_distance(&fp, &diamond) - 0.5).abs() < 1e-12);
+
+    // The same through `check`: a one-point plan at the ego.
+    let obstacles = [Obstacle {
+        id: 7,
+        steps: vec![car.clone()],
+    }];
+    let plan = [PlanPoint::default()];
+    let r = check(
+        &scene(EgoState::default(), &obstacles, None),
+        &plan,
+        &Tolerances::default(),
+    );
+    assert!(!r.obstacle.pass);
+    assert!((r.obstacle.excess - 0.5).abs() < 1e-12, "{r}");
+    assert!((r.obstacle_clearance + 0.5).abs() < 1e-12);
+    assert_eq!(r.obstacle_id, Some(7));
+    assert_eq!(r.obstacle_overlaps, 1);
+    assert!(r.starts_at_ego() && r.within_limits() && !r.collision_free());
+}
+
+#[test]
+fn hull_of_scattered_points() {
+    let pts = [
+        [0.0, 0.0],
+        [2.0, 0.0],
+        [1.0, 1.0],
+        [2.0, 2.0],
+        [0.0, 2.0],
+        [1.0, 0.0],
+        [f64::NAN, 3.0],
+    ];
+    let h = convex_hull(&pts);
+    assert_eq!(h, vec![[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]);
+    // Collinear points give the segment's ends; a segment across the
+    // footprint overlaps it.
+    let seg = convex_hull(&[[0.0, -3.0], [0.0, 0.0], [0.0, 3.0]]);
+    assert_eq!(seg, vec![[0.0, -3.0], [0.0, 3.0]]);
+    let fp = footprint(0.0, 0.0, 0.0, 3.85, 1.0, 1.85);
+    // The segment x = 0 crosses the footprint: moving it out costs 1 m
+    // backwards (to the rear bumper at x = -1).
+    assert!((penetration_depth(&fp, &seg) - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn straight_plan_at_constant_speed_passes() {
+    let plan = straight(10.0, |_| 0.0);
+    let r = check(
+        &scene(ego_at(0.0, 10.0), &[], None),
+        &plan,
+        &Tolerances::default(),
+    );
+    assert!(r.passed(), "{r}");
+    assert_eq!(r.start_position.excess, 0.0);
+    assert!(r.kinematic_position.excess < 1e-12, "{r}");
+    assert_eq!(r.lateral_accel_path.excess, -4.0);
+    assert_eq!(r.heading_range.value, 0.0);
+    assert_eq!(r.obstacle_clearance, f64::INFINITY);
+}
+
+#[test]
+fn twice_the_jerk_limit_fails_only_the_jerk() {
+    // 8 m/s^3 (2 x jerk_max) on step 0, -8 on step 1: a peaks at 1.6 m/s^2.
+    let plan = straight(10.0, |k| match k {
+        0 => 8.0,
+        1 => -8.0,
+        _ => 0.0,
+    });
+    let r = check(
+        &scene(ego_at(0.0, 10.0), &[], None),
+        &plan,
+        &Tolerances::default(),
+    );
+    assert_eq!(r.failures(), vec!["jerk"], "{r}");
+    assert!((r.jerk.excess - 4.0).abs() < 1e-12);
+    assert_eq!(r.jerk.value, 8.0);
+    assert_eq!(r.jerk.at, Some(0));
+    assert!(r.kinematically_consistent(), "{r}");
+    assert!(!r.within_limits());
+}
+
+#[test]
+fn plan_starting_three_metres_ahead_of_the_ego_fails() {
+    let plan = straight(10.0, |_| 0.0);
+    let r = check(
+        &scene(ego_at(-3.0, 10.0), &[], None),
+        &plan,
+        &Tolerances::default(),
+    );
+    assert_eq!(r.failures(), vec!["start_position"], "{r}");
+    assert!((r.start_position.excess - 3.0).abs() < 1e-12);
+    assert!(!r.starts_at_ego() && r.within_limits());
+}
+
+#[test]
+fn start_state_heading_modulo_two_pi() {
+    let plan = straight(10.0, |_| 0.0);
+    // A heading of 2 pi is the same as 0.
+    let mut ego = ego_at(0.0, 10.0);
+    ego.heading = 2.0 * std::f64::consts::PI;
+    let r = check(&scene(ego, &[], None), &plan, &Tolerances::default());
+    assert!(r.starts_at_ego(), "{r}");
+    // An ego at 12 m/s and a = 1: the speed and acceleration differ.
+    ego.v = 12.0;
+    ego.a = 1.0;
+    let r = check(&scene(ego, &[], None), &plan, &Tolerances::default());
+    assert_eq!(r.failures(), vec!["start_speed", "start_accel"], "{r}");
+    assert!((r.start_speed.value + 2.0).abs() < 1e-12);
+}
+
+#[test]
+fn lateral_acceleration_on_a_circle() {
+    // R = 40 m at 14 m/s: v^2 / R = 4.9 m/s^2 against 4; the heading turns
+    // by 8 * 14 / 40 = 2.8 rad < pi.
+    let r = check(
+        &scene(circle_ego(40.0, 14.0), &[], None),
+        &circle(40.0, 14.0),
+        &Tolerances::default(),
+    );
+    assert_eq!(
+        r.failures(),
+        vec!["lateral_accel", "lateral_accel_path"],
+        "{r}"
+    );
+    assert!((r.lateral_accel.value - 4.9).abs() < 1e-9, "{r}");
+    // Chords: the heading turns by theta = 14 * 0.2 / 40 = 0.07 rad per
+    // step over a chord of 80 sin(0.035): kappa = 0.07 / (80 sin 0.035).
+    let kappa = 0.07 / (80.0 * 0.035f64.sin());
+    assert!((r.lateral_accel_path.value - 196.0 * kappa).abs() < 1e-9);
+    assert!((r.heading_range.value - 2.8).abs() < 1e-9);
+    assert!(r.kinematic_position.excess < 1e-6, "{r}");
+    // At 12 m/s: 3.6 m/s^2, inside.
+    let r = check(
+        &scene(circle_ego(40.0, 12.0), &[], None),
+        &circle(40.0, 12.0),
+        &Tolerances::default(),
+    );
+    assert!(r.passed(), "{r}");
+    assert!((r.lateral_accel.value - 3.6).abs() < 1e-9);
+}
+
+#[test]
+fn a_loop_fails_the_heading_range() {
+    // R = 15 m at 7.5 m/s: 3.75 m/s^2 (inside), but 8 * 7.5 / 15 = 4 rad of turn.
+    let r = check(
+        &scene(circle_ego(15.0, 7.5), &[], None),
+        &circle(15.0, 7.5),
+        &Tolerances::default(),
+    );
+    assert_eq!(r.failures(), vec!["heading_range"], "{r}");
+    assert!((r.heading_range.value - 4.0).abs() < 1e-9);
+}
+
+#[test]
+fn a_teleport_fails_the_kinematics() {
+    let mut plan = straight(10.0, |_| 0.0);
+    plan[20].y += 2.0;
+    let r = check(
+        &scene(ego_at(0.0, 10.0), &[], None),
+        &plan,
+        &Tolerances::default(),
+    );
+    assert!(!r.kinematically_consistent());
+    assert!((r.kinematic_position.excess - 2.0).abs() < 1e-9, "{r}");
+    assert_eq!(r.kinematic_position.at, Some(19));
+    // The detour also turns the chords: a geometric lateral acceleration.
+    assert!(!r.lateral_accel_path.pass);
+}
+
+#[test]
+fn non_finite_and_empty_plans_fail() {
+    let mut plan = straight(10.0, |_| 0.0);
+    plan[5].v = f64::NAN;
+    let r = check(
+        &scene(ego_at(0.0, 10.0), &[], None),
+        &plan,
+        &Tolerances::default(),
+    );
+    assert!(!r.finite.pass && !r.within_limits());
+    assert_eq!(r.finite.excess, 1.0);
+    let r = check(
+        &scene(ego_at(0.0, 10.0), &[], None),
+        &[],
+        &Tolerances::default(),
+    );
+    assert!(!r.passed());
+}
+
+#[test]
+fn one_blocked_cell_under_the_footprint() {
+    // 0.5 m cells from (-10, -5), 40 x 20, all drivable but the cell
+    // [2.0, 2.5] x [0.0, 0.5] (column 24, row 10), inside the footprint
+    // x in [-1, 3.85], y in [-0.925, 0.925]: depth min(3.85 - 2.0,
+    // 2.5 + 1, 0.925 - 0, 0.5 + 0.925) = 0.925.
+    let (w, h) = (40, 20);
+    let mut cells = vec![1u8; w * h];
+    cells[10 * w + 24] = 0;
+    let raster = Raster {
+        cells: &cells,
+        width: w,
+        height: h,
+        resolution: 0.5,
+        origin_x: -10.0,
+        origin_y: -5.0,
+    };
+    let plan = [PlanPoint::default()];
+    let r = check(
+        &scene(EgoState::default(), &[], Some(raster)),
+        &plan,
+        &Tolerances::default(),
+    );
+    assert_eq!(r.failures(), vec!["map"], "{r}");
+    assert_eq!(r.map_blocked_cells, 1);
+    assert!((r.map.excess - 0.925).abs() < 1e-12, "{r}");
+
+    // The cell [4.0, 4.5] x [0, 0.5] only touches a front bumper at x = 4.0.
+    let mut cells = vec![1u8; w * h];
+    cells[10 * w + 28] = 0;
+    let raster = Raster {
+        cells: &cells,
+        ..raster
+    };
+    let ego = ego_at(0.15, 0.0);
+    let plan = [PlanPoint {
+        x: 0.15,
+        ..PlanPoint::default()
+    }];
+    let r = check(
+        &scene(ego, &[], Some(raster)),
+        &plan,
+        &Tolerances::default(),
+    );
+    assert!(r.passed(), "{r}");
+    assert_eq!(r.map_blocked_cells, 0);
+
+    // Everything outside the raster is blocked: a raster starting at
+    // x = 0 leaves the rear overhang x in [-1, 0) on blocked ground, 2
+    // columns x 4 rows of 0.5 m cells (y from -1.0 to 1.0). The deepest,
+    // [-0.5, 0] x [0, 0.5], overlaps by min(3.85 + 0.5, 0 + 1) = 1.0 along
+    // x and 0.925 along y: its depth (the smallest push that separates it)
+    // is 0.925.
+    let cells = vec![1u8; w * h];
+    let raster = Raster {
+        cells: &cells,
+        origin_x: 0.0,
+        ..raster
+    };
+    let r = check(
+        &scene(EgoState::default(), &[], Some(raster)),
+        &[PlanPoint::default()],
+        &Tolerances::default(),
+    );
+    assert_eq!(r.map_blocked_cells, 8, "{r}");
+    assert!((r.map.excess - 0.925).abs() < 1e-12, "{r}");
+}
+
+#[test]
+fn obstacles_follow_the_plan_points_in_time() {
+    // A car present only at plan point 15 (t = 3 s), when the straight
+    // plan at 10 m/s has its rear axle at x = 30: footprint x in [29,
+    // 33.85], y in [-0.925, 0.925] against the car [29, 31] x [0, 1.8]:
+    // overlaps min(33.85 - 29, 31 - 29) = 2.0 along x and min(0.925 - 0,
+    // 1.8 + 0.925) = 0.925 along y, depth 0.925.
+    let mut steps = vec![Vec::new(); 41];
+    steps[15] = rect(29.0, 31.0, 0.0, 1.8);
+    let obstacles = [Obstacle { id: 3, steps }];
+    let r = check(
+        &scene(ego_at(0.0, 10.0), &obstacles, None),
+        &straight(10.0, |_| 0.0),
+        &Tolerances::default(),
+    );
+    assert_eq!(r.failures(), vec!["obstacle"], "{r}");
+    assert_eq!(r.obstacle.at, Some(15));
+    assert_eq!(r.obstacle_overlaps, 1);
+    assert!((r.obstacle.excess - 0.925).abs() < 1e-9, "{r}");
+}
+
+#[test]
+fn an_ego_beyond_the_limits_may_return_at_the_rate_limits() {
+    // Ego braking at -8 (beyond accel_min -6), returning at jerk_max 4:
+    // a = -8 + 4 t reaches -6 at t = 0.5 s and 0 at t = 2 s.
+    let mut out = Vec::new();
+    let (mut x, mut v, mut a) = (0.0, 20.0, -8.0);
+    for k in 0..=40 {
+        let j = if a < 0.0 && k < 40 { 4.0 } else { 0.0 };
+        out.push(PlanPoint {
+            t: DT * k as f64,
+            x,
+            v,
+            a,
+            jerk: j,
+            ..PlanPoint::default()
+        });
+        x += v * DT + a * DT * DT / 2.0 + j * DT.powi(3) / 6.0;
+        v += a * DT + j * DT * DT / 2.0;
+        a += j * DT;
+    }
+    let mut ego = ego_at(0.0, 20.0);
+    ego.a = -8.0;
+    let r = check(&scene(ego, &[], None), &out, &Tolerances::default());
+    assert!(r.passed(), "{r}");
+    // Holding -8 for one more step than the jerk limit allows fails.
+    out[1].a = -8.0;
+    let r = check(&scene(ego, &[], None), &out, &Tolerances::default());
+    assert!(!r.accel.pass);
+    assert!((r.accel.excess - 0.8).abs() < 1e-9, "{r}");
+}
