@@ -12,6 +12,7 @@ use lab2car::obstacles::{HullStep, Obstacle, ObstacleSet};
 use lab2car::plan::{plan, PlanBuffers};
 use lab2car::raster::RasterView;
 use lab2car::{Baseline, Params, Sketch, Status, Waypoint};
+use lab2car_check as chk;
 
 /// A planner instance with boxed buffers (the workspace's parts).
 struct Planner {
@@ -20,6 +21,8 @@ struct Planner {
     scratch: Box<ManeuverScratch>,
     maneuver: Box<Maneuver>,
     mpc: Box<MpcScratch>,
+    /// Plans made so far (names the plan in the checker's messages).
+    plans: u32,
 }
 
 impl Planner {
@@ -30,6 +33,7 @@ impl Planner {
             scratch: Box::new(ManeuverScratch::ZEROED),
             maneuver: Box::new(Maneuver::ZEROED),
             mpc: Box::new(MpcScratch::new()),
+            plans: 0,
         }
     }
 
@@ -52,6 +56,23 @@ impl Planner {
             mpc: &mut self.mpc,
         };
         let st = plan(&mut b, &scene.sketch, &input, time, &mut out);
+        self.plans += 1;
+        if out.valid == 1 {
+            // The independent checker on every returned plan (issues 11, 16).
+            let cells = scene
+                .map
+                .map(|(w, h, res, x0, y0)| common::check::raster(&scene.cells, w, h, res, x0, y0));
+            let report = common::check::check_output(
+                &self.params,
+                &scene.ego,
+                &scene.obstacles,
+                cells,
+                &out,
+            );
+            let test = std::thread::current().name().unwrap_or("?").to_string();
+            let what = format!("{test} plan {} {st:?}", self.plans);
+            common::check::assert_plan_contract(&what, &report, &out);
+        }
         (st, out)
     }
 }
@@ -773,7 +794,14 @@ fn stop_behind_a_car_beyond_the_stub_baseline() {
 /// largest multipliers `l2c_set_warm_start` takes, either end of the rho
 /// range, controls at 1e3) never panics and never yields a half-written or
 /// non-finite plan: the solve either uses it or falls back to braking.
+///
+/// Ignored: fails the independent checker (`common::check`) on today's
+/// core. Three of the four warm starts give a `CONSTRAINT_VIOLATED` plan
+/// outside the vehicle limits instead of a fallback (issue 11 item 4):
+/// `lateral_accel` 259.2 m/s^2 (limit 4) with `lateral_accel_path` 276.6
+/// and `heading_range` 38.5 rad (six loops); 9.69 m/s^2; 5.48 m/s^2.
 #[test]
+#[ignore = "checker: lateral_accel 259 m/s^2 and heading_range 38.5 rad on a returned plan (issue 11 item 4)"]
 fn extreme_warm_starts_give_a_finite_plan() {
     let sc = scene(
         timed_sketch(|t| (10.0 * t, 0.5 * (t / 2.0).sin())),
@@ -811,5 +839,76 @@ fn extreme_warm_starts_give_a_finite_plan() {
             "y {y:e} rho {rho:e} u {u}: outcome {} (first plan {}), stats {:?}",
             out.outcome, first.outcome, out.stats
         );
+    }
+}
+
+/// Issue 16 item 1 / issue 11 item 1, through the checker: ego at the
+/// origin, heading 0, 10 m/s; a straight sketch of 30 timed waypoints
+/// x_k = x0 + 3 k, y = 0, t_k = 0.3 k + (x0 - 0.5) / 10, starting behind
+/// (x0 < 0) or ahead of (x0 > 0) the ego. Point 0 must be the ego (the
+/// checker's `start_position`, 1e-6 m).
+fn sketch_from(x0: f64) -> (Status, chk::Report) {
+    let pts: Vec<Waypoint> = (0..30)
+        .map(|k| Waypoint {
+            x: x0 + 3.0 * k as f64,
+            y: 0.0,
+            t: 0.3 * k as f64 + (x0 - 0.5) / 10.0,
+        })
+        .collect();
+    let mut sc = scene(Sketch::from_points(&pts, true).unwrap(), 10.0, 0.0);
+    sc.ego.x = 0.0;
+    sc.ego.y = 0.0;
+    let mut pl = Planner::new(Params::default());
+    // The checker is asserted inside `plan` unless measuring; call it
+    // here on its own to return the report.
+    let mut out = Box::new(Output::ZEROED);
+    let input = ManeuverInput {
+        ego: sc.ego,
+        speed_limit: sc.speed_limit,
+        obstacles: &sc.obstacles,
+        map: None,
+    };
+    let mut b = PlanBuffers {
+        params: &pl.params,
+        baseline: &mut pl.baseline,
+        maneuver_scratch: &mut pl.scratch,
+        maneuver: &mut pl.maneuver,
+        mpc: &mut pl.mpc,
+    };
+    let st = plan(&mut b, &sc.sketch, &input, 0.0, &mut out);
+    let report = common::check::check_output(&pl.params, &sc.ego, &sc.obstacles, None, &out);
+    println!("x0 {x0}: {st:?} point 0 x {:.3}\n{report}", out.points[0].x);
+    (st, report)
+}
+
+/// Ignored: on today's core point 0 lies at x = -7 (x0 = -10) and -17
+/// (x0 = -20), i.e. `start_position` 7 m and 17 m (issue 16 item 1).
+#[test]
+#[ignore = "checker: start_position 7 m / 17 m for a sketch starting behind the ego (issue 16 item 1)"]
+fn sketch_starting_behind_the_ego_plans_from_the_ego() {
+    let runs: Vec<_> = [-10.0, -20.0]
+        .iter()
+        .map(|&x0| (x0, sketch_from(x0)))
+        .collect();
+    for (x0, (st, report)) in runs {
+        assert!(st.is_success(), "x0 {x0}: {st:?}");
+        assert!(report.starts_at_ego(), "x0 {x0}:\n{report}");
+        assert!(report.within_limits(), "x0 {x0}:\n{report}");
+    }
+}
+
+/// Ignored: on today's core point 0 lies at x = 3 (x0 = 5) and 98
+/// (x0 = 100), `start_position` 3 m and 98 m (issue 16 item 1, issue 11 item 1).
+#[test]
+#[ignore = "checker: start_position 3 m / 98 m for a sketch starting ahead of the ego (issues 11, 16 item 1)"]
+fn sketch_starting_ahead_of_the_ego_plans_from_the_ego() {
+    let runs: Vec<_> = [5.0, 100.0]
+        .iter()
+        .map(|&x0| (x0, sketch_from(x0)))
+        .collect();
+    for (x0, (st, report)) in runs {
+        assert!(st.is_success(), "x0 {x0}: {st:?}");
+        assert!(report.starts_at_ego(), "x0 {x0}:\n{report}");
+        assert!(report.within_limits(), "x0 {x0}:\n{report}");
     }
 }

@@ -366,7 +366,8 @@ pub struct Report {
     pub lateral_accel: Check,
     /// |v_k^2 kappa_k| beyond lateral_accel_max [m/s^2], kappa_k the heading
     /// change between the chords (k-1, k) and (k, k+1) over their mean
-    /// length (chords shorter than 1 mm are skipped).
+    /// length (chords shorter than `MIN_CHORD` are skipped; a chord
+    /// pointing against the yaw at its start counts turned by pi).
     pub lateral_accel_path: Check,
     /// Net heading change between any two points (max - min of the
     /// unwrapped yaw and of the unwrapped chord heading) minus
@@ -693,7 +694,14 @@ pub fn check(scene: &Scene, plan: &[PlanPoint], tol: &Tolerances) -> Report {
         let (p, q) = (&plan[k], &plan[k + 1]);
         let len = (q.x - p.x).hypot(q.y - p.y);
         chords.push(if ok[k] && ok[k + 1] && len >= MIN_CHORD {
-            Some(((q.y - p.y).atan2(q.x - p.x), len))
+            // The chord as a vehicle heading: a chord against the yaw (a
+            // step backwards, which the kinematic checks bound) is turned
+            // by pi, so that a cusp is not read as a half turn.
+            let mut h = (q.y - p.y).atan2(q.x - p.x);
+            if (h - p.yaw).cos() < 0.0 {
+                h = wrap(h + PI);
+            }
+            Some((h, len))
         } else {
             None
         });

@@ -253,6 +253,30 @@ fn a_loop_fails_the_heading_range() {
 }
 
 #[test]
+fn a_millimetre_back_at_standstill_is_not_a_half_turn() {
+    // A stopped plan whose point 20 lies 2 mm behind the others: the chords
+    // (19, 20) and (20, 21) point backwards and forwards, but as vehicle
+    // headings both are 0 (no loop); the 2 mm are within the kinematic
+    // tolerance of 1 cm.
+    let mut plan: Vec<PlanPoint> = (0..=40)
+        .map(|k| PlanPoint {
+            t: DT * k as f64,
+            x: 5.0,
+            ..PlanPoint::default()
+        })
+        .collect();
+    plan[20].x -= 2e-3;
+    let r = check(
+        &scene(ego_at(5.0, 0.0), &[], None),
+        &plan,
+        &Tolerances::default(),
+    );
+    assert!(r.passed(), "{r}");
+    assert_eq!(r.heading_range.value, 0.0);
+    assert!((r.kinematic_position.excess - 2e-3).abs() < 1e-12);
+}
+
+#[test]
 fn a_teleport_fails_the_kinematics() {
     let mut plan = straight(10.0, |_| 0.0);
     plan[20].y += 2.0;

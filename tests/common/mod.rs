@@ -5,6 +5,8 @@
 #![allow(dead_code)]
 #![allow(clippy::needless_range_loop)]
 
+pub mod check;
+
 use lab2car::{Baseline, Sketch, Waypoint};
 
 /// Small deterministic generator (64-bit LCG, top 53 bits).
