@@ -403,6 +403,9 @@ pub struct Report {
     pub map_blocked_cells_max: u32,
 }
 
+/// Number of checks in a [`Report`] ([`Report::checks`]).
+pub const CHECK_COUNT: usize = 21;
+
 /// A footprint's bounding box spanning more cells than this is not
 /// enumerated: the map check fails with an infinite excess.
 pub const MAX_CELLS_PER_FOOTPRINT: u64 = 1 << 20;
@@ -415,29 +418,58 @@ pub const KINEMATIC_SUBSTEPS: usize = 20;
 
 impl Report {
     /// Every check by name, in report order.
-    pub fn checks(&self) -> [(&'static str, &Check); 21] {
+    pub fn checks(&self) -> [(&'static str, &Check); CHECK_COUNT] {
+        let checks = [
+            &self.finite,
+            &self.start_position,
+            &self.start_heading,
+            &self.start_speed,
+            &self.start_accel,
+            &self.start_steer,
+            &self.speed_min,
+            &self.speed_max,
+            &self.accel,
+            &self.jerk,
+            &self.steer,
+            &self.steer_rate,
+            &self.lateral_accel,
+            &self.lateral_accel_path,
+            &self.heading_range,
+            &self.kinematic_position,
+            &self.kinematic_heading,
+            &self.kinematic_speed,
+            &self.kinematic_actuator,
+            &self.obstacle,
+            &self.map,
+        ];
+        let names = Self::check_names();
+        core::array::from_fn(|i| (names[i], checks[i]))
+    }
+
+    /// The names of [`Report::checks`], in the same order.
+    pub fn check_names() -> [&'static str; CHECK_COUNT] {
         [
-            ("finite", &self.finite),
-            ("start_position", &self.start_position),
-            ("start_heading", &self.start_heading),
-            ("start_speed", &self.start_speed),
-            ("start_accel", &self.start_accel),
-            ("start_steer", &self.start_steer),
-            ("speed_min", &self.speed_min),
-            ("speed_max", &self.speed_max),
-            ("accel", &self.accel),
-            ("jerk", &self.jerk),
-            ("steer", &self.steer),
-            ("steer_rate", &self.steer_rate),
-            ("lateral_accel", &self.lateral_accel),
-            ("lateral_accel_path", &self.lateral_accel_path),
-            ("heading_range", &self.heading_range),
-            ("kinematic_position", &self.kinematic_position),
-            ("kinematic_heading", &self.kinematic_heading),
-            ("kinematic_speed", &self.kinematic_speed),
-            ("kinematic_actuator", &self.kinematic_actuator),
-            ("obstacle", &self.obstacle),
-            ("map", &self.map),
+            "finite",
+            "start_position",
+            "start_heading",
+            "start_speed",
+            "start_accel",
+            "start_steer",
+            "speed_min",
+            "speed_max",
+            "accel",
+            "jerk",
+            "steer",
+            "steer_rate",
+            "lateral_accel",
+            "lateral_accel_path",
+            "heading_range",
+            "kinematic_position",
+            "kinematic_heading",
+            "kinematic_speed",
+            "kinematic_actuator",
+            "obstacle",
+            "map",
         ]
     }
 

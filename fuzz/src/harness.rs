@@ -29,6 +29,7 @@ use lab2car::mpc::output::Output;
 use lab2car::obstacles::ObstacleSet;
 use lab2car::workspace::Workspace;
 use lab2car::{Baseline, FrenetPoint, Params, Sketch, SplinePoint, Status, Waypoint};
+use lab2car_check as chk;
 
 /// Tolerance of the actuator-limit checks.
 pub const LIMIT_TOLERANCE: f64 = 1e-9;
@@ -196,6 +197,11 @@ fn default_params() -> Params {
 static PLAN_STATUS: [AtomicU64; 16] = [const { AtomicU64::new(0) }; 16];
 static FIT_STATUS: [AtomicU64; 16] = [const { AtomicU64::new(0) }; 16];
 static RUNS: AtomicU64 = AtomicU64::new(0);
+/// Plans the independent checker ran on (every success code).
+static CHECKED: AtomicU64 = AtomicU64::new(0);
+/// Failures per check, indexed as `lab2car_check::Report::checks`.
+static CHECK_FAILED: [AtomicU64; chk::CHECK_COUNT] =
+    [const { AtomicU64::new(0) }; chk::CHECK_COUNT];
 
 fn status_index(st: Status) -> usize {
     let v = st as u32;
@@ -245,6 +251,18 @@ fn maybe_print_stats() {
             "l2c-stats runs={n} plan:{} fit:{}",
             fmt(&PLAN_STATUS),
             fmt(&FIT_STATUS)
+        );
+        let mut checks = String::new();
+        let names = chk::Report::check_names();
+        for (name, c) in names.iter().zip(CHECK_FAILED.iter()) {
+            let c = c.load(Ordering::Relaxed);
+            if c > 0 {
+                checks.push_str(&format!(" {name}={c}"));
+            }
+        }
+        eprintln!(
+            "l2c-check checked={} failed:{checks}",
+            CHECKED.load(Ordering::Relaxed)
         );
     }
 }
@@ -720,6 +738,121 @@ fn check_plan_output(st: Status, params: &Params, before: &Output, out: &Output)
     }
 }
 
+/// The independent checker (`lab2car-check`) on one output: point 0 vs
+/// `ego` and the vehicle limits of `params` (no obstacles, no map).
+fn checker_report(params: &Params, ego: &lab2car::maneuver::EgoState, out: &Output) -> chk::Report {
+    let n = (out.count as usize).min(out.points.len());
+    let plan: Vec<chk::PlanPoint> = out.points[..n]
+        .iter()
+        .map(|q| chk::PlanPoint {
+            t: q.t,
+            x: q.x,
+            y: q.y,
+            yaw: q.yaw,
+            v: q.v,
+            a: q.a,
+            steer: q.steer,
+            jerk: q.jerk,
+            steer_rate: q.steer_rate,
+        })
+        .collect();
+    let (v, m) = (&params.vehicle, &params.mpc);
+    let scene = chk::Scene {
+        ego: chk::EgoState {
+            x: ego.x,
+            y: ego.y,
+            heading: ego.heading,
+            v: ego.v,
+            a: ego.a,
+            steer: ego.steer,
+        },
+        vehicle: chk::Vehicle {
+            front_length: v.front_length,
+            rear_length: v.rear_length,
+            width: v.width,
+            wheelbase: v.wheelbase,
+        },
+        limits: chk::Limits {
+            accel_min: m.accel_min,
+            accel_max: m.accel_max,
+            jerk_min: m.jerk_min,
+            jerk_max: m.jerk_max,
+            steer_max: m.steer_max,
+            steer_rate_max: m.steer_rate_max,
+            lateral_accel_max: m.lateral_accel_max,
+            speed_max: f64::INFINITY,
+        },
+        obstacles: &[],
+        raster: None,
+    };
+    chk::check(&scene, &plan, &chk::Tolerances::default())
+}
+
+/// Checks a successful plan with the independent checker and counts its
+/// failures (printed with `L2C_FUZZ_STATS`). Panics (a finding) only on
+/// what the header promises today:
+/// - every success code: "obeys the dynamics and actuator limits": the
+///   acceleration, jerk, steering and steering-rate limits; and point 0's
+///   v, a and steer are the ego's ("its v, a and steer start the plan");
+/// - `L2C_OK` ("satisfies every constraint") also v >= 0 and the lateral
+///   acceleration v^2 tan(steer) / L, up to `violation_tolerance`.
+///
+/// Point 0's position and heading, the geometric lateral acceleration, the
+/// no-loop bound and the step-by-step kinematic consistency are counted
+/// only (known defects, issues 11 and 16; the kinematics depend on the
+/// library's discretisation at extreme parameters); with `L2C_FUZZ_STRICT`
+/// set they panic too.
+fn check_plan_invariants(
+    st: Status,
+    params: &Params,
+    ego: &lab2car::maneuver::EgoState,
+    out: &Output,
+) {
+    let r = checker_report(params, ego, out);
+    CHECKED.fetch_add(1, Ordering::Relaxed);
+    for ((_, c), count) in r.checks().iter().zip(CHECK_FAILED.iter()) {
+        if !c.pass {
+            count.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+    let slack = params.mpc.violation_tolerance;
+    // `excess` is never NaN (the checker reports a NaN as +infinity).
+    let beyond = |c: &chk::Check, tol: f64| c.excess > c.tolerance.max(tol);
+    let mut promised = vec![
+        ("accel", &r.accel),
+        ("jerk", &r.jerk),
+        ("steer", &r.steer),
+        ("steer_rate", &r.steer_rate),
+        ("start_speed", &r.start_speed),
+        ("start_accel", &r.start_accel),
+        ("start_steer", &r.start_steer),
+    ];
+    if st == Status::Ok {
+        promised.push(("speed_min", &r.speed_min));
+        promised.push(("lateral_accel", &r.lateral_accel));
+    }
+    for (name, c) in &promised {
+        let tol = if matches!(*name, "speed_min" | "lateral_accel") {
+            slack
+        } else {
+            0.0
+        };
+        assert!(
+            !beyond(c, tol),
+            "status {st:?}: checker `{name}` fails (excess {:e} at point {:?}):\n{r}",
+            c.excess,
+            c.at
+        );
+    }
+    if std::env::var_os("L2C_FUZZ_STRICT").is_some() {
+        assert!(
+            r.starts_at_ego() && r.within_limits() && r.kinematically_consistent(),
+            "status {st:?}: checker (strict) fails {:?}:\n{r}",
+            r.failures()
+        );
+    }
+}
+
 /// Describes the first field in which two outputs differ bitwise.
 fn first_difference(a: &Output, b: &Output) -> String {
     let head = |o: &Output| (o.valid, o.outcome, o.count, o.dt.to_bits());
@@ -788,6 +921,9 @@ fn plan_cycles(
         if check {
             record(&PLAN_STATUS, st);
             check_plan_output(st, params, before, out);
+            if st.is_success() {
+                check_plan_invariants(st, params, &input.ego, out);
+            }
         }
         statuses[cycle] = Some(st);
     }

@@ -393,6 +393,7 @@ pub fn run(
         _ => Lab2Car::new(params),
     };
     let uses_map = mode.configuration().is_some_and(|c| c as u32 >= 2);
+    let uses_obstacles = mode.configuration().is_some_and(|c| c.uses_obstacles());
     let steps = (scenario.duration / SIM_DT).round() as usize;
     let warm_steps = (WARMUP / SIM_DT).round() as usize;
     let mut ego = scenario.ego_log.first().copied().unwrap_or_default();
@@ -477,6 +478,13 @@ pub fn run(
             }
             if l.output.valid == 1 && (status as u32) < 100 {
                 reference = Some(reference_of(&l.output, scenario.speed_limit));
+                // The independent checker, against what this configuration uses.
+                if in_loop {
+                    let obstacles = uses_obstacles.then_some(&*l.obstacles);
+                    let report =
+                        crate::check::check_output(&l.params, &l2c_ego, obstacles, map, &l.output);
+                    crate::check::tally(&mut counts, &report, status);
+                }
             }
             if let Some(warm) = warm {
                 record = Some(CycleInput {

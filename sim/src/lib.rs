@@ -14,6 +14,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod capi;
+pub mod check;
 pub mod closed_loop;
 pub mod commonroad;
 pub mod eval;

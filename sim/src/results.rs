@@ -93,6 +93,37 @@ pub struct PlanCounts {
     pub stationary: u32,
     /// Any error status (the previous trajectory was kept).
     pub error: u32,
+    /// Plans checked by the independent checker (`crate::check`): every
+    /// valid output of a cycle counted in `cycles`.
+    pub checked: u32,
+    /// Checked plans whose point 0 is not the ego state (position 1e-6 m,
+    /// heading, speed, acceleration, steering 1e-6).
+    pub off_ego: u32,
+    /// Checked plans with a non-finite field.
+    pub non_finite: u32,
+    /// Checked plans with v < 0 (beyond 1e-6 m/s).
+    pub limit_speed: u32,
+    /// Checked plans with an acceleration outside [accel_min, accel_max].
+    pub limit_accel: u32,
+    /// Checked plans with a jerk outside [jerk_min, jerk_max].
+    pub limit_jerk: u32,
+    /// Checked plans with |steer| > steer_max.
+    pub limit_steer: u32,
+    /// Checked plans with |steer rate| > steer_rate_max.
+    pub limit_steer_rate: u32,
+    /// Checked plans whose lateral acceleration (v^2 tan(steer) / L, or
+    /// from the path's geometry) exceeds lateral_accel_max.
+    pub limit_lateral: u32,
+    /// Checked plans that turn by more than pi (a loop).
+    pub limit_loop: u32,
+    /// Checked plans whose points do not follow the kinematic bicycle.
+    pub non_kinematic: u32,
+    /// Plans reported as success (`Ok`, a stop) whose footprint overlaps
+    /// an obstacle by more than 5 cm (configurations with obstacles).
+    pub overlap_obstacle: u32,
+    /// Plans reported as success whose footprint overlaps a blocked cell
+    /// by more than 5 cm (configurations with the map).
+    pub overlap_map: u32,
 }
 
 /// One scenario x planner x mode run.

@@ -210,6 +210,11 @@ fn runs_csv_round_trips_exactly() {
                 fallback: i % 5,
                 stationary: i % 7,
                 error: i % 2,
+                checked: 260 + i,
+                off_ego: i % 11,
+                limit_lateral: i % 13,
+                overlap_map: u32::MAX - i,
+                ..PlanCounts::default()
             },
         })
         .collect();
@@ -230,15 +235,19 @@ fn runs_csv_round_trips_exactly() {
     assert!(parse_runs_csv("scenario,family\n")
         .unwrap_err()
         .contains("header"));
-    let bad_mode = format!("{header}\ns,lane_follow,IDM,Nope,0,0,0,1e0,0,0,0,0,0,0\n");
+    let bad_mode = format!(
+        "{header}\ns,lane_follow,IDM,Nope,0,0,0,1e0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n"
+    );
     assert!(parse_runs_csv(&bad_mode)
         .unwrap_err()
         .contains("line 2: unknown mode"));
     let short = format!("{header}\ns,lane_follow,IDM,Map,0,0\n");
     assert!(parse_runs_csv(&short)
         .unwrap_err()
-        .contains("expected 14 fields"));
-    let bad_count = format!("{header}\ns,lane_follow,IDM,Map,-1,0,0,1e0,0,0,0,0,0,0\n");
+        .contains("expected 27 fields"));
+    let bad_count = format!(
+        "{header}\ns,lane_follow,IDM,Map,-1,0,0,1e0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n"
+    );
     assert!(parse_runs_csv(&bad_count)
         .unwrap_err()
         .contains("collisions"));

@@ -374,13 +374,16 @@ pub fn rows_csv(rows: &[TableRow]) -> String {
 /// Header of [`runs_csv`].
 pub const RUNS_CSV_HEADER: &str =
     "scenario,family,planner,mode,collisions,off_road,accel,distance,\
-cycles,ok,violated,fallback,stationary,error";
+cycles,ok,violated,fallback,stationary,error,\
+checked,off_ego,non_finite,limit_speed,limit_accel,limit_jerk,limit_steer,limit_steer_rate,\
+limit_lateral,limit_loop,non_kinematic,overlap_obstacle,overlap_map";
 
 /// The runs as CSV: the header [`RUNS_CSV_HEADER`], then one line per run in
 /// input order: scenario (quoted when needed), `Family::name`,
 /// `PlannerKind::name`, `Mode::label`, the integer metrics, the distance in
 /// Rust's shortest round-trip exponent form (`{:e}`, read back bit-exactly
-/// by [`parse_runs_csv`]), and the `PlanCounts`.
+/// by [`parse_runs_csv`]), and the `PlanCounts` (the statuses, then the
+/// independent checker's counts, `checked` to `overlap_map`).
 pub fn runs_csv(runs: &[RunResult]) -> String {
     let mut s = String::from(RUNS_CSV_HEADER);
     s.push('\n');
@@ -404,6 +407,26 @@ pub fn runs_csv(runs: &[RunResult]) -> String {
             p.stationary,
             p.error
         ));
+        // The checker's counts (`PlanCounts::checked` onwards), in header order.
+        s.pop();
+        for c in [
+            p.checked,
+            p.off_ego,
+            p.non_finite,
+            p.limit_speed,
+            p.limit_accel,
+            p.limit_jerk,
+            p.limit_steer,
+            p.limit_steer_rate,
+            p.limit_lateral,
+            p.limit_loop,
+            p.non_kinematic,
+            p.overlap_obstacle,
+            p.overlap_map,
+        ] {
+            s.push_str(&format!(",{c}"));
+        }
+        s.push('\n');
     }
     s
 }
@@ -524,6 +547,19 @@ pub fn parse_runs_csv(text: &str) -> Result<Vec<RunResult>, String> {
                 fallback: u(11)?,
                 stationary: u(12)?,
                 error: u(13)?,
+                checked: u(14)?,
+                off_ego: u(15)?,
+                non_finite: u(16)?,
+                limit_speed: u(17)?,
+                limit_accel: u(18)?,
+                limit_jerk: u(19)?,
+                limit_steer: u(20)?,
+                limit_steer_rate: u(21)?,
+                limit_lateral: u(22)?,
+                limit_loop: u(23)?,
+                non_kinematic: u(24)?,
+                overlap_obstacle: u(25)?,
+                overlap_map: u(26)?,
             },
         });
     }

@@ -1,0 +1,150 @@
+//! The independent output checker (`lab2car-check`, issues 11 and 16) on
+//! every plan of the closed loop: an adapter from lab2car's types to the
+//! checker's, and the per-run tally of what it finds (`PlanCounts`).
+
+use lab2car::maneuver::EgoState;
+use lab2car::mpc::output::Output;
+use lab2car::obstacles::ObstacleSet;
+use lab2car::{Params, Status};
+use lab2car_check as chk;
+
+use crate::results::PlanCounts;
+use crate::world::Grid;
+
+/// Overlap [m] of the footprint with an obstacle or a blocked cell above
+/// which a plan reported as success is counted (`PlanCounts::overlap_*`).
+pub const OVERLAP_TOLERANCE: f64 = 0.05;
+
+/// The checker's tolerances in the closed loop: the defaults of
+/// `lab2car_check::Tolerances`, overlaps up to `OVERLAP_TOLERANCE`.
+pub fn tolerances() -> chk::Tolerances {
+    chk::Tolerances {
+        obstacle_penetration: OVERLAP_TOLERANCE,
+        map_penetration: OVERLAP_TOLERANCE,
+        ..chk::Tolerances::default()
+    }
+}
+
+/// Runs the checker on one output. `obstacles` and `map` are those the
+/// plan is to be checked against (None: not checked).
+pub fn check_output(
+    params: &Params,
+    ego: &EgoState,
+    obstacles: Option<&ObstacleSet>,
+    map: Option<&Grid>,
+    out: &Output,
+) -> chk::Report {
+    let obs: Vec<chk::Obstacle> = obstacles
+        .map(|set| {
+            set.valid()
+                .iter()
+                .map(|ob| chk::Obstacle {
+                    id: ob.id,
+                    steps: ob.steps.iter().map(|s| s.valid_points().to_vec()).collect(),
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let n = (out.count as usize).min(out.points.len());
+    let plan: Vec<chk::PlanPoint> = out.points[..n]
+        .iter()
+        .map(|q| chk::PlanPoint {
+            t: q.t,
+            x: q.x,
+            y: q.y,
+            yaw: q.yaw,
+            v: q.v,
+            a: q.a,
+            steer: q.steer,
+            jerk: q.jerk,
+            steer_rate: q.steer_rate,
+        })
+        .collect();
+    let v = &params.vehicle;
+    let m = &params.mpc;
+    let scene = chk::Scene {
+        ego: chk::EgoState {
+            x: ego.x,
+            y: ego.y,
+            heading: ego.heading,
+            v: ego.v,
+            a: ego.a,
+            steer: ego.steer,
+        },
+        vehicle: chk::Vehicle {
+            front_length: v.front_length,
+            rear_length: v.rear_length,
+            width: v.width,
+            wheelbase: v.wheelbase,
+        },
+        limits: chk::Limits {
+            accel_min: m.accel_min,
+            accel_max: m.accel_max,
+            jerk_min: m.jerk_min,
+            jerk_max: m.jerk_max,
+            steer_max: m.steer_max,
+            steer_rate_max: m.steer_rate_max,
+            lateral_accel_max: m.lateral_accel_max,
+            // The input's speed limit is a cost term, not a hard limit.
+            speed_max: f64::INFINITY,
+        },
+        obstacles: &obs,
+        raster: map.map(|g| chk::Raster {
+            cells: &g.cells,
+            width: g.width,
+            height: g.height,
+            resolution: g.resolution,
+            origin_x: g.origin_x,
+            origin_y: g.origin_y,
+        }),
+    };
+    chk::check(&scene, &plan, &tolerances())
+}
+
+/// Adds one checked plan with status `status` to `counts`. With
+/// `L2C_CHECK_LOG` set in the environment, every checked plan is also
+/// printed to stderr (one `l2c-check` line: status, then each failed check
+/// with its value and point index, or `passed`).
+pub fn tally(counts: &mut PlanCounts, report: &chk::Report, status: Status) {
+    if std::env::var_os("L2C_CHECK_LOG").is_some() {
+        let failed: Vec<String> = report
+            .checks()
+            .iter()
+            .filter(|(_, c)| !c.pass)
+            .map(|(n, c)| format!("{n}={:.4e}@{:?}", c.value, c.at))
+            .collect();
+        let failed = if failed.is_empty() {
+            "passed".to_string()
+        } else {
+            failed.join(" ")
+        };
+        eprintln!("l2c-check {status:?} {failed}");
+    }
+    counts.checked += 1;
+    let add = |c: &mut u32, failed: bool| *c += u32::from(failed);
+    add(&mut counts.off_ego, !report.starts_at_ego());
+    add(&mut counts.non_finite, !report.finite.pass);
+    add(
+        &mut counts.limit_speed,
+        !(report.speed_min.pass && report.speed_max.pass),
+    );
+    add(&mut counts.limit_accel, !report.accel.pass);
+    add(&mut counts.limit_jerk, !report.jerk.pass);
+    add(&mut counts.limit_steer, !report.steer.pass);
+    add(&mut counts.limit_steer_rate, !report.steer_rate.pass);
+    add(
+        &mut counts.limit_lateral,
+        !(report.lateral_accel.pass && report.lateral_accel_path.pass),
+    );
+    add(&mut counts.limit_loop, !report.heading_range.pass);
+    add(
+        &mut counts.non_kinematic,
+        !report.kinematically_consistent(),
+    );
+    let success = matches!(status, Status::Ok | Status::StationarySketch);
+    add(
+        &mut counts.overlap_obstacle,
+        success && !report.obstacle.pass,
+    );
+    add(&mut counts.overlap_map, success && !report.map.pass);
+}
