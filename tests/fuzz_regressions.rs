@@ -40,3 +40,18 @@ fn degenerate_byte_strings_keep_the_contract() {
         harness::run_fit_baseline(data);
     }
 }
+
+/// Found by the `plan` target with the independent checker (10 minutes'
+/// run, 257 executions): a `CONSTRAINT_VIOLATED` plan whose acceleration
+/// reaches -6.389 m/s^2 at point 17 against `accel_min` = -6 (the header
+/// promises the actuator limits on every success code). The same plan has
+/// a lateral acceleration of 79 m/s^2, turns by 6.8 rad and jumps 3.3 m
+/// between points 7 and 8 against the kinematic bicycle (issue 11 item 4).
+/// Ignored until the core returns a fallback for such plans.
+#[test]
+#[ignore = "checker: accel -6.389 m/s^2 < accel_min -6 on a CONSTRAINT_VIOLATED plan (issue 11 item 4)"]
+fn checker_accel_beyond_its_limit_on_a_violated_plan() {
+    harness::run_plan(include_bytes!(
+        "../fuzz/regressions/plan-checker-accel-a525fcaf"
+    ));
+}

@@ -801,7 +801,8 @@ fn checker_report(params: &Params, ego: &lab2car::maneuver::EgoState, out: &Outp
 /// no-loop bound and the step-by-step kinematic consistency are counted
 /// only (known defects, issues 11 and 16; the kinematics depend on the
 /// library's discretisation at extreme parameters); with `L2C_FUZZ_STRICT`
-/// set they panic too.
+/// set they panic too. With `L2C_FUZZ_CHECK_COUNT_ONLY` set nothing of the
+/// checker panics: its failures are only counted (to measure them).
 fn check_plan_invariants(
     st: Status,
     params: &Params,
@@ -814,6 +815,9 @@ fn check_plan_invariants(
         if !c.pass {
             count.fetch_add(1, Ordering::Relaxed);
         }
+    }
+    if std::env::var_os("L2C_FUZZ_CHECK_COUNT_ONLY").is_some() {
+        return;
     }
     let slack = params.mpc.violation_tolerance;
     // `excess` is never NaN (the checker reports a NaN as +infinity).
