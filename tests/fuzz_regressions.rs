@@ -40,3 +40,17 @@ fn degenerate_byte_strings_keep_the_contract() {
         harness::run_fit_baseline(data);
     }
 }
+
+/// Found by the `plan` target with the independent checker (10 minutes'
+/// run, 257 executions): a `CONSTRAINT_VIOLATED` plan whose acceleration
+/// reaches -6.389 m/s^2 at point 17 against `accel_min` = -6 (the header
+/// promises the actuator limits on every success code). The same plan has
+/// a lateral acceleration of 79 m/s^2, turns by 6.8 rad and jumps 3.3 m
+/// between points 7 and 8 against the kinematic bicycle (issue 11 item 4).
+/// Found on main at 7d48cce; passes since the physical-limits gate.
+#[test]
+fn checker_accel_beyond_its_limit_on_a_violated_plan() {
+    harness::run_plan(include_bytes!(
+        "../fuzz/regressions/plan-checker-accel-a525fcaf"
+    ));
+}
