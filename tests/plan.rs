@@ -865,7 +865,7 @@ fn sketch_from(x0: f64) -> (Status, chk::Report) {
     let input = ManeuverInput {
         ego: sc.ego,
         speed_limit: sc.speed_limit,
-        obstacles: &sc.obstacles,
+        obstacles: sc.obstacles.valid(),
         map: None,
     };
     let mut b = PlanBuffers {
