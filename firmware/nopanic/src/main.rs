@@ -172,11 +172,11 @@ fn main() -> ! {
             Some(i) => i,
             None => fail(),
         };
-        let obstacles: &'static mut ObstacleSet =
-            match cortex_m::singleton!(: ObstacleSet = ObstacleSet::EMPTY) {
-                Some(o) => o,
-                None => fail(),
-            };
+        let obstacles: &'static mut ObstacleSet = match cortex_m::singleton!(: ObstacleSet = ObstacleSet::EMPTY)
+        {
+            Some(o) => o,
+            None => fail(),
+        };
         let man: &'static mut Maneuver = match cortex_m::singleton!(: Maneuver = Maneuver::ZEROED) {
             Some(m) => m,
             None => fail(),
