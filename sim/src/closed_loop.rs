@@ -165,7 +165,9 @@ fn obstacle_class(c: ActorClass) -> ObstacleClass {
 }
 
 /// Fills `set` with the predictions (hull = footprint corners at t + k dt)
-/// of the `L2C_MAX_OBSTACLES` actors closest to the ego at `time` (ties by id).
+/// of the `L2C_MAX_OBSTACLES` actors closest to the ego at `time` (ties by
+/// id); returns how many actors were present (more than the capacity: the
+/// farthest were dropped).
 pub fn fill_obstacles(
     set: &mut ObstacleSet,
     scenario: &Scenario,
@@ -173,7 +175,7 @@ pub fn fill_obstacles(
     time: f64,
     dt: f64,
     noise: Option<(&mut Rng, f64)>,
-) {
+) -> usize {
     let mut present: Vec<(f64, usize)> = scenario
         .actors
         .iter()
@@ -187,6 +189,7 @@ pub fn fill_obstacles(
         a.0.total_cmp(&b.0)
             .then(scenario.actors[a.1].id.cmp(&scenario.actors[b.1].id))
     });
+    let count = present.len();
     present.truncate(L2C_MAX_OBSTACLES);
     let mut noise = noise;
     set.count = present.len() as u32;
@@ -213,6 +216,7 @@ pub fn fill_obstacles(
             }
         }
     }
+    count
 }
 
 /// The sketch as lab2car's `Sketch`: a path longer than the waypoint
@@ -445,7 +449,7 @@ pub fn run(
         let mut cycle_status = None;
         if let (Some(l), Some(sk)) = (l2c.as_mut(), sketch.as_ref()) {
             let noise = Some((&mut noise_rng, options.prediction_noise));
-            fill_obstacles(&mut l.obstacles, scenario, &ego, t, dt_plan, noise);
+            let present = fill_obstacles(&mut l.obstacles, scenario, &ego, t, dt_plan, noise);
             let map = if uses_map { Some(&scenario.map) } else { None };
             // The warm start before the cycle, only for the cycle recorded.
             let recording = options
@@ -467,6 +471,8 @@ pub fn run(
             };
             if in_loop {
                 counts.cycles += 1;
+                counts.truncated += u32::from(present > L2C_MAX_OBSTACLES);
+                counts.max_obstacles = counts.max_obstacles.max(present as u32);
                 match status {
                     Status::Ok => counts.ok += 1,
                     Status::ConstraintViolated => counts.violated += 1,
@@ -538,6 +544,7 @@ pub fn run(
             mode,
             metrics,
             plans: counts,
+            time_step: None,
         },
         trace,
         frames,

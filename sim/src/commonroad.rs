@@ -3,8 +3,13 @@
 //! What is read, and how it maps onto the simulated world:
 //!
 //! * **Lanelets** (`leftBound` / `rightBound` point lists) become the
-//!   drivable raster: a [`Grid`] at [`RESOLUTION`] covering every lanelet
-//!   plus [`MAP_MARGIN`], at most [`MAX_CELLS`] cells. A cell is drivable
+//!   drivable raster: a [`Grid`] at [`RESOLUTION`] covering the region the
+//!   run needs, not the whole network: the route from [`REGION_BEHIND`]
+//!   behind the ego's start to what the ego covers at `max(initial speed,
+//!   speed limit)` over the run ([`ReadOptions::duration`]) and the
+//!   prediction horizon, the start and the goal, each with [`REGION_MARGIN`]
+//!   around, clipped to the lanelets' extent plus [`MAP_MARGIN`]; at most
+//!   [`MAX_CELLS`] cells (16 MB, a bound on memory). A cell is drivable
 //!   when its centre lies inside a lanelet's polygon (left bound, then the
 //!   right bound reversed), tested per quadrilateral between consecutive
 //!   bound points over the quadrilateral's bounding box only. Points on a
@@ -33,8 +38,8 @@
 //!   centre). `initialState` and the `trajectory` states (time `exact`, or
 //!   `intervalStart`; position `point`, or a shape's centre; orientation and
 //!   velocity `exact` or the interval's midpoint, headings wrapped to
-//!   (-pi, pi], velocity 0 if absent) are resampled from the file's
-//!   `timeStepSize` to [`SIM_DT`] by linear interpolation (heading along
+//!   (-pi, pi], velocity 0 if absent) are resampled from the file's time
+//!   step to [`SIM_DT`] by linear interpolation (heading along
 //!   the shorter arc). The track starts at the
 //!   obstacle's first time step (relative to the planning problem's initial
 //!   time step), covers what the file has, and is cut at
@@ -62,13 +67,23 @@
 //!   the route, in route order; else a lanelet's `speedLimit` (2018 files);
 //!   else [`DEFAULT_SPEED_LIMIT`].
 //!
+//! * **The time step**: `timeStepSize`, unless the recorded motion
+//!   contradicts it: [`implied_time_step`] measures the step the positions
+//!   and velocities of the moving obstacles imply, and [`choose_time_step`]
+//!   replaces the declared one when they differ by more than
+//!   [`STEP_TOLERANCE`] ([`FileInfo`] records both; the run prints a warning).
+//! * **The 2018 format** (`<obstacle>` elements with a `<role>`): `dynamic`
+//!   ones are read as `dynamicObstacle`s, `static` ones as
+//!   `staticObstacle`s; the rest of the file is read alike.
+//!
 //! Not read: set-based predictions (`occupancySet`: such an obstacle is
 //! present at its initial state only), a shape's own `orientation`, shape
 //! groups, traffic lights, intersections, and every planning problem but
-//! the first. Files of the 2018 format (`<obstacle>` elements) are refused.
+//! the first.
 //!
 //! Malformed input gives `Err` with a message naming what is missing or
-//! wrong; every loop is bounded by the input's size or a cap.
+//! wrong; every loop is bounded by the input's size or a cap. [`read_dir`]
+//! skips (and lists, with the message) the files it cannot use.
 //!
 //! The test fixtures (sim/tests/data/commonroad/) are written by
 //! sim/tools/make_commonroad_fixtures.py with `commonroad-io`; see that
@@ -90,7 +105,7 @@ pub const RESOLUTION: f64 = 0.2;
 /// Margin of the raster around the lanelets \[m\].
 pub const MAP_MARGIN: f64 = 5.0;
 /// Largest raster accepted \[cells\].
-pub const MAX_CELLS: usize = 4_000_000;
+pub const MAX_CELLS: usize = 16_000_000;
 /// Largest spacing of the route's points \[m\].
 pub const ROUTE_SPACING: f64 = 0.5;
 /// Straight extension past the route's end when it is short \[m\].
@@ -101,6 +116,18 @@ pub const MAX_CHAIN: usize = 64;
 pub const MAX_START_OFFSET: f64 = 10.0;
 /// Speed limit when the file gives none \[m/s\] (50 km/h).
 pub const DEFAULT_SPEED_LIMIT: f64 = 13.89;
+/// Margin of the raster around the route the run needs, the ego's start and the goal \[m\].
+pub const REGION_MARGIN: f64 = 30.0;
+/// Route behind the ego's start kept in the raster \[m\].
+pub const REGION_BEHIND: f64 = 30.0;
+/// Slowest mean speed of a state pair used to measure the time step \[m/s\].
+pub const MIN_MOVING_SPEED: f64 = 2.0;
+/// Fewest state pairs the time step is measured on.
+pub const MIN_STEP_PAIRS: usize = 20;
+/// Largest step difference of a state pair used to measure the time step.
+pub const MAX_STEP_GAP: i64 = 10;
+/// Relative disagreement of the implied with the declared step above which the implied one is used.
+pub const STEP_TOLERANCE: f64 = 0.2;
 
 /// Most lanelets the breadth-first goal search visits.
 const MAX_SEARCH: usize = 100_000;
@@ -115,19 +142,97 @@ const CURVATURE_BASE: f64 = 5.0;
 /// Tolerance of point-on-edge tests \[m\].
 const EDGE_EPS: f64 = 1e-6;
 
+/// How files are read: the run's length decides how much of the map is rasterised.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReadOptions {
+    /// Scenario length [s] of the runs the file is read for (the raster
+    /// covers the route the ego can cover in it plus the prediction horizon).
+    pub duration: f64,
+}
+
+impl Default for ReadOptions {
+    fn default() -> ReadOptions {
+        ReadOptions {
+            duration: SCENARIO_DURATION,
+        }
+    }
+}
+
+/// What reading a file found out besides the scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FileInfo {
+    /// `commonRoadVersion` of the root element ("" when absent).
+    pub version: String,
+    /// Whether the obstacles were read from 2018-format `<obstacle>` elements.
+    pub format_2018: bool,
+    /// The file's `timeStepSize` [s].
+    pub declared_dt: f64,
+    /// The step the recorded motion implies ([`implied_time_step`]), if enough
+    /// moving obstacles were recorded to tell.
+    pub implied_dt: Option<f64>,
+    /// State pairs the implied step was measured on.
+    pub step_pairs: usize,
+    /// The step used [s] ([`choose_time_step`]).
+    pub used_dt: f64,
+    /// Extent of the lanelet network [m] (x, y).
+    pub network_span: [f64; 2],
+    /// Extent of the raster [m] (x, y).
+    pub raster_span: [f64; 2],
+}
+
+impl FileInfo {
+    /// Whether the declared step was replaced.
+    pub fn corrected(&self) -> bool {
+        self.used_dt != self.declared_dt
+    }
+}
+
+/// A file read: its scenario and what was found out about it.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// The scenario (named after the file stem).
+    pub scenario: Scenario,
+    /// Facts about the file.
+    pub info: FileInfo,
+}
+
+/// A file of a directory that could not be used.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Skipped {
+    /// File name.
+    pub file: String,
+    /// Why it was skipped (the reader's error).
+    pub reason: String,
+}
+
+/// The result of reading a directory: the files read, and those skipped.
+#[derive(Clone, Debug)]
+pub struct DirRead {
+    /// Files read, sorted by file name.
+    pub loaded: Vec<(String, Loaded)>,
+    /// Files skipped, sorted by file name.
+    pub skipped: Vec<Skipped>,
+}
+
 /// Reads one CommonRoad XML file; the scenario is named after the file stem.
 pub fn read_scenario(path: &Path) -> Result<Scenario, String> {
+    read_file(path, &ReadOptions::default()).map(|l| l.scenario)
+}
+
+/// Reads one CommonRoad XML file with `options`; the scenario is named after the file stem.
+pub fn read_file(path: &Path, options: &ReadOptions) -> Result<Loaded, String> {
     let xml = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let name = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    parse_scenario(&xml, &name).map_err(|e| format!("{}: {e}", path.display()))
+    parse_file(&xml, &name, options).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// Reads every `*.xml` file of a directory, sorted by file name; a file
-/// that fails fails the whole read (the message names it).
-pub fn read_dir(dir: &Path) -> Result<Vec<Scenario>, String> {
+/// Reads every `*.xml` file of a directory, sorted by file name. A file that
+/// cannot be read or used is skipped and listed with the reason; only an
+/// unreadable directory is an error.
+pub fn read_dir(dir: &Path, options: &ReadOptions) -> Result<DirRead, String> {
     let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut paths = Vec::new();
     for entry in entries.take(MAX_FILES) {
@@ -140,11 +245,43 @@ pub fn read_dir(dir: &Path) -> Result<Vec<Scenario>, String> {
         }
     }
     paths.sort_by(|a, b| a.file_name().cmp(&b.file_name()));
-    paths.iter().map(|p| read_scenario(p)).collect()
+    let mut out = DirRead {
+        loaded: Vec::new(),
+        skipped: Vec::new(),
+    };
+    for p in &paths {
+        let file = p
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        match std::fs::read_to_string(p) {
+            Err(e) => out.skipped.push(Skipped {
+                file,
+                reason: e.to_string(),
+            }),
+            Ok(xml) => {
+                let name = p
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                match parse_file(&xml, &name, options) {
+                    Ok(l) => out.loaded.push((file, l)),
+                    Err(reason) => out.skipped.push(Skipped { file, reason }),
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Parses the text of a CommonRoad XML file into a scenario named `name`
+/// (default options).
+pub fn parse_scenario(xml: &str, name: &str) -> Result<Scenario, String> {
+    parse_file(xml, name, &ReadOptions::default()).map(|l| l.scenario)
 }
 
 /// Parses the text of a CommonRoad XML file into a scenario named `name`.
-pub fn parse_scenario(xml: &str, name: &str) -> Result<Scenario, String> {
+pub fn parse_file(xml: &str, name: &str, options: &ReadOptions) -> Result<Loaded, String> {
     let doc = Document::parse(xml).map_err(|e| format!("not XML: {e}"))?;
     let root = doc.root_element();
     if root.tag_name().name() != "commonRoad" {
@@ -153,22 +290,27 @@ pub fn parse_scenario(xml: &str, name: &str) -> Result<Scenario, String> {
             root.tag_name().name()
         ));
     }
-    let dt = root
+    let declared_dt = root
         .attribute("timeStepSize")
         .ok_or("<commonRoad>: missing attribute timeStepSize")?;
-    let dt = parse_real(dt, "<commonRoad> timeStepSize")?;
-    if !(1e-4..=100.0).contains(&dt) {
+    let declared_dt = parse_real(declared_dt, "<commonRoad> timeStepSize")?;
+    if !(1e-4..=100.0).contains(&declared_dt) {
         return Err(format!(
-            "<commonRoad> timeStepSize {dt} is outside [1e-4, 100] s"
+            "<commonRoad> timeStepSize {declared_dt} is outside [1e-4, 100] s"
+        ));
+    }
+    let version = root
+        .attribute("commonRoadVersion")
+        .unwrap_or("")
+        .to_string();
+    let format_2018 = child(root, "obstacle").is_some();
+    if !(options.duration > 0.0 && options.duration <= 1e4) {
+        return Err(format!(
+            "duration {} s is outside (0, 10000] s",
+            options.duration
         ));
     }
 
-    if child(root, "obstacle").is_some() {
-        return Err(
-            "<obstacle> elements (the 2018 format) are not supported; convert the file to 2020a"
-                .into(),
-        );
-    }
     let mut lanelets = Vec::new();
     for n in elements(root, "lanelet") {
         lanelets.push(parse_lanelet(n)?);
@@ -187,8 +329,6 @@ pub fn parse_scenario(xml: &str, name: &str) -> Result<Scenario, String> {
         let (id, limit) = parse_sign(n)?;
         signs.insert(id, limit);
     }
-
-    let map = rasterise(&lanelets)?;
 
     let problem = child(root, "planningProblem").ok_or("no <planningProblem>")?;
     let init = req(problem, "initialState", "<planningProblem>")?;
@@ -224,8 +364,9 @@ pub fn parse_scenario(xml: &str, name: &str) -> Result<Scenario, String> {
         return Err("the route's centreline has fewer than two distinct points".into());
     }
     let (s0, d0, tan0) = route.project(rear);
-    let horizon = SCENARIO_DURATION + PREDICTION_HORIZON;
-    if route.length() - s0 < ego0.v.max(speed_limit) * horizon {
+    let horizon = options.duration + PREDICTION_HORIZON;
+    let reach = ego0.v.abs().max(speed_limit) * horizon;
+    if route.length() - s0 < reach {
         route.extend(ROUTE_EXTENSION);
     }
     let ego_log = warmup_log(&route, &shape, rear, ego0.yaw, ego0.v, s0, d0, tan0);
@@ -240,12 +381,53 @@ pub fn parse_scenario(xml: &str, name: &str) -> Result<Scenario, String> {
         }
     });
 
+    // The raster: the lanelets within the region the run needs.
+    let network = network_box(&lanelets);
+    let region = run_region(&route, s0, reach, rear, goal.as_ref());
+    let bounds = [
+        [
+            region[0][0].max(network[0][0] - MAP_MARGIN),
+            region[0][1].max(network[0][1] - MAP_MARGIN),
+        ],
+        [
+            region[1][0].min(network[1][0] + MAP_MARGIN),
+            region[1][1].min(network[1][1] + MAP_MARGIN),
+        ],
+    ];
+    let map = rasterise(&lanelets, bounds)?;
+
+    // The time step: the declared one, unless the recorded motion says otherwise.
+    let obstacle_tag = if format_2018 {
+        "obstacle"
+    } else {
+        "dynamicObstacle"
+    };
+    let mut samples = Vec::new();
+    for n in elements(root, obstacle_tag) {
+        if format_2018 && role(n) != "dynamic" {
+            continue;
+        }
+        samples.push(step_samples(n));
+    }
+    let implied = implied_time_step(&samples);
+    let used_dt = choose_time_step(declared_dt, implied.map(|i| i.0));
+
     let mut actors = Vec::new();
     let mut ids = HashSet::new();
     for n in root.children().filter(Node::is_element) {
-        let actor = match n.tag_name().name() {
-            "dynamicObstacle" => parse_dynamic(n, dt, ego_step)?,
-            "staticObstacle" => Some(parse_static(n)?),
+        let actor = match (n.tag_name().name(), format_2018) {
+            ("dynamicObstacle", false) => parse_dynamic(n, used_dt, ego_step)?,
+            ("staticObstacle", false) => Some(parse_static(n)?),
+            ("obstacle", true) => match role(n) {
+                "dynamic" => parse_dynamic(n, used_dt, ego_step)?,
+                "static" => Some(parse_static(n)?),
+                r => {
+                    return Err(format!(
+                        "<obstacle> {} (2018 format): role {r:?} is neither static nor dynamic",
+                        n.attribute("id").unwrap_or("?")
+                    ))
+                }
+            },
             _ => continue,
         };
         if let Some(a) = actor {
@@ -256,18 +438,128 @@ pub fn parse_scenario(xml: &str, name: &str) -> Result<Scenario, String> {
         }
     }
 
-    Ok(Scenario {
-        name: name.to_string(),
-        family: Family::CommonRoad,
-        map,
-        route: route.pts,
-        speed_limit,
-        ego_log,
-        ego_shape: shape,
-        goal,
-        actors,
-        duration: SCENARIO_DURATION,
+    let info = FileInfo {
+        version,
+        format_2018,
+        declared_dt,
+        implied_dt: implied.map(|i| i.0),
+        step_pairs: implied.map_or(0, |i| i.1),
+        used_dt,
+        network_span: [network[1][0] - network[0][0], network[1][1] - network[0][1]],
+        raster_span: [
+            map.width as f64 * map.resolution,
+            map.height as f64 * map.resolution,
+        ],
+    };
+    Ok(Loaded {
+        scenario: Scenario {
+            name: name.to_string(),
+            family: Family::CommonRoad,
+            map,
+            route: route.pts,
+            speed_limit,
+            ego_log,
+            ego_shape: shape,
+            goal,
+            actors,
+            duration: SCENARIO_DURATION,
+        },
+        info,
     })
+}
+
+/// The text of an obstacle's `<role>` (2018 format), "" when absent.
+fn role<'a>(n: Node<'a, '_>) -> &'a str {
+    child(n, "role").and_then(|r| r.text()).unwrap_or("").trim()
+}
+
+// ---------------------------------------------------------------------------
+// The time step.
+
+/// One recorded state of a moving obstacle, for [`implied_time_step`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepSample {
+    /// Time step (file steps).
+    pub step: i64,
+    /// Position [m].
+    pub pos: [f64; 2],
+    /// Speed [m/s] (its sign is ignored).
+    pub v: f64,
+}
+
+/// The recorded states of an obstacle (initial state and trajectory), by
+/// step; states that do not parse are left out (reading the obstacle itself
+/// reports them).
+fn step_samples(n: Node) -> Vec<StepSample> {
+    let mut out = Vec::new();
+    let states = child(n, "initialState").into_iter().chain(
+        child(n, "trajectory")
+            .into_iter()
+            .flat_map(|t| elements(t, "state")),
+    );
+    for s in states {
+        if let Ok(f) = parse_state(s, "") {
+            out.push(StepSample {
+                step: f.step,
+                pos: f.pos,
+                v: f.v,
+            });
+        }
+    }
+    out.sort_by_key(|s| s.step);
+    out.dedup_by_key(|s| s.step);
+    out
+}
+
+/// The time step [s] the recorded motion implies, and the number of state
+/// pairs it rests on: over every pair of consecutive states of an obstacle
+/// (at most [`MAX_STEP_GAP`] file steps apart) whose mean speed is at least
+/// [`MIN_MOVING_SPEED`], the ratio |displacement| / (mean |v| x step
+/// difference), a step's length if the velocities are right; the median of
+/// the ratios. `None` with fewer than [`MIN_STEP_PAIRS`] pairs. (The mean of
+/// the two speeds makes the ratio exact for constant acceleration along a
+/// straight line; curvature shortens the chord, a second-order effect.)
+pub fn implied_time_step(tracks: &[Vec<StepSample>]) -> Option<(f64, usize)> {
+    let mut ratios = Vec::new();
+    for t in tracks {
+        for w in t.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let k = b.step - a.step;
+            if !(1..=MAX_STEP_GAP).contains(&k) {
+                continue;
+            }
+            let v = 0.5 * (a.v.abs() + b.v.abs());
+            let d = (b.pos[0] - a.pos[0]).hypot(b.pos[1] - a.pos[1]);
+            if v >= MIN_MOVING_SPEED && d.is_finite() {
+                ratios.push(d / (v * k as f64));
+            }
+        }
+    }
+    if ratios.len() < MIN_STEP_PAIRS {
+        return None;
+    }
+    ratios.sort_by(f64::total_cmp);
+    let m = ratios.len() / 2;
+    let median = if ratios.len() % 2 == 1 {
+        ratios[m]
+    } else {
+        0.5 * (ratios[m - 1] + ratios[m])
+    };
+    Some((median, ratios.len()))
+}
+
+/// The time step to use: the declared one, unless the implied one differs
+/// from it by more than [`STEP_TOLERANCE`] (relative); then the implied one
+/// rounded to two significant digits (0.198 -> 0.2, 0.496 -> 0.5,
+/// 0.0402 -> 0.04).
+pub fn choose_time_step(declared: f64, implied: Option<f64>) -> f64 {
+    match implied {
+        Some(i) if i > 0.0 && i.is_finite() && (i - declared).abs() > STEP_TOLERANCE * declared => {
+            let scale = 10f64.powf(i.log10().floor() - 1.0);
+            (i / scale).round() * scale
+        }
+        _ => declared,
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -507,8 +799,8 @@ fn segment_distance(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
     (p[0] - a[0] - f * d[0]).hypot(p[1] - a[1] - f * d[1])
 }
 
-/// The drivable raster of the lanelets.
-fn rasterise(lanelets: &[Lanelet]) -> Result<Grid, String> {
+/// The bounding box (lower, upper corner) of the lanelets' bound points.
+fn network_box(lanelets: &[Lanelet]) -> [[f64; 2]; 2] {
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in lanelets.iter().flat_map(|l| l.left.iter().chain(&l.right)) {
         for a in 0..2 {
@@ -516,14 +808,55 @@ fn rasterise(lanelets: &[Lanelet]) -> Result<Grid, String> {
             hi[a] = hi[a].max(p[a]);
         }
     }
-    let origin = [lo[0] - MAP_MARGIN, lo[1] - MAP_MARGIN];
-    let w = ((hi[0] - lo[0] + 2.0 * MAP_MARGIN) / RESOLUTION).ceil();
-    let h = ((hi[1] - lo[1] + 2.0 * MAP_MARGIN) / RESOLUTION).ceil();
+    [lo, hi]
+}
+
+/// The region the run needs (lower, upper corner): the route from
+/// [`REGION_BEHIND`] behind the ego's start `s0` to `reach` ahead of it
+/// (what the ego covers at `max(initial speed, speed limit)` over the run and
+/// the prediction horizon), the start and the goal, each with
+/// [`REGION_MARGIN`] around.
+fn run_region(
+    route: &Polyline,
+    s0: f64,
+    reach: f64,
+    start: [f64; 2],
+    goal: Option<&Pose>,
+) -> [[f64; 2]; 2] {
+    let (mut lo, mut hi) = (start, start);
+    let mut add = |p: [f64; 2]| {
+        for a in 0..2 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    };
+    let (a, b) = (s0 - REGION_BEHIND, s0 + reach);
+    add(route.at(a.max(0.0)).0);
+    add(route.at(b.min(route.length())).0);
+    for (p, &s) in route.pts.iter().zip(&route.s) {
+        if s >= a && s <= b {
+            add(*p);
+        }
+    }
+    if let Some(g) = goal {
+        add([g.x, g.y]);
+    }
+    [
+        [lo[0] - REGION_MARGIN, lo[1] - REGION_MARGIN],
+        [hi[0] + REGION_MARGIN, hi[1] + REGION_MARGIN],
+    ]
+}
+
+/// The drivable raster of the lanelets over `bounds` (lower, upper corner).
+fn rasterise(lanelets: &[Lanelet], bounds: [[f64; 2]; 2]) -> Result<Grid, String> {
+    let [origin, hi] = bounds;
+    let w = ((hi[0] - origin[0]) / RESOLUTION).ceil().max(1.0);
+    let h = ((hi[1] - origin[1]) / RESOLUTION).ceil().max(1.0);
     if !(w * h <= MAX_CELLS as f64) {
         return Err(format!(
-            "the lanelets span {:.0} m x {:.0} m, more than {MAX_CELLS} raster cells at {RESOLUTION} m",
-            hi[0] - lo[0],
-            hi[1] - lo[1]
+            "the region the run needs spans {:.0} m x {:.0} m, more than {MAX_CELLS} raster cells at {RESOLUTION} m",
+            hi[0] - origin[0],
+            hi[1] - origin[1]
         ));
     }
     let (w, h) = (w as usize, h as usize);

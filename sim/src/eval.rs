@@ -14,7 +14,7 @@ use std::time::Instant;
 use crate::closed_loop::{run, RunOptions};
 use crate::frame::Frame;
 use crate::planners::{Planner, PlannerKind};
-use crate::results::{Mode, RunResult};
+use crate::results::{Mode, RunResult, TimeStep};
 use crate::world::{Family, Scenario, WARMUP};
 
 /// Makes a planner of a kind from a seed.
@@ -74,6 +74,8 @@ pub struct Entry {
     pub source: Source,
     /// A shorter scenario length [s] than its own (quick runs), if any.
     pub duration: Option<f64>,
+    /// The file's declared and used time step (scenarios read from files).
+    pub time_step: Option<TimeStep>,
 }
 
 impl Entry {
@@ -86,6 +88,19 @@ impl Entry {
             has_actors: !s.actors.is_empty(),
             source: Source::Loaded(Box::new(s)),
             duration: None,
+            time_step: None,
+        }
+    }
+
+    /// An entry for a scenario read from a file, with the file's time step.
+    pub fn from_file(l: crate::commonroad::Loaded) -> Entry {
+        let time_step = Some(TimeStep {
+            declared: l.info.declared_dt,
+            used: l.info.used_dt,
+        });
+        Entry {
+            time_step,
+            ..Entry::loaded(l.scenario)
         }
     }
 
@@ -99,6 +114,7 @@ impl Entry {
             has_actors: !s.actors.is_empty(),
             source: Source::Generated(family, seed),
             duration: None,
+            time_step: None,
         }
     }
 
@@ -263,7 +279,8 @@ pub fn run_jobs(
                         noise_seed: seed ^ 0x005e_ed0f_ca11,
                         ..RunOptions::default()
                     };
-                    let out = run(&scenario, job.planner, planner.as_mut(), job.mode, &options);
+                    let mut out = run(&scenario, job.planner, planner.as_mut(), job.mode, &options);
+                    out.result.time_step = entry.time_step;
                     if let Ok(mut slot) = slots[i].lock() {
                         *slot = Some((out.result, out.frames));
                     }

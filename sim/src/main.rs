@@ -14,16 +14,20 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use lab2car_sim::closed_loop::{run, RunOptions};
+use lab2car_sim::commonroad::{read_dir, read_file, DirRead, ReadOptions, Skipped};
 use lab2car_sim::eval::{jobs, planner_seed, run_jobs, shard, Entry};
 use lab2car_sim::planners::{make, PlannerKind};
 use lab2car_sim::record::{parse_record, replay, write_record};
-use lab2car_sim::report::tables::{family_from_name, mode_from_label, planner_from_name};
+use lab2car_sim::report::tables::{
+    csv_field, family_from_name, mode_from_label, planner_from_name,
+};
 use lab2car_sim::report::{
     frame_svg, parse_runs_csv, report_html, rows_csv, runs_csv, table1_markdown, table2_markdown,
     ReportMeta,
 };
 use lab2car_sim::results::{aggregate, RunResult};
 use lab2car_sim::scenarios::{generate, suite_seeds, GOAL_FAMILIES, STRUCTURED_FAMILIES};
+use lab2car_sim::world::SCENARIO_DURATION;
 
 /// Default number of scenarios: sized so the default run (every planner and
 /// configuration) finishes within about 10 minutes on 2 cores.
@@ -41,7 +45,7 @@ struct RunArgs {
     threads: usize,
     duration: Option<f64>,
     shard: Option<(usize, usize)>,
-    commonroad: Option<PathBuf>,
+    commonroad: Vec<PathBuf>,
     prediction_noise: f64,
 }
 
@@ -69,7 +73,7 @@ fn parse_run(args: &[String]) -> Result<RunArgs, String> {
         threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         duration: None,
         shard: None,
-        commonroad: None,
+        commonroad: Vec::new(),
         prediction_noise: 0.0,
     };
     let mut i = 0;
@@ -111,7 +115,7 @@ fn parse_run(args: &[String]) -> Result<RunArgs, String> {
                 }
                 a.shard = Some((x, n));
             }
-            "--commonroad" => a.commonroad = Some(PathBuf::from(value(args, &mut i, flag)?)),
+            "--commonroad" => a.commonroad.push(PathBuf::from(value(args, &mut i, flag)?)),
             "--prediction-noise" => {
                 let v: f64 = value(args, &mut i, flag)?
                     .parse()
@@ -192,16 +196,111 @@ fn write_report(
     Ok(())
 }
 
+/// Reads the CommonRoad files and directories given (directories: every
+/// `*.xml` file, sorted); files that cannot be used are skipped with their reason.
+fn read_files(paths: &[PathBuf], options: &ReadOptions) -> Result<DirRead, String> {
+    let mut all = DirRead {
+        loaded: Vec::new(),
+        skipped: Vec::new(),
+    };
+    for p in paths {
+        if p.is_dir() {
+            let d = read_dir(p, options)?;
+            all.loaded.extend(d.loaded);
+            all.skipped.extend(d.skipped);
+        } else {
+            let file = p
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            match read_file(p, options) {
+                Ok(l) => all.loaded.push((file, l)),
+                Err(reason) => all.skipped.push(Skipped { file, reason }),
+            }
+        }
+    }
+    Ok(all)
+}
+
+/// Prints what was read (time-step corrections as warnings, skipped files
+/// with their reasons) and writes `files.csv` (every file: format, declared,
+/// implied and used time step, network and raster extent, read or skipped
+/// and why) and `skipped.csv` (file, reason).
+fn report_files(out: &Path, read: &DirRead) -> Result<(), String> {
+    let mut files = String::from(
+        "file,version,format_2018,declared_dt,implied_dt,step_pairs,used_dt,\
+network_x,network_y,raster_x,raster_y,status,reason\n",
+    );
+    let mut skipped = String::from("file,reason\n");
+    for (file, l) in &read.loaded {
+        let i = &l.info;
+        if i.corrected() {
+            eprintln!(
+                "warning: {file}: timeStepSize {} s disagrees with the recorded motion \
+                 (positions / velocities imply {:.4} s over {} state pairs); using {} s",
+                i.declared_dt,
+                i.implied_dt.unwrap_or(f64::NAN),
+                i.step_pairs,
+                i.used_dt
+            );
+        }
+        files.push_str(&format!(
+            "{},{},{},{},{},{},{},{:.1},{:.1},{:.1},{:.1},read,\n",
+            csv_field(file),
+            csv_field(&i.version),
+            i.format_2018,
+            i.declared_dt,
+            i.implied_dt.map_or(String::new(), |d| format!("{d:.4}")),
+            i.step_pairs,
+            i.used_dt,
+            i.network_span[0],
+            i.network_span[1],
+            i.raster_span[0],
+            i.raster_span[1],
+        ));
+    }
+    for sk in &read.skipped {
+        println!("skipped {}: {}", sk.file, sk.reason);
+        files.push_str(&format!(
+            "{},,,,,,,,,,,skipped,{}\n",
+            csv_field(&sk.file),
+            csv_field(&sk.reason)
+        ));
+        skipped.push_str(&format!(
+            "{},{}\n",
+            csv_field(&sk.file),
+            csv_field(&sk.reason)
+        ));
+    }
+    println!(
+        "{} files read, {} skipped (list: {})",
+        read.loaded.len(),
+        read.skipped.len(),
+        out.join("skipped.csv").display()
+    );
+    write(&out.join("files.csv"), &files)?;
+    write(&out.join("skipped.csv"), &skipped)
+}
+
 fn cmd_run(args: &[String]) -> Result<(), String> {
     let a = parse_run(args)?;
     std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
-    let mut scenarios = match &a.commonroad {
-        Some(dir) => lab2car_sim::commonroad::read_dir(dir)?
+    let mut scenarios = if a.commonroad.is_empty() {
+        scenarios_for(a.scenarios, a.seed)
+    } else {
+        let options = ReadOptions {
+            duration: a.duration.unwrap_or(SCENARIO_DURATION),
+        };
+        let read = read_files(&a.commonroad, &options)?;
+        report_files(&a.out, &read)?;
+        read.loaded
             .into_iter()
-            .map(Entry::loaded)
-            .collect(),
-        None => scenarios_for(a.scenarios, a.seed),
+            .map(|(_, l)| Entry::from_file(l))
+            .collect()
     };
+    if scenarios.is_empty() {
+        return Err("no scenario to run".into());
+    }
     if let Some(d) = a.duration {
         for e in &mut scenarios {
             e.duration = Some(d);

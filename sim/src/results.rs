@@ -93,6 +93,20 @@ pub struct PlanCounts {
     pub stationary: u32,
     /// Any error status (the previous trajectory was kept).
     pub error: u32,
+    /// Cycles with more actors present than `L2C_MAX_OBSTACLES` (the
+    /// nearest to the ego were passed on, the rest dropped).
+    pub truncated: u32,
+    /// Most actors present in one cycle.
+    pub max_obstacles: u32,
+}
+
+/// The time step of a recorded scenario file: declared in the file, and used.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimeStep {
+    /// The file's `timeStepSize` [s].
+    pub declared: f64,
+    /// The step the replay used [s] (differs when the recorded motion contradicts the file).
+    pub used: f64,
 }
 
 /// One scenario x planner x mode run.
@@ -110,6 +124,8 @@ pub struct RunResult {
     pub metrics: Metrics,
     /// lab2car statuses (all zero for `SketchOnly`).
     pub plans: PlanCounts,
+    /// The file's time step, for scenarios read from files.
+    pub time_step: Option<TimeStep>,
 }
 
 /// One table row: the mean metrics of a planner x mode over its runs.

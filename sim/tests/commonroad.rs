@@ -5,7 +5,10 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::{Path, PathBuf};
 
-use lab2car_sim::commonroad::{parse_scenario, read_dir, read_scenario, DEFAULT_SPEED_LIMIT};
+use lab2car_sim::commonroad::{
+    choose_time_step, implied_time_step, parse_file, parse_scenario, read_dir, read_scenario,
+    ReadOptions, StepSample, DEFAULT_SPEED_LIMIT, MAP_MARGIN, REGION_MARGIN,
+};
 use lab2car_sim::geometry::wrap_angle;
 use lab2car_sim::world::{
     ActorClass, EgoShape, Family, Scenario, PREDICTION_HORIZON, SCENARIO_DURATION, SIM_DT, WARMUP,
@@ -503,8 +506,12 @@ fn merge_truck_is_resampled_from_the_files_finer_steps() {
 
 #[test]
 fn read_dir_reads_every_fixture_sorted_by_name() {
-    let all = read_dir(&data_dir()).unwrap();
-    let names: Vec<&str> = all.iter().map(|s| s.name.as_str()).collect();
+    let all = read_dir(&data_dir(), &ReadOptions::default()).unwrap();
+    let names: Vec<&str> = all
+        .loaded
+        .iter()
+        .map(|(_, l)| l.scenario.name.as_str())
+        .collect();
     assert_eq!(
         names,
         [
@@ -513,8 +520,44 @@ fn read_dir_reads_every_fixture_sorted_by_name() {
             "straight_lead_brake"
         ]
     );
-    assert!(read_dir(&data_dir().join("no_such_dir")).is_err());
+    assert!(all.skipped.is_empty());
+    assert!(read_dir(&data_dir().join("no_such_dir"), &ReadOptions::default()).is_err());
     assert!(read_scenario(&data_dir().join("missing.xml")).is_err());
+}
+
+#[test]
+fn read_dir_skips_the_files_it_cannot_use_and_reads_the_rest() {
+    let dir = std::env::temp_dir().join(format!("l2c-skip-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(
+        data_dir().join("merge_chain.xml"),
+        dir.join("b_merge_chain.xml"),
+    )
+    .unwrap();
+    std::fs::write(dir.join("a_broken.xml"), "<commonRoad").unwrap();
+    std::fs::write(
+        dir.join("c_off_map.xml"),
+        minimal("0.1", "", &PROBLEM.replace("<y>2</y>", "<y>200</y>")),
+    )
+    .unwrap();
+    std::fs::write(dir.join("notes.txt"), "not a scenario").unwrap();
+    let read = read_dir(&dir, &ReadOptions::default()).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let loaded: Vec<&str> = read.loaded.iter().map(|(f, _)| f.as_str()).collect();
+    assert_eq!(loaded, ["b_merge_chain.xml"]);
+    let skipped: Vec<&str> = read.skipped.iter().map(|s| s.file.as_str()).collect();
+    assert_eq!(skipped, ["a_broken.xml", "c_off_map.xml"]);
+    assert!(
+        read.skipped[0].reason.contains("not XML"),
+        "{}",
+        read.skipped[0].reason
+    );
+    assert!(
+        read.skipped[1].reason.contains("no lanelet"),
+        "{}",
+        read.skipped[1].reason
+    );
 }
 
 // --- hand-written files: edge cases and malformed input --------------------
@@ -715,7 +758,11 @@ fn malformed_inputs_give_errors_naming_what_is_wrong() {
         (ok.replace("<point><x>40</x><y>4</y></point>", ""), "leftBound"),
         (ok.replace("<rightBound>", "<rightBounds>").replace("</rightBound>", "</rightBounds>"), "rightBound"),
         (ok.replace("<lanelet id=\"1\">", "<lanelet>"), "id"),
-        (ok.replace("<x>40</x>", "<x>4000000</x>"), "raster cells"),
+        (
+            ok.replace("<x>40</x>", "<x>4000000</x>")
+                .replace("<exact>5</exact></velocity>", "<exact>5000</exact></velocity>"),
+            "raster cells",
+        ),
         (ok.replace("<exact>0</exact></time>", "<exact>-3</exact></time>"), "time"),
         (
             minimal(
@@ -787,5 +834,174 @@ fn truncated_and_corrupted_files_never_panic() {
         let bad = ["-", "x", "9e9", "", "0"][m % 5];
         let corrupted = format!("{}{}{}", &xml[..i], bad, &xml[i + 1..]);
         let _ = parse_scenario(&corrupted, "corrupt");
+    }
+}
+
+// --- the time step, the 2018 format, the raster region ----------------------
+
+/// A straight track of `n` states every `k` file steps, `v(i)` at state i,
+/// moving `step` seconds' worth of the mean speed between states.
+fn track(n: usize, k: i64, step: f64, v: impl Fn(usize) -> f64) -> Vec<StepSample> {
+    let mut x = 0.0;
+    (0..n)
+        .map(|i| {
+            if i > 0 {
+                x += 0.5 * (v(i - 1) + v(i)) * step * k as f64;
+            }
+            StepSample {
+                step: i as i64 * k,
+                pos: [x, 0.0],
+                v: v(i),
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn the_implied_time_step_is_the_median_ratio_of_displacement_to_speed() {
+    // True step 0.2 s: a car at 10 m/s (2 m per step), one accelerating from
+    // 10 to 19 m/s (constant acceleration: the mean speed is exact), one every
+    // second step; a parked car and a crawling one (below 2 m/s) do not count.
+    let tracks = vec![
+        track(11, 1, 0.2, |_| 10.0),
+        track(10, 1, 0.2, |i| 10.0 + i as f64),
+        track(6, 2, 0.2, |_| -15.0),
+        track(30, 1, 0.2, |_| 0.0),
+        track(30, 1, 0.2, |_| 1.5),
+    ];
+    // 10 + 9 + 5 = 24 pairs, every ratio 0.2.
+    let (dt, pairs) = implied_time_step(&tracks).unwrap();
+    assert_eq!(pairs, 24);
+    close(dt, 0.2, 1e-12, "implied step");
+    assert_eq!(choose_time_step(0.1, Some(dt)), 0.2);
+    // The median ignores a minority of wrong velocities: 5 of 24 pairs report
+    // half the speed (ratio 0.4); the median stays 0.2.
+    let mut bad = tracks.clone();
+    bad.push(track(6, 1, 0.4, |_| 5.0));
+    let (dt, pairs) = implied_time_step(&bad).unwrap();
+    assert_eq!(pairs, 29);
+    close(dt, 0.2, 1e-12, "median with outliers");
+    // Fewer than 20 pairs: no estimate, the declared step stays.
+    assert_eq!(implied_time_step(&[track(20, 1, 0.5, |_| 8.0)]), None);
+    assert_eq!(choose_time_step(0.1, None), 0.1);
+    // Within 20 % of the declared step: kept; beyond: rounded to two digits.
+    assert_eq!(choose_time_step(0.1, Some(0.115)), 0.1);
+    assert_eq!(choose_time_step(0.1, Some(0.4953)), 0.5);
+    assert_eq!(choose_time_step(0.2, Some(0.0402)), 0.04);
+    assert_eq!(choose_time_step(0.1, Some(0.2493)), 0.25);
+}
+
+/// A dynamic obstacle along y = 2 at 10 m/s with `n` states, 2 m apart (a
+/// true step of 0.2 s), as a 2020a `dynamicObstacle` or a 2018 `obstacle`.
+fn moving_car(id: u32, n: usize, tag_2018: bool) -> String {
+    let states: String = (1..n)
+        .map(|k| {
+            format!(
+                "<state><time><exact>{k}</exact></time><position><point><x>{}</x><y>2</y></point></position>\
+                 <orientation><exact>0</exact></orientation><velocity><exact>10</exact></velocity></state>",
+                12.0 + 2.0 * k as f64
+            )
+        })
+        .collect();
+    let body = format!(
+        "<type>car</type><shape><rectangle><length>4</length><width>2</width></rectangle></shape>\
+         <initialState><time><exact>0</exact></time><position><point><x>12</x><y>2</y></point></position>\
+         <orientation><exact>0</exact></orientation><velocity><exact>10</exact></velocity></initialState>\
+         <trajectory>{states}</trajectory>"
+    );
+    if tag_2018 {
+        format!("<obstacle id=\"{id}\"><role>dynamic</role>{body}</obstacle>")
+    } else {
+        format!("<dynamicObstacle id=\"{id}\">{body}</dynamicObstacle>")
+    }
+}
+
+#[test]
+fn a_declared_step_the_motion_contradicts_is_replaced() {
+    // Declared 0.1 s; the positions (2 m per step at 10 m/s) imply 0.2 s.
+    let xml = minimal("0.1", &moving_car(7, 25, false), PROBLEM);
+    let l = parse_file(&xml, "wrong_dt", &ReadOptions::default()).unwrap();
+    assert_eq!(l.info.declared_dt, 0.1);
+    assert_eq!(l.info.step_pairs, 24);
+    close(l.info.implied_dt.unwrap(), 0.2, 1e-12, "implied");
+    assert_eq!(l.info.used_dt, 0.2);
+    assert!(l.info.corrected());
+    // Replayed at 0.2 s per file step: 10 m/s, at x = 12 + 10 t.
+    let a = &l.scenario.actors[0];
+    for t in [0.0, 1.0, 2.5, 4.8] {
+        close(a.state_at(t).unwrap().x, 12.0 + 10.0 * t, 1e-9, "x");
+    }
+    // 24 file steps x 0.2 s = 4.8 s: 49 samples at SIM_DT.
+    assert_eq!(a.track.len(), 49);
+    // A consistent file is left alone.
+    let xml = minimal("0.2", &moving_car(7, 25, false), PROBLEM);
+    let l = parse_file(&xml, "right_dt", &ReadOptions::default()).unwrap();
+    assert_eq!(l.info.used_dt, 0.2);
+    assert!(!l.info.corrected());
+}
+
+#[test]
+fn the_2018_format_reads_obstacles_by_role() {
+    let obstacles = format!(
+        "{}<obstacle id=\"8\"><role>static</role><type>parkedVehicle</type>\
+         <shape><rectangle><length>4</length><width>2</width></rectangle></shape>\
+         <initialState><time><exact>0</exact></time><position><point><x>30</x><y>1</y></point></position>\
+         <orientation><exact>0</exact></orientation></initialState></obstacle>",
+        moving_car(7, 25, true)
+    );
+    let xml = minimal("0.2", &obstacles, PROBLEM).replace("2020a", "2018b");
+    let l = parse_file(&xml, "old", &ReadOptions::default()).unwrap();
+    assert!(l.info.format_2018);
+    assert_eq!(l.info.version, "2018b");
+    let s = &l.scenario;
+    assert_eq!(s.actors.len(), 2);
+    assert_eq!(
+        (s.actors[0].id, s.actors[0].class),
+        (7, ActorClass::Vehicle)
+    );
+    close(
+        s.actors[0].state_at(1.0).unwrap().x,
+        22.0,
+        1e-9,
+        "dynamic x at 1 s",
+    );
+    assert_eq!(
+        (s.actors[1].id, s.actors[1].class),
+        (8, ActorClass::Vehicle)
+    );
+    close(s.actors[1].state_at(20.0).unwrap().x, 30.0, 0.0, "static x");
+    // A role that is neither is an error naming the format.
+    let bad = xml.replace("<role>static</role>", "<role>other</role>");
+    let e = parse_file(&bad, "old", &ReadOptions::default()).unwrap_err();
+    assert!(e.contains("2018") && e.contains("other"), "{e}");
+}
+
+#[test]
+fn the_raster_covers_the_region_the_run_needs_not_the_network() {
+    // One straight lanelet 3 km long (y in [0, 4]); the ego at x = 10 (its
+    // centre), 5 m/s, below the default speed limit: it can cover
+    // DEFAULT_SPEED_LIMIT x (duration + horizon) ahead of its rear axle.
+    let xml = minimal("0.1", "", PROBLEM).replace("<x>40</x>", "<x>3000</x>");
+    for duration in [SCENARIO_DURATION, 10.0] {
+        let l = parse_file(&xml, "long", &ReadOptions { duration }).unwrap();
+        let g = &l.scenario.map;
+        let rear_x = 10.0 - to_centre();
+        let reach = DEFAULT_SPEED_LIMIT * (duration + PREDICTION_HORIZON);
+        // x: from the network's start minus its margin (the region reaches
+        // further back) to the reach plus the region's margin.
+        close(g.origin_x, -MAP_MARGIN, 1e-9, "origin x");
+        let far = rear_x + reach + REGION_MARGIN;
+        let width = ((far + MAP_MARGIN) / g.resolution).ceil();
+        close(g.width as f64, width, 0.0, "width");
+        // y: the lanelet plus the network's margin (narrower than the region's).
+        close(g.origin_y, -MAP_MARGIN, 1e-9, "origin y");
+        close(
+            g.height as f64,
+            ((4.0 + 2.0 * MAP_MARGIN) / g.resolution).ceil(),
+            0.0,
+            "height",
+        );
+        close(l.info.network_span[0], 3000.0, 1e-9, "network span");
+        assert!(g.is_drivable(far - 1.0, 2.0) && !g.is_drivable(far + 1.0, 2.0));
     }
 }

@@ -8,7 +8,7 @@ use lab2car_sim::report::{
     baseline_point, frame_svg, parse_runs_csv, report_html, rows_csv, runs_csv, table1_markdown,
     table2_markdown, ReportMeta,
 };
-use lab2car_sim::results::{aggregate, Metrics, Mode, PlanCounts, RunResult, TableRow};
+use lab2car_sim::results::{aggregate, Metrics, Mode, PlanCounts, RunResult, TableRow, TimeStep};
 use lab2car_sim::world::{EgoShape, EgoState, Family, Grid, Scenario};
 
 fn meta() -> ReportMeta {
@@ -49,6 +49,7 @@ fn run(scenario: &str, planner: PlannerKind, mode: Mode, m: (u32, u32, u32, f64)
             distance: m.3,
         },
         plans: PlanCounts::default(),
+        time_step: None,
     }
 }
 
@@ -210,7 +211,13 @@ fn runs_csv_round_trips_exactly() {
                 fallback: i % 5,
                 stationary: i % 7,
                 error: i % 2,
+                truncated: i % 4,
+                max_obstacles: 30 + i,
             },
+            time_step: (i % 3 == 0).then_some(TimeStep {
+                declared: 0.1,
+                used: [0.1, 0.2, 0.5][(i as usize / 3) % 3],
+            }),
         })
         .collect();
     let text = runs_csv(&runs);
@@ -230,19 +237,21 @@ fn runs_csv_round_trips_exactly() {
     assert!(parse_runs_csv("scenario,family\n")
         .unwrap_err()
         .contains("header"));
-    let bad_mode = format!("{header}\ns,lane_follow,IDM,Nope,0,0,0,1e0,0,0,0,0,0,0\n");
+    let bad_mode = format!("{header}\ns,lane_follow,IDM,Nope,0,0,0,1e0,0,0,0,0,0,0,0,0,,\n");
     assert!(parse_runs_csv(&bad_mode)
         .unwrap_err()
         .contains("line 2: unknown mode"));
     let short = format!("{header}\ns,lane_follow,IDM,Map,0,0\n");
     assert!(parse_runs_csv(&short)
         .unwrap_err()
-        .contains("expected 14 fields"));
-    let bad_count = format!("{header}\ns,lane_follow,IDM,Map,-1,0,0,1e0,0,0,0,0,0,0\n");
+        .contains("expected 18 fields"));
+    let bad_count = format!("{header}\ns,lane_follow,IDM,Map,-1,0,0,1e0,0,0,0,0,0,0,0,0,,\n");
     assert!(parse_runs_csv(&bad_count)
         .unwrap_err()
         .contains("collisions"));
     assert_eq!(parse_runs_csv(&format!("{header}\n")), Ok(vec![]));
+    let bad_step = format!("{header}\ns,commonroad,IDM,Map,0,0,0,1e0,0,0,0,0,0,0,0,0,1e-1,x\n");
+    assert!(parse_runs_csv(&bad_step).unwrap_err().contains("used_dt"));
 }
 
 #[test]

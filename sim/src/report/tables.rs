@@ -20,7 +20,7 @@
 
 use crate::planners::PlannerKind;
 use crate::report::ReportMeta;
-use crate::results::{Metrics, Mode, PlanCounts, RunResult, TableRow};
+use crate::results::{Metrics, Mode, PlanCounts, RunResult, TableRow, TimeStep};
 use crate::world::Family;
 
 /// Every mode, in `Mode` order.
@@ -339,7 +339,7 @@ pub fn table2_markdown(rows: &[TableRow], meta: &ReportMeta) -> String {
 }
 
 /// Quotes a CSV field when it holds a comma, a quote or a line break.
-fn csv_field(text: &str) -> String {
+pub fn csv_field(text: &str) -> String {
     if text.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", text.replace('"', "\"\""))
     } else {
@@ -374,13 +374,16 @@ pub fn rows_csv(rows: &[TableRow]) -> String {
 /// Header of [`runs_csv`].
 pub const RUNS_CSV_HEADER: &str =
     "scenario,family,planner,mode,collisions,off_road,accel,distance,\
-cycles,ok,violated,fallback,stationary,error";
+cycles,ok,violated,fallback,stationary,error,truncated,max_obstacles,declared_dt,used_dt";
 
 /// The runs as CSV: the header [`RUNS_CSV_HEADER`], then one line per run in
 /// input order: scenario (quoted when needed), `Family::name`,
 /// `PlannerKind::name`, `Mode::label`, the integer metrics, the distance in
 /// Rust's shortest round-trip exponent form (`{:e}`, read back bit-exactly
-/// by [`parse_runs_csv`]), and the `PlanCounts`.
+/// by [`parse_runs_csv`]), the `PlanCounts` (with `truncated`, the cycles
+/// with more actors than the obstacle capacity, and `max_obstacles`), and,
+/// for scenarios read from files, the file's declared and the used time step
+/// (`{:e}`; empty for generated scenarios).
 pub fn runs_csv(runs: &[RunResult]) -> String {
     let mut s = String::from(RUNS_CSV_HEADER);
     s.push('\n');
@@ -388,7 +391,7 @@ pub fn runs_csv(runs: &[RunResult]) -> String {
         let m = &r.metrics;
         let p = &r.plans;
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{:e},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{:e},{},{},{},{},{},{},{},{},{},{}\n",
             csv_field(&r.scenario),
             csv_field(r.family.name()),
             csv_field(r.planner.name()),
@@ -402,7 +405,13 @@ pub fn runs_csv(runs: &[RunResult]) -> String {
             p.violated,
             p.fallback,
             p.stationary,
-            p.error
+            p.error,
+            p.truncated,
+            p.max_obstacles,
+            r.time_step
+                .map_or(String::new(), |t| format!("{:e}", t.declared)),
+            r.time_step
+                .map_or(String::new(), |t| format!("{:e}", t.used)),
         ));
     }
     s
@@ -506,6 +515,17 @@ pub fn parse_runs_csv(text: &str) -> Result<Vec<RunResult>, String> {
             .parse()
             .map_err(|_| format!("line {line}: distance: invalid number '{}'", f[7]))?;
         let u = |i: usize| parse_u32(line, header[i], &f[i]);
+        let step = |i: usize| -> Result<f64, String> {
+            f[i].parse()
+                .map_err(|_| format!("line {line}: {}: invalid number '{}'", header[i], f[i]))
+        };
+        let time_step = match (f[16].is_empty(), f[17].is_empty()) {
+            (true, true) => None,
+            _ => Some(TimeStep {
+                declared: step(16)?,
+                used: step(17)?,
+            }),
+        };
         runs.push(RunResult {
             scenario: f[0].clone(),
             family,
@@ -524,7 +544,10 @@ pub fn parse_runs_csv(text: &str) -> Result<Vec<RunResult>, String> {
                 fallback: u(11)?,
                 stationary: u(12)?,
                 error: u(13)?,
+                truncated: u(14)?,
+                max_obstacles: u(15)?,
             },
+            time_step,
         });
     }
     Ok(runs)
