@@ -111,8 +111,14 @@ fn ideal_drive(
     let mut states = Vec::with_capacity(steps + 1);
     states.push(ego);
     for k in 0..steps {
-        let s = sketch(p, sc, k as f64 * SIM_DT, ego).expect("a sketch");
-        assert!(s.timed && s.points.len() == 17);
+        let mut s = sketch(p, sc, k as f64 * SIM_DT, ego).expect("a sketch");
+        assert!(s.timed);
+        if s.points.len() == 16 {
+            // The ML format: from t = 0.5 s; the follower starts from the ego.
+            assert_eq!(s.points[0][2], 0.5);
+            s.points.insert(0, [ego.x, ego.y, 0.0]);
+        }
+        assert!(s.points.len() == 17);
         assert!((s.points[0][0] - ego.x).abs() < 1e-9 && (s.points[0][1] - ego.y).abs() < 1e-9);
         let q = at_time(&s, SIM_DT);
         let (dx, dy) = (q[0] - ego.x, q[1] - ego.y);
@@ -261,8 +267,14 @@ fn stand_in_lateral_noise_is_present_and_bounded() {
     let (mut max, mut sum, mut n) = (0.0f64, 0.0, 0);
     for k in 0..300 {
         let s = sketch(&mut p, &sc, k as f64 * 0.1, ego_at(0.0, 0.0, 0.0, 10.0)).unwrap();
-        assert_eq!(s.points[0], [0.0, 0.0, 0.0]);
-        for q in &s.points[1..] {
+        // The paper's format: 16 waypoints at 2 Hz from t = 0.5 s. At the
+        // desired speed the IDM holds 10 m/s: the first is 5 m ahead.
+        assert_eq!(s.points.len(), 16);
+        for (i, q) in s.points.iter().enumerate() {
+            assert_eq!(q[2], 0.5 * (i + 1) as f64);
+            assert!((q[0] - 10.0 * q[2]).abs() < 1e-9, "x {} at t {}", q[0], q[2]);
+        }
+        for q in &s.points {
             max = max.max(q[1].abs());
             sum += q[1].abs();
             n += 1;
@@ -289,7 +301,7 @@ fn stand_in_lateral_noise_is_present_and_bounded() {
 }
 
 /// Mean signed lateral offset (left positive) from `route` of the stand-in's
-/// sketches (waypoints after the first) for an ego at arc length 10 m.
+/// sketches (every waypoint) for an ego at arc length 10 m.
 fn mean_offset(seed: u64, route: Vec<[f64; 2]>) -> f64 {
     let r = Route::new(&route).unwrap();
     let sc = road(route, 10.0, Vec::new());
@@ -299,7 +311,7 @@ fn mean_offset(seed: u64, route: Vec<[f64; 2]>) -> f64 {
     let (mut sum, mut n) = (0.0, 0);
     for k in 0..60 {
         let s = sketch(&mut p, &sc, k as f64 * 0.5, ego).unwrap();
-        for q in &s.points[1..] {
+        for q in &s.points {
             sum += r.project([q[0], q[1]], None).lateral;
             n += 1;
         }
@@ -342,8 +354,8 @@ fn stand_in_sometimes_ignores_a_stopped_lead() {
         for k in 10..300 {
             let time = k as f64 * 0.1;
             let s = sketch(&mut p, &sc, time, ego).unwrap();
-            let past = s.points[4][0] >= rear;
-            assert_eq!(s.points[4][2], 2.0);
+            let past = s.points[3][0] >= rear;
+            assert_eq!(s.points[3][2], 2.0);
             assert_eq!(past, p.ignores_leads_at(time), "seed {seed} at {time} s");
             ignoring += usize::from(past);
             total += 1;

@@ -22,14 +22,19 @@
 //!
 //! Given the seed, the sketch is a function of the observation alone (the
 //! planner's only state is a cache of the noise process and a projection hint).
-//! At t = 0 the sketch starts at the ego's rear axle; an ego off the path is
-//! blended onto it over the IDM's recentring time.
+//! The sketch has the paper's format for a learned planner (Urban Driver):
+//! [`SKETCH_WAYPOINTS`] timed waypoints at 2 Hz from t = 0.5 s, so it starts
+//! ahead of the ego (5 m at 10 m/s, 15 m at 30 m/s), never at it; an ego off
+//! the path is blended onto it over the IDM's recentring time (the blend
+//! starts from the ego's offset at t = 0).
 
 use super::idm::{ego_is_finite, recentre_weight, rollout, IdmParams, Perception, SKETCH_DT};
 use super::route::{Hint, Route};
 use super::{Observation, Planner, PlannerSketch};
 use crate::rng::{hash_uniform, Rng};
 
+/// Waypoints of a sketch: 16 at 2 Hz, at t = 0.5, 1.0, ..., 8.0 s.
+pub const SKETCH_WAYPOINTS: usize = 16;
 /// Perception lag [s].
 pub const LAG: f64 = 0.4;
 /// Stationary standard deviation of the lateral noise [m].
@@ -152,13 +157,10 @@ impl Planner for StandIn {
         let start = cut_point(&route, proj.s);
         let (sn, cs) = route.heading_at(proj.s).sin_cos();
         let l0 = -(ego.x - start[0]) * sn + (ego.y - start[1]) * cs;
-        let mut points = Vec::with_capacity(s.len());
-        for (k, &sk) in s.iter().enumerate() {
+        let mut points = Vec::with_capacity(SKETCH_WAYPOINTS);
+        // The rollout's state at t = 0 is the ego itself: not part of the sketch.
+        for (k, &sk) in s.iter().enumerate().skip(1).take(SKETCH_WAYPOINTS) {
             let t = k as f64 * SKETCH_DT;
-            if k == 0 {
-                points.push([ego.x, ego.y, 0.0]);
-                continue;
-            }
             let w = recentre_weight(t);
             let lateral = w * l0 + (1.0 - w) * self.lateral_noise(obs.time + t);
             let c = cut_point(&route, sk);
