@@ -146,8 +146,10 @@ pub struct Job {
 }
 
 /// Families in the order they are preferred for plots.
-const PLOT_PREFERENCE: [Family; 8] = [
+const PLOT_PREFERENCE: [Family; 10] = [
     Family::CutIn,
+    Family::Overtakers,
+    Family::DenseHighway,
     Family::AccBrake,
     Family::StopAndGo,
     Family::AccCruise,

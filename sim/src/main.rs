@@ -3,7 +3,7 @@
 //! ```text
 //! lab2car-sim [run] [--scenarios N] [--seed S] [--out DIR] [--threads T]
 //!                   [--duration SECONDS] [--shard I/N] [--commonroad DIR]
-//!                   [--prediction-noise M_PER_S]
+//!                   [--prediction-noise M_PER_S] [--families F,G,...]
 //! lab2car-sim merge --out DIR SHARD_RUNS.csv...
 //! lab2car-sim record --family F --seed S --planner P --mode M --time T --out FILE
 //! lab2car-sim replay FILE
@@ -27,7 +27,7 @@ use lab2car_sim::report::{
 };
 use lab2car_sim::results::{aggregate, RunResult};
 use lab2car_sim::scenarios::{generate, suite_seeds, GOAL_FAMILIES, STRUCTURED_FAMILIES};
-use lab2car_sim::world::SCENARIO_DURATION;
+use lab2car_sim::world::{Family, SCENARIO_DURATION};
 
 /// Default number of scenarios: sized so the default run (every planner and
 /// configuration) finishes within about 10 minutes on 2 cores.
@@ -47,11 +47,13 @@ struct RunArgs {
     shard: Option<(usize, usize)>,
     commonroad: Vec<PathBuf>,
     prediction_noise: f64,
+    families: Vec<Family>,
 }
 
 fn usage() -> &'static str {
     "usage: lab2car-sim [run] [--scenarios N] [--seed S] [--out DIR] [--threads T] \
-     [--duration SECONDS] [--shard I/N] [--commonroad DIR] [--prediction-noise M_PER_S]\n       \
+     [--duration SECONDS] [--shard I/N] [--commonroad DIR_OR_FILE]... [--prediction-noise M_PER_S] \
+     [--families F,G,...]\n       \
      lab2car-sim merge --out DIR SHARD_RUNS.csv...\n       \
      lab2car-sim record --family F --seed S --planner P --mode M --time T --out FILE\n       \
      lab2car-sim replay FILE"
@@ -75,6 +77,7 @@ fn parse_run(args: &[String]) -> Result<RunArgs, String> {
         shard: None,
         commonroad: Vec::new(),
         prediction_noise: 0.0,
+        families: Vec::new(),
     };
     let mut i = 0;
     while i < args.len() {
@@ -114,6 +117,15 @@ fn parse_run(args: &[String]) -> Result<RunArgs, String> {
                     return Err("--shard: I/N with 0 <= I < N".into());
                 }
                 a.shard = Some((x, n));
+            }
+            "--families" => {
+                for name in value(args, &mut i, flag)?.split(',') {
+                    a.families.push(
+                        family_from_name(name.trim())
+                            .filter(|f| *f != Family::CommonRoad)
+                            .ok_or(format!("--families: unknown family {name:?}"))?,
+                    );
+                }
             }
             "--commonroad" => a.commonroad.push(PathBuf::from(value(args, &mut i, flag)?)),
             "--prediction-noise" => {
@@ -285,7 +297,20 @@ network_x,network_y,raster_x,raster_y,status,reason\n",
 fn cmd_run(args: &[String]) -> Result<(), String> {
     let a = parse_run(args)?;
     std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
-    let mut scenarios = if a.commonroad.is_empty() {
+    let mut scenarios = if !a.families.is_empty() {
+        // The count spread evenly over the families named.
+        let n = a.families.len();
+        let mut out = Vec::new();
+        for (i, f) in a.families.iter().enumerate() {
+            let k = a.scenarios / n + usize::from(i < a.scenarios % n);
+            out.extend(
+                suite_seeds(&[*f], k, a.seed)
+                    .into_iter()
+                    .map(|(f, s)| Entry::generated(f, s)),
+            );
+        }
+        out
+    } else if a.commonroad.is_empty() {
         scenarios_for(a.scenarios, a.seed)
     } else {
         let options = ReadOptions {

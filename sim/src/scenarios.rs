@@ -6,9 +6,16 @@
 //! jaywalking pedestrians). Actors are non-reactive: their tracks are
 //! fixed when the scenario is made.
 //!
+//! Two families cover what recorded traffic has and the paper's families do
+//! not: faster traffic from behind (overtakers in the adjacent lane, a
+//! follower in the ego's lane that pulls out, passes and may cut back in) and
+//! dense three-lane highway traffic (often more actors than the obstacle
+//! capacity, cut-ins from both sides).
+//!
 //! Roads: the ego lane's centreline is the route (a straight, a constant-
 //! curvature arc, a straight); lanes are 3.5 m wide, the adjacent lane is
-//! to the left, and the drivable area is both lanes plus a 0.25 m shoulder.
+//! to the left, and the drivable area is both lanes plus a 0.25 m shoulder
+//! (the dense highway: a lane on either side of the ego's).
 
 use crate::geometry::Pose;
 use crate::rng::Rng;
@@ -29,13 +36,19 @@ const ROUTE_SPACING: f64 = 0.5;
 const EGO_START_S: f64 = 20.0;
 
 /// The families of the trajectory planners (IDM, stand-in, constant velocity).
-pub const STRUCTURED_FAMILIES: [Family; 5] = [
+pub const STRUCTURED_FAMILIES: [Family; 7] = [
     Family::LaneFollow,
     Family::AccCruise,
     Family::AccBrake,
     Family::StopAndGo,
     Family::CutIn,
+    Family::Overtakers,
+    Family::DenseHighway,
 ];
+/// Arc length of the ego's start on the dense highway [m] (traffic behind it).
+const HIGHWAY_EGO_START_S: f64 = 220.0;
+/// Range of the dense highway's traffic around the ego's start [m] (behind, ahead).
+const HIGHWAY_TRAFFIC: (f64, f64) = (150.0, 250.0);
 
 /// The families of the goal-directed path planner (A*).
 pub const GOAL_FAMILIES: [Family; 4] = [
@@ -212,10 +225,15 @@ fn parked_track(pose: Pose) -> Vec<ActorState> {
 
 /// The ego's logged warm-up: constant speed along the road from `EGO_START_S`.
 fn road_ego_log(road: &Road, v: f64, shape: &EgoShape) -> Vec<EgoState> {
+    road_ego_log_from(road, EGO_START_S, v, shape)
+}
+
+/// The ego's logged warm-up: constant speed along the road from `s0`.
+fn road_ego_log_from(road: &Road, s0: f64, v: f64, shape: &EgoShape) -> Vec<EgoState> {
     let n = (WARMUP / SIM_DT).round() as usize + 1;
     (0..n)
         .map(|k| {
-            let s = EGO_START_S + v * k as f64 * SIM_DT;
+            let s = s0 + v * k as f64 * SIM_DT;
             let p = road.at(s, 0.0);
             let q = road.at(s + 1.0, 0.0);
             let curvature = crate::geometry::wrap_angle(q.yaw - p.yaw);
@@ -289,6 +307,8 @@ pub fn generate(family: Family, seed: u64) -> Scenario {
         Family::ParkedCar | Family::YieldOvertake | Family::NarrowGap => {
             obstructed_road(name, family, &mut rng)
         }
+        Family::Overtakers => overtakers(name, &mut rng),
+        Family::DenseHighway => dense_highway(name, &mut rng),
         _ => lane_follow(name, family, &mut rng),
     }
 }
@@ -296,6 +316,11 @@ pub fn generate(family: Family, seed: u64) -> Scenario {
 /// A road with the given speed limit long enough for the scenario.
 fn make_road(rng: &mut Rng, speed_limit: f64) -> Road {
     let length = EGO_START_S + speed_limit * (SCENARIO_DURATION + PREDICTION_HORIZON) + 120.0;
+    make_road_of(rng, length)
+}
+
+/// A road of `length` [m]: a straight, an arc, a straight.
+fn make_road_of(rng: &mut Rng, length: f64) -> Road {
     let l1 = rng.uniform_in(60.0, 160.0);
     let radius = rng.uniform_in(90.0, 400.0);
     let sign = if rng.next_u64() & 1 == 0 { 1.0 } else { -1.0 };
@@ -387,6 +412,170 @@ fn lane_follow(name: String, family: Family, rng: &mut Rng) -> Scenario {
         route: road.points.clone(),
         speed_limit,
         ego_log: road_ego_log(&road, v_ego, &shape),
+        ego_shape: shape,
+        goal: None,
+        actors,
+        duration: SCENARIO_DURATION,
+    }
+}
+
+/// Faster traffic from behind on a two-lane road, the ego slower than the
+/// limit: one to three overtakers in the adjacent lane start 20 to 90 m
+/// behind the ego, 4 to 10 m/s faster; a follower in the ego's lane, 3 to
+/// 6 m/s faster, pulls out into the adjacent lane when it is `8 + 1.5 dv`
+/// metres behind the ego (at the ego's logged speed), 1.5 to 6 s after the
+/// warm-up, passes, and with probability 0.6 cuts back in 10 m ahead of the
+/// ego's front. Non-reactive, as recorded traffic: a follower the ego brakes
+/// for closes in from behind.
+fn overtakers(name: String, rng: &mut Rng) -> Scenario {
+    let shape = EgoShape::lab2car_default();
+    let speed_limit = rng.uniform_in(13.0, 20.0);
+    let road = make_road(rng, speed_limit);
+    let map = road.raster(-0.5 * LANE_WIDTH - SHOULDER, 1.5 * LANE_WIDTH + SHOULDER);
+    let v_ego = rng.uniform_in(0.6, 0.8) * speed_limit;
+    let ego_rear_s = EGO_START_S - shape.rear;
+    let mut actors = Vec::new();
+    let mut id = 1;
+    let mut behind = rng.uniform_in(20.0, 40.0);
+    for _ in 0..rng.range(1, 4) {
+        let v = v_ego + rng.uniform_in(4.0, 10.0);
+        let mut car = vehicle(id, rng, Vec::new());
+        let s0 = ego_rear_s - behind - 0.5 * car.length;
+        car.track = road_track(&road, s0, false, move |_| v, |_| LANE_WIDTH);
+        actors.push(car);
+        id += 1;
+        behind += rng.uniform_in(15.0, 40.0);
+    }
+    let dv = rng.uniform_in(3.0, 6.0);
+    let v = v_ego + dv;
+    let t_out = WARMUP + rng.uniform_in(1.5, 6.0);
+    let ramp_time = rng.uniform_in(2.0, 3.0);
+    let gap_out = 8.0 + 1.5 * dv;
+    let mut follower = vehicle(id, rng, Vec::new());
+    let s0 = ego_rear_s - gap_out - dv * t_out - 0.5 * follower.length;
+    // Its rear 10 m ahead of the ego's front (at the ego's logged speed).
+    let pass = gap_out + shape.front + shape.rear + follower.length + 10.0;
+    let t_in = if rng.uniform() < 0.6 {
+        t_out + pass / dv
+    } else {
+        f64::INFINITY
+    };
+    follower.track = road_track(
+        &road,
+        s0,
+        false,
+        move |_| v,
+        move |t| LANE_WIDTH * (ramp(t, t_out, ramp_time) - ramp(t, t_in, ramp_time)),
+    );
+    actors.push(follower);
+    Scenario {
+        name,
+        family: Family::Overtakers,
+        map,
+        route: road.points.clone(),
+        speed_limit,
+        ego_log: road_ego_log(&road, v_ego, &shape),
+        ego_shape: shape,
+        goal: None,
+        actors,
+        duration: SCENARIO_DURATION,
+    }
+}
+
+/// Dense traffic on a three-lane highway, the ego in the middle lane: every
+/// lane filled from `HIGHWAY_TRAFFIC` behind to ahead of the ego's start
+/// with cars at time headways of 0.6 to 1.6 s (right lane at 70-85 % of the
+/// limit, the ego's at 80-95 %, left at 90-105 %; each car's speed varies by
+/// up to 5 % with a period of 10 to 30 s); the ego lane's cars nearest the
+/// ego at least 20 m ahead of its front and 15 m behind its rear; one or two
+/// cars from the side lanes cut in 15 to 40 m ahead of the ego between 1 and
+/// 12 s after the warm-up. The lead in the ego's lane slows to 60-80 % of its
+/// speed once, for 4 to 8 s.
+fn dense_highway(name: String, rng: &mut Rng) -> Scenario {
+    use std::f64::consts::TAU;
+    let shape = EgoShape::lab2car_default();
+    let speed_limit = rng.uniform_in(25.0, 33.0);
+    let length = HIGHWAY_EGO_START_S
+        + HIGHWAY_TRAFFIC.1
+        + 1.05 * speed_limit * (SCENARIO_DURATION + PREDICTION_HORIZON)
+        + 120.0;
+    let road = make_road_of(rng, length);
+    let map = road.raster(-1.5 * LANE_WIDTH - SHOULDER, 1.5 * LANE_WIDTH + SHOULDER);
+    let lane_speed = [
+        rng.uniform_in(0.7, 0.85) * speed_limit,
+        rng.uniform_in(0.8, 0.95) * speed_limit,
+        rng.uniform_in(0.9, 1.05) * speed_limit,
+    ];
+    let v_ego = lane_speed[1] * rng.uniform_in(0.95, 1.0);
+    let ego_s = HIGHWAY_EGO_START_S;
+    let (ego_rear, ego_front) = (ego_s - shape.rear, ego_s + shape.front);
+    let mut actors: Vec<Actor> = Vec::new();
+    let mut id = 1;
+    // Cut-ins: (lane, time) of one or two cars from the side lanes.
+    let mut cut_ins = Vec::new();
+    for _ in 0..rng.range(1, 3) {
+        let lane = if rng.next_u64() & 1 == 0 { 0 } else { 2 };
+        cut_ins.push((
+            lane,
+            WARMUP + rng.uniform_in(1.0, 12.0),
+            rng.uniform_in(15.0, 40.0),
+        ));
+    }
+    for (lane, &v_lane) in lane_speed.iter().enumerate() {
+        let n = (lane as f64 - 1.0) * LANE_WIDTH;
+        let mut s = ego_s - HIGHWAY_TRAFFIC.0 + rng.uniform_in(0.0, 10.0);
+        let mut lead_placed = false;
+        while s < ego_s + HIGHWAY_TRAFFIC.1 {
+            let mut car = vehicle(id, rng, Vec::new());
+            let half = 0.5 * car.length;
+            if lane == 1 {
+                // Keep the ego's surroundings free: 15 m behind, 20 m ahead.
+                if s + half > ego_rear - 15.0 && s - half < ego_front + 20.0 {
+                    s = ego_front + 20.0 + half + rng.uniform_in(0.0, 15.0);
+                }
+            }
+            let amp = rng.uniform_in(0.0, 0.05) * v_lane;
+            let period = rng.uniform_in(10.0, 30.0);
+            let phase = rng.uniform_in(0.0, TAU);
+            let wobble = move |t: f64| v_lane + amp * (TAU * t / period + phase).sin();
+            let s0 = s;
+            if lane == 1 && !lead_placed && s > ego_s {
+                lead_placed = true;
+                let t_slow = rng.uniform_in(WARMUP + 2.0, WARMUP + 15.0);
+                let slow = rng.uniform_in(0.6, 0.8) * v_lane;
+                let hold = rng.uniform_in(4.0, 8.0);
+                let speed = profile(
+                    v_lane,
+                    vec![(t_slow, slow), (t_slow + hold, v_lane)],
+                    1.5,
+                    3.0,
+                );
+                car.track = road_track(&road, s0, false, speed, move |_| n);
+            } else if let Some(k) = cut_ins.iter().position(|&(l, t, ahead)| {
+                l == lane && s0 - half + (v_lane - v_ego) * t > ego_front + ahead
+            }) {
+                // The first car of the lane ahead of the cut-in point at its time.
+                let (_, t_cut, _) = cut_ins.remove(k);
+                let duration = rng.uniform_in(2.5, 4.0);
+                car.track = road_track(&road, s0, false, wobble, move |t| {
+                    n - n * ramp(t, t_cut, duration)
+                });
+            } else {
+                car.track = road_track(&road, s0, false, wobble, move |_| n);
+            }
+            actors.push(car);
+            id += 1;
+            let headway = rng.uniform_in(0.6, 1.6);
+            s += half + v_lane * headway + rng.uniform_in(2.1, 2.6);
+        }
+    }
+    Scenario {
+        name,
+        family: Family::DenseHighway,
+        map,
+        route: road.points.clone(),
+        speed_limit,
+        ego_log: road_ego_log_from(&road, ego_s, v_ego, &shape),
         ego_shape: shape,
         goal: None,
         actors,
@@ -724,6 +913,106 @@ mod tests {
                 assert!(a.state_at(SCENARIO_DURATION + PREDICTION_HORIZON).is_some());
             }
         }
+    }
+
+    /// Arc length and signed lateral offset of p on the route (nearest sample).
+    fn on_route(route: &[[f64; 2]], p: [f64; 2]) -> (f64, f64) {
+        let i = (0..route.len() - 1)
+            .min_by(|&a, &b| {
+                let d = |k: usize| (route[k][0] - p[0]).hypot(route[k][1] - p[1]);
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        let (a, b) = (route[i], route[i + 1]);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let (tx, ty) = ((b[0] - a[0]) / len, (b[1] - a[1]) / len);
+        let along = (p[0] - a[0]) * tx + (p[1] - a[1]) * ty;
+        let lat = -(p[0] - a[0]) * ty + (p[1] - a[1]) * tx;
+        (i as f64 * ROUTE_SPACING + along, lat)
+    }
+
+    #[test]
+    fn overtakers_come_from_behind_faster_and_the_follower_pulls_out() {
+        for (_, seed) in suite_seeds(&[Family::Overtakers], 8, 3) {
+            let sc = generate(Family::Overtakers, seed);
+            assert!(warmup_is_clean(&sc), "{}", sc.name);
+            let ego = sc.ego_log[0];
+            let (ego_s, _) = on_route(&sc.route, [ego.x, ego.y]);
+            let rear = ego_s - sc.ego_shape.rear;
+            let follower = sc.actors.last().unwrap();
+            for a in &sc.actors {
+                let st = a.state_at(0.0).unwrap();
+                let (s, n) = on_route(&sc.route, [st.x, st.y]);
+                // Every actor starts behind the ego's rear bumper, faster than the ego.
+                assert!(
+                    s + 0.5 * a.length < rear,
+                    "{}: actor {} at {s}",
+                    sc.name,
+                    a.id
+                );
+                assert!(
+                    st.v >= ego.v + 3.0 - 1e-9,
+                    "{}: {} vs {}",
+                    sc.name,
+                    st.v,
+                    ego.v
+                );
+                let lane = if a.id == follower.id { 0.0 } else { LANE_WIDTH };
+                assert!(
+                    (n - lane).abs() < 0.01,
+                    "{}: actor {} at n {n}",
+                    sc.name,
+                    a.id
+                );
+            }
+            // The follower is in the adjacent lane at some time.
+            let out = (0..380).any(|k| {
+                let st = follower.state_at(k as f64 * SIM_DT).unwrap();
+                (on_route(&sc.route, [st.x, st.y]).1 - LANE_WIDTH).abs() < 0.05
+            });
+            assert!(out, "{}: the follower never pulls out", sc.name);
+        }
+    }
+
+    #[test]
+    fn dense_highway_fills_three_lanes_around_a_free_ego() {
+        let mut counts = Vec::new();
+        for (_, seed) in suite_seeds(&[Family::DenseHighway], 6, 5) {
+            let sc = generate(Family::DenseHighway, seed);
+            assert!(warmup_is_clean(&sc), "{}", sc.name);
+            let ego = sc.ego_log[0];
+            let (ego_s, _) = on_route(&sc.route, [ego.x, ego.y]);
+            assert!((ego_s - HIGHWAY_EGO_START_S).abs() < 1e-6);
+            // The three lanes (and nothing beyond) are drivable.
+            for n in [-LANE_WIDTH, 0.0, LANE_WIDTH] {
+                let q = sc.route[(ego_s / ROUTE_SPACING) as usize];
+                let h = ego.yaw;
+                assert!(sc.map.is_drivable(q[0] - n * h.sin(), q[1] + n * h.cos()));
+            }
+            let mut per_lane = [0usize; 3];
+            for a in &sc.actors {
+                let st = a.state_at(0.0).unwrap();
+                let (s, n) = on_route(&sc.route, [st.x, st.y]);
+                let lane = ((n / LANE_WIDTH).round() + 1.0) as usize;
+                // (Projected onto the chord between route samples: 1 cm.)
+                assert!((n - (lane as f64 - 1.0) * LANE_WIDTH).abs() < 0.01, "n {n}");
+                per_lane[lane] += 1;
+                if lane == 1 {
+                    let free = s + 0.5 * a.length <= ego_s - sc.ego_shape.rear - 15.0
+                        || s - 0.5 * a.length >= ego_s + sc.ego_shape.front + 20.0;
+                    assert!(free, "{}: actor {} at {s} next to the ego", sc.name, a.id);
+                }
+            }
+            // At least a 0.6 s headway at 70 % of 25 m/s: at most 400 m / 10.5 m + 1 a lane.
+            assert!(
+                per_lane.iter().all(|&c| (4..=39).contains(&c)),
+                "{per_lane:?}"
+            );
+            counts.push(sc.actors.len());
+        }
+        // Around the obstacle capacity (32): some scenes above it, some below.
+        assert!(counts.iter().any(|&c| c > 32), "{counts:?}");
+        assert!(counts.iter().all(|&c| c < 64), "{counts:?}");
     }
 
     #[test]

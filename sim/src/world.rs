@@ -248,6 +248,12 @@ pub enum Family {
     Lot,
     /// Read from a CommonRoad file.
     CommonRoad,
+    /// Faster traffic from behind: overtakers in the adjacent lane, and a
+    /// follower in the ego's lane that pulls out, passes and may cut back in.
+    Overtakers,
+    /// Dense three-lane highway traffic (the ego in the middle lane), with
+    /// cut-ins from both sides; often more actors than the obstacle capacity.
+    DenseHighway,
 }
 
 impl Family {
@@ -264,6 +270,8 @@ impl Family {
             Family::NarrowGap => "narrow_gap",
             Family::Lot => "lot",
             Family::CommonRoad => "commonroad",
+            Family::Overtakers => "overtakers",
+            Family::DenseHighway => "dense_highway",
         }
     }
 

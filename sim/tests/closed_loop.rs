@@ -138,3 +138,59 @@ fn a_recorded_cycle_replays_bit_for_bit_through_a_fresh_workspace() {
     assert!(parse_record(&text.replace("obstacles", "obstaclez")).is_err());
     assert!(parse_record(&text[..text.len() / 2]).is_err());
 }
+
+#[test]
+fn beyond_the_obstacle_capacity_the_nearest_actors_are_kept_and_the_cycles_counted() {
+    use lab2car::config::L2C_MAX_OBSTACLES;
+    use lab2car::obstacles::ObstacleSet;
+    use lab2car_sim::closed_loop::fill_obstacles;
+    use lab2car_sim::world::{Actor, ActorClass, ActorState};
+    let mut s = generate(Family::LaneFollow, 3);
+    s.actors.clear();
+    let ego = s.ego_log[0];
+    // L2C_MAX_OBSTACLES + 8 cones 100 m to the side of the ego, the k-th
+    // 100 + k metres from it, listed farthest first (ids 1, 2, ... from the farthest).
+    let extra = L2C_MAX_OBSTACLES + 8;
+    let cone = |k: usize| Actor {
+        id: (extra - k) as u32,
+        class: ActorClass::Static,
+        length: 0.5,
+        width: 0.5,
+        t_start: 0.0,
+        track: vec![
+            ActorState {
+                x: ego.x,
+                y: ego.y + 100.0 + k as f64,
+                yaw: 0.0,
+                v: 0.0,
+            };
+            400
+        ],
+    };
+    s.actors = (0..extra).rev().map(cone).collect();
+    let mut set = Box::new(ObstacleSet::EMPTY);
+    let present = fill_obstacles(&mut set, &s, &ego, 0.0, 0.2, None);
+    assert_eq!(present, extra);
+    assert_eq!(set.count as usize, L2C_MAX_OBSTACLES);
+    // Kept: the nearest, nearest first: ids extra, extra - 1, ... (distances 100, 101, ...).
+    let ids: Vec<u32> = set.obstacles[..L2C_MAX_OBSTACLES]
+        .iter()
+        .map(|o| o.id)
+        .collect();
+    let expected: Vec<u32> = (0..L2C_MAX_OBSTACLES).map(|k| (extra - k) as u32).collect();
+    assert_eq!(ids, expected);
+    // A 4 s run: 10 cycles after the warm-up, each with `extra` actors present.
+    s.duration = 4.0;
+    let v = ego.v;
+    let out = run(
+        &s,
+        PlannerKind::Idm,
+        &mut RouteAtSpeed { speed: v },
+        Mode::StayBehind,
+        &RunOptions::default(),
+    );
+    let p = out.result.plans;
+    assert_eq!(p.cycles, 10);
+    assert_eq!(p.truncated, 10);
+    assert_eq!(p.max_obstacles as usize, extra);
+}

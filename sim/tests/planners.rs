@@ -272,7 +272,12 @@ fn stand_in_lateral_noise_is_present_and_bounded() {
         assert_eq!(s.points.len(), 16);
         for (i, q) in s.points.iter().enumerate() {
             assert_eq!(q[2], 0.5 * (i + 1) as f64);
-            assert!((q[0] - 10.0 * q[2]).abs() < 1e-9, "x {} at t {}", q[0], q[2]);
+            assert!(
+                (q[0] - 10.0 * q[2]).abs() < 1e-9,
+                "x {} at t {}",
+                q[0],
+                q[2]
+            );
         }
         for q in &s.points {
             max = max.max(q[1].abs());

@@ -190,6 +190,8 @@ fn runs_csv_round_trips_exactly() {
         Family::NarrowGap,
         Family::Lot,
         Family::CommonRoad,
+        Family::Overtakers,
+        Family::DenseHighway,
     ];
     let names = ["plain", "with, comma", "with \"quotes\"", "multi\nline", ""];
     let runs: Vec<RunResult> = (0..40u32)

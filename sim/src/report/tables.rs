@@ -35,7 +35,7 @@ pub const ALL_PLANNERS: [PlannerKind; 4] = [
 ];
 
 /// Every scenario family, in `Family` order.
-pub const ALL_FAMILIES: [Family; 10] = [
+pub const ALL_FAMILIES: [Family; 12] = [
     Family::LaneFollow,
     Family::AccCruise,
     Family::AccBrake,
@@ -46,6 +46,8 @@ pub const ALL_FAMILIES: [Family; 10] = [
     Family::NarrowGap,
     Family::Lot,
     Family::CommonRoad,
+    Family::Overtakers,
+    Family::DenseHighway,
 ];
 
 /// The mode whose `Mode::label` is `label`.
@@ -596,6 +598,8 @@ mod tests {
                 Family::NarrowGap => 7,
                 Family::Lot => 8,
                 Family::CommonRoad => 9,
+                Family::Overtakers => 10,
+                Family::DenseHighway => 11,
             };
             assert_eq!(i, k);
             assert_eq!(family_from_name(f.name()), Some(f));
