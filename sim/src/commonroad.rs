@@ -29,7 +29,11 @@
 //!   (original vertices are kept). When the route ahead of the ego is
 //!   shorter than what the ego covers at `max(initial speed, speed limit)`
 //!   over the scenario and prediction horizon, it is extended straight
-//!   along its last segment by [`ROUTE_EXTENSION`].
+//!   along its last segment by [`ROUTE_EXTENSION`], and the extension is
+//!   drivable, as wide as the last lanelet's end (the road goes on past the
+//!   end of the recorded map: without it, every run that reaches the map's
+//!   end would count an off-road event, and the Map configuration would see
+//!   a wall there).
 //! * **dynamicObstacle**: type `pedestrian` -> [`ActorClass::Pedestrian`],
 //!   `bicycle` / `motorcycle` -> [`ActorClass::Cyclist`], anything else ->
 //!   [`ActorClass::Vehicle`]. Shape: a rectangle's length / width, a circle
@@ -366,9 +370,21 @@ pub fn parse_file(xml: &str, name: &str, options: &ReadOptions) -> Result<Loaded
     let (s0, d0, tan0) = route.project(rear);
     let horizon = options.duration + PREDICTION_HORIZON;
     let reach = ego0.v.abs().max(speed_limit) * horizon;
-    if route.length() - s0 < reach {
+    // The road goes on past the end of the recorded map: a short route is
+    // continued straight, as wide as its last lanelet's end, drivable.
+    let extension = if route.length() - s0 < reach {
+        let from = route.length();
         route.extend(ROUTE_EXTENSION);
-    }
+        let last = &lanelets[chain[chain.len() - 1]];
+        let half_width = match (last.left.last(), last.right.last()) {
+            (Some(l), Some(r)) => 0.5 * (l[0] - r[0]).hypot(l[1] - r[1]),
+            _ => 0.0,
+        };
+        let (a, yaw) = route.at(from);
+        Some((a, yaw, half_width))
+    } else {
+        None
+    };
     let ego_log = warmup_log(&route, &shape, rear, ego0.yaw, ego0.v, s0, d0, tan0);
 
     let goal = goal.centre.map(|(c, yaw)| {
@@ -383,18 +399,43 @@ pub fn parse_file(xml: &str, name: &str, options: &ReadOptions) -> Result<Loaded
 
     // The raster: the lanelets within the region the run needs.
     let network = network_box(&lanelets);
+    let mut mapped = network;
+    if let Some((a, yaw, hw)) = extension {
+        let (sn, cs) = yaw.sin_cos();
+        for (along, side) in [
+            (0.0, hw),
+            (0.0, -hw),
+            (ROUTE_EXTENSION, hw),
+            (ROUTE_EXTENSION, -hw),
+        ] {
+            let p = [a[0] + along * cs - side * sn, a[1] + along * sn + side * cs];
+            for k in 0..2 {
+                mapped[0][k] = mapped[0][k].min(p[k]);
+                mapped[1][k] = mapped[1][k].max(p[k]);
+            }
+        }
+    }
     let region = run_region(&route, s0, reach, rear, goal.as_ref());
     let bounds = [
         [
-            region[0][0].max(network[0][0] - MAP_MARGIN),
-            region[0][1].max(network[0][1] - MAP_MARGIN),
+            region[0][0].max(mapped[0][0] - MAP_MARGIN),
+            region[0][1].max(mapped[0][1] - MAP_MARGIN),
         ],
         [
-            region[1][0].min(network[1][0] + MAP_MARGIN),
-            region[1][1].min(network[1][1] + MAP_MARGIN),
+            region[1][0].min(mapped[1][0] + MAP_MARGIN),
+            region[1][1].min(mapped[1][1] + MAP_MARGIN),
         ],
     ];
-    let map = rasterise(&lanelets, bounds)?;
+    let mut map = rasterise(&lanelets, bounds)?;
+    if let Some((a, yaw, hw)) = extension {
+        let (sn, cs) = yaw.sin_cos();
+        map.fill_where(1, |x, y| {
+            let (dx, dy) = (x - a[0], y - a[1]);
+            let along = dx * cs + dy * sn;
+            let side = -dx * sn + dy * cs;
+            (0.0..=ROUTE_EXTENSION).contains(&along) && side.abs() <= hw
+        });
+    }
 
     // The time step: the declared one, unless the recorded motion says otherwise.
     let obstacle_tag = if format_2018 {

@@ -96,9 +96,18 @@ fn straight_road_raster_route_ego_goal_and_speed_limit() {
         assert!(!s.map.is_drivable(x, 2.0 * LANE_W + 2.0));
     }
     for y in [0.5 * LANE_W, 1.5 * LANE_W] {
-        assert!(!s.map.is_drivable(-2.0, y) && !s.map.is_drivable(202.0, y));
+        assert!(!s.map.is_drivable(-2.0, y));
     }
-    // The raster covers the lanelets plus a 5 m margin.
+    // The route's 50 m straight extension past x = 200 is drivable, as wide
+    // as lanelet 2's end (the ego lane, y in [0, 3.5]); the left lane is not continued.
+    for x in [200.5, 225.0, 249.5] {
+        assert!(s.map.is_drivable(x, 0.5 * LANE_W) && s.map.is_drivable(x, 0.1));
+        assert!(s.map.is_drivable(x, LANE_W - 0.1));
+        assert!(!s.map.is_drivable(x, LANE_W + 0.4) && !s.map.is_drivable(x, -0.4));
+        assert!(!s.map.is_drivable(x, 1.5 * LANE_W));
+    }
+    assert!(!s.map.is_drivable(250.5, 0.5 * LANE_W));
+    // The raster covers the lanelets and the extension plus a 5 m margin.
     close(s.map.origin_x, -5.0, 1e-9, "origin x");
     close(s.map.origin_y, -5.0, 1e-9, "origin y");
     assert!(s.map.width as f64 * 0.2 >= 210.0 - 1e-9 && s.map.height as f64 * 0.2 >= 17.0 - 1e-9);
