@@ -70,6 +70,8 @@ pub struct Entry {
     pub has_goal: bool,
     /// Whether it has actors (plots are made of scenes with actors).
     pub has_actors: bool,
+    /// How many actors it has (the heavier scenarios are started first).
+    pub actor_count: usize,
     /// How to make it.
     pub source: Source,
     /// A shorter scenario length [s] than its own (quick runs), if any.
@@ -86,6 +88,7 @@ impl Entry {
             family: s.family,
             has_goal: s.goal.is_some(),
             has_actors: !s.actors.is_empty(),
+            actor_count: s.actors.len(),
             source: Source::Loaded(Box::new(s)),
             duration: None,
             time_step: None,
@@ -112,6 +115,7 @@ impl Entry {
             family,
             has_goal: s.goal.is_some(),
             has_actors: !s.actors.is_empty(),
+            actor_count: s.actors.len(),
             source: Source::Generated(family, seed),
             duration: None,
             time_step: None,
@@ -254,6 +258,16 @@ pub fn run_jobs(
         }
     }
     groups.retain(|g| !g.is_empty());
+    // The heaviest groups first (runs x actors, the cost of a cycle grows with
+    // the obstacles), so that no long group is left to run alone at the end.
+    // Results do not depend on the order: each job has its own slot.
+    groups.sort_by_key(|g| {
+        let actors = g
+            .first()
+            .and_then(|&i| scenarios.get(jobs[i].scenario))
+            .map_or(0, |e| e.actor_count.min(64));
+        std::cmp::Reverse(g.len() * (actors + 4))
+    });
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let slots: Vec<Mutex<Option<JobOutput>>> = jobs.iter().map(|_| Mutex::new(None)).collect();
