@@ -85,6 +85,10 @@ static l2c_workspace g_ws_copy;  /* snapshot to prove "untouched"       */
 static l2c_input g_in;           /* the input under test                */
 static l2c_input g_good;         /* a valid input to derive bad ones    */
 static l2c_input g_in_copy;      /* snapshot to prove "const"           */
+/* The obstacle predictions g_in and g_good point to (caller memory). */
+static l2c_obstacle g_in_obs[L2C_MAX_OBSTACLES];
+static l2c_obstacle g_good_obs[L2C_MAX_OBSTACLES];
+static l2c_obstacle g_obs_copy[L2C_MAX_OBSTACLES];
 static l2c_maneuver g_out;
 static l2c_maneuver g_out2;
 static l2c_maneuver g_ref;       /* a reference result                  */
@@ -93,7 +97,7 @@ static l2c_maneuver g_ref;       /* a reference result                  */
 #define MAP_RES 0.25
 #define MAP_X0 (-10.0)
 #define MAP_Y0 (-6.0)
-#define MAP_W 480u
+#define MAP_W 560u
 #define MAP_H 48u
 static uint8_t g_cells[MAP_W * MAP_H];
 
@@ -127,10 +131,35 @@ static void straight_input(l2c_input *in)
         in->sketch.points[k].y = 0.0;
         in->sketch.points[k].t = 0.2 * (double)k; /* 2 m at 10 m/s */
     }
-    in->obstacles.count = 0;
+    /* The predictions live beside the input, in the caller's memory. */
+    l2c_obstacle *obs = in == &g_good ? g_good_obs : g_in_obs;
+    memset(obs, 0, sizeof g_in_obs);
+    in->obstacles = obs;
+    in->obstacle_count = 0;
     in->map.cells = NULL;
     in->map.width = 0;
     in->map.height = 0;
+}
+
+/* The continuation of straight_input's baseline beyond x = 100 [m]: the
+ * horizon's reach from 10 m/s (10 -> 13.9 m/s at accel_max = 3 m/s^2 takes
+ * 1.3 s, then 13.9 m/s until t = 8 s: 108.665 m) plus the front bumper and
+ * 1 m, less the 100 m of sketch ahead of the ego. */
+static double straight_end_extension(const l2c_params *p)
+{
+    const double t_acc = (13.9 - 10.0) / p->mpc.accel_max;
+    const double reach = 10.0 * t_acc + 0.5 * p->mpc.accel_max * t_acc * t_acc +
+                         13.9 * (L2C_HORIZON * p->maneuver.dt - t_acc);
+    return reach + p->vehicle.front_length + 1.0 - 100.0;
+}
+
+/* straight_input's baseline length: from x = -extension_behind to the end
+ * of the continuation, the domain rounded up to whole control-point
+ * spacings (N - 4 units of dist_max on a straight line). */
+static double straight_length(const l2c_params *p)
+{
+    const double fit = p->baseline.extension_behind + 100.0 + straight_end_extension(p);
+    return p->baseline.dist_max * ceil(fit / p->baseline.dist_max);
 }
 
 /* An axis-aligned-or-rotated rectangle (length along heading) as a 4-point
@@ -430,15 +459,17 @@ static void test_straight_free(void)
     const double ext = p.baseline.extension_behind;
     const double dt = p.maneuver.dt;
     const double cap = p.maneuver.lateral_threshold;
-    const double length = 100.0 + ext; /* baseline from x = -ext to 100 */
+    const double length = straight_length(&p); /* x = -ext to 100, continued */
     CHECK(p.maneuver.configuration == (uint32_t)L2C_CONFIG_STAY_AHEAD); /* the default */
     CHECK(init_with(&g_ws, &p));
 
     straight_input(&g_in);
     memcpy(&g_in_copy, &g_in, sizeof g_in);
+    memcpy(g_obs_copy, g_in_obs, sizeof g_in_obs);
     fill_sentinel(&g_out, sizeof g_out);
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_in, &g_out), L2C_OK);
     CHECK(memcmp(&g_in_copy, &g_in, sizeof g_in) == 0); /* const input */
+    CHECK(memcmp(g_obs_copy, g_in_obs, sizeof g_in_obs) == 0); /* and predictions */
     const l2c_maneuver *m = &g_out;
 
     CHECK(m->valid == 1u);
@@ -455,6 +486,8 @@ static void test_straight_free(void)
     CHECK(m->ego.domain == L2C_DOMAIN_INSIDE);
     CHECK_NEAR(m->ego_heading_error, 0.0, 1e-9);
     CHECK_NEAR(g_ws.baseline.length, length, 1e-6);
+    CHECK_NEAR(g_ws.baseline.report.end_extension, straight_end_extension(&p), 1e-9);
+    CHECK(g_ws.baseline.report.ego_connection == L2C_EGO_ON_SKETCH);
 
     /* s_ref(t_k) = 10 t_k + ext; v_ref = 10; a_ref = 0 (8 s < 100 m / 10 m/s). */
     CHECK(L2C_HORIZON * dt * 10.0 + ext < length);
@@ -475,7 +508,7 @@ static void test_straight_free(void)
     /* Knots every tube_knot_spacing over [0, length]. */
     CHECK(m->knot_spacing == p.maneuver.tube_knot_spacing);
     CHECK(m->knot_count == (uint32_t)floor(g_ws.baseline.length / p.maneuver.tube_knot_spacing) + 1u);
-    CHECK(m->knot_count == 102u || m->knot_count == 103u);
+    CHECK(m->knot_count == 117u); /* length 116 m (13.515 m continuation) */
 
     /* Nothing constrains laterally: the hard tubes sit at the lateral
      * threshold, the soft ones soft_clearance inside, all sources NONE. */
@@ -531,9 +564,9 @@ static void test_configurations(void)
     straight_input(&g_in);
     band_map(3.0);
     attach_map(&g_in);
-    g_in.obstacles.count = 1;
-    parked_car(&g_in.obstacles.obstacles[0], 7, 40.0, 0.0);
-    const double length = 100.0 + p.baseline.extension_behind;
+    g_in.obstacle_count = 1;
+    parked_car(&g_in_obs[0], 7, 40.0, 0.0);
+    const double length = straight_length(&p);
 
     /* expected flags per configuration, from the header's descriptions */
     static const struct {
@@ -595,10 +628,11 @@ static void test_map_band(void)
     band_map(3.0);
     attach_map(&g_in);
 
-    /* The raster covers the whole baseline (x from -ext to 100) and the
-     * lateral threshold beyond the band. */
+    /* The raster covers the whole baseline (x from -ext to its continued
+     * end) and the lateral threshold beyond the band. */
     CHECK(MAP_X0 < -p.baseline.extension_behind - p.maneuver.lateral_threshold);
-    CHECK(MAP_X0 + MAP_W * MAP_RES > 100.0 + p.maneuver.lateral_threshold);
+    CHECK(MAP_X0 + MAP_W * MAP_RES >
+          straight_length(&p) - p.baseline.extension_behind + p.maneuver.lateral_threshold);
     CHECK(MAP_Y0 < -3.0 - MAP_RES && MAP_Y0 + MAP_H * MAP_RES > 3.0 + MAP_RES);
 
     fill_sentinel(&g_out, sizeof g_out);
@@ -607,7 +641,7 @@ static void test_map_band(void)
     CHECK(m->valid == 1u && m->configuration == (uint32_t)L2C_CONFIG_MAP);
     CHECK(m->stay_ahead == 0u && m->tracking == 1u);
     const int nk = (int)m->knot_count;
-    CHECK(nk >= 102 && nk <= 103);
+    CHECK(nk == 117);
 
     const double lo = 3.0 - MAP_RES; /* within one cell inside the band edge */
     const double clearance = p.maneuver.soft_clearance;
@@ -678,8 +712,8 @@ static void test_parked_car(void)
     const double margin = p.maneuver.longitudinal_margin;
 
     straight_input(&g_in);
-    g_in.obstacles.count = 1;
-    parked_car(&g_in.obstacles.obstacles[0], 4711, 40.0, 0.0);
+    g_in.obstacle_count = 1;
+    parked_car(&g_in_obs[0], 4711, 40.0, 0.0);
     /* the whole car is within the longitudinal threshold of the baseline */
     CHECK(1.9 / 2.0 < p.maneuver.longitudinal_threshold);
 
@@ -704,11 +738,11 @@ static void test_parked_car(void)
     CHECK(m->stats.crossed_bounds == 0u);
 
     /* The source names the obstacle's index in the input, not its id. */
-    g_in.obstacles.count = 3;
-    parked_car(&g_in.obstacles.obstacles[0], 1, 40.0, 30.0); /* far to the left */
-    parked_car(&g_in.obstacles.obstacles[1], 2, 90.0, 0.0);  /* farther ahead  */
-    parked_car(&g_in.obstacles.obstacles[2], 3, 40.0, 0.0);  /* the one        */
-    g_in.obstacles.obstacles[2].class_ = L2C_CLASS_STATIC_OBJECT;
+    g_in.obstacle_count = 3;
+    parked_car(&g_in_obs[0], 1, 40.0, 30.0); /* far to the left */
+    parked_car(&g_in_obs[1], 2, 90.0, 0.0);  /* farther ahead  */
+    parked_car(&g_in_obs[2], 3, 40.0, 0.0);  /* the one        */
+    g_in_obs[2].class_ = L2C_CLASS_STATIC_OBJECT;
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_in, &g_out), L2C_OK);
     CHECK_ALL(k, L2C_TIME_POINTS, fabs(m->s_upper[k] - want) <= 1e-6);
     CHECK_ALL(k, L2C_TIME_POINTS, m->upper_source[k] == L2C_SOURCE_OBSTACLE + 2u);
@@ -718,17 +752,17 @@ static void test_parked_car(void)
     CHECK(m->stats.considered == 2u * (uint32_t)L2C_TIME_POINTS);
 
     /* A hull absent at some steps (count 0) bounds only the others. */
-    g_in.obstacles.count = 1;
-    parked_car(&g_in.obstacles.obstacles[0], 1, 40.0, 0.0);
+    g_in.obstacle_count = 1;
+    parked_car(&g_in_obs[0], 1, 40.0, 0.0);
     for (int k = 20; k < L2C_TIME_POINTS; k++) {
-        g_in.obstacles.obstacles[0].steps[k].count = 0;
+        g_in_obs[0].steps[k].count = 0;
     }
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_in, &g_out), L2C_OK);
     CHECK_ALL(k, 20, fabs(m->s_upper[k] - want) <= 1e-6 &&
                          m->upper_source[k] == L2C_SOURCE_OBSTACLE);
     CHECK_ALL(k, L2C_TIME_POINTS - 20,
               m->upper_source[k + 20] == L2C_SOURCE_DOMAIN &&
-                  fabs(m->s_upper[k + 20] - (100.0 + ext)) <= 1e-6);
+                  fabs(m->s_upper[k + 20] - straight_length(&p)) <= 1e-6);
     CHECK(m->stats.considered == 20u);
 }
 
@@ -757,6 +791,8 @@ static void expect_extract(l2c_status want, const char *what, int line)
 #define BAD_CASE(stmt, want)                                               \
     do {                                                                   \
         memcpy(&g_in, &g_good, sizeof g_in);                               \
+        memcpy(g_in_obs, g_good_obs, sizeof g_in_obs);                     \
+        g_in.obstacles = g_in_obs;                                         \
         stmt;                                                              \
         expect_extract((want), #stmt " -> " #want, __LINE__);              \
     } while (0)
@@ -770,9 +806,9 @@ static void test_bad_input(void)
     straight_input(&g_good);
     band_map(3.0);
     attach_map(&g_good);
-    g_good.obstacles.count = 2;
-    parked_car(&g_good.obstacles.obstacles[0], 10, 40.0, 0.0);
-    parked_car(&g_good.obstacles.obstacles[1], 11, 70.0, 2.5);
+    g_good.obstacle_count = 2;
+    parked_car(&g_good_obs[0], 10, 40.0, 0.0);
+    parked_car(&g_good_obs[1], 11, 70.0, 2.5);
 
     /* The good input works, and gives the reference result. */
     BAD_CASE((void)0, L2C_OK);
@@ -791,30 +827,30 @@ static void test_bad_input(void)
     CHECK(memcmp(&g_ws_copy, &g_ws, sizeof g_ws) == 0); /* nothing was done */
 
     /* Obstacles: non-finite or huge hull points, counts, classes. */
-    BAD_CASE(g_in.obstacles.obstacles[0].steps[5].points[2][1] = NAN, L2C_ERR_NON_FINITE);
-    BAD_CASE(g_in.obstacles.obstacles[1].steps[L2C_HORIZON].points[0][0] = INFINITY,
+    BAD_CASE(g_in_obs[0].steps[5].points[2][1] = NAN, L2C_ERR_NON_FINITE);
+    BAD_CASE(g_in_obs[1].steps[L2C_HORIZON].points[0][0] = INFINITY,
              L2C_ERR_NON_FINITE);
-    BAD_CASE(g_in.obstacles.obstacles[1].steps[0].points[3][0] = -INFINITY,
+    BAD_CASE(g_in_obs[1].steps[0].points[3][0] = -INFINITY,
              L2C_ERR_NON_FINITE);
-    BAD_CASE(g_in.obstacles.obstacles[0].steps[7].points[1][0] = 2.0 * L2C_MAX_ABS_COORDINATE,
+    BAD_CASE(g_in_obs[0].steps[7].points[1][0] = 2.0 * L2C_MAX_ABS_COORDINATE,
              L2C_ERR_OUT_OF_RANGE);
-    BAD_CASE(g_in.obstacles.count = L2C_MAX_OBSTACLES + 1, L2C_ERR_INVALID_ARGUMENT);
-    BAD_CASE(g_in.obstacles.count = UINT32_MAX, L2C_ERR_INVALID_ARGUMENT);
-    BAD_CASE(g_in.obstacles.obstacles[1].steps[3].count = L2C_MAX_HULL_POINTS + 1,
+    BAD_CASE(g_in.obstacle_count = L2C_MAX_OBSTACLES + 1, L2C_ERR_INVALID_ARGUMENT);
+    BAD_CASE(g_in.obstacle_count = UINT32_MAX, L2C_ERR_INVALID_ARGUMENT);
+    BAD_CASE(g_in_obs[1].steps[3].count = L2C_MAX_HULL_POINTS + 1,
              L2C_ERR_INVALID_ARGUMENT);
-    BAD_CASE(g_in.obstacles.obstacles[0].steps[0].count = UINT32_MAX,
+    BAD_CASE(g_in_obs[0].steps[0].count = UINT32_MAX,
              L2C_ERR_INVALID_ARGUMENT);
-    BAD_CASE(g_in.obstacles.obstacles[0].class_ = 99, L2C_ERR_INVALID_ARGUMENT);
-    BAD_CASE(g_in.obstacles.obstacles[1].class_ = L2C_CLASS_STATIC_OBJECT + 1,
+    BAD_CASE(g_in_obs[0].class_ = 99, L2C_ERR_INVALID_ARGUMENT);
+    BAD_CASE(g_in_obs[1].class_ = L2C_CLASS_STATIC_OBJECT + 1,
              L2C_ERR_INVALID_ARGUMENT);
     /* ... entries past a count are ignored */
-    BAD_CASE(g_in.obstacles.obstacles[0].steps[5].points[L2C_MAX_HULL_POINTS - 1][0] = NAN,
+    BAD_CASE(g_in_obs[0].steps[5].points[L2C_MAX_HULL_POINTS - 1][0] = NAN,
              L2C_OK);
-    BAD_CASE(g_in.obstacles.obstacles[2].steps[0].points[0][0] = NAN;
-             g_in.obstacles.obstacles[2].steps[0].count = 99;
-             g_in.obstacles.obstacles[2].class_ = 99, L2C_OK);
-    BAD_CASE(g_in.obstacles.obstacles[0].steps[5].count = L2C_MAX_HULL_POINTS, L2C_OK);
-    BAD_CASE(g_in.obstacles.count = L2C_MAX_OBSTACLES, L2C_OK); /* the rest are empty */
+    BAD_CASE(g_in_obs[2].steps[0].points[0][0] = NAN;
+             g_in_obs[2].steps[0].count = 99;
+             g_in_obs[2].class_ = 99, L2C_OK);
+    BAD_CASE(g_in_obs[0].steps[5].count = L2C_MAX_HULL_POINTS, L2C_OK);
+    BAD_CASE(g_in.obstacle_count = L2C_MAX_OBSTACLES, L2C_OK); /* the rest are empty */
 
     /* Map: sizes, NULL cells, resolution, origin. */
     BAD_CASE(g_in.map.width = 0, L2C_ERR_INVALID_ARGUMENT);
@@ -872,7 +908,7 @@ static void test_bad_input(void)
 
     /* A stationary sketch is not an error: a valid maneuver that stops. */
     memcpy(&g_in, &g_good, sizeof g_in);
-    g_in.obstacles.count = 0;
+    g_in.obstacle_count = 0;
     g_in.sketch.count = 5;
     for (uint32_t k = 0; k < 5; k++) {
         g_in.sketch.points[k].x = 0.0;
@@ -895,15 +931,15 @@ static void test_determinism(void)
     straight_input(&g_in);
     band_map(3.0);
     attach_map(&g_in);
-    g_in.obstacles.count = 2;
-    parked_car(&g_in.obstacles.obstacles[0], 1, 40.0, 0.0);
-    parked_car(&g_in.obstacles.obstacles[1], 2, 60.0, 3.5);
+    g_in.obstacle_count = 2;
+    parked_car(&g_in_obs[0], 1, 40.0, 0.0);
+    parked_car(&g_in_obs[1], 2, 60.0, 3.5);
     /* a moving one, too, so that the steps differ */
-    g_in.obstacles.count = 3;
-    g_in.obstacles.obstacles[2].id = 3;
-    g_in.obstacles.obstacles[2].class_ = L2C_CLASS_CYCLIST;
+    g_in.obstacle_count = 3;
+    g_in_obs[2].id = 3;
+    g_in_obs[2].class_ = L2C_CLASS_CYCLIST;
     for (int k = 0; k < L2C_TIME_POINTS; k++) {
-        rect_hull(&g_in.obstacles.obstacles[2].steps[k], 20.0 + 5.0 * k * p.maneuver.dt, -2.0,
+        rect_hull(&g_in_obs[2].steps[k], 20.0 + 5.0 * k * p.maneuver.dt, -2.0,
                   0.1, 1.8, 0.6);
     }
 
@@ -925,17 +961,20 @@ static void test_determinism(void)
 
     /* Other inputs in between leave no trace (warm starts are per call). */
     memcpy(&g_in_copy, &g_in, sizeof g_in);
+    memcpy(g_obs_copy, g_in_obs, sizeof g_in_obs);
+    g_in_copy.obstacles = g_obs_copy; /* the copy's own predictions */
     straight_input(&g_in);
     g_in.ego.y = 0.7;
-    g_in.obstacles.count = 1;
-    parked_car(&g_in.obstacles.obstacles[0], 9, 15.0, -1.0);
+    g_in.obstacle_count = 1;
+    parked_car(&g_in_obs[0], 9, 15.0, -1.0);
     CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_in, &g_out2), L2C_OK);
     CHECK(memcmp(&g_out, &g_out2, sizeof g_out) != 0);
     fill_sentinel(&g_out2, sizeof g_out2);
     CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_in_copy, &g_out2), L2C_OK);
     CHECK(memcmp(&g_out, &g_out2, sizeof g_out) == 0);
 
-    /* A copy of the input (another address) gives the same result. */
+    /* A copy of the input and its predictions (other addresses) gives the
+     * same result. */
     memcpy(&g_in, &g_in_copy, sizeof g_in);
     fill_sentinel(&g_out2, sizeof g_out2);
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_in, &g_out2), L2C_OK);

@@ -213,8 +213,13 @@ fn runs_csv_round_trips_exactly() {
                 fallback: i % 5,
                 stationary: i % 7,
                 error: i % 2,
+                checked: 260 + i,
+                off_ego: i % 11,
+                limit_lateral: i % 13,
+                overlap_map: u32::MAX - i,
                 truncated: i % 4,
                 max_obstacles: 30 + i,
+                ..PlanCounts::default()
             },
             time_step: (i % 3 == 0).then_some(TimeStep {
                 declared: 0.1,
@@ -239,20 +244,24 @@ fn runs_csv_round_trips_exactly() {
     assert!(parse_runs_csv("scenario,family\n")
         .unwrap_err()
         .contains("header"));
-    let bad_mode = format!("{header}\ns,lane_follow,IDM,Nope,0,0,0,1e0,0,0,0,0,0,0,0,0,,\n");
+    let bad_mode = format!(
+        "{header}\ns,lane_follow,IDM,Nope,0,0,0,1e0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,,\n"
+    );
     assert!(parse_runs_csv(&bad_mode)
         .unwrap_err()
         .contains("line 2: unknown mode"));
     let short = format!("{header}\ns,lane_follow,IDM,Map,0,0\n");
     assert!(parse_runs_csv(&short)
         .unwrap_err()
-        .contains("expected 18 fields"));
-    let bad_count = format!("{header}\ns,lane_follow,IDM,Map,-1,0,0,1e0,0,0,0,0,0,0,0,0,,\n");
+        .contains("expected 31 fields"));
+    let bad_count = format!(
+        "{header}\ns,lane_follow,IDM,Map,-1,0,0,1e0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,,\n"
+    );
     assert!(parse_runs_csv(&bad_count)
         .unwrap_err()
         .contains("collisions"));
     assert_eq!(parse_runs_csv(&format!("{header}\n")), Ok(vec![]));
-    let bad_step = format!("{header}\ns,commonroad,IDM,Map,0,0,0,1e0,0,0,0,0,0,0,0,0,1e-1,x\n");
+    let bad_step = format!("{header}\ns,commonroad,IDM,Map,0,0,0,1e0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,1e-1,x\n");
     assert!(parse_runs_csv(&bad_step).unwrap_err().contains("used_dt"));
 }
 

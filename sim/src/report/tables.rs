@@ -376,16 +376,20 @@ pub fn rows_csv(rows: &[TableRow]) -> String {
 /// Header of [`runs_csv`].
 pub const RUNS_CSV_HEADER: &str =
     "scenario,family,planner,mode,collisions,off_road,accel,distance,\
-cycles,ok,violated,fallback,stationary,error,truncated,max_obstacles,declared_dt,used_dt";
+cycles,ok,violated,fallback,stationary,error,\
+checked,off_ego,non_finite,limit_speed,limit_accel,limit_jerk,limit_steer,limit_steer_rate,\
+limit_lateral,limit_loop,non_kinematic,overlap_obstacle,overlap_map,\
+truncated,max_obstacles,declared_dt,used_dt";
 
 /// The runs as CSV: the header [`RUNS_CSV_HEADER`], then one line per run in
 /// input order: scenario (quoted when needed), `Family::name`,
 /// `PlannerKind::name`, `Mode::label`, the integer metrics, the distance in
 /// Rust's shortest round-trip exponent form (`{:e}`, read back bit-exactly
-/// by [`parse_runs_csv`]), the `PlanCounts` (with `truncated`, the cycles
-/// with more actors than the obstacle capacity, and `max_obstacles`), and,
-/// for scenarios read from files, the file's declared and the used time step
-/// (`{:e}`; empty for generated scenarios).
+/// by [`parse_runs_csv`]), the `PlanCounts` (the statuses, the independent
+/// checker's counts, `checked` to `overlap_map`, then `truncated`, the
+/// cycles with more actors than the obstacle capacity, and
+/// `max_obstacles`), and, for scenarios read from files, the file's declared
+/// and the used time step (`{:e}`; empty for generated scenarios).
 pub fn runs_csv(runs: &[RunResult]) -> String {
     let mut s = String::from(RUNS_CSV_HEADER);
     s.push('\n');
@@ -393,7 +397,7 @@ pub fn runs_csv(runs: &[RunResult]) -> String {
         let m = &r.metrics;
         let p = &r.plans;
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{:e},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{:e},{},{},{},{},{},{}",
             csv_field(&r.scenario),
             csv_field(r.family.name()),
             csv_field(r.planner.name()),
@@ -407,14 +411,33 @@ pub fn runs_csv(runs: &[RunResult]) -> String {
             p.violated,
             p.fallback,
             p.stationary,
-            p.error,
+            p.error
+        ));
+        // The checker's counts (`PlanCounts::checked` onwards), in header order.
+        for c in [
+            p.checked,
+            p.off_ego,
+            p.non_finite,
+            p.limit_speed,
+            p.limit_accel,
+            p.limit_jerk,
+            p.limit_steer,
+            p.limit_steer_rate,
+            p.limit_lateral,
+            p.limit_loop,
+            p.non_kinematic,
+            p.overlap_obstacle,
+            p.overlap_map,
             p.truncated,
             p.max_obstacles,
+        ] {
+            s.push_str(&format!(",{c}"));
+        }
+        let step = |f: fn(&TimeStep) -> f64| {
             r.time_step
-                .map_or(String::new(), |t| format!("{:e}", t.declared)),
-            r.time_step
-                .map_or(String::new(), |t| format!("{:e}", t.used)),
-        ));
+                .map_or(String::new(), |t| format!("{:e}", f(&t)))
+        };
+        s.push_str(&format!(",{},{}\n", step(|t| t.declared), step(|t| t.used)));
     }
     s
 }
@@ -521,11 +544,11 @@ pub fn parse_runs_csv(text: &str) -> Result<Vec<RunResult>, String> {
             f[i].parse()
                 .map_err(|_| format!("line {line}: {}: invalid number '{}'", header[i], f[i]))
         };
-        let time_step = match (f[16].is_empty(), f[17].is_empty()) {
+        let time_step = match (f[29].is_empty(), f[30].is_empty()) {
             (true, true) => None,
             _ => Some(TimeStep {
-                declared: step(16)?,
-                used: step(17)?,
+                declared: step(29)?,
+                used: step(30)?,
             }),
         };
         runs.push(RunResult {
@@ -546,8 +569,21 @@ pub fn parse_runs_csv(text: &str) -> Result<Vec<RunResult>, String> {
                 fallback: u(11)?,
                 stationary: u(12)?,
                 error: u(13)?,
-                truncated: u(14)?,
-                max_obstacles: u(15)?,
+                checked: u(14)?,
+                off_ego: u(15)?,
+                non_finite: u(16)?,
+                limit_speed: u(17)?,
+                limit_accel: u(18)?,
+                limit_jerk: u(19)?,
+                limit_steer: u(20)?,
+                limit_steer_rate: u(21)?,
+                limit_lateral: u(22)?,
+                limit_loop: u(23)?,
+                non_kinematic: u(24)?,
+                overlap_obstacle: u(25)?,
+                overlap_map: u(26)?,
+                truncated: u(27)?,
+                max_obstacles: u(28)?,
             },
             time_step,
         });
