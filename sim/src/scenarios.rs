@@ -9,8 +9,8 @@
 //! Two families cover what recorded traffic has and the paper's families do
 //! not: faster traffic from behind (overtakers in the adjacent lane, a
 //! follower in the ego's lane that pulls out, passes and may cut back in) and
-//! dense three-lane highway traffic (often more actors than the obstacle
-//! capacity, cut-ins from both sides).
+//! dense three-lane highway traffic (30 to 45 actors: more than the former
+//! obstacle capacity of 32, fewer than 64; cut-ins from both sides).
 //!
 //! Roads: the ego lane's centreline is the route (a straight, a constant-
 //! curvature arc, a straight); lanes are 3.5 m wide, the adjacent lane is
@@ -1010,7 +1010,7 @@ mod tests {
             );
             counts.push(sc.actors.len());
         }
-        // Around the obstacle capacity (32): some scenes above it, some below.
+        // Around the former obstacle capacity (32), below the present one (64).
         assert!(counts.iter().any(|&c| c > 32), "{counts:?}");
         assert!(counts.iter().all(|&c| c < 64), "{counts:?}");
     }

@@ -252,7 +252,7 @@ pub enum Family {
     /// follower in the ego's lane that pulls out, passes and may cut back in.
     Overtakers,
     /// Dense three-lane highway traffic (the ego in the middle lane), with
-    /// cut-ins from both sides; often more actors than the obstacle capacity.
+    /// cut-ins from both sides; 30 to 45 actors (more than 32, fewer than 64).
     DenseHighway,
 }
 
