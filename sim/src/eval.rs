@@ -14,7 +14,7 @@ use std::time::Instant;
 use crate::closed_loop::{run, RunOptions};
 use crate::frame::Frame;
 use crate::planners::{Planner, PlannerKind};
-use crate::results::{Mode, RunResult};
+use crate::results::{Mode, RunResult, TimeStep};
 use crate::world::{Family, Scenario, WARMUP};
 
 /// Makes a planner of a kind from a seed.
@@ -70,10 +70,14 @@ pub struct Entry {
     pub has_goal: bool,
     /// Whether it has actors (plots are made of scenes with actors).
     pub has_actors: bool,
+    /// How many actors it has (the heavier scenarios are started first).
+    pub actor_count: usize,
     /// How to make it.
     pub source: Source,
     /// A shorter scenario length [s] than its own (quick runs), if any.
     pub duration: Option<f64>,
+    /// The file's declared and used time step (scenarios read from files).
+    pub time_step: Option<TimeStep>,
 }
 
 impl Entry {
@@ -84,8 +88,22 @@ impl Entry {
             family: s.family,
             has_goal: s.goal.is_some(),
             has_actors: !s.actors.is_empty(),
+            actor_count: s.actors.len(),
             source: Source::Loaded(Box::new(s)),
             duration: None,
+            time_step: None,
+        }
+    }
+
+    /// An entry for a scenario read from a file, with the file's time step.
+    pub fn from_file(l: crate::commonroad::Loaded) -> Entry {
+        let time_step = Some(TimeStep {
+            declared: l.info.declared_dt,
+            used: l.info.used_dt,
+        });
+        Entry {
+            time_step,
+            ..Entry::loaded(l.scenario)
         }
     }
 
@@ -97,8 +115,10 @@ impl Entry {
             family,
             has_goal: s.goal.is_some(),
             has_actors: !s.actors.is_empty(),
+            actor_count: s.actors.len(),
             source: Source::Generated(family, seed),
             duration: None,
+            time_step: None,
         }
     }
 
@@ -130,8 +150,10 @@ pub struct Job {
 }
 
 /// Families in the order they are preferred for plots.
-const PLOT_PREFERENCE: [Family; 8] = [
+const PLOT_PREFERENCE: [Family; 10] = [
     Family::CutIn,
+    Family::Overtakers,
+    Family::DenseHighway,
     Family::AccBrake,
     Family::StopAndGo,
     Family::AccCruise,
@@ -236,6 +258,16 @@ pub fn run_jobs(
         }
     }
     groups.retain(|g| !g.is_empty());
+    // The heaviest groups first (runs x actors, the cost of a cycle grows with
+    // the obstacles), so that no long group is left to run alone at the end.
+    // Results do not depend on the order: each job has its own slot.
+    groups.sort_by_key(|g| {
+        let actors = g
+            .first()
+            .and_then(|&i| scenarios.get(jobs[i].scenario))
+            .map_or(0, |e| e.actor_count.min(64));
+        std::cmp::Reverse(g.len() * (actors + 4))
+    });
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let slots: Vec<Mutex<Option<JobOutput>>> = jobs.iter().map(|_| Mutex::new(None)).collect();
@@ -263,7 +295,8 @@ pub fn run_jobs(
                         noise_seed: seed ^ 0x005e_ed0f_ca11,
                         ..RunOptions::default()
                     };
-                    let out = run(&scenario, job.planner, planner.as_mut(), job.mode, &options);
+                    let mut out = run(&scenario, job.planner, planner.as_mut(), job.mode, &options);
+                    out.result.time_step = entry.time_step;
                     if let Ok(mut slot) = slots[i].lock() {
                         *slot = Some((out.result, out.frames));
                     }

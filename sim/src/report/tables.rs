@@ -20,7 +20,7 @@
 
 use crate::planners::PlannerKind;
 use crate::report::ReportMeta;
-use crate::results::{Metrics, Mode, PlanCounts, RunResult, TableRow};
+use crate::results::{Metrics, Mode, PlanCounts, RunResult, TableRow, TimeStep};
 use crate::world::Family;
 
 /// Every mode, in `Mode` order.
@@ -35,7 +35,7 @@ pub const ALL_PLANNERS: [PlannerKind; 4] = [
 ];
 
 /// Every scenario family, in `Family` order.
-pub const ALL_FAMILIES: [Family; 10] = [
+pub const ALL_FAMILIES: [Family; 12] = [
     Family::LaneFollow,
     Family::AccCruise,
     Family::AccBrake,
@@ -46,6 +46,8 @@ pub const ALL_FAMILIES: [Family; 10] = [
     Family::NarrowGap,
     Family::Lot,
     Family::CommonRoad,
+    Family::Overtakers,
+    Family::DenseHighway,
 ];
 
 /// The mode whose `Mode::label` is `label`.
@@ -339,7 +341,7 @@ pub fn table2_markdown(rows: &[TableRow], meta: &ReportMeta) -> String {
 }
 
 /// Quotes a CSV field when it holds a comma, a quote or a line break.
-fn csv_field(text: &str) -> String {
+pub fn csv_field(text: &str) -> String {
     if text.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", text.replace('"', "\"\""))
     } else {
@@ -376,14 +378,18 @@ pub const RUNS_CSV_HEADER: &str =
     "scenario,family,planner,mode,collisions,off_road,accel,distance,\
 cycles,ok,violated,fallback,stationary,error,\
 checked,off_ego,non_finite,limit_speed,limit_accel,limit_jerk,limit_steer,limit_steer_rate,\
-limit_lateral,limit_loop,non_kinematic,overlap_obstacle,overlap_map";
+limit_lateral,limit_loop,non_kinematic,overlap_obstacle,overlap_map,\
+truncated,max_obstacles,declared_dt,used_dt";
 
 /// The runs as CSV: the header [`RUNS_CSV_HEADER`], then one line per run in
 /// input order: scenario (quoted when needed), `Family::name`,
 /// `PlannerKind::name`, `Mode::label`, the integer metrics, the distance in
 /// Rust's shortest round-trip exponent form (`{:e}`, read back bit-exactly
-/// by [`parse_runs_csv`]), and the `PlanCounts` (the statuses, then the
-/// independent checker's counts, `checked` to `overlap_map`).
+/// by [`parse_runs_csv`]), the `PlanCounts` (the statuses, the independent
+/// checker's counts, `checked` to `overlap_map`, then `truncated`, the
+/// cycles with more actors than the obstacle capacity, and
+/// `max_obstacles`), and, for scenarios read from files, the file's declared
+/// and the used time step (`{:e}`; empty for generated scenarios).
 pub fn runs_csv(runs: &[RunResult]) -> String {
     let mut s = String::from(RUNS_CSV_HEADER);
     s.push('\n');
@@ -391,7 +397,7 @@ pub fn runs_csv(runs: &[RunResult]) -> String {
         let m = &r.metrics;
         let p = &r.plans;
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{:e},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{:e},{},{},{},{},{},{}",
             csv_field(&r.scenario),
             csv_field(r.family.name()),
             csv_field(r.planner.name()),
@@ -408,7 +414,6 @@ pub fn runs_csv(runs: &[RunResult]) -> String {
             p.error
         ));
         // The checker's counts (`PlanCounts::checked` onwards), in header order.
-        s.pop();
         for c in [
             p.checked,
             p.off_ego,
@@ -423,10 +428,16 @@ pub fn runs_csv(runs: &[RunResult]) -> String {
             p.non_kinematic,
             p.overlap_obstacle,
             p.overlap_map,
+            p.truncated,
+            p.max_obstacles,
         ] {
             s.push_str(&format!(",{c}"));
         }
-        s.push('\n');
+        let step = |f: fn(&TimeStep) -> f64| {
+            r.time_step
+                .map_or(String::new(), |t| format!("{:e}", f(&t)))
+        };
+        s.push_str(&format!(",{},{}\n", step(|t| t.declared), step(|t| t.used)));
     }
     s
 }
@@ -529,6 +540,17 @@ pub fn parse_runs_csv(text: &str) -> Result<Vec<RunResult>, String> {
             .parse()
             .map_err(|_| format!("line {line}: distance: invalid number '{}'", f[7]))?;
         let u = |i: usize| parse_u32(line, header[i], &f[i]);
+        let step = |i: usize| -> Result<f64, String> {
+            f[i].parse()
+                .map_err(|_| format!("line {line}: {}: invalid number '{}'", header[i], f[i]))
+        };
+        let time_step = match (f[29].is_empty(), f[30].is_empty()) {
+            (true, true) => None,
+            _ => Some(TimeStep {
+                declared: step(29)?,
+                used: step(30)?,
+            }),
+        };
         runs.push(RunResult {
             scenario: f[0].clone(),
             family,
@@ -560,7 +582,10 @@ pub fn parse_runs_csv(text: &str) -> Result<Vec<RunResult>, String> {
                 non_kinematic: u(24)?,
                 overlap_obstacle: u(25)?,
                 overlap_map: u(26)?,
+                truncated: u(27)?,
+                max_obstacles: u(28)?,
             },
+            time_step,
         });
     }
     Ok(runs)
@@ -609,6 +634,8 @@ mod tests {
                 Family::NarrowGap => 7,
                 Family::Lot => 8,
                 Family::CommonRoad => 9,
+                Family::Overtakers => 10,
+                Family::DenseHighway => 11,
             };
             assert_eq!(i, k);
             assert_eq!(family_from_name(f.name()), Some(f));
