@@ -479,7 +479,26 @@ pub fn run(
                     Status::ConstraintViolated => counts.violated += 1,
                     Status::Fallback => counts.fallback += 1,
                     Status::StationarySketch => counts.stationary += 1,
+                    Status::ErrSketchNotConnected => {
+                        counts.error += 1;
+                        counts.not_connected += 1;
+                    }
                     _ => counts.error += 1,
+                }
+                if status == Status::Fallback {
+                    use lab2car::mpc::admissible as gate;
+                    match l.output.fallback_reason {
+                        gate::L2C_FALLBACK_LATERAL_ACCEL => counts.fallback_lateral += 1,
+                        gate::L2C_FALLBACK_LOOP => counts.fallback_loop += 1,
+                        gate::L2C_FALLBACK_LATERAL_RUNAWAY => counts.fallback_runaway += 1,
+                        _ => counts.fallback_other += 1,
+                    }
+                }
+                if status.is_success() && l.maneuver.valid == 1 {
+                    let st = &l.maneuver.stats;
+                    counts.clamped_upper += st.clamped_upper_steps;
+                    counts.dropped_lower += st.dropped_lower_steps;
+                    counts.dropped_narrow += st.dropped_narrow_bounds;
                 }
             }
             if l.output.valid == 1 && (status as u32) < 100 {

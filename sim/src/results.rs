@@ -129,6 +129,26 @@ pub struct PlanCounts {
     pub truncated: u32,
     /// Most actors present in one cycle.
     pub max_obstacles: u32,
+    /// Cycles refused with `ErrSketchNotConnected` (the sketch starts behind
+    /// the ego and never comes near it, or runs against its heading).
+    pub not_connected: u32,
+    /// Fallbacks because the plan's lateral acceleration exceeded the
+    /// limit (`L2C_FALLBACK_LATERAL_ACCEL`).
+    pub fallback_lateral: u32,
+    /// Fallbacks because the plan turned back or looped (`L2C_FALLBACK_LOOP`).
+    pub fallback_loop: u32,
+    /// Fallbacks because the plan ran away laterally (`L2C_FALLBACK_LATERAL_RUNAWAY`).
+    pub fallback_runaway: u32,
+    /// Fallbacks because a state or actuator limit was broken
+    /// (`L2C_FALLBACK_LIMITS`) or the solver failed (`L2C_FALLBACK_SOLVER_FAILED`).
+    pub fallback_other: u32,
+    /// Sum over the cycles of the maneuver's `clamped_upper_steps`: upper
+    /// bounds moved to the ego's hardest stop.
+    pub clamped_upper: u32,
+    /// Sum of `dropped_lower_steps`: lower bounds beyond the ego's reach.
+    pub dropped_lower: u32,
+    /// Sum of `dropped_narrow_bounds`: unmeetable map-narrowing bounds.
+    pub dropped_narrow: u32,
 }
 
 /// The time step of a recorded scenario file: declared in the file, and used.

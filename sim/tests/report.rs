@@ -219,6 +219,9 @@ fn runs_csv_round_trips_exactly() {
                 overlap_map: u32::MAX - i,
                 truncated: i % 4,
                 max_obstacles: 30 + i,
+                not_connected: i % 5,
+                fallback_runaway: i % 6,
+                dropped_narrow: 1000 * i,
                 ..PlanCounts::default()
             },
             time_step: (i % 3 == 0).then_some(TimeStep {
@@ -245,7 +248,7 @@ fn runs_csv_round_trips_exactly() {
         .unwrap_err()
         .contains("header"));
     let bad_mode = format!(
-        "{header}\ns,lane_follow,IDM,Nope,0,0,0,1e0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,,\n"
+        "{header}\ns,lane_follow,IDM,Nope,0,0,0,1e0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,,\n"
     );
     assert!(parse_runs_csv(&bad_mode)
         .unwrap_err()
@@ -253,15 +256,15 @@ fn runs_csv_round_trips_exactly() {
     let short = format!("{header}\ns,lane_follow,IDM,Map,0,0\n");
     assert!(parse_runs_csv(&short)
         .unwrap_err()
-        .contains("expected 31 fields"));
+        .contains("expected 39 fields"));
     let bad_count = format!(
-        "{header}\ns,lane_follow,IDM,Map,-1,0,0,1e0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,,\n"
+        "{header}\ns,lane_follow,IDM,Map,-1,0,0,1e0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,,\n"
     );
     assert!(parse_runs_csv(&bad_count)
         .unwrap_err()
         .contains("collisions"));
     assert_eq!(parse_runs_csv(&format!("{header}\n")), Ok(vec![]));
-    let bad_step = format!("{header}\ns,commonroad,IDM,Map,0,0,0,1e0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,1e-1,x\n");
+    let bad_step = format!("{header}\ns,commonroad,IDM,Map,0,0,0,1e0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,1e-1,x\n");
     assert!(parse_runs_csv(&bad_step).unwrap_err().contains("used_dt"));
 }
 

@@ -379,7 +379,8 @@ pub const RUNS_CSV_HEADER: &str =
 cycles,ok,violated,fallback,stationary,error,\
 checked,off_ego,non_finite,limit_speed,limit_accel,limit_jerk,limit_steer,limit_steer_rate,\
 limit_lateral,limit_loop,non_kinematic,overlap_obstacle,overlap_map,\
-truncated,max_obstacles,declared_dt,used_dt";
+truncated,max_obstacles,not_connected,fallback_lateral,fallback_loop,fallback_runaway,\
+fallback_other,clamped_upper,dropped_lower,dropped_narrow,declared_dt,used_dt";
 
 /// The runs as CSV: the header [`RUNS_CSV_HEADER`], then one line per run in
 /// input order: scenario (quoted when needed), `Family::name`,
@@ -430,6 +431,14 @@ pub fn runs_csv(runs: &[RunResult]) -> String {
             p.overlap_map,
             p.truncated,
             p.max_obstacles,
+            p.not_connected,
+            p.fallback_lateral,
+            p.fallback_loop,
+            p.fallback_runaway,
+            p.fallback_other,
+            p.clamped_upper,
+            p.dropped_lower,
+            p.dropped_narrow,
         ] {
             s.push_str(&format!(",{c}"));
         }
@@ -544,11 +553,11 @@ pub fn parse_runs_csv(text: &str) -> Result<Vec<RunResult>, String> {
             f[i].parse()
                 .map_err(|_| format!("line {line}: {}: invalid number '{}'", header[i], f[i]))
         };
-        let time_step = match (f[29].is_empty(), f[30].is_empty()) {
+        let time_step = match (f[37].is_empty(), f[38].is_empty()) {
             (true, true) => None,
             _ => Some(TimeStep {
-                declared: step(29)?,
-                used: step(30)?,
+                declared: step(37)?,
+                used: step(38)?,
             }),
         };
         runs.push(RunResult {
@@ -584,6 +593,14 @@ pub fn parse_runs_csv(text: &str) -> Result<Vec<RunResult>, String> {
                 overlap_map: u(26)?,
                 truncated: u(27)?,
                 max_obstacles: u(28)?,
+                not_connected: u(29)?,
+                fallback_lateral: u(30)?,
+                fallback_loop: u(31)?,
+                fallback_runaway: u(32)?,
+                fallback_other: u(33)?,
+                clamped_upper: u(34)?,
+                dropped_lower: u(35)?,
+                dropped_narrow: u(36)?,
             },
             time_step,
         });
