@@ -1611,3 +1611,291 @@ fn prox_closed_forms_match_the_breakpoint_scan() {
     }
     assert_eq!(checked, 60_000);
 }
+
+// ---------------------------------------------------------------------------
+// The interior-point method (src/lqp/ipm.rs) against clarabel.
+
+use lab2car::lqp::{solve_ipm, IpmSettings};
+
+/// Settings of the IPM accuracy tests: eps 1e-8.
+pub fn ipm_tight() -> IpmSettings {
+    IpmSettings {
+        eps_abs: 1e-8,
+        eps_rel: 1e-8,
+        max_iterations: 100,
+        ..IpmSettings::defaults()
+    }
+}
+
+/// Largest violation of a hard row (weight_l1 = inf) at (ws.x, ws.u).
+fn hard_violation(p: &LqpProblem, ws: &LqpWorkspace) -> f64 {
+    let mut viol: f64 = 0.0;
+    for k in 0..=N {
+        let st = &p.stages[k];
+        for i in 0..st.rows as usize {
+            if st.weight_l1[i] != f64::INFINITY {
+                continue;
+            }
+            let mut v: f64 = (0..NX).map(|j| st.row_x[i][j] * ws.x[k][j]).sum();
+            if k < N {
+                v += (0..NU).map(|a| st.row_u[i][a] * ws.u[k][a]).sum::<f64>();
+            }
+            viol = viol.max(v - st.hi[i]).max(st.lo[i] - v);
+        }
+    }
+    viol
+}
+
+/// The IPM on `p` against clarabel on the stacked form (explicit slacks):
+/// (objective rel error, hard violation, IPM iterations, clarabel
+/// iterations); asserts both solved.
+fn ipm_vs_clarabel(p: &LqpProblem, ws: &mut LqpWorkspace, what: &str) -> (f64, f64, u32, u32) {
+    let (xr, st, cit) = clarabel_solve_data(&clarabel_stacked(&stacked(p)));
+    assert_eq!(st, SolverStatus::Solved, "clarabel failed on {what}");
+    let f_ref = penalised_reference(p, &xr);
+    let info = solve_ipm(p, &ipm_tight(), ws, false);
+    assert_eq!(info.objective, penalised_objective(p, &ws.x, &ws.u));
+    let rel = (info.objective - f_ref).abs() / f_ref.abs().max(1.0);
+    if info.status != LqpStatus::Solved {
+        // A stall of the complementarity at mu ~ 1e-7 on a few penalised
+        // problems with large slacks (exact-penalty multipliers at their
+        // weights): the iterate must still be close.
+        assert_eq!(info.status, LqpStatus::MaxIterations, "{what}: {info:?}");
+        println!(
+            "{what}: not converged, objective rel error {rel:.1e}, mu {:.1e}",
+            info.rho
+        );
+        assert!(rel <= 1e-5, "{what}: {info:?} vs {f_ref}");
+        return (rel, hard_violation(p, ws), u32::MAX, cit);
+    }
+    (rel, hard_violation(p, ws), info.iterations, cit)
+}
+
+#[test]
+fn ipm_matches_clarabel_on_random_and_mpc_problems() {
+    let mut rng = Lcg(0x19a);
+    let mut ws = Box::new(LqpWorkspace::new());
+    for (name, kind) in [("random", 0), ("hard MPC", 1), ("penalised MPC", 2)] {
+        let cases = if kind == 1 { 50 } else { 300 };
+        let (mut worst, mut worst_viol, mut iters, mut max_it, mut citers) =
+            (0.0f64, 0.0f64, 0u64, 0, 0u64);
+        let mut stalled = 0;
+        for case in 0..cases {
+            let p = match kind {
+                0 => random_problem(&mut rng, 0),
+                1 => mpc_problem(&mut rng, Rows::Hard),
+                _ => mpc_problem(&mut rng, Rows::Penalised),
+            };
+            let (rel, viol, it, cit) = ipm_vs_clarabel(&p, &mut ws, &format!("{name} {case}"));
+            if it == u32::MAX {
+                stalled += 1;
+                continue;
+            }
+            assert!(rel <= 1e-6, "{name} {case}: objective rel error {rel}");
+            assert!(viol <= 1e-6, "{name} {case}: hard violation {viol}");
+            worst = worst.max(rel);
+            worst_viol = worst_viol.max(viol);
+            iters += it as u64;
+            citers += cit as u64;
+            max_it = max_it.max(it);
+        }
+        println!(
+            "{cases} {name} problems: worst objective rel error {worst:.2e}, worst hard violation \
+             {worst_viol:.2e}, IPM iterations mean {:.1} max {max_it} (clarabel mean {:.1})",
+            iters as f64 / (cases - stalled) as f64,
+            citers as f64 / cases as f64
+        );
+        println!("{name}: {stalled} not converged at the cap");
+        assert!(stalled * 100 <= cases, "{stalled} of {cases} not converged");
+    }
+}
+
+#[test]
+fn ipm_hand_derived_tiny_cases() {
+    let s = IpmSettings {
+        eps_abs: 1e-11,
+        eps_rel: 1e-11,
+        ..ipm_tight()
+    };
+    let mut ws = Box::new(LqpWorkspace::new());
+    // Without rows: min sum 1/2 |u|^2 is u = 0, objective 0.
+    let mut p = tiny_two_row_problem([(f64::NEG_INFINITY, f64::INFINITY); 2]);
+    p.stages[5].rows = 0;
+    let info = solve_ipm(&p, &s, &mut ws, false);
+    assert_eq!(info.status, LqpStatus::Solved, "{info:?}");
+    assert!(info.objective.abs() < 1e-12);
+    // One hard row u in [1, 2]: u = 1, multiplier y = -1 (grad u + y = 0).
+    let mut p = tiny_two_row_problem([(1.0, 2.0), (f64::NEG_INFINITY, f64::INFINITY)]);
+    let info = solve_ipm(&p, &s, &mut ws, false);
+    assert_eq!(info.status, LqpStatus::Solved, "{info:?}");
+    assert!((ws.u[5][0] - 1.0).abs() < 1e-8, "u = {:?}", ws.u[5]);
+    assert!((ws.y[5][0] + 1.0).abs() < 1e-6, "y = {:?}", &ws.y[5][..2]);
+    assert!((info.objective - 0.5).abs() < 1e-8);
+    // An equality row u = 1.5: y = -1.5.
+    (p.stages[5].lo[0], p.stages[5].hi[0]) = (1.5, 1.5);
+    let info = solve_ipm(&p, &s, &mut ws, false);
+    assert_eq!(info.status, LqpStatus::Solved, "{info:?}");
+    assert!((ws.u[5][0] - 1.5).abs() < 1e-8, "u = {:?}", ws.u[5]);
+    assert!((ws.y[5][0] + 1.5).abs() < 1e-6, "y = {:?}", &ws.y[5][..2]);
+    // u in [1, 2] (L1, weight 3) and u in [-2, -1] (L1, weight 1): u = 1,
+    // slack 2, objective 1/2 + 2 (see exact_penalty_makes_an_infeasible_problem_solvable);
+    // the multipliers are -2 (within [-3, 0]) and 1 (= the weight: the
+    // second row is violated).
+    let mut p = tiny_two_row_problem([(1.0, 2.0), (-2.0, -1.0)]);
+    p.stages[5].weight_l1[0] = 3.0;
+    p.stages[5].weight_l1[1] = 1.0;
+    let info = solve_ipm(&p, &s, &mut ws, false);
+    assert_eq!(info.status, LqpStatus::Solved, "{info:?}");
+    assert!((ws.u[5][0] - 1.0).abs() < 1e-8, "u = {:?}", ws.u[5]);
+    assert!((info.max_slack - 2.0).abs() < 1e-8, "{info:?}");
+    assert!((info.objective - 2.5).abs() < 1e-8, "{info:?}");
+    assert!((ws.y[5][0] + 2.0).abs() < 1e-6, "y = {:?}", &ws.y[5][..2]);
+    assert!((ws.y[5][1] - 1.0).abs() < 1e-6, "y = {:?}", &ws.y[5][..2]);
+    // Weight 0.5 on the first row: on (-1, 1) the derivative is
+    // u - 0.5 + 1, zero at u = -0.5: objective 0.125 + 0.5 * 1.5 + 0.5,
+    // multipliers -0.5 and 1 (both rows violated: their weights).
+    p.stages[5].weight_l1[0] = 0.5;
+    let info = solve_ipm(&p, &s, &mut ws, false);
+    assert_eq!(info.status, LqpStatus::Solved, "{info:?}");
+    assert!((ws.u[5][0] + 0.5).abs() < 1e-8, "u = {:?}", ws.u[5]);
+    assert!((info.objective - 1.375).abs() < 1e-8, "{info:?}");
+    assert!((ws.y[5][0] + 0.5).abs() < 1e-6, "y = {:?}", &ws.y[5][..2]);
+    assert!((ws.y[5][1] - 1.0).abs() < 1e-6, "y = {:?}", &ws.y[5][..2]);
+    // First row L1 (3), second quadratic only (4/2 dist(u, [-2, -1])^2):
+    // u = -0.2, slack 1.2, objective 0.02 + 3.6 + 2 * 0.64.
+    p.stages[5].weight_l1[0] = 3.0;
+    let st = &mut p.stages[5];
+    (st.soft_lo[1], st.soft_hi[1]) = (st.lo[1], st.hi[1]);
+    (st.lo[1], st.hi[1]) = (f64::NEG_INFINITY, f64::INFINITY);
+    st.weight_l2[1] = 4.0;
+    let info = solve_ipm(&p, &s, &mut ws, false);
+    assert_eq!(info.status, LqpStatus::Solved, "{info:?}");
+    assert!((ws.u[5][0] + 0.2).abs() < 1e-8, "u = {:?}", ws.u[5]);
+    assert!((info.max_slack - 1.2).abs() < 1e-8, "{info:?}");
+    assert!((info.objective - 4.9).abs() < 1e-8, "{info:?}");
+    // The quadratic row's multiplier is its slope 4 (u - (-1)) = 3.2.
+    assert!((ws.y[5][1] - 3.2).abs() < 1e-6, "y = {:?}", &ws.y[5][..2]);
+}
+
+#[test]
+fn ipm_certifies_infeasibility() {
+    let s = IpmSettings::defaults();
+    let mut ws = Box::new(LqpWorkspace::new());
+    // u_5 in [1, 2] and in [-2, -1], both hard.
+    let p = tiny_two_row_problem([(1.0, 2.0), (-2.0, -1.0)]);
+    let info = solve_ipm(&p, &s, &mut ws, false);
+    assert_eq!(info.status, LqpStatus::PrimalInfeasible, "{info:?}");
+    println!(
+        "tiny infeasible: certified in {} iterations",
+        info.iterations
+    );
+    // The same on random problems (clarabel agrees).
+    let mut rng = Lcg(0x1f);
+    let mut worst = 0;
+    for case in 0..20 {
+        let mut p = random_problem(&mut rng, 0);
+        let k = 3 + case % 30;
+        let st = &mut p.stages[k];
+        st.rows = 2;
+        st.row_x[0] = [0.0; NX];
+        st.row_x[1] = [0.0; NX];
+        st.row_u[0] = [1.0, 0.5];
+        st.row_u[1] = [1.0, 0.5];
+        (st.lo[0], st.hi[0]) = (1.0, 2.0);
+        (st.lo[1], st.hi[1]) = (f64::NEG_INFINITY, 0.5);
+        let (_, cst, _) = clarabel_solve_data(&clarabel_data(&p));
+        assert_eq!(cst, SolverStatus::PrimalInfeasible, "case {case}");
+        let info = solve_ipm(&p, &s, &mut ws, false);
+        assert_eq!(
+            info.status,
+            LqpStatus::PrimalInfeasible,
+            "case {case}: {info:?}"
+        );
+        worst = worst.max(info.iterations);
+        // A state row that no control can meet: x_N[0] >= 1e3 is
+        // reachable, so make it contradict a hard control box instead.
+    }
+    println!("random infeasible: certified in at most {worst} iterations");
+    // Feasible problems are never certified infeasible (see the clarabel test).
+}
+
+#[test]
+fn ipm_fixed_iterations_runs_the_cap_and_returns_the_certified_iterate() {
+    let mut rng = Lcg(0xf1);
+    let mut ws = Box::new(LqpWorkspace::new());
+    let p = mpc_problem(&mut rng, Rows::Penalised);
+    let free = solve_ipm(&p, &IpmSettings::defaults(), &mut ws, false);
+    assert_eq!(free.status, LqpStatus::Solved);
+    let u_free = ws.u;
+    for cap in [1, 5, free.iterations + 20] {
+        let s = IpmSettings {
+            max_iterations: cap,
+            fixed_iterations: true,
+            ..IpmSettings::defaults()
+        };
+        let info = solve_ipm(&p, &s, &mut ws, false);
+        assert_eq!(info.iterations, cap);
+        if cap > free.iterations {
+            assert_eq!(info.status, LqpStatus::Solved);
+            assert_eq!(info.objective.to_bits(), free.objective.to_bits());
+            assert_eq!(ws.u, u_free);
+        } else {
+            assert_eq!(info.status, LqpStatus::MaxIterations);
+        }
+    }
+    // Without the flag a cap below the need returns MaxIterations.
+    let s = IpmSettings {
+        max_iterations: 3,
+        ..IpmSettings::defaults()
+    };
+    let info = solve_ipm(&p, &s, &mut ws, false);
+    assert_eq!(
+        (info.status, info.iterations),
+        (LqpStatus::MaxIterations, 3)
+    );
+    assert!(info.objective.is_finite());
+}
+
+#[test]
+fn ipm_deterministic_and_invalid_inputs() {
+    let mut rng = Lcg(0xde7);
+    let p = mpc_problem(&mut rng, Rows::Penalised);
+    let mut a = Box::new(LqpWorkspace::new());
+    let mut b = Box::new(LqpWorkspace::new());
+    let ia = solve_ipm(&p, &IpmSettings::defaults(), &mut a, false);
+    let ib = solve_ipm(&p, &IpmSettings::defaults(), &mut b, false);
+    assert_eq!(ia.objective.to_bits(), ib.objective.to_bits());
+    assert_eq!(stack(&a), stack(&b));
+    // A NaN weight.
+    let mut q = p.clone();
+    q.stages[4].weight_l2[0] = f64::NAN;
+    let info = solve_ipm(&q, &IpmSettings::defaults(), &mut a, false);
+    assert_eq!(info.status, LqpStatus::InvalidInput);
+    // Bad settings.
+    for s in [
+        IpmSettings {
+            max_iterations: 0,
+            ..IpmSettings::defaults()
+        },
+        IpmSettings {
+            eps_abs: 0.0,
+            ..IpmSettings::defaults()
+        },
+        IpmSettings {
+            eps_rel: f64::NAN,
+            ..IpmSettings::defaults()
+        },
+    ] {
+        assert_eq!(
+            solve_ipm(&p, &s, &mut a, false).status,
+            LqpStatus::InvalidInput
+        );
+    }
+    // A non-convex stage: R = -I.
+    let mut q = p.clone();
+    q.stages[7].r = [[-10.0, 0.0], [0.0, -10.0]];
+    assert_eq!(
+        solve_ipm(&q, &IpmSettings::defaults(), &mut a, false).status,
+        LqpStatus::NotConvex
+    );
+}

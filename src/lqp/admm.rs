@@ -158,13 +158,13 @@ const DIVISION_TOL: Real = 1e-30;
 
 /// Residuals of one iterate (module documentation).
 #[derive(Clone, Copy, Debug)]
-struct Residuals {
-    prim: Real,
-    prim_scale: Real,
-    dual: Real,
-    dual_scale: Real,
+pub(crate) struct Residuals {
+    pub(crate) prim: Real,
+    pub(crate) prim_scale: Real,
+    pub(crate) dual: Real,
+    pub(crate) dual_scale: Real,
     /// False when anything computed was NaN or infinite.
-    finite: bool,
+    pub(crate) finite: bool,
 }
 
 impl Residuals {
@@ -223,7 +223,7 @@ const PROX_GENERAL: u8 = 6;
 /// Mask of the prox shape in a kind byte.
 const PROX_MASK: u8 = 7;
 /// The sparsity class is stored above the prox shape.
-const CLASS_SHIFT: u32 = 3;
+pub(crate) const CLASS_SHIFT: u32 = 3;
 /// Sparsity class: c_i and d_i both read in full.
 const CLASS_DENSE: u8 = 0;
 /// Sparsity class: c_i = 0 and d_i = 0 (the row value is 0).
@@ -289,7 +289,7 @@ fn sparsity_class(c: &[Real; NX], d: &[Real; NU]) -> u8 {
 
 /// Classifies every row of `p` (once per solve; module documentation).
 /// Rows from `rows` on get `PROX_FREE` and `CLASS_ZERO`.
-fn row_kinds(p: &LqpProblem, kinds: &mut RowKinds) {
+pub(crate) fn row_kinds(p: &LqpProblem, kinds: &mut RowKinds) {
     for k in 0..=N {
         let st = &p.stages[k];
         let rows = st.rows as usize;
@@ -347,7 +347,7 @@ fn sparse_dot(class: u8, c: &[Real; NX], d: &[Real; NU], x: &[Real; NX], u: &[Re
 /// g += c w and h += d w for a row of sparsity class `class` (zero
 /// coefficients skipped).
 #[inline(always)]
-fn sparse_add(
+pub(crate) fn sparse_add(
     class: u8,
     c: &[Real; NX],
     d: &[Real; NU],
@@ -389,11 +389,11 @@ fn sparse_add(
 /// The controls of stage k, zero for the terminal stage (D_N = 0; never
 /// read there, its rows being of a class without d: `CLASS_ZERO`, `CLASS_PREFIX*` or
 /// `CLASS_X0 + j`).
-const NO_CONTROLS: [Real; NU] = [0.0; NU];
+pub(crate) const NO_CONTROLS: [Real; NU] = [0.0; NU];
 
 /// Value of row i of stage k at (x, u) (D_N = 0).
 #[inline(always)]
-fn row_value(
+pub(crate) fn row_value(
     p: &LqpProblem,
     kinds: &RowKinds,
     k: usize,
@@ -462,7 +462,7 @@ fn constraint_costates(p: &LqpProblem, kinds: &RowKinds, y: &[[Real; NC]; N + 1]
 
 /// A_k' v.
 #[inline(always)]
-fn at_mul(p: &LqpProblem, k: usize, v: &[Real; NX]) -> [Real; NX] {
+pub(crate) fn at_mul(p: &LqpProblem, k: usize, v: &[Real; NX]) -> [Real; NX] {
     let st = &p.stages[k.min(N)];
     let mut out = [0.0; NX];
     for t in 0..NX {
@@ -475,7 +475,13 @@ fn at_mul(p: &LqpProblem, k: usize, v: &[Real; NX]) -> [Real; NX] {
 
 /// out += C_k' y_k (zero coefficients skipped).
 #[inline(always)]
-fn add_ct_y(p: &LqpProblem, kinds: &RowKinds, k: usize, y: &[Real; NC], out: &mut [Real; NX]) {
+pub(crate) fn add_ct_y(
+    p: &LqpProblem,
+    kinds: &RowKinds,
+    k: usize,
+    y: &[Real; NC],
+    out: &mut [Real; NX],
+) {
     let st = &p.stages[k.min(N)];
     let kinds = &kinds[k.min(N)];
     let rows = st.rows as usize;
@@ -498,7 +504,13 @@ fn add_ct_y(p: &LqpProblem, kinds: &RowKinds, k: usize, y: &[Real; NC], out: &mu
 
 /// out += D_k' y_k (zero coefficients skipped; k < N).
 #[inline(always)]
-fn add_dt_y(p: &LqpProblem, kinds: &RowKinds, k: usize, y: &[Real; NC], out: &mut [Real; NU]) {
+pub(crate) fn add_dt_y(
+    p: &LqpProblem,
+    kinds: &RowKinds,
+    k: usize,
+    y: &[Real; NC],
+    out: &mut [Real; NU],
+) {
     let st = &p.stages[k.min(N)];
     let kinds = &kinds[k.min(N)];
     let rows = st.rows as usize;
@@ -519,7 +531,7 @@ fn add_dt_y(p: &LqpProblem, kinds: &RowKinds, k: usize, y: &[Real; NC], out: &mu
 }
 
 /// Residuals of the module documentation at (x, u, z, y).
-fn residuals(
+pub(crate) fn residuals(
     p: &LqpProblem,
     kinds: &RowKinds,
     x: &[[Real; NX]; N + 1],
@@ -601,7 +613,12 @@ fn residuals(
 }
 
 /// grad_{x_k} f = sym(Q_k) x_k + q_k (+ S_k u_k).
-fn grad_x(p: &LqpProblem, k: usize, x: &[Real; NX], u: Option<&[Real; NU]>) -> [Real; NX] {
+pub(crate) fn grad_x(
+    p: &LqpProblem,
+    k: usize,
+    x: &[Real; NX],
+    u: Option<&[Real; NU]>,
+) -> [Real; NX] {
     let st = &p.stages[k.min(N)];
     let mut g = st.q_lin;
     for i in 0..NX {
@@ -623,7 +640,7 @@ fn grad_x(p: &LqpProblem, k: usize, x: &[Real; NX], u: Option<&[Real; NU]>) -> [
 /// ADMM iteration computes the same terms for its successor in its row
 /// pass (see [`iterate`]); this is the standalone version.
 #[allow(clippy::too_many_arguments)]
-fn linear_terms(
+pub(crate) fn linear_terms(
     p: &LqpProblem,
     kinds: &RowKinds,
     sigma: Real,
@@ -853,7 +870,7 @@ fn iterate(p: &LqpProblem, s: &LqpSettings, ws: &mut LqpWorkspace, check: bool) 
 }
 
 /// OSQP's primal infeasibility test on `ws.dy` (module documentation).
-fn primal_infeasible(
+pub(crate) fn primal_infeasible(
     p: &LqpProblem,
     kinds: &RowKinds,
     eps: Real,

@@ -52,6 +52,7 @@
 //! level. `size_of` is reported by the tests.
 
 pub mod admm;
+pub mod ipm;
 pub mod penalty;
 pub mod riccati;
 
@@ -59,6 +60,7 @@ use crate::config::L2C_HORIZON;
 use crate::Real;
 
 pub use admm::solve;
+pub use ipm::{solve as solve_ipm, IpmSettings};
 pub use penalty::RowCost;
 pub use riccati::{solve_lq, RiccatiFactor};
 

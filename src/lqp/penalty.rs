@@ -117,7 +117,7 @@ impl RowCost {
     /// True when the L1 / hard part is present (w1 > 0, box not the whole
     /// line).
     #[inline(always)]
-    fn has_box(&self) -> bool {
+    pub(crate) fn has_box(&self) -> bool {
         self.weight_l1 > 0.0 && (self.lo > NEG_INF || self.hi < INF)
     }
 

@@ -322,12 +322,44 @@ pub fn solve_factored(
     x: &mut [[Real; NX]; N + 1],
     u: &mut [[Real; NU]; N],
 ) {
+    linear_pass::<false>(p, f, gx, gu, x, u);
+}
+
+/// [`solve_factored`] for the homogeneous dynamics x_0 = 0, x_{k+1} = A_k
+/// x_k + B_k u_k (c_k = 0): the step (dx, du) of a method whose iterates
+/// stay on the dynamics (the interior-point method's Newton step,
+/// [`super::ipm`]), computed without the cancellation of solving for the
+/// new point.
+pub fn solve_factored_step(
+    p: &LqpProblem,
+    f: &mut RiccatiFactor,
+    gx: &[[Real; NX]; N + 1],
+    gu: &[[Real; NU]; N],
+    dx: &mut [[Real; NX]; N + 1],
+    du: &mut [[Real; NU]; N],
+) {
+    linear_pass::<true>(p, f, gx, gu, dx, du);
+}
+
+/// The linear pass and rollout; `HOMOGENEOUS`: x_0 = 0 and c_k = 0.
+fn linear_pass<const HOMOGENEOUS: bool>(
+    p: &LqpProblem,
+    f: &mut RiccatiFactor,
+    gx: &[[Real; NX]; N + 1],
+    gu: &[[Real; NU]; N],
+    x: &mut [[Real; NX]; N + 1],
+    u: &mut [[Real; NU]; N],
+) {
     let mut pl = gx[N];
     for k in (0..N).rev() {
         let st = &p.stages[k];
         let mut w = [0.0; NX];
         for i in 0..NX {
-            w[i] = f.pc[k][i] + pl[i];
+            w[i] = if HOMOGENEOUS {
+                pl[i]
+            } else {
+                f.pc[k][i] + pl[i]
+            };
         }
         let mut qu = gu[k];
         for a in 0..NU {
@@ -353,7 +385,7 @@ pub fn solve_factored(
             pl[i] = s;
         }
     }
-    x[0] = p.x0;
+    x[0] = if HOMOGENEOUS { [0.0; NX] } else { p.x0 };
     for k in 0..N {
         let mut uk = f.d[k];
         for a in 0..NU {
@@ -364,7 +396,23 @@ pub fn solve_factored(
             uk[a] += s;
         }
         u[k] = uk;
-        x[k + 1] = step(p, k, &x[k], &uk);
+        x[k + 1] = if HOMOGENEOUS {
+            let mut xn = [0.0; NX];
+            let st = &p.stages[k];
+            for i in 0..NX {
+                let mut s = 0.0;
+                for j in 0..NX {
+                    s += st.a[i][j] * x[k][j];
+                }
+                for j in 0..NU {
+                    s += st.b[i][j] * uk[j];
+                }
+                xn[i] = s;
+            }
+            xn
+        } else {
+            step(p, k, &x[k], &uk)
+        };
     }
 }
 

@@ -1,0 +1,961 @@
+//! Primal-dual interior-point method (Mehrotra predictor-corrector) on the
+//! LQP of [`super`], with one Riccati factorisation per iteration: the
+//! structure-exploiting IPM of HPIPM (Frison & Diehl 2020, "HPIPM: a
+//! high-performance quadratic programming framework for model predictive
+//! control", Sec. 3-4), written for this crate's row costs.
+//!
+//! # Sides
+//!
+//! Each row i of stage k, with value v = c_i'x_k + d_i'u_k, is split into
+//! at most four one-sided inequalities ("sides"), one per finite end of its
+//! boxes (module documentation of [`super`]: psi(v) = w2/2 dist(v, [sl,
+//! sh])^2 + w1 dist(v, [lo, hi])). With sign s = -1 for a lower end and
+//! s = +1 for an upper end b, a side is
+//!
+//! ```text
+//! s (v - b) - e + t = 0,   t >= 0,   multiplier lambda >= 0,   t lambda = mu
+//! ```
+//!
+//! with the side's slack e:
+//!
+//! * hard (w1 = +inf, ends lo / hi): e = 0;
+//! * exact penalty (finite w1 > 0, ends lo / hi): e = t2 >= 0 with cost
+//!   w1 e; the stationarity of the Lagrangian in e, w1 = lambda + lambda2
+//!   (lambda2 >= 0 the multiplier of e >= 0), is kept exact by
+//!   lambda2 = w1 - lambda, so 0 <= lambda <= w1 (the L1 weight bounds the
+//!   multiplier), with t2 lambda2 = mu;
+//! * quadratic (w2 > 0, ends sl / sh): e free with cost w2/2 e^2; its
+//!   stationarity w2 e = lambda is kept exact by e = lambda / w2 (then
+//!   min_e over e >= s (v - b) gives w2/2 (s (v - b))+^2, the row's
+//!   quadratic part). Such a side can never be infeasible, so it is kept
+//!   on its equation (r_p = 0): t = lambda / w2 - s (v - b) follows from
+//!   lambda and v.
+//!
+//! Every slack is thus eliminated in closed form: no extra variable enters
+//! the Riccati recursion (HPIPM's soft constraints, Sec. 4.2 there).
+//!
+//! # Newton step (one side)
+//!
+//! Residuals r_p = t + s (v - b) - e and r_c = t lambda - target (r_c2 =
+//! t2 lambda2 - target for an exact-penalty side). Linearising the side's
+//! equations in (dv, dt, dlambda, dt2) and eliminating all but dv gives
+//!
+//! ```text
+//! dlambda = Sigma s dv + g,   Sigma = lambda / D,   g = (lambda r_p - r_c + lambda rho) / D
+//! D = t + lambda eps,   (eps, rho) = (0, 0) hard, (1/w2, 0) quadratic,
+//!                                    (t2/lambda2, r_c2/lambda2) exact penalty
+//! dt = -r_p - s dv + de,   de = 0, dlambda/w2, dt2 = (t2 dlambda - r_c2)/lambda2
+//! ```
+//!
+//! (for the exact penalty Sigma = 1/(t/lambda + t2/lambda2): the two
+//! barrier weights in series). The row's multiplier y_i = sum_sides s
+//! lambda then moves by Sigma_i dv + sum_sides s g with Sigma_i = sum
+//! Sigma over its sides.
+//!
+//! # Riccati step (the whole horizon)
+//!
+//! With every iterate on the dynamics (x rolled out from u, so the step
+//! obeys the homogeneous dynamics), the Newton system is the
+//! equality-constrained LQ problem of [`super::riccati`] for the new point
+//! (x+, u+) = (x, u) + (dx, du): stage Hessians augmented by Sigma_i c_i
+//! c_i' (the barrier's diagonal weights in place of ADMM's rho_i, sigma
+//! = 0) and linear terms q + C'(y + sum s g - Sigma v), r + D'(...) (the
+//! linearised stationarity at (x+, u+); [`super::admm::linear_terms`] with
+//! z = v). The factorisation depends on Sigma only, so the predictor and
+//! the corrector share it: one [`super::riccati::factor`] and two
+//! [`super::riccati::solve_factored`] per iteration.
+//!
+//! # Iteration (Mehrotra 1992; Nocedal & Wright, Alg. 16.4)
+//!
+//! 1. mu = (sum t lambda + sum t2 lambda2) / m over the m complementarity
+//!    pairs; test convergence and infeasibility at the current iterate.
+//! 2. Predictor: target 0; step to the largest alpha_aff <= 1 keeping
+//!    every t, lambda, t2, lambda2 >= 0; mu_aff the mean complementarity
+//!    there; centring sigma = (mu_aff / mu)^3.
+//! 3. Corrector: target sigma mu - dt_aff dlambda_aff (per pair), same
+//!    factorisation; step alpha = min(1, `FRACTION_TO_BOUNDARY` alpha_max)
+//!    for the primal and dual variables alike ((x, u) moves by alpha on the
+//!    segment to (x+, u+), so the dynamics still hold).
+//!
+//! # Termination
+//!
+//! Solved when max |r_p| <= eps_abs + eps_rel max(|v|, |b - s (t - e)|),
+//! the dual residual (the reduced u-gradient of the Lagrangian, as in
+//! [`super::admm`]) <= eps_abs + eps_rel scale, and mu <= eps_abs or the
+//! duality gap m mu <= eps_rel max(1, |f + sum psi|) (Clarabel's relative
+//! gap test, for the large multipliers of exact-penalty rows).
+//!
+//! Primal infeasibility: the last step's multiplier direction of the hard
+//! sides (row by row), or y_hard itself (their multipliers), is OSQP's
+//! Farkas certificate in the reduced space of the dynamics (the test of
+//! [`super::admm`]): on an infeasible problem the interior-point
+//! multipliers grow without bound along such a direction. Tested at each
+//! iteration while the primal residual is above its tolerance.
+//!
+//! # Fixed iterations
+//!
+//! With `fixed_iterations` exactly `max_iterations` iterations run, each
+//! with the same passes (factorisation, two Riccati solves, every side
+//! visited the same number of times); after the iterate has converged or
+//! been certified infeasible the remaining steps are computed and applied
+//! with alpha = 0, so the returned iterate is the certified one.
+//!
+//! # Memory
+//!
+//! The IPM adds no memory to [`LqpWorkspace`]: it keeps its iterate in the
+//! ADMM's per-row arrays. Every row has at most one side per end of each
+//! box, in fixed slots: the box's lower / upper end (hard or exact
+//! penalty: t in `z` / `dy`, lambda in `yp` / `best_y`) and the soft box's
+//! lower / upper end (lambda in `rv` / `y`; t follows from lambda, and
+//! from the exact-penalty side t2 = t + s (v - b) likewise: both kept at
+//! r_p = 0). `side` holds each row's slot flags, `rho_row` the row weight
+//! Sigma_i (and y_hard at the infeasibility test), `best_x`, `best_u` the
+//! predictor's Riccati step, `xt`, `ut` the corrector's, `gx`, `gu` their
+//! linear terms, `factor` the factorisation. The row multipliers y are
+//! formed stage by stage where needed and written to `y` at the end. Row
+//! values are recomputed from (x, u) where needed (sparse rows: 1-3
+//! products).
+
+use super::admm::{
+    add_ct_y, add_dt_y, at_mul, grad_x, primal_infeasible, row_kinds, row_value, sparse_add,
+    CLASS_SHIFT, NO_CONTROLS,
+};
+use super::penalty::RowCost;
+use super::riccati::{factor, rollout, solve_factored_step};
+use super::{
+    objective_parts, valid_problem, LqpInfo, LqpProblem, LqpStage, LqpStatus, LqpWorkspace, N, NC,
+    NU, NX,
+};
+use crate::Real;
+
+/// Fraction of the step to the boundary taken by the corrector (HPIPM and
+/// most IPMs: 0.995).
+const FRACTION_TO_BOUNDARY: Real = 0.995;
+
+/// Largest barrier weight Sigma of a side: beyond it the pivots of the
+/// Riccati recursion lose the other directions' digits. A capped side
+/// uses the capped value in its direction too (dlambda = Sigma s dv + g),
+/// so the step solves the linearised stationarity and primal equations
+/// exactly and the complementarity approximately (an inexact Newton step,
+/// which the residual tests still judge).
+const SIGMA_MAX: Real = 1e14;
+
+/// Primal regularisation delta of the factorisation (delta I added to
+/// the stage Hessians, as sigma in [`super::riccati`]): keeps the
+/// recursion's P_k positive definite against the rounding of large
+/// weights. The step solves the regularised system (a proximal Newton
+/// step; the residual tests judge the iterate itself).
+const REGULARISATION: Real = 1e-9;
+
+/// Initial slack of the box sides (t >= 1, t2 >= 1); multipliers start at
+/// 1 (at most half the L1 weight), a quadratic side's so that t >= 1 / w2.
+const INITIAL_SLACK: Real = 1.0;
+
+/// Slot flags of a row (stored in `LqpWorkspace::side`): the box's lower
+/// end, its upper end, the soft box's lower end, its upper end; `L1`: the
+/// box is an exact penalty (else hard).
+const SLOT_LO: u8 = 1;
+const SLOT_HI: u8 = 2;
+const SLOT_SOFT_LO: u8 = 4;
+const SLOT_SOFT_HI: u8 = 8;
+const L1: u8 = 16;
+
+/// Side kind: hard end (e = 0).
+const KIND_HARD: u8 = 0;
+/// Side kind: exact-penalty end (e = t2 = t + s (v - b), lambda2 = w1 - lambda).
+const KIND_L1: u8 = 1;
+/// Side kind: quadratic end (e = lambda / w2, t = e - s (v - b)).
+const KIND_QUAD: u8 = 2;
+
+/// Settings of [`solve`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IpmSettings {
+    /// Iteration cap (one Riccati factorisation each), >= 1.
+    pub max_iterations: u32,
+    /// Absolute tolerance eps_abs > 0 (also the tolerance on mu).
+    pub eps_abs: Real,
+    /// Relative tolerance eps_rel >= 0.
+    pub eps_rel: Real,
+    /// Primal infeasibility tolerance eps_pinf > 0 (the test of
+    /// [`super::admm`]).
+    pub eps_prim_inf: Real,
+    /// Run exactly `max_iterations` iterations of constant work (module
+    /// documentation); the status describes the returned iterate.
+    pub fixed_iterations: bool,
+}
+
+impl IpmSettings {
+    /// 50 iterations, eps 1e-8, eps_pinf 1e-4.
+    pub const fn defaults() -> IpmSettings {
+        IpmSettings {
+            max_iterations: 50,
+            eps_abs: 1e-8,
+            eps_rel: 1e-8,
+            eps_prim_inf: 1e-4,
+            fixed_iterations: false,
+        }
+    }
+
+    /// True when every field is in its documented range (false for NaN).
+    pub fn is_valid(&self) -> bool {
+        self.max_iterations >= 1
+            && super::within(self.eps_abs, 1e-300, 1e10)
+            && super::within(self.eps_rel, 0.0, 1e10)
+            && super::within(self.eps_prim_inf, 1e-300, 1e10)
+    }
+}
+
+impl Default for IpmSettings {
+    fn default() -> IpmSettings {
+        IpmSettings::defaults()
+    }
+}
+
+/// One side's data: sign s, end b, weight (w1 or w2) and kind.
+#[derive(Clone, Copy)]
+struct Side {
+    s: Real,
+    b: Real,
+    w: Real,
+    kind: u8,
+}
+
+/// The side in `slot` (0..4: box lower, box upper, soft lower, soft upper)
+/// of row `row` of `st` with flags `flags`.
+#[inline(always)]
+fn side_of(st: &LqpStage, row: usize, flags: u8, slot: usize) -> Side {
+    let pick = |a: &[Real; NC]| a.get(row).copied().unwrap_or(0.0);
+    let box_kind = if flags & L1 != 0 { KIND_L1 } else { KIND_HARD };
+    match slot {
+        0 => Side {
+            s: -1.0,
+            b: pick(&st.lo),
+            w: pick(&st.weight_l1),
+            kind: box_kind,
+        },
+        1 => Side {
+            s: 1.0,
+            b: pick(&st.hi),
+            w: pick(&st.weight_l1),
+            kind: box_kind,
+        },
+        2 => Side {
+            s: -1.0,
+            b: pick(&st.soft_lo),
+            w: pick(&st.weight_l2),
+            kind: KIND_QUAD,
+        },
+        _ => Side {
+            s: 1.0,
+            b: pick(&st.soft_hi),
+            w: pick(&st.weight_l2),
+            kind: KIND_QUAD,
+        },
+    }
+}
+
+/// True when `flags` has the side of `slot`.
+#[inline(always)]
+fn has(flags: u8, slot: usize) -> bool {
+    flags & (1u8 << (slot & 3)) != 0
+}
+
+/// One side at the current iterate: t, lambda, t2 (exact penalty) and r_p
+/// (module documentation; t and t2 of the sides kept at r_p = 0 follow
+/// from lambda, t and v, floored at the smallest positive number against
+/// rounding, which leaves a residual of that size).
+#[derive(Clone, Copy)]
+struct Point {
+    t: Real,
+    lam: Real,
+    t2: Real,
+    rp: Real,
+}
+
+/// The floor of a derived slack.
+#[inline(always)]
+fn floor(v: Real) -> Real {
+    if v > Real::MIN_POSITIVE {
+        v
+    } else {
+        Real::MIN_POSITIVE
+    }
+}
+
+#[inline(always)]
+fn point(sd: &Side, t: Real, lam: Real, v: Real) -> Point {
+    let g = sd.s * (v - sd.b);
+    match sd.kind {
+        KIND_L1 => {
+            let t2 = floor(t + g);
+            Point {
+                t,
+                lam,
+                t2,
+                rp: t + g - t2,
+            }
+        }
+        KIND_QUAD => {
+            let tq = floor(lam / sd.w - g);
+            Point {
+                t: tq,
+                lam,
+                t2: 0.0,
+                rp: tq + g - lam / sd.w,
+            }
+        }
+        _ => Point {
+            t,
+            lam,
+            t2: 0.0,
+            rp: t + g,
+        },
+    }
+}
+
+/// Which right-hand side of the complementarity a pass uses.
+#[derive(Clone, Copy, PartialEq)]
+enum Phase {
+    /// Target 0 (the affine-scaling predictor).
+    Predictor,
+    /// Target sigma mu - dt_aff dlambda_aff (the affine step from the
+    /// predictor's row step dv_aff).
+    Corrector { sigma_mu: Real },
+}
+
+/// (r_c, r_c2) of a side under `phase` (module documentation).
+#[inline(always)]
+fn rhs(sd: &Side, pt: &Point, dv_aff: Real, phase: Phase) -> (Real, Real) {
+    let l1 = sd.kind == KIND_L1;
+    let mut rc = pt.t * pt.lam;
+    let mut rc2 = if l1 { pt.t2 * (sd.w - pt.lam) } else { 0.0 };
+    if let Phase::Corrector { sigma_mu } = phase {
+        let (dt, dl, dt2) = direction(sd, pt, rc, rc2, dv_aff);
+        rc += dt * dl - sigma_mu;
+        if l1 {
+            rc2 -= dt2 * dl + sigma_mu;
+        }
+    }
+    (rc, rc2)
+}
+
+/// The reduction of one side's Newton equations to dv (module
+/// documentation, "Newton step"): (Sigma, g) with dlambda = Sigma s dv + g.
+#[inline(always)]
+fn reduce(sd: &Side, pt: &Point, rc: Real, rc2: Real) -> (Real, Real) {
+    let (eps, rho) = match sd.kind {
+        KIND_L1 => {
+            let lam2 = sd.w - pt.lam;
+            (pt.t2 / lam2, rc2 / lam2)
+        }
+        KIND_QUAD => (1.0 / sd.w, 0.0),
+        _ => (0.0, 0.0),
+    };
+    let d = pt.t + pt.lam * eps;
+    let sigma = pt.lam / d;
+    // Capped (`SIGMA_MAX`); the side's direction uses the same value, so
+    // that the step stays consistent with the factorisation.
+    let sigma = if sigma < SIGMA_MAX { sigma } else { SIGMA_MAX };
+    (sigma, (pt.lam * pt.rp - rc + pt.lam * rho) / d)
+}
+
+/// The side's direction (dt, dlambda, dt2) for the row step dv (module
+/// documentation, "Newton step").
+#[inline(always)]
+fn direction(sd: &Side, pt: &Point, rc: Real, rc2: Real, dv: Real) -> (Real, Real, Real) {
+    let (sigma, g) = reduce(sd, pt, rc, rc2);
+    let dlam = sigma * sd.s * dv + g;
+    let (de, dt2) = match sd.kind {
+        KIND_L1 => {
+            let dt2 = (pt.t2 * dlam - rc2) / (sd.w - pt.lam);
+            (dt2, dt2)
+        }
+        KIND_QUAD => (dlam / sd.w, 0.0),
+        _ => (0.0, 0.0),
+    };
+    (-pt.rp - sd.s * dv + de, dlam, dt2)
+}
+
+/// Largest alpha in (0, `limit`] with z + alpha dz >= 0 (z >= 0).
+#[inline(always)]
+fn max_step(limit: Real, z: Real, dz: Real) -> Real {
+    if dz < 0.0 {
+        let a = -z / dz;
+        if a < limit {
+            return a;
+        }
+    }
+    limit
+}
+
+#[inline(always)]
+fn max(a: Real, b: Real) -> Real {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+/// (t, lambda) of the side in `slot` of row i, stage k (module
+/// documentation, "Memory"; t of a quadratic side is not stored: 0).
+#[inline(always)]
+fn get(ws: &LqpWorkspace, slot: usize, k: usize, i: usize) -> (Real, Real) {
+    match slot {
+        0 => (ws.z[k][i], ws.yp[k][i]),
+        1 => (ws.dy[k][i], ws.best_y[k][i]),
+        2 => (0.0, ws.rv[k][i]),
+        _ => (0.0, ws.y[k][i]),
+    }
+}
+
+/// Stores (t, lambda) of the side in `slot` of row i, stage k.
+#[inline(always)]
+fn set(ws: &mut LqpWorkspace, slot: usize, k: usize, i: usize, t: Real, lam: Real) {
+    match slot {
+        0 => {
+            ws.z[k][i] = t;
+            ws.yp[k][i] = lam;
+        }
+        1 => {
+            ws.dy[k][i] = t;
+            ws.best_y[k][i] = lam;
+        }
+        2 => ws.rv[k][i] = lam,
+        _ => ws.y[k][i] = lam,
+    }
+}
+
+/// Value of row i of stage k at (x, u) (D_N = 0).
+#[inline(always)]
+fn value(
+    p: &LqpProblem,
+    ws: &LqpWorkspace,
+    k: usize,
+    i: usize,
+    x: &[[Real; NX]; N + 1],
+    u: &[[Real; NU]; N],
+) -> Real {
+    row_value(p, &ws.kinds, k, i, &x[k], u.get(k))
+}
+
+/// The slot flags of every row into `ws.side` (module documentation).
+fn build_sides(p: &LqpProblem, ws: &mut LqpWorkspace) {
+    for k in 0..=N {
+        let st = &p.stages[k];
+        let rows = st.rows as usize;
+        for i in 0..NC {
+            let mut f = 0u8;
+            if i < rows {
+                let c = RowCost::of(st, i);
+                if c.has_box() {
+                    if !c.is_hard() {
+                        f |= L1;
+                    }
+                    if c.lo > Real::NEG_INFINITY {
+                        f |= SLOT_LO;
+                    }
+                    if c.hi < Real::INFINITY {
+                        f |= SLOT_HI;
+                    }
+                }
+                if c.has_quadratic() {
+                    if c.soft_lo > Real::NEG_INFINITY {
+                        f |= SLOT_SOFT_LO;
+                    }
+                    if c.soft_hi < Real::INFINITY {
+                        f |= SLOT_SOFT_HI;
+                    }
+                }
+            }
+            ws.side[k][i] = f as i8;
+        }
+    }
+}
+
+/// Starting slacks and multipliers at (x, u) (`INITIAL_SLACK`).
+fn initialise(p: &LqpProblem, ws: &mut LqpWorkspace) {
+    for k in 0..=N {
+        let st = &p.stages[k];
+        for i in 0..NC {
+            for slot in 0..4 {
+                set(ws, slot, k, i, 0.0, 0.0);
+            }
+            let flags = ws.side[k][i] as u8;
+            if flags == 0 {
+                continue;
+            }
+            let v = value(p, ws, k, i, &ws.x, &ws.u);
+            for slot in 0..4 {
+                if !has(flags, slot) {
+                    continue;
+                }
+                let sd = side_of(st, i, flags, slot);
+                let g = sd.s * (v - sd.b);
+                let (t, lam) = match sd.kind {
+                    // t2 = t + g >= 1.
+                    KIND_L1 => (
+                        INITIAL_SLACK + max(-g, 0.0),
+                        if sd.w < 2.0 { 0.5 * sd.w } else { 1.0 },
+                    ),
+                    // t = lambda / w2 - g >= 1 / w2.
+                    KIND_QUAD => (0.0, sd.w * max(g, 0.0) + 1.0),
+                    _ => (max(-g, INITIAL_SLACK), 1.0),
+                };
+                set(ws, slot, k, i, t, lam);
+            }
+        }
+    }
+}
+
+/// The row multipliers y_i = sum s lambda of stage k (`hard_only`: of the
+/// hard sides only).
+#[inline(always)]
+fn stage_multipliers(p: &LqpProblem, ws: &LqpWorkspace, k: usize, hard_only: bool) -> [Real; NC] {
+    let st = &p.stages[k];
+    let mut y = [0.0; NC];
+    for i in 0..NC {
+        let flags = ws.side[k][i] as u8;
+        if flags == 0 || (hard_only && flags & L1 != 0) {
+            continue;
+        }
+        let last = if hard_only { 2 } else { 4 };
+        for slot in 0..last {
+            if has(flags, slot) {
+                y[i] += side_of(st, i, flags, slot).s * get(ws, slot, k, i).1;
+            }
+        }
+    }
+    y
+}
+
+/// Measures of the current iterate (step 1 of the iteration).
+struct Measures {
+    /// max |r_p|.
+    prim: Real,
+    /// Its scale max(|v|, |b - s (t - e)|).
+    prim_scale: Real,
+    /// Mean complementarity mu (0 without sides).
+    mu: Real,
+    /// Number of complementarity pairs m.
+    pairs: usize,
+    /// Dual residual (the reduced u-gradient of the Lagrangian).
+    dual: Real,
+    /// Its scale.
+    dual_scale: Real,
+    /// False when anything computed was NaN or infinite.
+    finite: bool,
+    /// The last step's multiplier direction passed the infeasibility test.
+    certified: bool,
+}
+
+/// The measures of the current iterate: tests the last step's hard-side
+/// multiplier direction (in `ws.rho_row`) for infeasibility, then writes
+/// y_hard (the hard sides' multipliers) there for the second test.
+fn measure(p: &LqpProblem, ws: &mut LqpWorkspace, eps_prim_inf: Real) -> Measures {
+    let mut m = Measures {
+        prim: 0.0,
+        prim_scale: 0.0,
+        mu: 0.0,
+        pairs: 0,
+        dual: 0.0,
+        dual_scale: 0.0,
+        finite: true,
+        certified: false,
+    };
+    let mut comp = 0.0;
+    let mut sum = 0.0;
+    for k in 0..=N {
+        let st = &p.stages[k];
+        for i in 0..NC {
+            let flags = ws.side[k][i] as u8;
+            if flags == 0 {
+                continue;
+            }
+            let v = value(p, ws, k, i, &ws.x, &ws.u);
+            sum += libm::fabs(v);
+            for slot in 0..4 {
+                if !has(flags, slot) {
+                    continue;
+                }
+                let sd = side_of(st, i, flags, slot);
+                let (t, lam) = get(ws, slot, k, i);
+                let pt = point(&sd, t, lam, v);
+                let e = pt.t + sd.s * (v - sd.b) - pt.rp;
+                m.prim = max(m.prim, libm::fabs(pt.rp));
+                m.prim_scale = max(
+                    m.prim_scale,
+                    max(libm::fabs(v), libm::fabs(sd.b - sd.s * (pt.t - e))),
+                );
+                comp += pt.t * lam;
+                m.pairs += 1;
+                if sd.kind == KIND_L1 {
+                    comp += pt.t2 * (sd.w - lam);
+                    m.pairs += 1;
+                }
+            }
+        }
+    }
+    // The last step's hard-side multiplier direction (in rho_row, see
+    // `side_pass`), then y_hard itself, as the certificate.
+    m.certified = primal_infeasible(p, &ws.kinds, eps_prim_inf, &ws.rho_row);
+    for k in 0..=N {
+        ws.rho_row[k] = stage_multipliers(p, ws, k, true);
+    }
+    if m.pairs > 0 {
+        m.mu = comp / m.pairs as Real;
+    }
+    // Dual residual (the costate pass of `super::admm`'s residuals): the
+    // costates of f (lf) and of y'(C x + D u) (ly) make every x-gradient
+    // of the Lagrangian zero; the reduced u-gradient remains.
+    let mut lf = grad_x(p, N, &ws.x[N], None);
+    let mut ly = [0.0; NX];
+    add_ct_y(
+        p,
+        &ws.kinds,
+        N,
+        &stage_multipliers(p, ws, N, false),
+        &mut ly,
+    );
+    for k in (0..N).rev() {
+        let st = &p.stages[k];
+        let y = stage_multipliers(p, ws, k, false);
+        let (xk, uk) = (&ws.x[k], &ws.u[k]);
+        let mut gf = st.r_lin;
+        let mut gy = [0.0; NU];
+        add_dt_y(p, &ws.kinds, k, &y, &mut gy);
+        for a in 0..NU {
+            for j in 0..NU {
+                gf[a] += 0.5 * (st.r[a][j] + st.r[j][a]) * uk[j];
+            }
+            for t in 0..NX {
+                gf[a] += st.s[t][a] * xk[t] + st.b[t][a] * lf[t];
+                gy[a] += st.b[t][a] * ly[t];
+            }
+            m.dual = max(m.dual, libm::fabs(gf[a] + gy[a]));
+            m.dual_scale = max(m.dual_scale, max(libm::fabs(gf[a]), libm::fabs(gy[a])));
+            sum += libm::fabs(gf[a]) + libm::fabs(gy[a]);
+        }
+        let mut nf = at_mul(p, k, &lf);
+        let g = grad_x(p, k, xk, Some(uk));
+        for t in 0..NX {
+            nf[t] += g[t];
+        }
+        lf = nf;
+        ly = at_mul(p, k, &ly);
+        add_ct_y(p, &ws.kinds, k, &y, &mut ly);
+    }
+    for row in ws.x.iter() {
+        for v in row {
+            sum += libm::fabs(*v);
+        }
+    }
+    m.finite = sum.is_finite() && comp.is_finite() && m.prim.is_finite() && m.dual.is_finite();
+    m
+}
+
+/// The linear terms of the Riccati step for `phase` into `ws.gx`, `ws.gu`
+/// (module documentation, "Riccati step": grad f + C'(y + sum s g), D'(...)
+/// likewise); for the predictor also the row weights Sigma_i into
+/// `ws.rho_row` (the corrector reuses them). The corrector's affine step
+/// is read from `ws.best_x`, `ws.best_u`.
+fn terms(p: &LqpProblem, ws: &mut LqpWorkspace, phase: Phase) {
+    let predictor = phase == Phase::Predictor;
+    for k in 0..=N {
+        let st = &p.stages[k];
+        // The gradient of f at (x, u) (grad_u: sym(R) u + r + S'x).
+        let mut g = grad_x(p, k, &ws.x[k], ws.u.get(k));
+        let mut h = NO_CONTROLS;
+        if let Some(uk) = ws.u.get(k) {
+            h = st.r_lin;
+            for a in 0..NU {
+                for j in 0..NU {
+                    h[a] += 0.5 * (st.r[a][j] + st.r[j][a]) * uk[j];
+                }
+                for t in 0..NX {
+                    h[a] += st.s[t][a] * ws.x[k][t];
+                }
+            }
+        }
+        for i in 0..NC {
+            if predictor {
+                ws.rho_row[k][i] = 0.0;
+            }
+            let flags = ws.side[k][i] as u8;
+            if flags == 0 {
+                continue;
+            }
+            let v = value(p, ws, k, i, &ws.x, &ws.u);
+            let dv_aff = if predictor {
+                0.0
+            } else {
+                value(p, ws, k, i, &ws.best_x, &ws.best_u)
+            };
+            let mut sigma_row = 0.0;
+            let mut w = 0.0;
+            for slot in 0..4 {
+                if !has(flags, slot) {
+                    continue;
+                }
+                let sd = side_of(st, i, flags, slot);
+                let (t, lam) = get(ws, slot, k, i);
+                let pt = point(&sd, t, lam, v);
+                let (rc, rc2) = rhs(&sd, &pt, dv_aff, phase);
+                let (sigma, gs) = reduce(&sd, &pt, rc, rc2);
+                sigma_row += sigma;
+                w += sd.s * (lam + gs);
+            }
+            if predictor {
+                ws.rho_row[k][i] = sigma_row;
+            }
+            let class = ws.kinds[k][i] >> CLASS_SHIFT;
+            sparse_add(class, &st.row_x[i], &st.row_u[i], w, &mut g, &mut h);
+        }
+        ws.gx[k] = g;
+        if let Some(guk) = ws.gu.get_mut(k) {
+            *guk = h;
+        }
+    }
+}
+
+/// What [`side_pass`] does.
+#[derive(Clone, Copy, PartialEq)]
+enum Pass {
+    /// The largest step to the boundary along the direction.
+    Step,
+    /// The mean complementarity after a step alpha (mu_aff).
+    Complementarity(Real),
+    /// Moves the sides by alpha.
+    Apply(Real),
+}
+
+/// One pass over every side along the direction of `phase`, whose row
+/// step dv is that of the predictor's Riccati step (`best_x`, `best_u`) or
+/// the corrector's (`xt`, `ut`): see [`Pass`]. Returns the step (Step),
+/// the mean complementarity over `pairs` (Complementarity) or alpha
+/// (Apply).
+fn side_pass(
+    p: &LqpProblem,
+    ws: &mut LqpWorkspace,
+    phase: Phase,
+    pass: Pass,
+    pairs: usize,
+) -> Real {
+    let predictor = phase == Phase::Predictor;
+    let mut alpha: Real = 1.0;
+    let mut comp = 0.0;
+    for k in 0..=N {
+        let st = &p.stages[k];
+        for i in 0..NC {
+            if let Pass::Apply(_) = pass {
+                // The hard sides' multiplier direction (module
+                // documentation, "Termination"); the weights are no
+                // longer needed.
+                ws.rho_row[k][i] = 0.0;
+            }
+            let flags = ws.side[k][i] as u8;
+            if flags == 0 {
+                continue;
+            }
+            let v = value(p, ws, k, i, &ws.x, &ws.u);
+            let dv_aff = value(p, ws, k, i, &ws.best_x, &ws.best_u);
+            let dv = if predictor {
+                dv_aff
+            } else {
+                value(p, ws, k, i, &ws.xt, &ws.ut)
+            };
+            for slot in 0..4 {
+                if !has(flags, slot) {
+                    continue;
+                }
+                let sd = side_of(st, i, flags, slot);
+                let (t, lam) = get(ws, slot, k, i);
+                let pt = point(&sd, t, lam, v);
+                let (rc, rc2) = rhs(&sd, &pt, dv_aff, phase);
+                let (dt, dl, dt2) = direction(&sd, &pt, rc, rc2, dv);
+                let l1 = sd.kind == KIND_L1;
+                match pass {
+                    Pass::Step => {
+                        alpha = max_step(alpha, pt.t, dt);
+                        alpha = max_step(alpha, lam, dl);
+                        if l1 {
+                            alpha = max_step(alpha, pt.t2, dt2);
+                            alpha = max_step(alpha, sd.w - lam, -dl);
+                        }
+                    }
+                    Pass::Complementarity(a) => {
+                        comp += (pt.t + a * dt) * (lam + a * dl);
+                        if l1 {
+                            comp += (pt.t2 + a * dt2) * (sd.w - lam - a * dl);
+                        }
+                    }
+                    Pass::Apply(a) => {
+                        set(ws, slot, k, i, t + a * dt, lam + a * dl);
+                        if sd.kind == KIND_HARD {
+                            ws.rho_row[k][i] += sd.s * dl;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    match pass {
+        Pass::Step => alpha,
+        Pass::Complementarity(_) => {
+            if pairs > 0 {
+                comp / pairs as Real
+            } else {
+                0.0
+            }
+        }
+        Pass::Apply(a) => a,
+    }
+}
+
+/// Solves the LQP of [`super`] by the interior-point method of the module
+/// documentation. `warm_start`: the primal start is `ws.u` (x rolled out
+/// from it); otherwise u = 0. Slacks and multipliers always start from the
+/// rule of `INITIAL_SLACK` (an interior-point method gains little from
+/// multipliers near the boundary). On return `ws.x`, `ws.u` hold the
+/// iterate (always on the dynamics) and `ws.y` the row multipliers (sum
+/// over a row's sides of s lambda: negative at an active lower end,
+/// positive at an upper one, |y| <= w1 on an exact-penalty row without
+/// quadratic part); the ADMM's other arrays hold the IPM's iterate (module
+/// documentation, "Memory"): `ws.z` is not the row values, and `ws.rho`
+/// is left as it was (the ADMM's warm start).
+///
+/// Statuses: `Solved`, `MaxIterations` (the last iterate),
+/// `PrimalInfeasible` (the certificate of the module documentation held;
+/// the last iterate), `InvalidInput` (as for [`super::solve`]),
+/// `NotConvex`, `NonFinite`. `LqpInfo::rho` reports the final mu,
+/// `refactorisations` is 0 (one factorisation per iteration).
+pub fn solve(p: &LqpProblem, s: &IpmSettings, ws: &mut LqpWorkspace, warm_start: bool) -> LqpInfo {
+    let mut info = LqpInfo::new(LqpStatus::InvalidInput);
+    if !s.is_valid() || !valid_problem(p) {
+        return info;
+    }
+    if warm_start {
+        if !ws.u.iter().all(|r| r.iter().all(|v| v.is_finite())) {
+            return info;
+        }
+    } else {
+        ws.u = [[0.0; NU]; N];
+    }
+    build_sides(p, ws);
+    row_kinds(p, &mut ws.kinds);
+    rollout(p, &ws.u, &mut ws.x);
+    initialise(p, ws);
+    ws.rho_row = [[0.0; NC]; N + 1];
+    let mut status = LqpStatus::MaxIterations;
+    // Set once the iterate is certified (converged or infeasible): later
+    // fixed iterations then step with alpha = 0.
+    let mut frozen: Option<LqpStatus> = None;
+    let mut it = 0u32;
+    loop {
+        // Step 1: measures and tests at the current iterate.
+        let m = measure(p, ws, s.eps_prim_inf);
+        info.primal_residual = m.prim;
+        info.dual_residual = m.dual;
+        info.rho = m.mu;
+        if !m.finite {
+            status = LqpStatus::NonFinite;
+            break;
+        }
+        if frozen.is_none() {
+            let prim_ok = m.prim <= s.eps_abs + s.eps_rel * m.prim_scale;
+            let (f, penalty, _) = objective_parts(p, &ws.x, &ws.u);
+            let gap = m.mu * m.pairs as Real;
+            let gap_ok = m.mu <= s.eps_abs || gap <= s.eps_rel * max(1.0, libm::fabs(f + penalty));
+            if prim_ok && gap_ok && m.dual <= s.eps_abs + s.eps_rel * m.dual_scale {
+                frozen = Some(LqpStatus::Solved);
+            } else if !prim_ok
+                && (m.certified || primal_infeasible(p, &ws.kinds, s.eps_prim_inf, &ws.rho_row))
+            {
+                frozen = Some(LqpStatus::PrimalInfeasible);
+            }
+        }
+        if let Some(done) = frozen {
+            status = done;
+            if !s.fixed_iterations {
+                break;
+            }
+        }
+        if it >= s.max_iterations {
+            break;
+        }
+        it += 1;
+        info.iterations = it;
+        // Step 2: predictor, on the factorisation with the weights Sigma.
+        terms(p, ws, Phase::Predictor);
+        if !factor(p, REGULARISATION, &ws.rho_row, &mut ws.factor) {
+            // At the first iteration (weights about 1) the Hessian is not
+            // convex; later the weights of the active sides have grown
+            // (Sigma = lambda / t -> inf) beyond what the pivots resolve:
+            // the iterate is as accurate as this arithmetic allows, and is
+            // returned (its status from the tests above).
+            if it == 1 {
+                status = LqpStatus::NotConvex;
+            }
+            break;
+        }
+        solve_factored_step(
+            p,
+            &mut ws.factor,
+            &ws.gx,
+            &ws.gu,
+            &mut ws.best_x,
+            &mut ws.best_u,
+        );
+        let alpha_aff = side_pass(p, ws, Phase::Predictor, Pass::Step, m.pairs);
+        let mu_aff = side_pass(
+            p,
+            ws,
+            Phase::Predictor,
+            Pass::Complementarity(alpha_aff),
+            m.pairs,
+        );
+        let mut ratio = if m.mu > 0.0 { mu_aff / m.mu } else { 0.0 };
+        if !(ratio <= 1.0) {
+            ratio = 1.0;
+        }
+        if ratio < 0.0 {
+            ratio = 0.0;
+        }
+        // Step 3: corrector on the same factorisation.
+        let phase = Phase::Corrector {
+            sigma_mu: ratio * ratio * ratio * m.mu,
+        };
+        terms(p, ws, phase);
+        solve_factored_step(p, &mut ws.factor, &ws.gx, &ws.gu, &mut ws.xt, &mut ws.ut);
+        let mut alpha = FRACTION_TO_BOUNDARY * side_pass(p, ws, phase, Pass::Step, m.pairs);
+        if frozen.is_some() || !(alpha > 0.0) {
+            alpha = 0.0;
+        }
+        side_pass(p, ws, phase, Pass::Apply(alpha), m.pairs);
+        for k in 0..N {
+            for j in 0..NU {
+                ws.u[k][j] += alpha * ws.ut[k][j];
+            }
+        }
+        // x from u (on the dynamics to rounding; x + alpha dx in exact
+        // arithmetic).
+        rollout(p, &ws.u, &mut ws.x);
+    }
+    // The row multipliers (the soft upper sides' lambda, stored in y, is
+    // read before its row is overwritten).
+    for k in 0..=N {
+        ws.y[k] = stage_multipliers(p, ws, k, false);
+    }
+    info.status = status;
+    if matches!(status, LqpStatus::NotConvex | LqpStatus::NonFinite) {
+        return info;
+    }
+    let (f, penalty, slack) = objective_parts(p, &ws.x, &ws.u);
+    info.objective = f + penalty;
+    if status == LqpStatus::Solved && !info.objective.is_finite() {
+        info.status = LqpStatus::NonFinite;
+    }
+    info.penalty = penalty;
+    info.max_slack = slack;
+    info
+}
