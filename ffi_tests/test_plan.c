@@ -613,16 +613,23 @@ static void test_determinism(void)
     const l2c_status sf2 = l2c_plan(&g_ws2, &g_in, &g_out2);
     CHECK(is_success(sf1) && sf1 == sf2);
     CHECK(memcmp(&g_out, &g_out2, sizeof g_out) == 0);
-    /* The first plan after l2c_init is a cold start: its caps are scaled. */
+    /* The first plan after l2c_init is a cold start: its SQP cap is scaled
+     * (the default interior-point QP solver keeps its cap). */
+    CHECK(pf.mpc.qp_solver == L2C_QP_SOLVER_IPM);
     CHECK(g_out.stats.sqp_iterations == pf.mpc.sqp_max_iterations * L2C_COLD_START_SQP_FACTOR);
-    CHECK(g_out.stats.admm_iterations == g_out.stats.sqp_iterations * pf.mpc.admm_max_iterations *
-                                             L2C_COLD_START_ADMM_FACTOR);
+    CHECK(g_out.stats.admm_iterations == g_out.stats.sqp_iterations * pf.mpc.ipm_max_iterations);
     /* The next, warm-started plan runs the plain caps in full. */
     g_in.time += 0.1;
     CHECK(is_success(l2c_plan(&g_ws, &g_in, &g_out)));
     g_in.time -= 0.1;
     CHECK(g_out.stats.sqp_iterations == pf.mpc.sqp_max_iterations);
-    CHECK(g_out.stats.admm_iterations == pf.mpc.sqp_max_iterations * pf.mpc.admm_max_iterations);
+    CHECK(g_out.stats.admm_iterations == pf.mpc.sqp_max_iterations * pf.mpc.ipm_max_iterations);
+    /* With the ADMM selected, the cold start scales the QP cap as well. */
+    pf.mpc.qp_solver = L2C_QP_SOLVER_ADMM;
+    CHECK(init_with(&g_ws, &pf));
+    CHECK(is_success(l2c_plan(&g_ws, &g_in, &g_out)));
+    CHECK(g_out.stats.admm_iterations == g_out.stats.sqp_iterations * pf.mpc.admm_max_iterations *
+                                             L2C_COLD_START_ADMM_FACTOR);
 }
 
 /* ------------------------------------------------------------------------ */

@@ -128,6 +128,30 @@
 #define L2C_COLD_START_ADMM_FACTOR 8
 
 /*
+ `qp_solver`: the Riccati-based primal-dual interior-point method
+ (`lqp::ipm`), the default.
+ */
+#define L2C_QP_SOLVER_IPM 0
+
+/*
+ `qp_solver`: ADMM with the Riccati primal step (`lqp::admm`).
+ */
+#define L2C_QP_SOLVER_ADMM 1
+
+/*
+ Default QP solver of the SQP.
+ */
+#define DEFAULT_QP_SOLVER L2C_QP_SOLVER_IPM
+
+/*
+ Default interior-point iteration cap per QP (one Riccati factorisation
+ each). The MPC's QPs converge in 10-30 iterations to 1e-8 (tests/lqp.rs
+ against clarabel); an IPM gains nothing from a cold-start factor (it
+ does not warm-start its multipliers), so a cold start uses this cap too.
+ */
+#define DEFAULT_IPM_MAX_ITERATIONS 30
+
+/*
  Projection samples per chunk of the sampled argmin.
  */
 #define L2C_PROJECTION_CHUNK 16
@@ -855,6 +879,20 @@ typedef struct {
    start runs the cold caps), 0: stop early.
    */
   uint32_t fixed_iterations;
+  /*
+   QP solver of the SQP: `L2C_QP_SOLVER_IPM` (the default) or
+   `L2C_QP_SOLVER_ADMM`.
+   */
+  uint32_t qp_solver;
+  /*
+   Interior-point iteration cap per QP, 1..=200 (cold and warm starts
+   alike).
+   */
+  uint32_t ipm_max_iterations;
+  /*
+   Interior-point tolerance eps_abs = eps_rel, in [1e-12, 1e-2].
+   */
+  l2c_real ipm_tolerance;
 } l2c_mpc_params;
 
 /*
@@ -1952,6 +1990,12 @@ typedef struct {
  Largest accepted magnitude of a timestamp [s].
  */
 #define L2C_MAX_ABS_TIME 1e6
+
+/*
+ Default interior-point tolerance (absolute and relative; see
+ `lqp::ipm`).
+ */
+#define DEFAULT_IPM_TOLERANCE 1e-7
 
 /*
  Smallest accepted knot weight w_j.

@@ -141,6 +141,21 @@ pub const L2C_COLD_START_SQP_FACTOR: u32 = 3;
 /// Factor on `admm_max_iterations` for a cold start (see
 /// `L2C_COLD_START_SQP_FACTOR`).
 pub const L2C_COLD_START_ADMM_FACTOR: u32 = 8;
+/// `qp_solver`: the Riccati-based primal-dual interior-point method
+/// (`lqp::ipm`), the default.
+pub const L2C_QP_SOLVER_IPM: u32 = 0;
+/// `qp_solver`: ADMM with the Riccati primal step (`lqp::admm`).
+pub const L2C_QP_SOLVER_ADMM: u32 = 1;
+/// Default QP solver of the SQP.
+pub const DEFAULT_QP_SOLVER: u32 = L2C_QP_SOLVER_IPM;
+/// Default interior-point iteration cap per QP (one Riccati factorisation
+/// each). The MPC's QPs converge in 10-30 iterations to 1e-8 (tests/lqp.rs
+/// against clarabel); an IPM gains nothing from a cold-start factor (it
+/// does not warm-start its multipliers), so a cold start uses this cap too.
+pub const DEFAULT_IPM_MAX_ITERATIONS: u32 = 30;
+/// Default interior-point tolerance (absolute and relative; see
+/// `lqp::ipm`).
+pub const DEFAULT_IPM_TOLERANCE: Real = 1e-7;
 /// Default RK4 substeps per time step of the MPC model.
 pub const DEFAULT_RK4_SUBSTEPS: u32 = 2;
 /// Default ADMM tolerance (absolute and relative).
@@ -352,6 +367,14 @@ pub struct MpcParams {
     /// its cap, every per-iteration test takes its costliest path; a cold
     /// start runs the cold caps), 0: stop early.
     pub fixed_iterations: u32,
+    /// QP solver of the SQP: `L2C_QP_SOLVER_IPM` (the default) or
+    /// `L2C_QP_SOLVER_ADMM`.
+    pub qp_solver: u32,
+    /// Interior-point iteration cap per QP, 1..=200 (cold and warm starts
+    /// alike).
+    pub ipm_max_iterations: u32,
+    /// Interior-point tolerance eps_abs = eps_rel, in [1e-12, 1e-2].
+    pub ipm_tolerance: Real,
 }
 
 /// Vehicle geometry. The reference point is the rear axle (DESIGN.md).
@@ -461,6 +484,9 @@ impl Params {
                 admm_max_iterations: DEFAULT_ADMM_MAX_ITERATIONS,
                 rk4_substeps: DEFAULT_RK4_SUBSTEPS,
                 fixed_iterations: 0,
+                qp_solver: DEFAULT_QP_SOLVER,
+                ipm_max_iterations: DEFAULT_IPM_MAX_ITERATIONS,
+                ipm_tolerance: DEFAULT_IPM_TOLERANCE,
             },
         }
     }
@@ -570,6 +596,7 @@ impl MpcParams {
             self.admm_tolerance,
             self.sqp_tolerance,
             self.violation_tolerance,
+            self.ipm_tolerance,
         ];
         if weights.iter().chain(reals.iter()).any(|x| !x.is_finite()) {
             return Status::ErrNonFinite;
@@ -599,7 +626,10 @@ impl MpcParams {
             && (1..=50).contains(&self.sqp_max_iterations)
             && (1..=10_000).contains(&self.admm_max_iterations)
             && (1..=16).contains(&self.rk4_substeps)
-            && self.fixed_iterations <= 1;
+            && self.fixed_iterations <= 1
+            && self.qp_solver <= L2C_QP_SOLVER_ADMM
+            && (1..=200).contains(&self.ipm_max_iterations)
+            && within(self.ipm_tolerance, 1e-12, 1e-2);
         if ok {
             Status::Ok
         } else {

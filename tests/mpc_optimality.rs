@@ -48,6 +48,8 @@ fn solver_settings(p: &mut Params) {
     p.mpc.sqp_max_iterations = 50;
     p.mpc.admm_max_iterations = 4000;
     p.mpc.admm_tolerance = 1e-7;
+    p.mpc.ipm_max_iterations = 100;
+    p.mpc.ipm_tolerance = 1e-9;
     p.mpc.sqp_tolerance = 1e-9;
 }
 

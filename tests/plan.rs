@@ -570,46 +570,63 @@ fn consecutive_cycles_warm_start_and_are_deterministic() {
     );
 }
 
-/// `fixed_iterations`: every SQP and ADMM cap runs in full, with the cold
-/// start's factors on the first plan (no previous plan) and the plain caps
-/// on the next, warm-started one; and the real-time caps bound a default
-/// plan the same way.
+/// `fixed_iterations`: every SQP and QP cap runs in full, with the cold
+/// start's factors on the first plan (no previous plan; the ADMM's cap
+/// scaled too, the interior-point method's not) and the plain caps on the
+/// next, warm-started one; and the real-time caps bound a default plan the
+/// same way. Both QP solvers.
 #[test]
 fn iteration_caps_cold_and_warm() {
-    use lab2car::config::{L2C_COLD_START_ADMM_FACTOR, L2C_COLD_START_SQP_FACTOR};
+    use lab2car::config::{
+        L2C_COLD_START_ADMM_FACTOR, L2C_COLD_START_SQP_FACTOR, L2C_QP_SOLVER_ADMM,
+        L2C_QP_SOLVER_IPM,
+    };
     let sc = scene(
         timed_sketch(|t| (10.0 * t, 0.5 * (t / 2.0).sin())),
         10.0,
         0.0,
     );
-    for fixed in [0, 1] {
-        let mut params = Params::default();
-        params.mpc.fixed_iterations = fixed;
-        let (sqp_cap, admm_cap) = (
-            params.mpc.sqp_max_iterations,
-            params.mpc.admm_max_iterations,
-        );
-        let mut pl = Planner::new(params);
-        let (st, cold) = pl.plan(&sc, 0.0);
-        assert!(st.is_success());
-        let (st, warm) = pl.plan(&sc, 0.1);
-        assert!(st.is_success());
-        let cold_sqp = sqp_cap * L2C_COLD_START_SQP_FACTOR;
-        let cold_admm = cold_sqp * admm_cap * L2C_COLD_START_ADMM_FACTOR;
-        println!(
-            "fixed {fixed}: cold {:?}, warm {:?}",
-            cold.stats, warm.stats
-        );
-        if fixed == 1 {
-            assert_eq!(cold.stats.sqp_iterations, cold_sqp);
-            assert_eq!(cold.stats.admm_iterations, cold_admm);
-            assert_eq!(warm.stats.sqp_iterations, sqp_cap);
-            assert_eq!(warm.stats.admm_iterations, sqp_cap * admm_cap);
-        } else {
-            assert!(cold.stats.sqp_iterations <= cold_sqp);
-            assert!(cold.stats.admm_iterations <= cold_admm);
-            assert!(warm.stats.sqp_iterations <= sqp_cap);
-            assert!(warm.stats.admm_iterations <= sqp_cap * admm_cap);
+    for solver in [L2C_QP_SOLVER_IPM, L2C_QP_SOLVER_ADMM] {
+        for fixed in [0, 1] {
+            let mut params = Params::default();
+            params.mpc.fixed_iterations = fixed;
+            params.mpc.qp_solver = solver;
+            let admm = solver == L2C_QP_SOLVER_ADMM;
+            let (sqp_cap, qp_cap, qp_factor) = if admm {
+                (
+                    params.mpc.sqp_max_iterations,
+                    params.mpc.admm_max_iterations,
+                    L2C_COLD_START_ADMM_FACTOR,
+                )
+            } else {
+                (
+                    params.mpc.sqp_max_iterations,
+                    params.mpc.ipm_max_iterations,
+                    1,
+                )
+            };
+            let mut pl = Planner::new(params);
+            let (st, cold) = pl.plan(&sc, 0.0);
+            assert!(st.is_success());
+            let (st, warm) = pl.plan(&sc, 0.1);
+            assert!(st.is_success());
+            let cold_sqp = sqp_cap * L2C_COLD_START_SQP_FACTOR;
+            let cold_qp = cold_sqp * qp_cap * qp_factor;
+            println!(
+                "solver {solver} fixed {fixed}: cold {:?}, warm {:?}",
+                cold.stats, warm.stats
+            );
+            if fixed == 1 {
+                assert_eq!(cold.stats.sqp_iterations, cold_sqp);
+                assert_eq!(cold.stats.admm_iterations, cold_qp);
+                assert_eq!(warm.stats.sqp_iterations, sqp_cap);
+                assert_eq!(warm.stats.admm_iterations, sqp_cap * qp_cap);
+            } else {
+                assert!(cold.stats.sqp_iterations <= cold_sqp);
+                assert!(cold.stats.admm_iterations <= cold_qp);
+                assert!(warm.stats.sqp_iterations <= sqp_cap);
+                assert!(warm.stats.admm_iterations <= sqp_cap * qp_cap);
+            }
         }
     }
 }

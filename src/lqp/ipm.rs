@@ -123,8 +123,8 @@ use super::admm::{
 use super::penalty::RowCost;
 use super::riccati::{factor, rollout, solve_factored_step};
 use super::{
-    objective_parts, valid_problem, LqpInfo, LqpProblem, LqpStage, LqpStatus, LqpWorkspace, N, NC,
-    NU, NX,
+    objective_parts, valid_problem, LqpInfo, LqpProblem, LqpSettings, LqpStage, LqpStatus,
+    LqpWorkspace, N, NC, NU, NX,
 };
 use crate::Real;
 
@@ -822,7 +822,8 @@ fn side_pass(
 /// positive at an upper one, |y| <= w1 on an exact-penalty row without
 /// quadratic part); the ADMM's other arrays hold the IPM's iterate (module
 /// documentation, "Memory"): `ws.z` is not the row values, and `ws.rho`
-/// is left as it was (the ADMM's warm start).
+/// is left as it was (the ADMM's warm start; set to the ADMM's default
+/// rho when it is not in [`super::LQP_RHO_MIN`, `super::LQP_RHO_MAX`]).
 ///
 /// Statuses: `Solved`, `MaxIterations` (the last iterate),
 /// `PrimalInfeasible` (the certificate of the module documentation held;
@@ -840,6 +841,11 @@ pub fn solve(p: &LqpProblem, s: &IpmSettings, ws: &mut LqpWorkspace, warm_start:
         }
     } else {
         ws.u = [[0.0; NU]; N];
+    }
+    // ws.rho is the ADMM's warm start (recorded with a plan): left as it
+    // was, or the ADMM's default when it holds none yet.
+    if !super::within(ws.rho, super::LQP_RHO_MIN, super::LQP_RHO_MAX) {
+        ws.rho = LqpSettings::defaults().rho;
     }
     build_sides(p, ws);
     row_kinds(p, &mut ws.kinds);

@@ -1,7 +1,8 @@
 //! Sequential quadratic programming on the OCP of [`super::ocp`] (Sec. IV):
-//! Gauss-Newton Hessian, QPs solved by the LQP solver (ADMM with a Riccati
-//! primal step, [`crate::lqp`]), globalised by a backtracking line search on
-//! the exact-penalty merit function.
+//! Gauss-Newton Hessian, QPs solved on the horizon's Riccati structure
+//! ([`crate::lqp`]: the primal-dual interior-point method by default, ADMM
+//! selectable by the `qp_solver` parameter, see [`QpSolver`]), globalised
+//! by a backtracking line search on the exact-penalty merit function.
 //!
 //! # Iteration (single shooting in the controls)
 //!
@@ -45,8 +46,10 @@ use super::ocp::{
     SPEED_SLACK_FACTOR,
 };
 use super::scalar::{clip, max, min};
-use crate::config::{L2C_COLD_START_ADMM_FACTOR, L2C_COLD_START_SQP_FACTOR, L2C_HORIZON};
-use crate::lqp::{self, LqpProblem, LqpSettings, LqpStatus, LqpWorkspace, LQP_NC};
+use crate::config::{
+    L2C_COLD_START_ADMM_FACTOR, L2C_COLD_START_SQP_FACTOR, L2C_HORIZON, L2C_QP_SOLVER_ADMM,
+};
+use crate::lqp::{self, IpmSettings, LqpProblem, LqpSettings, LqpStatus, LqpWorkspace, LQP_NC};
 use crate::Real;
 
 const N: usize = L2C_HORIZON;
@@ -79,7 +82,8 @@ pub struct SqpInfo {
     pub outcome: SqpOutcome,
     /// SQP iterations run.
     pub iterations: u32,
-    /// ADMM iterations summed over the QPs.
+    /// QP iterations (ADMM or interior-point, by `qp_solver`) summed over
+    /// the QPs.
     pub admm_iterations: u32,
     /// Primal residual of the last QP.
     pub primal_residual: Real,
@@ -153,7 +157,57 @@ impl Default for SqpScratch {
     }
 }
 
-/// The LQP settings of the SQP's QPs, from the MPC parameters.
+/// The QP solver of the SQP, with its settings (`qp_solver` parameter).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum QpSolver {
+    /// The Riccati-based interior-point method ([`lqp::ipm`], the default).
+    Ipm(IpmSettings),
+    /// ADMM with the Riccati primal step ([`lqp::admm`]).
+    Admm(LqpSettings),
+}
+
+impl QpSolver {
+    /// The solver and settings of the MPC parameters (caps of a warm start).
+    pub fn of(ctx: &OcpContext) -> QpSolver {
+        let p = &ctx.params.mpc;
+        if p.qp_solver == L2C_QP_SOLVER_ADMM {
+            QpSolver::Admm(qp_settings(ctx))
+        } else {
+            QpSolver::Ipm(IpmSettings {
+                max_iterations: p.ipm_max_iterations,
+                eps_abs: p.ipm_tolerance,
+                eps_rel: p.ipm_tolerance,
+                fixed_iterations: p.fixed_iterations != 0,
+                ..IpmSettings::defaults()
+            })
+        }
+    }
+
+    /// The caps of a cold start: the ADMM's times
+    /// [`L2C_COLD_START_ADMM_FACTOR`]; the IPM's unchanged (it starts its
+    /// multipliers afresh on every QP anyway).
+    fn cold(self) -> QpSolver {
+        match self {
+            QpSolver::Admm(mut s) => {
+                s.max_iterations = s.max_iterations.saturating_mul(L2C_COLD_START_ADMM_FACTOR);
+                QpSolver::Admm(s)
+            }
+            ipm => ipm,
+        }
+    }
+
+    /// Solves `p` into `ws` (`warm_start` as for [`lqp::solve`]; the IPM
+    /// takes its primal start from `ws.u` and always starts its
+    /// multipliers afresh).
+    fn solve(&self, p: &LqpProblem, ws: &mut LqpWorkspace, warm_start: bool) -> lqp::LqpInfo {
+        match self {
+            QpSolver::Admm(s) => lqp::solve(p, s, ws, warm_start),
+            QpSolver::Ipm(s) => lqp::solve_ipm(p, s, ws, warm_start),
+        }
+    }
+}
+
+/// The ADMM settings of the SQP's QPs, from the MPC parameters.
 pub fn qp_settings(ctx: &OcpContext) -> LqpSettings {
     let p = &ctx.params.mpc;
     let mut s = LqpSettings::defaults();
@@ -420,16 +474,15 @@ fn trial(
 
 /// Runs the SQP from the initial controls in `scratch.u` (projected first).
 /// `cold`: there is no previous plan in `scratch.u` (the caps are then
-/// multiplied by [`L2C_COLD_START_SQP_FACTOR`] and [`L2C_COLD_START_ADMM_FACTOR`]). On return `scratch.x`, `scratch.u`
+/// multiplied by [`L2C_COLD_START_SQP_FACTOR`] and, for the ADMM,
+/// [`L2C_COLD_START_ADMM_FACTOR`]). On return `scratch.x`, `scratch.u`
 /// hold the best iterate (a rollout).
 pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch, cold: bool) -> SqpInfo {
     let model = FrenetBicycle::new(&ctx.params.vehicle);
-    let mut settings = qp_settings(ctx);
+    let mut solver = QpSolver::of(ctx);
     let mut sqp_cap = ctx.params.mpc.sqp_max_iterations;
     if cold {
-        settings.max_iterations = settings
-            .max_iterations
-            .saturating_mul(L2C_COLD_START_ADMM_FACTOR);
+        solver = solver.cold();
         sqp_cap = sqp_cap.saturating_mul(L2C_COLD_START_SQP_FACTOR);
     }
     let fixed = ctx.params.mpc.fixed_iterations != 0;
@@ -471,12 +524,7 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch, cold: bool) -> SqpInfo 
         // the hard-constrained one), warm-started from the previous
         // iteration's multipliers (the rows keep their meaning).
         scratch.lqp.u = [[0.0; NU]; N];
-        let qp = lqp::solve(
-            &scratch.problem,
-            &settings,
-            &mut scratch.lqp,
-            it > 0 || !cold,
-        );
+        let qp = solver.solve(&scratch.problem, &mut scratch.lqp, it > 0 || !cold);
         info.admm_iterations = info.admm_iterations.saturating_add(qp.iterations);
         info.primal_residual = qp.primal_residual;
         info.dual_residual = qp.dual_residual;
