@@ -67,8 +67,9 @@ impl Buffers {
     }
 }
 
-/// `base` in `configuration` (when given), with the SQP and ADMM caps from
-/// `PLAN_SQP_CAP` and `PLAN_ADMM_CAP` when set.
+/// `base` in `configuration` (when given), with the SQP, ADMM and IPM caps
+/// from `PLAN_SQP_CAP`, `PLAN_ADMM_CAP` and `PLAN_IPM_CAP` when set, and
+/// the ADMM as the QP solver when `PLAN_QP_SOLVER=admm`.
 pub fn loop_params(base: Params, configuration: Option<Configuration>) -> Params {
     let mut params = base;
     if let Some(c) = configuration {
@@ -80,6 +81,12 @@ pub fn loop_params(base: Params, configuration: Option<Configuration>) -> Params
     }
     if let Some(v) = cap("PLAN_SQP_CAP") {
         params.mpc.sqp_max_iterations = v;
+    }
+    if let Some(v) = cap("PLAN_IPM_CAP") {
+        params.mpc.ipm_max_iterations = v;
+    }
+    if std::env::var("PLAN_QP_SOLVER").as_deref() == Ok("admm") {
+        params.mpc.qp_solver = lab2car::config::L2C_QP_SOLVER_ADMM;
     }
     params
 }

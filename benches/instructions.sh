@@ -36,6 +36,17 @@ fixed1=$(PLAN_FIXED=1 count "$pbin" 1)
 fixed2=$(PLAN_FIXED=1 count "$pbin" 2)
 echo "instructions per plan (reference problem, cold):            $(( plan2 - plan1 ))"
 echo "instructions per plan, fixed_iterations (worst case):       $(( fixed2 - fixed1 ))"
+aplan1=$(PLAN_QP_SOLVER=admm count "$pbin" 1)
+aplan2=$(PLAN_QP_SOLVER=admm count "$pbin" 2)
+afixed1=$(PLAN_QP_SOLVER=admm PLAN_FIXED=1 count "$pbin" 1)
+afixed2=$(PLAN_QP_SOLVER=admm PLAN_FIXED=1 count "$pbin" 2)
+echo "  with the ADMM: per plan $(( aplan2 - aplan1 )), fixed_iterations $(( afixed2 - afixed1 ))"
+
+# One interior-point iteration on the plan's last QP: the difference of a
+# 30- and a 10-iteration fixed_iterations solve, / 20.
+ipm10=$(PLAN_IPM_ITERS=10 count "$pbin" 1)
+ipm30=$(PLAN_IPM_ITERS=30 count "$pbin" 1)
+echo "instructions per IPM iteration (reference QP):              $(( (ipm30 - ipm10) / 20 ))"
 
 
 # One ADMM iteration on the plan's last QP (reference problem): the
@@ -57,4 +68,7 @@ for scene in reference lead; do
     f10=$(PLAN_FIXED=1 count "$lbin" 10 $arg)
     f30=$(PLAN_FIXED=1 count "$lbin" 30 $arg)
     echo "closed loop ($scene), mean instructions per warm cycle:   $(( (l30 - l10) / 20 )) (fixed_iterations: $(( (f30 - f10) / 20 )))"
+    a10=$(PLAN_QP_SOLVER=admm count "$lbin" 10 $arg)
+    a30=$(PLAN_QP_SOLVER=admm count "$lbin" 30 $arg)
+    echo "  with the ADMM:                                          $(( (a30 - a10) / 20 ))"
 done

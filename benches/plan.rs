@@ -4,8 +4,9 @@
 //! 200 m long): each cycle re-sketches from the ego, shifts the obstacle
 //! predictions to the current time, plans, and advances the ego along the
 //! plan by 0.1 s. Prints the median and p99 of the whole plan and of each
-//! stage (fit, extraction, MPC), the SQP / ADMM iteration counts and the
-//! outcomes. Wall-clock figures on a shared machine; the worst case is
+//! stage (fit, extraction, MPC), the SQP / QP iteration counts and the
+//! outcomes, each loop with the interior-point QP solver (the default) and
+//! with the ADMM. Wall-clock figures on a shared machine; the worst case is
 //! measured as an instruction count (`benches/instructions.sh`).
 //!
 //! Run: `cargo bench --bench plan` (`PLAN_SQP_CAP`, `PLAN_ADMM_CAP` override
@@ -27,24 +28,31 @@ mod closed_loop;
 use closed_loop::{advance, lead_car_at, loop_params, percentile, sketch_from, Buffers};
 
 fn main() {
-    run_loop(
-        "reference problem (16 obstacles, StayAhead)",
-        &reference_obstacles_at,
-        None,
-    );
-    run_loop(
-        "lead car braking to a stop (StayBehind: feasible)",
-        &lead_car_at,
-        Some(lab2car::config::Configuration::StayBehind),
-    );
+    use lab2car::config::{L2C_QP_SOLVER_ADMM, L2C_QP_SOLVER_IPM};
+    for (solver, label) in [(L2C_QP_SOLVER_IPM, "IPM"), (L2C_QP_SOLVER_ADMM, "ADMM")] {
+        run_loop(
+            &format!("reference problem (16 obstacles, StayAhead), QP solver {label}"),
+            &reference_obstacles_at,
+            None,
+            solver,
+        );
+        run_loop(
+            &format!("lead car braking to a stop (StayBehind: feasible), QP solver {label}"),
+            &lead_car_at,
+            Some(lab2car::config::Configuration::StayBehind),
+            solver,
+        );
+    }
 }
 
 /// The closed loop on the reference scene's road with `obstacles_at`, in
-/// the reference parameters' configuration or in `configuration`.
+/// the reference parameters' configuration or in `configuration`, with QP
+/// solver `qp_solver` (`L2C_QP_SOLVER_*`).
 fn run_loop(
     name: &str,
     obstacles_at: &dyn Fn(f64) -> Box<ObstacleSet>,
     configuration: Option<lab2car::config::Configuration>,
+    qp_solver: u32,
 ) {
     let r = reference();
     let map = RasterView::new(&r.cells, 800, 160, 0.25, -50.0, -20.0).unwrap();
@@ -55,7 +63,8 @@ fn run_loop(
         mut mpc,
         mut out,
     } = Buffers::new();
-    let params = loop_params(r.params, configuration);
+    let mut params = loop_params(r.params, configuration);
+    params.mpc.qp_solver = qp_solver;
     let (mut t_fit, mut t_ext, mut t_mpc, mut t_all) = (vec![], vec![], vec![], vec![]);
     let (mut sqp_it, mut admm_it) = (vec![], vec![]);
     let mut outcomes = [0usize; 5];
@@ -123,7 +132,7 @@ fn run_loop(
         println!("{name:<22} median {med:8.1} us   p99 {p99:8.1} us   max {max:8.1} us");
     }
     println!(
-        "SQP iterations median {} max {}; ADMM iterations median {} max {}",
+        "SQP iterations median {} max {}; QP iterations median {} max {}",
         percentile(&mut sqp_it, 0.5),
         percentile(&mut sqp_it, 1.0),
         percentile(&mut admm_it, 0.5),

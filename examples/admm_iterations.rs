@@ -13,14 +13,11 @@
 #[allow(unused)]
 #[path = "../tests/lqp.rs"]
 mod cases;
-#[path = "../benches/closed_loop.rs"]
-mod closed_loop;
 #[path = "../benches/osqp_data.rs"]
 mod osqp_data;
-#[path = "../benches/reference_scene.rs"]
-mod reference_scene;
 
-use closed_loop::{advance, Buffers};
+use crate::closed_loop::{advance, Buffers};
+use cases::{closed_loop, reference_scene};
 use lab2car::lqp::{solve, LqpProblem, LqpSettings, LqpStatus, LqpWorkspace};
 use lab2car::raster::RasterView;
 use osqp::{Problem, Settings, Status};

@@ -6,7 +6,10 @@
 //! (`benches/instructions.sh`). `PLAN_QP_ITERS=n` then solves the plan's
 //! last QP once more, cold, with exactly n ADMM iterations (tolerance 0,
 //! no polish, as the default mode iterates): the difference of two such
-//! counts is the cost per ADMM iteration on the reference QP.
+//! counts is the cost per ADMM iteration on the reference QP;
+//! `PLAN_IPM_ITERS=n` likewise with exactly n interior-point iterations.
+//! `PLAN_QP_SOLVER=admm` selects the ADMM for the plans (default: the
+//! interior-point method).
 #[path = "../benches/reference_scene.rs"]
 mod reference_scene;
 
@@ -27,6 +30,9 @@ fn main() {
     let mut params = r.params;
     if std::env::var_os("PLAN_FIXED").is_some() {
         params.mpc.fixed_iterations = 1;
+    }
+    if std::env::var("PLAN_QP_SOLVER").as_deref() == Ok("admm") {
+        params.mpc.qp_solver = lab2car::config::L2C_QP_SOLVER_ADMM;
     }
     let map = RasterView::new(&r.cells, 800, 160, 0.25, -50.0, -20.0).unwrap();
     let mut baseline = Box::new(Baseline::zeroed());
@@ -67,5 +73,20 @@ fn main() {
         let sqp = &mut mpc.sqp;
         let info = lab2car::lqp::solve(black_box(&sqp.problem), &s, &mut sqp.lqp, false);
         println!("QP {:?} {} iterations", info.status, info.iterations);
+    }
+    if let Some(n) = std::env::var("PLAN_IPM_ITERS")
+        .ok()
+        .and_then(|v| v.parse::<u32>().ok())
+    {
+        // Exactly n interior-point iterations (fixed_iterations: constant
+        // work per iteration).
+        let s = lab2car::lqp::IpmSettings {
+            max_iterations: n,
+            fixed_iterations: true,
+            ..lab2car::lqp::IpmSettings::defaults()
+        };
+        let sqp = &mut mpc.sqp;
+        let info = lab2car::lqp::solve_ipm(black_box(&sqp.problem), &s, &mut sqp.lqp, false);
+        println!("IPM QP {:?} {} iterations", info.status, info.iterations);
     }
 }

@@ -79,11 +79,12 @@
 //!
 //! # Termination
 //!
-//! Solved when max |r_p| <= eps_abs + eps_rel max(|v|, |b - s (t - e)|),
+//! Solved when |r_p| <= eps_abs + eps_rel max(|v|, |b - s (t - e)|) on every side,
 //! the dual residual (the reduced u-gradient of the Lagrangian, as in
-//! [`super::admm`]) <= eps_abs + eps_rel scale, and mu <= eps_abs or the
-//! duality gap m mu <= eps_rel max(1, |f + sum psi|) (Clarabel's relative
-//! gap test, for the large multipliers of exact-penalty rows).
+//! [`super::admm`]) <= eps_abs + eps_rel scale, and the duality gap m mu
+//! <= eps_abs + eps_rel |f + sum psi| (Clarabel's gap test: relative for
+//! the large multipliers of exact-penalty rows, absolute near a zero
+//! objective, as the SQP's QPs in the deltas have near convergence).
 //!
 //! Primal infeasibility: the last step's multiplier direction of the hard
 //! sides (row by row), or y_hard itself (their multipliers), is OSQP's
@@ -533,8 +534,9 @@ fn stage_multipliers(p: &LqpProblem, ws: &LqpWorkspace, k: usize, hard_only: boo
 struct Measures {
     /// max |r_p|.
     prim: Real,
-    /// Its scale max(|v|, |b - s (t - e)|).
-    prim_scale: Real,
+    /// max over the sides of |r_p| / (eps_abs + eps_rel max(|v|, |b - s (t
+    /// - e)|)): at most 1 when the primal test holds.
+    prim_ratio: Real,
     /// Mean complementarity mu (0 without sides).
     mu: Real,
     /// Number of complementarity pairs m.
@@ -552,10 +554,11 @@ struct Measures {
 /// The measures of the current iterate: tests the last step's hard-side
 /// multiplier direction (in `ws.rho_row`) for infeasibility, then writes
 /// y_hard (the hard sides' multipliers) there for the second test.
-fn measure(p: &LqpProblem, ws: &mut LqpWorkspace, eps_prim_inf: Real) -> Measures {
+fn measure(p: &LqpProblem, ws: &mut LqpWorkspace, s: &IpmSettings) -> Measures {
+    let (eps_abs, eps_rel, eps_prim_inf) = (s.eps_abs, s.eps_rel, s.eps_prim_inf);
     let mut m = Measures {
         prim: 0.0,
-        prim_scale: 0.0,
+        prim_ratio: 0.0,
         mu: 0.0,
         pairs: 0,
         dual: 0.0,
@@ -583,9 +586,12 @@ fn measure(p: &LqpProblem, ws: &mut LqpWorkspace, eps_prim_inf: Real) -> Measure
                 let pt = point(&sd, t, lam, v);
                 let e = pt.t + sd.s * (v - sd.b) - pt.rp;
                 m.prim = max(m.prim, libm::fabs(pt.rp));
-                m.prim_scale = max(
-                    m.prim_scale,
-                    max(libm::fabs(v), libm::fabs(sd.b - sd.s * (pt.t - e))),
+                // Side by side: |r_p| against eps_abs + eps_rel times the
+                // side's own scale (a far bound elsewhere does not loosen it).
+                let scale = max(libm::fabs(v), libm::fabs(sd.b - sd.s * (pt.t - e)));
+                m.prim_ratio = max(
+                    m.prim_ratio,
+                    libm::fabs(pt.rp) / (eps_abs + eps_rel * scale),
                 );
                 comp += pt.t * lam;
                 m.pairs += 1;
@@ -859,7 +865,7 @@ pub fn solve(p: &LqpProblem, s: &IpmSettings, ws: &mut LqpWorkspace, warm_start:
     let mut it = 0u32;
     loop {
         // Step 1: measures and tests at the current iterate.
-        let m = measure(p, ws, s.eps_prim_inf);
+        let m = measure(p, ws, s);
         info.primal_residual = m.prim;
         info.dual_residual = m.dual;
         info.rho = m.mu;
@@ -868,10 +874,10 @@ pub fn solve(p: &LqpProblem, s: &IpmSettings, ws: &mut LqpWorkspace, warm_start:
             break;
         }
         if frozen.is_none() {
-            let prim_ok = m.prim <= s.eps_abs + s.eps_rel * m.prim_scale;
+            let prim_ok = m.prim_ratio <= 1.0;
             let (f, penalty, _) = objective_parts(p, &ws.x, &ws.u);
             let gap = m.mu * m.pairs as Real;
-            let gap_ok = m.mu <= s.eps_abs || gap <= s.eps_rel * max(1.0, libm::fabs(f + penalty));
+            let gap_ok = gap <= s.eps_abs + s.eps_rel * libm::fabs(f + penalty);
             if prim_ok && gap_ok && m.dual <= s.eps_abs + s.eps_rel * m.dual_scale {
                 frozen = Some(LqpStatus::Solved);
             } else if !prim_ok
