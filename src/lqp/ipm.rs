@@ -727,29 +727,27 @@ fn terms(p: &LqpProblem, ws: &mut LqpWorkspace, phase: Phase) {
 /// What [`side_pass`] does.
 #[derive(Clone, Copy, PartialEq)]
 enum Pass {
-    /// The largest step to the boundary along the direction.
+    /// The largest step alpha to the boundary along the direction, and the
+    /// mean complementarity after it (mu_aff for the predictor).
     Step,
-    /// The mean complementarity after a step alpha (mu_aff).
-    Complementarity(Real),
     /// Moves the sides by alpha.
     Apply(Real),
 }
 
 /// One pass over every side along the direction of `phase`, whose row
 /// step dv is that of the predictor's Riccati step (`best_x`, `best_u`) or
-/// the corrector's (`xt`, `ut`): see [`Pass`]. Returns the step (Step),
-/// the mean complementarity over `pairs` (Complementarity) or alpha
-/// (Apply).
+/// the corrector's (`xt`, `ut`): see [`Pass`]. Returns (alpha, the mean
+/// complementarity over `pairs` there) for Step, (alpha, 0) for Apply.
 fn side_pass(
     p: &LqpProblem,
     ws: &mut LqpWorkspace,
     phase: Phase,
     pass: Pass,
     pairs: usize,
-) -> Real {
+) -> (Real, Real) {
     let predictor = phase == Phase::Predictor;
     let mut alpha: Real = 1.0;
-    let mut comp = 0.0;
+    let mut comp = [0.0; 3];
     for k in 0..=N {
         let st = &p.stages[k];
         for i in 0..NC {
@@ -784,15 +782,17 @@ fn side_pass(
                     Pass::Step => {
                         alpha = max_step(alpha, pt.t, dt);
                         alpha = max_step(alpha, lam, dl);
+                        // sum (t + a dt)(lambda + a dl) = c0 + a c1 + a^2 c2.
+                        comp[0] += pt.t * lam;
+                        comp[1] += pt.t * dl + lam * dt;
+                        comp[2] += dt * dl;
                         if l1 {
+                            let lam2 = sd.w - lam;
                             alpha = max_step(alpha, pt.t2, dt2);
-                            alpha = max_step(alpha, sd.w - lam, -dl);
-                        }
-                    }
-                    Pass::Complementarity(a) => {
-                        comp += (pt.t + a * dt) * (lam + a * dl);
-                        if l1 {
-                            comp += (pt.t2 + a * dt2) * (sd.w - lam - a * dl);
+                            alpha = max_step(alpha, lam2, -dl);
+                            comp[0] += pt.t2 * lam2;
+                            comp[1] -= pt.t2 * dl - lam2 * dt2;
+                            comp[2] -= dt2 * dl;
                         }
                     }
                     Pass::Apply(a) => {
@@ -805,16 +805,14 @@ fn side_pass(
             }
         }
     }
+    let mu_at = if pairs > 0 {
+        (comp[0] + alpha * (comp[1] + alpha * comp[2])) / pairs as Real
+    } else {
+        0.0
+    };
     match pass {
-        Pass::Step => alpha,
-        Pass::Complementarity(_) => {
-            if pairs > 0 {
-                comp / pairs as Real
-            } else {
-                0.0
-            }
-        }
-        Pass::Apply(a) => a,
+        Pass::Step => (alpha, mu_at),
+        Pass::Apply(a) => (a, 0.0),
     }
 }
 
@@ -875,10 +873,14 @@ pub fn solve(p: &LqpProblem, s: &IpmSettings, ws: &mut LqpWorkspace, warm_start:
         }
         if frozen.is_none() {
             let prim_ok = m.prim_ratio <= 1.0;
-            let (f, penalty, _) = objective_parts(p, &ws.x, &ws.u);
-            let gap = m.mu * m.pairs as Real;
-            let gap_ok = gap <= s.eps_abs + s.eps_rel * libm::fabs(f + penalty);
-            if prim_ok && gap_ok && m.dual <= s.eps_abs + s.eps_rel * m.dual_scale {
+            let dual_ok = m.dual <= s.eps_abs + s.eps_rel * m.dual_scale;
+            // The gap test (its objective) only when the others pass, or
+            // always under fixed iterations (constant work).
+            let gap_ok = (prim_ok && dual_ok || s.fixed_iterations) && {
+                let (f, penalty, _) = objective_parts(p, &ws.x, &ws.u);
+                m.mu * m.pairs as Real <= s.eps_abs + s.eps_rel * libm::fabs(f + penalty)
+            };
+            if prim_ok && dual_ok && gap_ok {
                 frozen = Some(LqpStatus::Solved);
             } else if !prim_ok
                 && (m.certified || primal_infeasible(p, &ws.kinds, s.eps_prim_inf, &ws.rho_row))
@@ -918,14 +920,7 @@ pub fn solve(p: &LqpProblem, s: &IpmSettings, ws: &mut LqpWorkspace, warm_start:
             &mut ws.best_x,
             &mut ws.best_u,
         );
-        let alpha_aff = side_pass(p, ws, Phase::Predictor, Pass::Step, m.pairs);
-        let mu_aff = side_pass(
-            p,
-            ws,
-            Phase::Predictor,
-            Pass::Complementarity(alpha_aff),
-            m.pairs,
-        );
+        let (_, mu_aff) = side_pass(p, ws, Phase::Predictor, Pass::Step, m.pairs);
         let mut ratio = if m.mu > 0.0 { mu_aff / m.mu } else { 0.0 };
         if !(ratio <= 1.0) {
             ratio = 1.0;
@@ -939,7 +934,7 @@ pub fn solve(p: &LqpProblem, s: &IpmSettings, ws: &mut LqpWorkspace, warm_start:
         };
         terms(p, ws, phase);
         solve_factored_step(p, &mut ws.factor, &ws.gx, &ws.gu, &mut ws.xt, &mut ws.ut);
-        let mut alpha = FRACTION_TO_BOUNDARY * side_pass(p, ws, phase, Pass::Step, m.pairs);
+        let mut alpha = FRACTION_TO_BOUNDARY * side_pass(p, ws, phase, Pass::Step, m.pairs).0;
         if frozen.is_some() || !(alpha > 0.0) {
             alpha = 0.0;
         }
