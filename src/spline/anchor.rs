@@ -16,11 +16,6 @@ use crate::Real;
 /// standing still: the sketch asks for a stop at its last waypoint.
 pub const L2C_SKETCH_STOP_SPEED: Real = 0.1;
 
-/// Distance [m] from the first waypoint within which an ego that lies
-/// before the first segment (but not ahead along its heading) still counts
-/// as at the sketch's start.
-const START_TOLERANCE: Real = 0.5;
-
 /// The ego as the fit sees it: rear-axle pose, speed and the speed limit
 /// that bounds how far the horizon can reach.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -143,12 +138,11 @@ pub fn locate_ego(pts: &[[Real; 2]], anchor: &FitAnchor, radius: Real) -> EgoCon
         Some((progress, _, false, true)) => EgoConnection::OnSketch { progress },
         // Before the start, or nowhere near the polyline.
         _ if ahead_ok => EgoConnection::Ahead,
-        // At the start up to rounding (a first waypoint beside the ego, the
-        // first segment leaving forwards): the extension behind the first
-        // waypoint covers the ego.
-        Some((_, d, true, _)) if d <= START_TOLERANCE && leaves_forwards => {
-            EgoConnection::OnSketch { progress: 0.0 }
-        }
+        // Before the first segment but not ahead along the heading: the
+        // first waypoint lies beside the ego (within `radius`), the first
+        // segment leaving forwards: the ego is at the sketch's start, which
+        // the extension behind the first waypoint covers.
+        Some((_, _, true, _)) if leaves_forwards => EgoConnection::OnSketch { progress: 0.0 },
         _ => EgoConnection::NotConnected,
     }
 }
@@ -282,6 +276,17 @@ mod tests {
         assert_eq!(
             locate_ego(&beside, &anchor(0.0, 0.0, 0.0), 4.0),
             EgoConnection::NotConnected
+        );
+    }
+
+    #[test]
+    fn a_first_waypoint_beside_the_ego_is_its_start() {
+        // The ego heading slightly right, the sketch starting 0.53 m to its
+        // left: before the first segment, not ahead along the heading.
+        let pts = [[0.0, 0.53], [5.0, 0.7]];
+        assert_eq!(
+            locate_ego(&pts, &anchor(0.0, 0.0, -0.13), 4.0),
+            EgoConnection::OnSketch { progress: 0.0 }
         );
     }
 
