@@ -559,6 +559,10 @@ fn bound_obstacle(
     }
 }
 
+/// Largest distance [m] between the ego and its spline-space point mapped
+/// back to the map frame before the global projection is tried.
+const EGO_ROUND_TRIP: Real = 1e-6;
+
 /// Extracts the maneuver from a fitted baseline (Sec. III-B to III-E).
 ///
 /// On an input error nothing is written to `out`; on success `out.valid` is 1.
@@ -598,12 +602,23 @@ pub fn extract_maneuver(
     // progress for a fit from the ego, else the first waypoint's), so a
     // looping sketch cannot capture the ego elsewhere. An ego off either
     // end of the baseline's domain has no plan on it.
-    let ego = baseline.refine(
-        input.ego.x,
-        input.ego.y,
-        baseline.report.ego_p,
-        baseline.projection_iterations.max(1),
-    );
+    // The ego is the plan's point 0, so its projection runs every circle
+    // step the capacity allows (converged steps change nothing), and a
+    // round trip that misses the ego by more than `EGO_ROUND_TRIP` falls
+    // back to the global projection when that one is closer.
+    let (ex, ey) = (input.ego.x, input.ego.y);
+    let iterations = crate::config::L2C_MAX_PROJECTION_ITERATIONS;
+    let mut ego = baseline.refine(ex, ey, baseline.report.ego_p, iterations);
+    let miss = |f: &FrenetPoint| {
+        let (x, y) = baseline.to_cartesian(f.s, f.n);
+        libm::sqrt((x - ex) * (x - ex) + (y - ey) * (y - ey))
+    };
+    if !(miss(&ego) <= EGO_ROUND_TRIP) {
+        let global = baseline.project(ex, ey, iterations);
+        if global.domain == crate::frenet::DomainFlag::Inside as u32 && miss(&global) < miss(&ego) {
+            ego = global;
+        }
+    }
     if ego.domain != crate::frenet::DomainFlag::Inside as u32 || ego.s < params.vehicle.rear_length
     {
         return Status::ErrSketchNotConnected;
