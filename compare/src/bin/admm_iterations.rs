@@ -7,13 +7,13 @@
 //! penalised rows), both capped at 20,000 iterations. Prints the iteration
 //! counts (`cap` = not solved). This is why the MPC's defaults cap each QP
 //! and run real-time iterations. Run:
-//! `cargo run --release --example admm_iterations`.
+//! (from `compare/`) `cargo run --release --bin admm_iterations`.
 #![allow(dead_code)]
 
 #[allow(unused)]
-#[path = "../tests/lqp.rs"]
+#[path = "../../../tests/lqp.rs"]
 mod cases;
-#[path = "../benches/osqp_data.rs"]
+#[path = "../osqp_data.rs"]
 mod osqp_data;
 
 use crate::closed_loop::{advance, Buffers};

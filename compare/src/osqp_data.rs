@@ -1,6 +1,6 @@
 //! OSQP 0.6 data of a stacked QP (the parts of `tests/lqp.rs`'s `Stacked`:
 //! the LQP's dynamics as equality rows, slacks for its penalised rows),
-//! shared by `benches/lqp.rs` and `examples/admm_iterations.rs`.
+//! shared by the two binaries of this crate.
 #![allow(dead_code)]
 
 use osqp::CscMatrix as OsqpCsc;
