@@ -487,6 +487,7 @@ fn path_through_a_parked_car_stays_in_the_tube_or_stops() {
     set_map(&mut sc, -20.0, -3.5, 0.25, 560, 28, |_, y| y.abs() < 3.5);
     let mut pl = Planner::new(Params::default());
     let (st, out) = pl.plan(&sc, 0.0);
+    for q in &out.points[14..20] { eprintln!("DBG t {:.2} x {:.5} v {:.6} a {:.5} j {:.5}", q.t, q.x, q.v, q.a, q.jerk); }
     println!(
         "status {st:?} outcome {} stats {:?}",
         out.outcome, out.stats

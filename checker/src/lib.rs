@@ -265,6 +265,19 @@ pub struct Tolerances {
     pub map_penetration: f64,
 }
 
+impl Tolerances {
+    /// The defaults, with the loop bound relative to the path the plan
+    /// follows: a plan may turn as much as the planner's sketch does (a
+    /// U-turn on an A* path is no loop) plus a quarter turn, and at least
+    /// pi: `heading_range = max(pi, path_turn(sketch) + pi / 2)`.
+    pub fn following(sketch: &[Point]) -> Tolerances {
+        Tolerances {
+            heading_range: PI.max(path_turn(sketch) + 0.5 * PI),
+            ..Tolerances::default()
+        }
+    }
+}
+
 impl Default for Tolerances {
     fn default() -> Self {
         Tolerances {
@@ -566,6 +579,38 @@ impl fmt::Display for Report {
 }
 
 /// `a` wrapped to (-pi, pi].
+/// max - min of a sequence of headings [rad] unwrapped step by step (each
+/// step taken as the shortest turn); 0 for fewer than one heading.
+fn unwrapped_range(headings: &mut dyn Iterator<Item = f64>) -> f64 {
+    let mut prev: Option<f64> = None;
+    let mut unwrapped = 0.0;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for h in headings {
+        unwrapped = match prev {
+            Some(ph) => unwrapped + wrap(h - ph),
+            None => h,
+        };
+        prev = Some(h);
+        lo = lo.min(unwrapped);
+        hi = hi.max(unwrapped);
+    }
+    if hi >= lo {
+        hi - lo
+    } else {
+        0.0
+    }
+}
+
+/// Net turn of a polyline [rad]: max - min of its unwrapped chord headings
+/// (chords shorter than `MIN_CHORD` skipped). A semicircle gives pi.
+pub fn path_turn(points: &[Point]) -> f64 {
+    let mut headings = points.windows(2).filter_map(|w| {
+        let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
+        (dx.hypot(dy) >= MIN_CHORD).then(|| dy.atan2(dx))
+    });
+    unwrapped_range(&mut headings)
+}
+
 fn wrap(a: f64) -> f64 {
     let r = a.rem_euclid(2.0 * PI);
     if r > PI {
@@ -590,7 +635,12 @@ fn bicycle(s: [f64; 6], jerk: f64, steer_rate: f64, wheelbase: f64) -> [f64; 6] 
 }
 
 /// Integrates the bicycle from `p` over `dt` with `p`'s controls (RK4,
-/// `KINEMATIC_SUBSTEPS` substeps).
+/// `KINEMATIC_SUBSTEPS` substeps), with the standstill of a braking car:
+/// a speed that would fall below 0 from v >= 0 stops at 0 (the brakes hold
+/// the car), and stays there while the acceleration is <= 0. (Locating the
+/// stop to one substep moves the stop by at most v h, under 1 mm for the
+/// plans' steps.) A plan whose own speed is below 0 is not made one that
+/// stands: `speed_min` reports it.
 fn integrate(p: &PlanPoint, dt: f64, wheelbase: f64) -> [f64; 6] {
     let mut s = [p.x, p.y, p.yaw, p.v, p.a, p.steer];
     let h = dt / KINEMATIC_SUBSTEPS as f64;
@@ -602,13 +652,27 @@ fn integrate(p: &PlanPoint, dt: f64, wheelbase: f64) -> [f64; 6] {
         o
     };
     let f = |s| bicycle(s, p.jerk, p.steer_rate, wheelbase);
+    let forward = p.v >= 0.0;
+    // Standing (decided between substeps, so that RK4 only ever sees the
+    // smooth chain): at v = 0 with a <= 0 only the actuators move.
+    let mut standing = forward && p.v <= 0.0 && p.a <= 0.0;
     for _ in 0..KINEMATIC_SUBSTEPS {
+        if standing && s[4] <= 0.0 {
+            s[4] += h * p.jerk;
+            s[5] += h * p.steer_rate;
+            continue;
+        }
+        standing = false;
         let k1 = f(s);
         let k2 = f(add(s, k1, h / 2.0));
         let k3 = f(add(s, k2, h / 2.0));
         let k4 = f(add(s, k3, h));
         for i in 0..6 {
             s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        if forward && s[3] < 0.0 {
+            s[3] = 0.0;
+            standing = true;
         }
     }
     s
@@ -747,33 +811,14 @@ pub fn check(scene: &Scene, plan: &[PlanPoint], tol: &Tolerances) -> Report {
                 .update(lat.abs() - lim.lateral_accel_max, lat, k);
         }
     }
-    let range = |headings: &mut dyn Iterator<Item = f64>| {
-        let mut prev: Option<f64> = None;
-        let mut unwrapped = 0.0;
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for h in headings {
-            unwrapped = match prev {
-                Some(ph) => unwrapped + wrap(h - ph),
-                None => h,
-            };
-            prev = Some(h);
-            lo = lo.min(unwrapped);
-            hi = hi.max(unwrapped);
-        }
-        if hi >= lo {
-            hi - lo
-        } else {
-            0.0
-        }
-    };
-    let yaw_range = range(
+    let yaw_range = unwrapped_range(
         &mut plan
             .iter()
             .zip(ok.iter())
             .filter(|(_, &f)| f)
             .map(|(p, _)| p.yaw),
     );
-    let chord_range = range(&mut chords.iter().flatten().map(|c| c.0));
+    let chord_range = unwrapped_range(&mut chords.iter().flatten().map(|c| c.0));
     let turn = yaw_range.max(chord_range);
     r.heading_range.update(turn - tol.heading_range, turn, 0);
 

@@ -430,3 +430,94 @@ fn an_ego_beyond_the_limits_may_return_at_the_rate_limits() {
     assert!(!r.accel.pass);
     assert!((r.accel.excess - 0.8).abs() < 1e-9, "{r}");
 }
+
+/// v = 0.5 m/s at a = -5 m/s^2, releasing at jerk_max = 4 m/s^3: the chain
+/// v(t) = 0.5 - 5 t + 2 t^2 reaches 0 at tau = (5 - sqrt 21) / 4 = 0.10436 s
+/// after x = 0.5 tau - 2.5 tau^2 + (2/3) tau^3 = 0.025724 m; then the car
+/// stands while the brake pressure is released (a = -5 + 4 t until 0).
+fn braking_to_standstill() -> Vec<PlanPoint> {
+    let tau = (5.0 - 21f64.sqrt()) / 4.0;
+    let x_stop = 0.5 * tau - 2.5 * tau * tau + 2.0 / 3.0 * tau.powi(3);
+    (0..=40)
+        .map(|k| {
+            let t = DT * k as f64;
+            let a = (-5.0 + 4.0 * t).min(0.0);
+            // Jerk held on [t, t + DT]: 4 while a stays below 0, then the
+            // remainder that lands on 0, then 0.
+            let jerk = ((0.0 - a) / DT).min(4.0);
+            PlanPoint {
+                t,
+                x: if k == 0 { 0.0 } else { x_stop },
+                v: if k == 0 { 0.5 } else { 0.0 },
+                a,
+                jerk: if k < 40 { jerk } else { 0.0 },
+                ..PlanPoint::default()
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn a_braking_car_stands_rather_than_reverses() {
+    let ego = EgoState {
+        a: -5.0,
+        ..ego_at(0.0, 0.5)
+    };
+    let plan = braking_to_standstill();
+    let r = check(&scene(ego, &[], None), &plan, &Tolerances::default());
+    assert!(r.passed(), "{r}");
+    // The stop is located to one substep (h = 0.01 s, v <= 0.05 m/s there).
+    assert!(r.kinematic_position.excess < 1e-3, "{r}");
+    // The same brake on the pure integrator chain reverses to
+    // 0.5 - 5 (0.2) + 2 (0.04) = -0.42 m/s: speed_min fails.
+    let mut reversing = plan.clone();
+    reversing[1].v = -0.42;
+    reversing[1].x = 0.5 * 0.2 - 2.5 * 0.04 + 2.0 / 3.0 * 0.008;
+    let r = check(&scene(ego, &[], None), &reversing, &Tolerances::default());
+    assert!(!r.speed_min.pass);
+    assert!((r.speed_min.value + 0.42).abs() < 1e-12, "{r}");
+    // A standing plan whose position still moves is not kinematic.
+    let mut creeping = plan;
+    for p in creeping.iter_mut().skip(10) {
+        p.x += 0.1;
+    }
+    let r = check(&scene(ego, &[], None), &creeping, &Tolerances::default());
+    assert!(!r.kinematically_consistent(), "{r}");
+}
+
+#[test]
+fn a_u_turn_that_its_sketch_asks_for_is_no_loop() {
+    // A circle of radius 10 m to the left at 4.5 m/s for 8 s turns the
+    // heading by 8 * 4.5 / 10 = 3.6 rad > pi (2.0 m/s^2 lateral, within
+    // the limit); the sketch is the same arc, sampled every 0.1 rad.
+    let (r, v) = (10.0, 4.5);
+    let plan = circle(r, v);
+    let turn = 8.0 * v / r;
+    let sketch: Vec<Point> = (0..=36)
+        .map(|k| {
+            let phi = k as f64 * 0.1;
+            [r * phi.sin(), r * (1.0 - phi.cos())]
+        })
+        .collect();
+    // Its chords head at the mid-angles 0.05, 0.15, ..., 3.55 rad.
+    assert!((path_turn(&sketch) - 3.5).abs() < 1e-12);
+    let limits = Limits {
+        lateral_accel_max: 4.0,
+        ..Limits::EXAMPLE
+    };
+    let sc = Scene {
+        limits,
+        ..scene(circle_ego(r, v), &[], None)
+    };
+    // Against a straight sketch (the defaults: pi) the 3.6 rad are a loop.
+    let plain = check(&sc, &plan, &Tolerances::default());
+    assert!(!plain.heading_range.pass);
+    assert!((plain.heading_range.value - turn).abs() < 1e-6, "{plain}");
+    // Following a sketch that turns by 3.5 rad itself: up to 3.5 + pi / 2.
+    let following = check(&sc, &plan, &Tolerances::following(&sketch));
+    assert!(following.heading_range.pass, "{following}");
+    let straight_sketch = [[0.0, 0.0], [50.0, 0.0]];
+    assert_eq!(path_turn(&straight_sketch), 0.0);
+    let t = Tolerances::following(&straight_sketch);
+    assert_eq!(t.heading_range, std::f64::consts::PI);
+}

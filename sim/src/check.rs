@@ -26,8 +26,11 @@ pub fn tolerances() -> chk::Tolerances {
 }
 
 /// Runs the checker on one output. `obstacles` and `map` are those the
-/// plan is to be checked against (None: not checked).
+/// plan is to be checked against (None: not checked); `sketch` the
+/// planner's waypoints (x, y), which set the loop bound
+/// (`Tolerances::following`: a plan may turn as much as its sketch).
 pub fn check_output(
+    sketch: &[[f64; 2]],
     params: &Params,
     ego: &EgoState,
     obstacles: Option<&ObstacleSet>,
@@ -98,7 +101,11 @@ pub fn check_output(
             origin_y: g.origin_y,
         }),
     };
-    chk::check(&scene, &plan, &tolerances())
+    let tolerances = chk::Tolerances {
+        heading_range: chk::Tolerances::following(sketch).heading_range,
+        ..tolerances()
+    };
+    chk::check(&scene, &plan, &tolerances)
 }
 
 /// Adds one checked plan with status `status` to `counts`. With

@@ -506,8 +506,10 @@ pub fn run(
                 // The independent checker, against what this configuration uses.
                 if in_loop {
                     let obstacles = uses_obstacles.then_some(&*l.obstacles);
-                    let report =
-                        crate::check::check_output(&l.params, &l2c_ego, obstacles, map, &l.output);
+                    let sketch_xy: Vec<[f64; 2]> = sk.points.iter().map(|p| [p[0], p[1]]).collect();
+                    let report = crate::check::check_output(
+                        &sketch_xy, &l.params, &l2c_ego, obstacles, map, &l.output,
+                    );
                     crate::check::tally(&mut counts, &report, status);
                 }
             }

@@ -27,8 +27,23 @@
 //! together at a grid point, and holds the stop. Plans whose speed stays
 //! above -`STANDSTILL_TOLERANCE` are not touched. The returned trajectory
 //! then has v >= 0 exactly, within the jerk limits.
+//!
+//! Standstill (`rollout_standstill`): a state already braking too hard for
+//! its speed (say v = 0.5 m/s at a = -5 m/s^2, where releasing the brake
+//! within the jerk limit takes a^2 / (2 jerk_max) = 3.1 m/s of speed) has
+//! no release at all, and on the integrator chain alone it reverses. A
+//! braking car does not: it stops and its brakes hold it. The stop's
+//! rollout models that: in the step where the chain's speed would cross
+//! zero, the vehicle moves only until the crossing time tau (the smallest
+//! root of v + a tau + jerk tau^2 / 2 = 0) and then stands, v = 0, while
+//! the commanded acceleration and the steering follow their controls (the
+//! brake pressure is released at the jerk limit with the car at rest). So
+//! the fallback never reverses and never leaves the jerk limits.
 
-use super::model::{Control, IDX_A, IDX_JERK, IDX_V, L2C_MPC_CONTROLS};
+use super::model::{
+    Control, FrenetBicycle, State, IDX_A, IDX_BETA, IDX_JERK, IDX_STEER_RATE, IDX_V,
+    L2C_MPC_CONTROLS,
+};
 use super::ocp::OcpContext;
 use super::scalar::{chain_step, clip};
 use crate::config::L2C_HORIZON;
@@ -176,4 +191,60 @@ pub fn guard_standstill(ctx: &OcpContext, u: &mut [Control; N]) -> bool {
         (v, a) = chain_step(v, a, j, dt);
     }
     changed
+}
+
+/// Time [s] in (0, dt] at which v + a tau + jerk tau^2 / 2 first reaches 0
+/// from v > 0 (the smaller positive root, in the cancellation-free form
+/// 2 v / (-a + sqrt(a^2 - 2 jerk v))); `dt` when no root is found.
+fn stop_time(v: Real, a: Real, jerk: Real, dt: Real) -> Real {
+    let disc = a * a - 2.0 * jerk * v;
+    let den = -a + libm::sqrt(disc.max(0.0));
+    let tau = 2.0 * v / den;
+    if tau > 0.0 && tau <= dt {
+        tau
+    } else {
+        dt
+    }
+}
+
+/// The rollout of a stop's controls `u` from `ctx.x0` into `x`, with the
+/// vehicle's standstill (module documentation): no state reverses by
+/// braking. Steps before the stop are the model's own (`rk4_substeps`).
+pub fn rollout_standstill(
+    ctx: &OcpContext,
+    model: &FrenetBicycle,
+    u: &[Control; N],
+    x: &mut [State; N + 1],
+) {
+    let dt = ctx.maneuver.dt;
+    let sub = ctx.params.mpc.rk4_substeps;
+    x[0] = ctx.x0;
+    for k in 0..N {
+        let (xk, uk) = (x[k], u[k]);
+        let (v, a) = (xk[IDX_V], xk[IDX_A]);
+        let a_next = a + dt * uk[IDX_JERK];
+        let beta_next = xk[IDX_BETA] + dt * uk[IDX_STEER_RATE];
+        let standing = v == 0.0 && a <= 0.0 && a_next <= 0.0;
+        let next = if standing {
+            // At rest with the brake applied: only the actuators move.
+            let mut n = xk;
+            n[IDX_A] = a_next;
+            n[IDX_BETA] = beta_next;
+            n
+        } else {
+            let full = model.step_substeps(&xk, &uk, dt, sub, ctx.curvature);
+            if v > 0.0 && full[IDX_V] < 0.0 {
+                // Stops within the step: move until tau, then stand.
+                let tau = stop_time(v, a, uk[IDX_JERK], dt);
+                let mut n = model.step_substeps(&xk, &uk, tau, sub, ctx.curvature);
+                n[IDX_V] = 0.0;
+                n[IDX_A] = a_next;
+                n[IDX_BETA] = beta_next;
+                n
+            } else {
+                full
+            }
+        };
+        x[k + 1] = next;
+    }
 }

@@ -13,7 +13,7 @@
 
 use super::admissible::{self, L2C_FALLBACK_NONE, L2C_FALLBACK_SOLVER_FAILED};
 use super::curvature::CurvatureTable;
-use super::fallback::{braking_controls, guard_standstill};
+use super::fallback::{braking_controls, guard_standstill, rollout_standstill};
 use super::model::{
     cartesian_pose, Control, State, IDX_A, IDX_BETA, IDX_JERK, IDX_N, IDX_OMEGA, IDX_S,
     IDX_STEER_RATE, IDX_V, L2C_MPC_CONTROLS,
@@ -374,9 +374,13 @@ pub fn solve_maneuver(
         },
     };
     if matches!(outcome, L2C_OUTCOME_STOP | L2C_OUTCOME_FALLBACK) {
-        // The stop's controls satisfy the limits by construction; its
-        // rollout is finite for finite inputs (1 - kappa n is guarded).
-        rollout(&ctx, &model, &sq.u, &mut sq.x);
+        // The stop's jerks satisfy the limits by construction; its steering
+        // is held unless the lateral-acceleration limit needs less (the
+        // projection); its rollout stands still rather than reverse
+        // (`fallback::rollout_standstill`), and is finite for finite inputs
+        // (1 - kappa n is guarded).
+        sqp::project_limits(&ctx, &mut sq.u);
+        rollout_standstill(&ctx, &model, &sq.u, &mut sq.x);
     }
     // Merit of the returned trajectory: the SQP's own for its iterate, a
     // fresh evaluation for a stop or fallback rollout.

@@ -33,9 +33,14 @@
 //! boxes are linear in u on the exact integrator chains a_{k+1} = a_k +
 //! dt jerk_k, beta_{k+1} = beta_k + dt rate_k. P clips each control, in
 //! time order, to the interval that keeps the next a (beta) in its box; the
-//! interval is never empty by the widening of [`super::ocp`]. Every trial
-//! point is projected, so every iterate satisfies these rows exactly and
-//! the merit leaves them out.
+//! interval is never empty by the widening of [`super::ocp`]. The steering
+//! box of step k+1 is also narrowed to the lateral-acceleration limit at
+//! the speed v_{k+1} the clipped jerks give on the exact chain (v_{k+1} =
+//! v_k + dt a_k + dt^2 jerk_k / 2): |beta| <= atan(a_lat,max L / v^2), so
+//! no plan buys its other rows with an acceleration the tyres cannot give
+//! (issue 11, item 4). Every trial point is projected, so every iterate
+//! satisfies these rows exactly and the merit leaves the linear ones out
+//! (the lateral row stays in it, and is zero at the grid points).
 
 use super::model::{
     Control, FrenetBicycle, State, IDX_A, IDX_BETA, IDX_JERK, IDX_STEER_RATE, IDX_V,
@@ -218,24 +223,62 @@ pub fn qp_settings(ctx: &OcpContext) -> LqpSettings {
     s
 }
 
-/// Clips `u` in place so that the linear limit rows hold exactly (module
-/// documentation, "Limit projection").
+/// Clips `u` in place so that the limit rows hold exactly (module
+/// documentation, "Limit projection"), the lateral acceleration included.
 pub fn project_limits(ctx: &OcpContext, u: &mut [Control; N]) {
     let p = &ctx.params.mpc;
     let dt = ctx.maneuver.dt;
+    let mut v = ctx.x0[IDX_V];
     let mut a = ctx.x0[IDX_A];
     let mut beta = ctx.x0[IDX_BETA];
     for (k, uk) in u.iter_mut().enumerate() {
         let (a_lo, a_hi) = ctx.accel_box(k + 1);
-        let (b_lo, b_hi) = ctx.steer_box(k + 1);
         let j_lo = max(p.jerk_min, (a_lo - a) / dt);
         let j_hi = min(p.jerk_max, (a_hi - a) / dt);
+        uk[IDX_JERK] = clip(uk[IDX_JERK], j_lo, j_hi);
+        // The speed the step ends at, on the exact chain v' = a, a' = jerk.
+        v += dt * a + 0.5 * dt * dt * uk[IDX_JERK];
+        a += dt * uk[IDX_JERK];
+        let (b_lo, b_hi) = ctx.steer_box(k + 1);
+        let lateral = lateral_steer_bound(ctx, k + 1, v);
+        let (b_lo, b_hi) = (max(b_lo, -lateral), min(b_hi, lateral));
         let r_lo = max(-p.steer_rate_max, (b_lo - beta) / dt);
         let r_hi = min(p.steer_rate_max, (b_hi - beta) / dt);
-        uk[IDX_JERK] = clip(uk[IDX_JERK], j_lo, j_hi);
-        uk[IDX_STEER_RATE] = clip(uk[IDX_STEER_RATE], r_lo, r_hi);
-        a += dt * uk[IDX_JERK];
+        uk[IDX_STEER_RATE] = if r_lo <= r_hi {
+            clip(uk[IDX_STEER_RATE], r_lo, r_hi)
+        } else if beta > b_hi {
+            // Out of reach within one step (the speed rose faster than the
+            // steering can follow): turn back at the rate limit.
+            -p.steer_rate_max
+        } else {
+            p.steer_rate_max
+        };
         beta += dt * uk[IDX_STEER_RATE];
+    }
+}
+
+/// The largest |beta| at step k whose lateral acceleration v^2 tan|beta| /
+/// L stays within `lateral_accel_max` at speed `v` (the row
+/// `ROW_LATERAL_ACCEL` of [`super::ocp`] at the grid point), widened like
+/// the steering box for an ego that starts beyond it: never below |beta_0|
+/// - t steer_rate_max, so the bound is reachable from the ego's steering.
+fn lateral_steer_bound(ctx: &OcpContext, k: usize, v: Real) -> Real {
+    let p = &ctx.params.mpc;
+    let wheelbase = ctx.params.vehicle.wheelbase;
+    let v2 = v * v;
+    let bound = if v2 > 0.0 {
+        libm::atan(p.lateral_accel_max * wheelbase / v2)
+    } else {
+        core::f64::consts::FRAC_PI_2
+    };
+    let from_ego = ctx.x0[IDX_BETA].abs() - k as Real * ctx.maneuver.dt * p.steer_rate_max;
+    let bound = max(bound, from_ego);
+    // NaN (a non-finite speed) gives no bound: the rollout's finiteness
+    // check rejects such a plan.
+    if bound.is_nan() {
+        core::f64::consts::FRAC_PI_2
+    } else {
+        bound
     }
 }
 
