@@ -214,6 +214,47 @@ fn assert_limits(out: &Output, p: &Params) {
     }
 }
 
+/// A timed sketch around a circle of radius 40 m at 14 m/s: following it
+/// needs v^2 / R = 4.9 m/s^2, above `lateral_accel_max` (4 m/s^2). Every
+/// returned point keeps v^2 tan(steer) / L <= 4, whatever the status: no
+/// plan buys its tracking or its tube with lateral acceleration (the
+/// projection itself is tested against the chains in `tests/limits.rs`).
+#[test]
+fn a_curve_too_tight_for_the_speed_keeps_the_lateral_limit() {
+    let (r, v) = (40.0, 14.0);
+    let sc = scene(
+        timed_sketch(|t| (r * (v * t / r).sin(), r * (1.0 - (v * t / r).cos()))),
+        v,
+        0.0,
+    );
+    // A 5 m wide road along the circle: the tubes hold the plan to it.
+    let mut sc = sc;
+    set_map(&mut sc, -20.0, -10.0, 0.25, 320, 360, |x, y| {
+        ((x * x + (y - r) * (y - r)).sqrt() - r).abs() < 2.5
+    });
+    let mut params = Params::default();
+    params.maneuver.configuration = Configuration::Map as u32;
+    let mut pl = Planner::new(params);
+    let (st, out) = pl.plan(&sc, 0.0);
+    println!("{st:?} {:?}", out.stats);
+    assert!(st.is_success(), "{st:?} {}", out.fallback_reason);
+    let m = &pl.params.mpc;
+    let wheelbase = pl.params.vehicle.wheelbase;
+    let mut worst: f64 = 0.0;
+    for q in out.points.iter().take(L2C_HORIZON + 1).skip(1) {
+        let lateral = q.v * q.v * q.steer.tan().abs() / wheelbase;
+        worst = worst.max(lateral);
+        assert!(
+            lateral <= m.lateral_accel_max + 1e-9,
+            "lateral {lateral} at t {}",
+            q.t
+        );
+    }
+    // The limit is used, not avoided by stopping the car on the spot.
+    assert!(worst > 0.9 * m.lateral_accel_max, "worst {worst}");
+    assert_limits(&out, &pl.params);
+}
+
 #[test]
 fn straight_cruise_follows_the_sketch_and_obeys_the_dynamics() {
     let sc = scene(timed_sketch(|t| (10.0 * t, 0.0)), 10.0, 0.0);
@@ -487,7 +528,6 @@ fn path_through_a_parked_car_stays_in_the_tube_or_stops() {
     set_map(&mut sc, -20.0, -3.5, 0.25, 560, 28, |_, y| y.abs() < 3.5);
     let mut pl = Planner::new(Params::default());
     let (st, out) = pl.plan(&sc, 0.0);
-    for q in &out.points[14..20] { eprintln!("DBG t {:.2} x {:.5} v {:.6} a {:.5} j {:.5}", q.t, q.x, q.v, q.a, q.jerk); }
     println!(
         "status {st:?} outcome {} stats {:?}",
         out.outcome, out.stats
@@ -651,6 +691,44 @@ fn iteration_caps_cold_and_warm() {
             }
         }
     }
+}
+
+/// An ego braking too hard for its speed (v = 0.5 m/s, a = -5 m/s^2) with
+/// a stationary sketch: releasing the brake within jerk_max = 4 m/s^3
+/// takes a^2 / (2 jerk_max) = 3.1 m/s of speed, so no release stops it
+/// without reversing. The car stops and stands: on the chain v(t) = 0.5 -
+/// 5 t + 2 t^2 (releasing at 4 m/s^3 from the start) it reaches rest at
+/// tau = (5 - sqrt 21) / 4 = 0.10436 s, after 0.5 tau - 2.5 tau^2 + (2/3)
+/// tau^3 = 0.025724 m, and stays there while a returns to 0.
+#[test]
+fn braking_too_hard_for_its_speed_stands_instead_of_reversing() {
+    let pts: Vec<Waypoint> = (0..3)
+        .map(|k| Waypoint {
+            x: 0.0,
+            y: 0.0,
+            t: k as f64,
+        })
+        .collect();
+    let mut sc = scene(Sketch::from_points(&pts, true).unwrap(), 0.5, 0.0);
+    sc.ego.a = -5.0;
+    let mut pl = Planner::new(Params::default());
+    let (st, out) = pl.plan(&sc, 0.0);
+    assert_eq!(st, Status::StationarySketch);
+    let tau = (5.0 - 21f64.sqrt()) / 4.0;
+    let x_stop = 0.5 * tau - 2.5 * tau * tau + 2.0 / 3.0 * tau.powi(3);
+    for (k, q) in out.points.iter().enumerate().take(L2C_HORIZON + 1).skip(1) {
+        assert_eq!(q.v, 0.0, "step {k}");
+        assert!(
+            (q.x - x_stop).abs() < 1e-9,
+            "step {k}: x {} vs {x_stop}",
+            q.x
+        );
+        assert!(q.jerk <= pl.params.mpc.jerk_max + 1e-12);
+        // The brake is released at the jerk limit: a = -5 + 4 t until 0.
+        let a = (-5.0 + 4.0 * q.t).min(0.0);
+        assert!((q.a - a).abs() < 1e-9, "step {k}: a {} vs {a}", q.a);
+    }
+    assert_limits(&out, &pl.params);
 }
 
 #[test]

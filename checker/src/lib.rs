@@ -636,11 +636,11 @@ fn bicycle(s: [f64; 6], jerk: f64, steer_rate: f64, wheelbase: f64) -> [f64; 6] 
 
 /// Integrates the bicycle from `p` over `dt` with `p`'s controls (RK4,
 /// `KINEMATIC_SUBSTEPS` substeps), with the standstill of a braking car:
-/// a speed that would fall below 0 from v >= 0 stops at 0 (the brakes hold
-/// the car), and stays there while the acceleration is <= 0. (Locating the
-/// stop to one substep moves the stop by at most v h, under 1 mm for the
-/// plans' steps.) A plan whose own speed is below 0 is not made one that
-/// stands: `speed_min` reports it.
+/// in a step from v >= 0 whose integrator chain would end below 0, the
+/// speed stops at 0 (the brakes hold the car) and stays there while the
+/// acceleration is <= 0. (Locating the stop to one substep moves the stop
+/// by at most v h, under 1 mm for the plans' steps.) A plan whose own
+/// speed is below 0 is not made one that stands: `speed_min` reports it.
 fn integrate(p: &PlanPoint, dt: f64, wheelbase: f64) -> [f64; 6] {
     let mut s = [p.x, p.y, p.yaw, p.v, p.a, p.steer];
     let h = dt / KINEMATIC_SUBSTEPS as f64;
@@ -652,7 +652,13 @@ fn integrate(p: &PlanPoint, dt: f64, wheelbase: f64) -> [f64; 6] {
         o
     };
     let f = |s| bicycle(s, p.jerk, p.steer_rate, wheelbase);
-    let forward = p.v >= 0.0;
+    // The standstill applies to a step whose chain ends below 0 (a brake
+    // that would reverse the car by the end of the step); a dip below 0
+    // between two grid points that both keep v >= 0 (an iterative
+    // solution's dither at rest, sub-millimetre) is integrated on the
+    // plain chain, as the plan was computed.
+    let chain_end = p.v + p.a * dt + 0.5 * p.jerk * dt * dt;
+    let forward = p.v >= 0.0 && chain_end < 0.0;
     // Standing (decided between substeps, so that RK4 only ever sees the
     // smooth chain): at v = 0 with a <= 0 only the actuators move.
     let mut standing = forward && p.v <= 0.0 && p.a <= 0.0;

@@ -193,58 +193,99 @@ pub fn guard_standstill(ctx: &OcpContext, u: &mut [Control; N]) -> bool {
     changed
 }
 
-/// Time [s] in (0, dt] at which v + a tau + jerk tau^2 / 2 first reaches 0
-/// from v > 0 (the smaller positive root, in the cancellation-free form
-/// 2 v / (-a + sqrt(a^2 - 2 jerk v))); `dt` when no root is found.
-fn stop_time(v: Real, a: Real, jerk: Real, dt: Real) -> Real {
-    let disc = a * a - 2.0 * jerk * v;
-    let den = -a + libm::sqrt(disc.max(0.0));
-    let tau = 2.0 * v / den;
-    if tau > 0.0 && tau <= dt {
-        tau
+/// First time [s] in (0, left] at which the speed v + a tau + jerk tau^2 / 2
+/// of a moving state (v > 0, or v = 0 with a > 0) falls below 0, or None.
+/// Roots in the cancellation-free form 2 v / (-a + sqrt(a^2 - 2 jerk v)).
+fn crossing(v: Real, a: Real, jerk: Real, left: Real) -> Option<Real> {
+    let at = |t: Real| v + a * t + 0.5 * jerk * t * t;
+    let tau = if v > 0.0 {
+        // v(left) < 0, or a dip inside the step (a < 0 < jerk, minimum
+        // at -a / jerk): then the smaller positive root is the crossing.
+        let dips = a < 0.0 && jerk > 0.0 && -a < jerk * left && at(-a / jerk) < 0.0;
+        if !(at(left) < 0.0 || dips) {
+            return None;
+        }
+        let disc = a * a - 2.0 * jerk * v;
+        2.0 * v / (-a + libm::sqrt(disc.max(0.0)))
+    } else if a > 0.0 && jerk < 0.0 {
+        // From rest, accelerating: back through 0 at -2 a / jerk.
+        -2.0 * a / jerk
     } else {
-        dt
-    }
+        return None;
+    };
+    (tau > 0.0 && tau < left).then_some(tau)
 }
 
-/// The rollout of a stop's controls `u` from `ctx.x0` into `x`, with the
-/// vehicle's standstill (module documentation): no state reverses by
-/// braking. Steps before the stop are the model's own (`rk4_substeps`).
+/// Most phases (moving, standing) within one step: move, stand, move.
+const STEP_PHASES: usize = 3;
+
+/// One step of `dt` from `x` under `u` with the standstill (module
+/// documentation), in at most `STEP_PHASES` phases; also whether the
+/// standstill changed anything against the plain model step.
+fn standstill_step(
+    ctx: &OcpContext,
+    model: &FrenetBicycle,
+    x: &State,
+    u: &Control,
+    dt: Real,
+) -> (State, bool) {
+    let sub = ctx.params.mpc.rk4_substeps;
+    let (jerk, rate) = (u[IDX_JERK], u[IDX_STEER_RATE]);
+    let mut x = *x;
+    let mut left = dt;
+    let mut changed = false;
+    for _ in 0..STEP_PHASES {
+        if !(left > 0.0) {
+            break;
+        }
+        let (v, a) = (x[IDX_V], x[IDX_A]);
+        let braking = a < 0.0 || (a == 0.0 && jerk <= 0.0);
+        if v <= 0.0 && braking && v >= -STANDSTILL_TOLERANCE {
+            // At rest with the brake applied: only the actuators move,
+            // until the acceleration turns positive (at -a / jerk).
+            let tau = if jerk > 0.0 && -a < jerk * left {
+                -a / jerk
+            } else {
+                left
+            };
+            x[IDX_V] = 0.0;
+            x[IDX_A] = if tau < left { 0.0 } else { a + jerk * tau };
+            x[IDX_BETA] += rate * tau;
+            left -= tau;
+            changed = true;
+        } else if let Some(tau) = crossing(v, a, jerk, left) {
+            x = model.step_substeps(&x, u, tau, sub, ctx.curvature);
+            x[IDX_V] = 0.0;
+            left -= tau;
+            changed = true;
+        } else {
+            x = model.step_substeps(&x, u, left, sub, ctx.curvature);
+            left = 0.0;
+        }
+    }
+    (x, changed)
+}
+
+/// The rollout of controls `u` from `ctx.x0` into `x`, with the vehicle's
+/// standstill (module documentation): no state reverses by braking; a
+/// plan that never reaches v = 0 is the model's plain rollout, bit for
+/// bit. Used for the stop and the fallback, whose controls are not the
+/// SQP's (the SQP's plans keep v >= 0 at the grid points by their speed
+/// row and `guard_standstill`). Returns whether the standstill changed any
+/// step.
 pub fn rollout_standstill(
     ctx: &OcpContext,
     model: &FrenetBicycle,
     u: &[Control; N],
     x: &mut [State; N + 1],
-) {
+) -> bool {
     let dt = ctx.maneuver.dt;
-    let sub = ctx.params.mpc.rk4_substeps;
     x[0] = ctx.x0;
+    let mut changed = false;
     for k in 0..N {
-        let (xk, uk) = (x[k], u[k]);
-        let (v, a) = (xk[IDX_V], xk[IDX_A]);
-        let a_next = a + dt * uk[IDX_JERK];
-        let beta_next = xk[IDX_BETA] + dt * uk[IDX_STEER_RATE];
-        let standing = v == 0.0 && a <= 0.0 && a_next <= 0.0;
-        let next = if standing {
-            // At rest with the brake applied: only the actuators move.
-            let mut n = xk;
-            n[IDX_A] = a_next;
-            n[IDX_BETA] = beta_next;
-            n
-        } else {
-            let full = model.step_substeps(&xk, &uk, dt, sub, ctx.curvature);
-            if v > 0.0 && full[IDX_V] < 0.0 {
-                // Stops within the step: move until tau, then stand.
-                let tau = stop_time(v, a, uk[IDX_JERK], dt);
-                let mut n = model.step_substeps(&xk, &uk, tau, sub, ctx.curvature);
-                n[IDX_V] = 0.0;
-                n[IDX_A] = a_next;
-                n[IDX_BETA] = beta_next;
-                n
-            } else {
-                full
-            }
-        };
+        let (next, c) = standstill_step(ctx, model, &x[k], &u[k], dt);
+        changed |= c;
         x[k + 1] = next;
     }
+    changed
 }
