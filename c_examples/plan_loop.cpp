@@ -74,6 +74,7 @@ public:
     {
         l2c_map_input m{};
         m.cells = cells_.data();
+        m.cells_len = cells_.size();
         m.width = kWidth;
         m.height = kHeight;
         m.resolution = kResolution;

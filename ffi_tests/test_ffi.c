@@ -357,7 +357,11 @@ static void test_params_validate(void)
     p = defaults(); p.baseline.dist_max = nextafter(50.0, 100.0);
     CHECK_STATUS(l2c_params_validate(&p), L2C_ERR_INVALID_PARAMS);
 
-    p = defaults(); p.baseline.c_reg = 0.0; /* (0, 1e3] */
+    p = defaults(); p.baseline.c_reg = 0.0; /* [L2C_MIN_C_REG, 1e3] */
+    CHECK_STATUS(l2c_params_validate(&p), L2C_ERR_INVALID_PARAMS);
+    p = defaults(); p.baseline.c_reg = L2C_MIN_C_REG;
+    CHECK_STATUS(l2c_params_validate(&p), L2C_OK);
+    p = defaults(); p.baseline.c_reg = nextafter(L2C_MIN_C_REG, 0.0);
     CHECK_STATUS(l2c_params_validate(&p), L2C_ERR_INVALID_PARAMS);
     p = defaults(); p.baseline.c_reg = 1e3;
     CHECK_STATUS(l2c_params_validate(&p), L2C_OK);
@@ -1129,6 +1133,41 @@ static void test_extreme_magnitudes(void)
     }
 }
 
+/* Issue 16 item 5: c_reg down to L2C_MIN_C_REG fits the sketch (0,0),
+ * (10,0), (20,0) as the exact least-squares solution, the straight line
+ * along +x (collinear fit points equally spaced in progress: zero residual
+ * and zero regularisation cost). The normal equations gave a 28 m
+ * baseline that reversed (tangent_x = -1) at c_reg = 1e-8. */
+static void test_small_c_reg(void)
+{
+    g_section = "small_c_reg";
+    const double c_regs[] = {1e-5, 1e-6, 1e-7, 1e-8, L2C_MIN_C_REG};
+    l2c_sketch sk;
+    memset(&sk, 0, sizeof sk);
+    sk.count = 3;
+    for (int k = 0; k < 3; k++) {
+        sk.points[k].x = 10.0 * k;
+    }
+    for (size_t c = 0; c < sizeof c_regs / sizeof c_regs[0]; c++) {
+        l2c_params p = defaults();
+        p.baseline.c_reg = c_regs[c];
+        const double h0 = 0.0;
+        CHECK_STATUS(l2c_fit_baseline(&g_work, &p, &sk, &h0), L2C_OK);
+        /* From extension_behind behind the first waypoint to ceil(.) units
+         * of dist_max: the line x = s - extension_behind, y = 0. */
+        const double total = 20.0 + p.baseline.extension_behind;
+        const double want_len = ceil(total / p.baseline.dist_max) * p.baseline.dist_max;
+        CHECK_NEAR(g_work.length, want_len, 1e-6);
+        for (double s = 0.0; s < g_work.length - 1e-9; s += 0.25) {
+            l2c_spline_point q;
+            CHECK_STATUS(l2c_spline_eval(&g_work, s, &q), L2C_OK);
+            CHECK_NEAR(q.x, s - p.baseline.extension_behind, 1e-6);
+            CHECK_NEAR(q.y, 0.0, 1e-6);
+            CHECK_NEAR(q.tangent_x, 1.0, 1e-6);
+        }
+    }
+}
+
 int main(void)
 {
     if (!test_abi_probe()) {
@@ -1148,6 +1187,7 @@ int main(void)
     test_query_errors();
     test_utm_offset();
     test_extreme_magnitudes();
+    test_small_c_reg();
 
     printf("%u passed, %u failed\n", g_passed, g_failed);
     return g_failed == 0 ? 0 : 1;

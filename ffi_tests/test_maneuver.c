@@ -205,6 +205,7 @@ static void band_map(double half_width)
 static void attach_map(l2c_input *in)
 {
     in->map.cells = g_cells;
+    in->map.cells_len = sizeof g_cells;
     in->map.width = MAP_W;
     in->map.height = MAP_H;
     in->map.resolution = MAP_RES;
@@ -870,7 +871,19 @@ static void test_bad_input(void)
     BAD_CASE(g_in.map.origin_x = 2.0 * L2C_MAX_ABS_COORDINATE, L2C_ERR_OUT_OF_RANGE);
     /* ... "no map" is NULL cells with width = height = 0, whatever the rest */
     BAD_CASE(g_in.map.cells = NULL; g_in.map.width = 0; g_in.map.height = 0;
-             g_in.map.resolution = NAN, L2C_OK);
+             g_in.map.cells_len = 0; g_in.map.resolution = NAN, L2C_OK);
+    BAD_CASE(g_in.map.cells = NULL; g_in.map.width = 0; g_in.map.height = 0,
+             L2C_ERR_NULL_POINTER); /* cells_len still nonzero */
+    /* Issue 16: the buffer length is checked (one byte short is refused,
+       a longer buffer is fine), and a resolution for which no ray can be
+       cast is refused at validation instead of disabling the map. */
+    BAD_CASE(g_in.map.cells_len = (size_t)MAP_W * MAP_H - 1, L2C_ERR_INVALID_ARGUMENT);
+    BAD_CASE(g_in.map.cells_len = 0, L2C_ERR_INVALID_ARGUMENT);
+    BAD_CASE(g_in.map.width = MAP_W + 1, L2C_ERR_INVALID_ARGUMENT);
+    BAD_CASE(g_in.map.height = MAP_H - 1, L2C_OK);
+    BAD_CASE(g_in.map.resolution = 4.94e-324, L2C_ERR_OUT_OF_RANGE);
+    BAD_CASE(g_in.map.resolution = 9.88e-324, L2C_ERR_OUT_OF_RANGE);
+    BAD_CASE(g_in.map.resolution = 0.999 * L2C_MIN_RASTER_RESOLUTION, L2C_ERR_OUT_OF_RANGE);
 
     /* Ego. */
     BAD_CASE(g_in.ego.v = NAN, L2C_ERR_NON_FINITE);

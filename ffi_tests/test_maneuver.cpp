@@ -321,7 +321,7 @@ void straight_input(l2c_input &in)
     for (std::uint32_t k = 0; k < in.sketch.count; ++k) {
         in.sketch.points[k] = l2c_waypoint{2.0 * k, 0.0, 0.2 * k};
     }
-    in.map = l2c_map_input{nullptr, 0, 0, 0.0, 0.0, 0.0};
+    in.map = l2c_map_input{nullptr, 0, 0, 0, 0.0, 0.0, 0.0};
     // The predictions live beside the input, in the caller's memory.
     Predictions &obs = &in == g_good.get() ? *g_good_obs : *g_in_obs;
     obs.fill(l2c_obstacle{});
@@ -358,7 +358,7 @@ struct Raster {
             std::fill_n(cells.begin() + j * kW, kW, drivable);
         }
     }
-    l2c_map_input view() const { return l2c_map_input{cells.data(), kW, kH, kRes, kX0, kY0}; }
+    l2c_map_input view() const { return l2c_map_input{cells.data(), cells.size(), kW, kH, kRes, kX0, kY0}; }
 };
 
 // ---------------------------------------------------------------------------

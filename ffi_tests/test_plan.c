@@ -183,6 +183,7 @@ static void band_map(double half_width)
 static void attach_map(l2c_input *in)
 {
     in->map.cells = g_cells;
+    in->map.cells_len = sizeof g_cells;
     in->map.width = MAP_W;
     in->map.height = MAP_H;
     in->map.resolution = MAP_RES;
@@ -884,6 +885,130 @@ static void test_solve_mpc(void)
     CHECK_VALID_OUTPUT(&g_out2, &p, 0.0);
 }
 
+/* ------------------------------------------------------------------------ */
+/* 7. Issue 16: valid but hostile input                                     */
+/* ------------------------------------------------------------------------ */
+
+static l2c_maneuver g_man2;
+
+/* Item 3: an extraction refused for its input keeps the workspace's
+ * baseline: the first maneuver then solves exactly as on a workspace that
+ * never saw the refused call (and the straight sketch's plan ends on
+ * y = 0). The refused input is another sketch (bending left) with one bad
+ * field each. */
+static void test_refused_extraction_keeps_baseline(void)
+{
+    g_section = "refused_extraction";
+    const l2c_params p = defaults();
+    straight_input(&g_good);
+    CHECK(init_with(&g_ws2, &p));
+    CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_good, &g_man), L2C_OK);
+    CHECK_STATUS(l2c_solve_mpc(&g_ws2, &g_man, &g_good.ego, 0.0, &g_out2), L2C_OK);
+    CHECK_NEAR(g_out2.points[L2C_HORIZON].y, 0.0, 1e-6);
+    for (int c = 0; c < 6; c++) {
+        CHECK(init_with(&g_ws, &p));
+        CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_good, &g_man), L2C_OK);
+        memcpy(&g_in, &g_good, sizeof g_in);
+        for (uint32_t k = 0; k < g_in.sketch.count; k++) {
+            const double x = g_in.sketch.points[k].x;
+            g_in.sketch.points[k].y = 0.02 * x * x;
+        }
+        stopped_car(&g_in_obs[0], 1, 40.0, 0.0);
+        g_in.obstacles = g_in_obs;
+        g_in.obstacle_count = 1;
+        l2c_status want = L2C_ERR_INVALID_ARGUMENT;
+        switch (c) {
+        case 0: g_in.speed_limit = -1.0; want = L2C_ERR_OUT_OF_RANGE; break;
+        case 1: g_in.speed_limit = NAN; want = L2C_ERR_NON_FINITE; break;
+        case 2: g_in_obs[0].steps[3].points[1][0] = NAN; want = L2C_ERR_NON_FINITE; break;
+        case 3: g_in.obstacle_count = L2C_MAX_OBSTACLES + 1; break;
+        case 4: g_in_obs[0].steps[2].count = L2C_MAX_HULL_POINTS + 1; break;
+        default: g_in_obs[0].class_ = 7; break;
+        }
+        fill_sentinel(&g_man2, sizeof g_man2);
+        CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_in, &g_man2), want);
+        CHECK(holds_sentinel(&g_man2, sizeof g_man2));
+        CHECK_STATUS(l2c_solve_mpc(&g_ws, &g_man, &g_good.ego, 0.0, &g_out), L2C_OK);
+        CHECK(memcmp(&g_out, &g_out2, sizeof g_out) == 0);
+    }
+}
+
+/* Item 6: weights.hard_slack = 0 prices a hard row's slack at nothing and
+ * the plan drives into the lead car (4.5 x 1.8 m, rear at x = 40 + k at
+ * step k); the overlap, measured here from the points and the hull, is
+ * then never reported as L2C_OK, and max_violation covers it. */
+static void test_zero_hard_slack(void)
+{
+    g_section = "zero_hard_slack";
+    const double weights[] = {0.0, 5e-324, 1e3};
+    for (int c = 0; c < 3; c++) {
+        l2c_params p = defaults();
+        p.mpc.weights.hard_slack = weights[c];
+        CHECK(init_with(&g_ws, &p));
+        straight_input(&g_in);
+        l2c_obstacle *ob = &g_in_obs[0];
+        memset(ob, 0, sizeof *ob);
+        ob->class_ = L2C_CLASS_VEHICLE;
+        for (int k = 0; k < L2C_TIME_POINTS; k++) {
+            rect_hull(&ob->steps[k], 40.0 + k + 2.25, 0.0, 0.0, 4.5, 1.8);
+        }
+        g_in.obstacle_count = 1;
+        const l2c_status st = l2c_plan(&g_ws, &g_in, &g_out);
+        CHECK(is_success(st));
+        double overlap = 0.0;
+        for (int k = 0; k < L2C_TIME_POINTS; k++) {
+            const double front = g_out.points[k].x + p.vehicle.front_length * cos(g_out.points[k].yaw);
+            const double d = front - (40.0 + k - p.maneuver.longitudinal_margin);
+            overlap = d > overlap ? d : overlap;
+        }
+        if (overlap > p.mpc.violation_tolerance) {
+            CHECK(st != L2C_OK);
+            CHECK(g_out.stats.max_violation >= overlap - 1e-3);
+        }
+    }
+}
+
+/* Item 2: an all-blocked 200 x 40 raster with a denormal resolution is
+ * refused (it disabled the map with L2C_OK); at the smallest accepted
+ * resolution the map is used and the blocked plan is not L2C_OK. */
+static void test_raster_resolution(void)
+{
+    g_section = "raster_resolution";
+    static uint8_t blocked[200 * 40];
+    memset(blocked, 0, sizeof blocked);
+    const l2c_params p = defaults();
+    CHECK(init_with(&g_ws, &p));
+    const double bad[] = {4.94e-324, 9.88e-324, 0.5 * L2C_MIN_RASTER_RESOLUTION};
+    const double good[] = {L2C_MIN_RASTER_RESOLUTION, 0.25};
+    for (int c = 0; c < 5; c++) {
+        const double res = c < 3 ? bad[c] : good[c - 3];
+        straight_input(&g_in);
+        g_in.map.cells = blocked;
+        g_in.map.cells_len = sizeof blocked;
+        g_in.map.width = 200;
+        g_in.map.height = 40;
+        g_in.map.resolution = res;
+        g_in.map.origin_x = -100.0 * res;
+        g_in.map.origin_y = -20.0 * res;
+        fill_sentinel(&g_gout, sizeof g_gout);
+        const l2c_status st = l2c_plan(&g_ws, &g_in, &g_gout.o);
+        if (c < 3) {
+            CHECK_STATUS(st, L2C_ERR_OUT_OF_RANGE);
+            CHECK(holds_sentinel(&g_gout, sizeof g_gout));
+        } else {
+            CHECK(is_success(st) && st != L2C_OK);
+            CHECK(holds_sentinel(g_gout.guard, sizeof g_gout.guard));
+        }
+    }
+    /* The buffer length is checked: one byte short is refused, untouched. */
+    straight_input(&g_in);
+    attach_map(&g_in);
+    g_in.map.cells_len = sizeof g_cells - 1;
+    fill_sentinel(&g_gout, sizeof g_gout);
+    CHECK_STATUS(l2c_plan(&g_ws, &g_in, &g_gout.o), L2C_ERR_INVALID_ARGUMENT);
+    CHECK(holds_sentinel(&g_gout, sizeof g_gout));
+}
+
 int main(void)
 {
     if (!test_abi_probe()) {
@@ -898,6 +1023,9 @@ int main(void)
     test_record_replay();
     test_lead_car();
     test_solve_mpc();
+    test_refused_extraction_keeps_baseline();
+    test_zero_hard_slack();
+    test_raster_resolution();
 
     printf("%u passed, %u failed\n", g_passed, g_failed);
     return g_failed == 0 ? 0 : 1;

@@ -186,6 +186,7 @@ struct Band {
     {
         l2c_map_input m{};
         m.cells = cells.data();
+        m.cells_len = cells.size();
         m.width = kW;
         m.height = kH;
         m.resolution = kRes;

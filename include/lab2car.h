@@ -739,7 +739,7 @@ typedef struct {
   l2c_real dist_max;
   /*
    Regularisation coefficient `c_reg` of Eq. 2 (the fit minimises
-   |B C - W|^2 + c_reg^2 |R C|^2), in (0, 1e3].
+   |B C - W|^2 + c_reg^2 |R C|^2), in [`L2C_MIN_C_REG` = 1e-8, 1e3].
    */
   l2c_real c_reg;
   /*
@@ -1864,16 +1864,24 @@ typedef struct {
 /*
  Raster of the drivable map, borrowed for the duration of a call.
 
- `cells`: `width * height` bytes, row-major, row 0 at `origin_y`; nonzero
- means drivable, 0 non-drivable, outside the raster is non-drivable. The
- caller owns the memory; the library never copies or keeps it. NULL
- `cells` (with `width = height = 0`) means "no map".
+ `cells`: a buffer of `cells_len` bytes, of which the first
+ `width * height` are the raster, row-major (cell (i, j) at byte
+ `j * width + i`), row 0 at `origin_y`; nonzero means drivable, 0
+ non-drivable, outside the raster is non-drivable. The caller owns the
+ memory; the library never copies or keeps it, and reads no byte at or
+ beyond `cells_len`. NULL `cells` (with `cells_len = width = height = 0`)
+ means "no map".
  */
 typedef struct {
   /*
    Cell bytes, or NULL for no map.
    */
   const uint8_t *cells;
+  /*
+   Length of the buffer at `cells` [bytes], >= `width * height`
+   (`L2C_ERR_INVALID_ARGUMENT` when shorter); 0 for no map.
+   */
+  size_t cells_len;
   /*
    Columns (x).
    */
@@ -1883,7 +1891,8 @@ typedef struct {
    */
   uint32_t height;
   /*
-   Cell edge [m], > 0.
+   Cell edge [m], in [`L2C_MIN_RASTER_RESOLUTION`, ...) (smaller is
+   `L2C_ERR_OUT_OF_RANGE`).
    */
   l2c_real resolution;
   /*
@@ -2146,6 +2155,23 @@ typedef struct {
 } l2c_output;
 
 /*
+ Smallest accepted regularisation coefficient `c_reg` of Eq. 2. The fit
+ solves its least squares by an orthogonal factorisation, whose error
+ grows like 1 / c_reg; at this bound it stays within 1e-5 m of an
+ independent dense Householder solution on sketches of ~150 m, and a
+ straight sketch is reproduced to 1e-12 m (tests/hostile.rs).
+ */
+#define L2C_MIN_C_REG 1e-8
+
+/*
+ Smallest accepted raster cell edge [m] (`l2c_map_input.resolution`).
+ The rays are cast from stations half a cell apart; below 1 mm a raster
+ of practical extent needs more stations than `L2C_MAX_RAY_SAMPLES` and
+ more cell steps per ray than `L2C_MAX_RAY_STEPS`.
+ */
+#define L2C_MIN_RASTER_RESOLUTION 1e-3
+
+/*
  Largest accepted magnitude of a map-frame coordinate or lateral offset
  [m]. Larger values are `L2C_ERR_OUT_OF_RANGE`: they are not places on
  Earth, and they would overflow squared distances.
@@ -2328,12 +2354,15 @@ l2c_status l2c_init(l2c_workspace *ws, const l2c_params *params);
 
  `ws`: initialised workspace (its baseline is refitted). `out`:
  caller-owned `l2c_maneuver` (~190 KB: static storage); on any error it is
- left untouched. After an input error (NULL, NaN, counts, ranges) the
+ left untouched. All of `*input` is checked before the workspace is
+ written: after an input error (NULL, NaN, counts, classes, ranges) the
  workspace's previous baseline is kept; after `L2C_ERR_NUMERICAL` in the
- fit it is marked invalid. Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
+ fit, or `L2C_ERR_SKETCH_NOT_CONNECTED` found on the new baseline, it is
+ marked invalid (so an earlier maneuver is no longer solved on it). Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
  (maneuver valid, plan will stop), or an `L2C_ERR_*` code:
  `L2C_ERR_NULL_POINTER` also when `input->map.cells` is NULL with a
- nonzero width or height; `L2C_ERR_OUT_OF_RANGE` for coordinates beyond
+ nonzero width, height or `cells_len`; `L2C_ERR_INVALID_ARGUMENT` also
+ when `cells_len` < width * height; `L2C_ERR_OUT_OF_RANGE` for coordinates beyond
  `L2C_MAX_ABS_COORDINATE`, a speed limit outside [0, 100] m/s, or an ego
  state outside v in [0, 100] m/s, |a| <= 50 m/s^2, |steer| <= 1.5 rad,
  |heading| <= 1000 rad; `L2C_ERR_SKETCH_NOT_CONNECTED` when no baseline
@@ -2346,7 +2375,9 @@ l2c_status l2c_init(l2c_workspace *ws, const l2c_params *params);
  `input->map.cells` as documented in `l2c_map_input`; no overlap between
  `ws`, `input` and `out`; not used by another thread during the call.
  */
-l2c_status l2c_extract_maneuver(l2c_workspace *ws, const l2c_input *input, l2c_maneuver *out);
+l2c_status l2c_extract_maneuver(l2c_workspace *ws,
+                                const l2c_input *input,
+                                l2c_maneuver *out);
 
 /*
  Reads the warm start the next `l2c_plan` / `l2c_solve_mpc` on `ws` will

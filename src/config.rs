@@ -60,6 +60,19 @@ pub const L2C_MAX_TUBE_KNOTS: usize = 128;
 /// Maximum number of ray-cast stations along the baseline.
 pub const L2C_MAX_RAY_SAMPLES: usize = 1024;
 
+/// Smallest accepted regularisation coefficient `c_reg` of Eq. 2. The fit
+/// solves its least squares by an orthogonal factorisation, whose error
+/// grows like 1 / c_reg; at this bound it stays within 1e-5 m of an
+/// independent dense Householder solution on sketches of ~150 m, and a
+/// straight sketch is reproduced to 1e-12 m (tests/hostile.rs).
+pub const L2C_MIN_C_REG: Real = 1e-8;
+
+/// Smallest accepted raster cell edge [m] (`l2c_map_input.resolution`).
+/// The rays are cast from stations half a cell apart; below 1 mm a raster
+/// of practical extent needs more stations than `L2C_MAX_RAY_SAMPLES` and
+/// more cell steps per ray than `L2C_MAX_RAY_STEPS`.
+pub const L2C_MIN_RASTER_RESOLUTION: Real = 1e-3;
+
 /// Largest accepted magnitude of a map-frame coordinate or lateral offset
 /// [m]. Larger values are `L2C_ERR_OUT_OF_RANGE`: they are not places on
 /// Earth, and they would overflow squared distances.
@@ -416,7 +429,7 @@ pub struct BaselineParams {
     /// Target control point spacing `dist_max` [m], in [0.1, 50].
     pub dist_max: Real,
     /// Regularisation coefficient `c_reg` of Eq. 2 (the fit minimises
-    /// |B C - W|^2 + c_reg^2 |R C|^2), in (0, 1e3].
+    /// |B C - W|^2 + c_reg^2 |R C|^2), in [`L2C_MIN_C_REG` = 1e-8, 1e3].
     pub c_reg: Real,
     /// Length of the baseline extension behind the first waypoint [m], in
     /// [0, 100]. Default: rear overhang + 1 m, so the whole ego footprint
@@ -564,8 +577,7 @@ impl Params {
             && within(v.wheelbase, 0.1, 10.0)
             && v.wheelbase <= v.front_length
             && within(b.dist_max, 0.1, 50.0)
-            && b.c_reg > 0.0
-            && b.c_reg <= 1e3
+            && within(b.c_reg, L2C_MIN_C_REG, 1e3)
             && within(b.extension_behind, 0.0, 100.0)
             && within(b.merge_distance, 1e-9, 1.0)
             && b.projection_samples_per_unit >= 1

@@ -4,7 +4,7 @@
 //! buffers.
 
 use crate::config::Params;
-use crate::maneuver::{extract_maneuver, Maneuver, ManeuverInput, ManeuverScratch};
+use crate::maneuver::{extract_maneuver, validate_input, Maneuver, ManeuverInput, ManeuverScratch};
 use crate::mpc::output::Output;
 use crate::mpc::solve::{solve_maneuver, MpcScratch};
 use crate::sketch::Sketch;
@@ -50,7 +50,7 @@ pub fn plan(
     if time.abs() > crate::config::L2C_MAX_ABS_TIME {
         return Status::ErrOutOfRange;
     }
-    let st = input.ego.validate();
+    let st = validate_input(buffers.params, input);
     if st != Status::Ok {
         return st;
     }

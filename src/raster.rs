@@ -44,7 +44,7 @@
 //! * **Range.** A hit at exactly `range` counts (`Some(range)`). Beyond it
 //!   the result is `None`.
 
-use crate::config::{coordinate_in_range, L2C_MAX_RAY_SAMPLES};
+use crate::config::{coordinate_in_range, L2C_MAX_RAY_SAMPLES, L2C_MIN_RASTER_RESOLUTION};
 use crate::spline::Baseline;
 use crate::status::Status;
 use crate::Real;
@@ -86,7 +86,8 @@ impl<'a> RasterView<'a> {
     ///
     /// * `cells`: row-major cell values. At least `width * height` bytes.
     /// * `width`, `height`: number of columns (x) and rows (y), each >= 1.
-    /// * `resolution`: cell edge length [m], finite and > 0.
+    /// * `resolution`: cell edge length [m], finite, in
+    ///   [`L2C_MIN_RASTER_RESOLUTION` = 1e-3, ...).
     /// * `origin_x`, `origin_y`: map-frame position of the lower-left corner
     ///   of cell (0, 0) [m].
     ///
@@ -95,7 +96,9 @@ impl<'a> RasterView<'a> {
     /// 2. `ErrInvalidArgument`: width or height is 0, `width * height`
     ///    overflows, `cells` is shorter than `width * height`, or the
     ///    resolution is <= 0.
-    /// 3. `ErrOutOfRange`: an origin, or the far corner
+    /// 3. `ErrOutOfRange`: the resolution is below
+    ///    `L2C_MIN_RASTER_RESOLUTION` (no ray station spacing of half a cell
+    ///    could be cast), or an origin, or the far corner
     ///    origin + size * resolution, exceeds `L2C_MAX_ABS_COORDINATE` in
     ///    magnitude. This also bounds the resolution, which keeps every ray
     ///    distance finite.
@@ -116,6 +119,9 @@ impl<'a> RasterView<'a> {
         };
         if width == 0 || height == 0 || needed > cells.len() || !(resolution > 0.0) {
             return Err(Status::ErrInvalidArgument);
+        }
+        if resolution < L2C_MIN_RASTER_RESOLUTION {
+            return Err(Status::ErrOutOfRange);
         }
         let far_x = origin_x + width as Real * resolution;
         let far_y = origin_y + height as Real * resolution;

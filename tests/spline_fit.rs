@@ -66,8 +66,8 @@ fn control_points_match_dense_least_squares_without_extension() {
             // Coordinates are up to ~300 m: 1e-8 m absolute.
             let err = (b.ctrl_x[i] - rx[i]).abs().max((b.ctrl_y[i] - ry[i]).abs());
             worst = worst.max(err);
-            // Sketches span up to ~300 m; 1e-9 m leaves room for the normal
-            // equations squaring the condition number that QR sees.
+            // Sketches span up to ~300 m; 1e-9 m leaves room for the
+            // rounding of two different orthogonal factorisations.
             assert!(err < 1e-9, "case {case} ctrl {i}: {err:e}");
         }
     }

@@ -526,6 +526,7 @@ fn decode_map(
 ) -> (usize, u8) {
     *map = MapInput {
         cells: core::ptr::null(),
+        cells_len: 0,
         width: 0,
         height: 0,
         resolution: 0.0,
@@ -549,6 +550,7 @@ fn decode_map(
         2 => {
             cells.0.resize(16, 1);
             map.cells = cells.0.as_ptr();
+            map.cells_len = cells.0.len();
             map.width = u32::from(b.u8() % 2) * 16;
             map.height = if map.width == 0 {
                 u32::from(b.u8()) % 2
@@ -583,6 +585,7 @@ fn decode_map(
             let default = if b.u8() < 200 { 1 } else { 0 };
             cells.0.resize(w * h, default);
             map.cells = cells.0.as_ptr();
+            map.cells_len = cells.0.len();
             (scale, default)
         }
     }
@@ -669,6 +672,7 @@ fn decode_plan_input(
     if input.map.width > 0 && input.map.height > 0 && !input.map.cells.is_null() {
         fill_cells(b.rest(), cells, scale);
         input.map.cells = cells.0.as_ptr();
+        input.map.cells_len = cells.0.len();
     }
     shape
 }

@@ -68,6 +68,7 @@ pub fn map_input(map: Option<&crate::world::Grid>) -> MapInput {
     match map {
         Some(g) => MapInput {
             cells: g.cells.as_ptr(),
+            cells_len: g.cells.len(),
             width: g.width as u32,
             height: g.height as u32,
             resolution: g.resolution,
@@ -76,6 +77,7 @@ pub fn map_input(map: Option<&crate::world::Grid>) -> MapInput {
         },
         None => MapInput {
             cells: std::ptr::null(),
+            cells_len: 0,
             width: 0,
             height: 0,
             resolution: 0.0,

@@ -12,7 +12,7 @@ use core::ffi::c_char;
 use crate::config::L2C_MAX_OBSTACLES;
 use crate::config::{coordinate_in_range, Params};
 use crate::frenet::FrenetPoint;
-use crate::maneuver::{extract_maneuver, EgoState, Maneuver, ManeuverInput};
+use crate::maneuver::{extract_maneuver, validate_input, EgoState, Maneuver, ManeuverInput};
 use crate::mpc::output::Output;
 use crate::mpc::solve::{solve_maneuver, MpcScratch};
 use crate::obstacles::Obstacle;
@@ -294,20 +294,27 @@ pub unsafe extern "C" fn l2c_spline_to_cartesian(
 
 /// Raster of the drivable map, borrowed for the duration of a call.
 ///
-/// `cells`: `width * height` bytes, row-major, row 0 at `origin_y`; nonzero
-/// means drivable, 0 non-drivable, outside the raster is non-drivable. The
-/// caller owns the memory; the library never copies or keeps it. NULL
-/// `cells` (with `width = height = 0`) means "no map".
+/// `cells`: a buffer of `cells_len` bytes, of which the first
+/// `width * height` are the raster, row-major (cell (i, j) at byte
+/// `j * width + i`), row 0 at `origin_y`; nonzero means drivable, 0
+/// non-drivable, outside the raster is non-drivable. The caller owns the
+/// memory; the library never copies or keeps it, and reads no byte at or
+/// beyond `cells_len`. NULL `cells` (with `cells_len = width = height = 0`)
+/// means "no map".
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct MapInput {
     /// Cell bytes, or NULL for no map.
     pub cells: *const u8,
+    /// Length of the buffer at `cells` [bytes], >= `width * height`
+    /// (`L2C_ERR_INVALID_ARGUMENT` when shorter); 0 for no map.
+    pub cells_len: usize,
     /// Columns (x).
     pub width: u32,
     /// Rows (y).
     pub height: u32,
-    /// Cell edge [m], > 0.
+    /// Cell edge [m], in [`L2C_MIN_RASTER_RESOLUTION`, ...) (smaller is
+    /// `L2C_ERR_OUT_OF_RANGE`).
     pub resolution: Real,
     /// Map-frame x of the lower-left corner of cell (0, 0) [m].
     pub origin_x: Real,
@@ -415,11 +422,6 @@ unsafe fn workspace_ref<'a>(ws: *const Workspace) -> Result<&'a Workspace, Statu
     unsafe { ws.as_ref() }.ok_or(Status::ErrNullPointer)
 }
 
-/// Converts the C map description into a raster view (None for "no map").
-///
-/// # Safety
-/// `map.cells` is NULL or points to `width * height` readable bytes that
-/// stay unchanged during the call.
 /// The obstacle predictions of an input as a slice.
 ///
 /// # Safety
@@ -445,9 +447,14 @@ unsafe fn obstacle_slice<'a>(input: &PlanInput) -> Result<&'a [Obstacle], Status
     Ok(unsafe { core::slice::from_raw_parts(input.obstacles, count) })
 }
 
+/// Converts the C map description into a raster view (None for "no map").
+///
+/// # Safety
+/// `map.cells` is NULL or points to `map.cells_len` readable bytes that
+/// stay unchanged during the call.
 unsafe fn map_view<'a>(map: &MapInput) -> Result<Option<RasterView<'a>>, Status> {
     if map.cells.is_null() {
-        return if map.width == 0 && map.height == 0 {
+        return if map.width == 0 && map.height == 0 && map.cells_len == 0 {
             Ok(None)
         } else {
             Err(Status::ErrNullPointer)
@@ -456,11 +463,12 @@ unsafe fn map_view<'a>(map: &MapInput) -> Result<Option<RasterView<'a>>, Status>
     let len = (map.width as usize)
         .checked_mul(map.height as usize)
         .ok_or(Status::ErrInvalidArgument)?;
-    if len == 0 || len > isize::MAX as usize {
+    if len == 0 || len > map.cells_len || map.cells_len > isize::MAX as usize {
         return Err(Status::ErrInvalidArgument);
     }
-    // SAFETY: non-NULL, `len` bytes readable per the caller contract; u8
-    // has no alignment or validity requirements.
+    // SAFETY: non-NULL; the caller's buffer holds `cells_len` readable bytes
+    // (caller contract) and only the first `len` <= `cells_len` are borrowed;
+    // u8 has no alignment or validity requirements.
     let cells = unsafe { core::slice::from_raw_parts(map.cells, len) };
     RasterView::new(
         cells,
@@ -483,12 +491,15 @@ unsafe fn map_view<'a>(map: &MapInput) -> Result<Option<RasterView<'a>>, Status>
 ///
 /// `ws`: initialised workspace (its baseline is refitted). `out`:
 /// caller-owned `l2c_maneuver` (~190 KB: static storage); on any error it is
-/// left untouched. After an input error (NULL, NaN, counts, ranges) the
+/// left untouched. All of `*input` is checked before the workspace is
+/// written: after an input error (NULL, NaN, counts, classes, ranges) the
 /// workspace's previous baseline is kept; after `L2C_ERR_NUMERICAL` in the
-/// fit it is marked invalid. Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
+/// fit, or `L2C_ERR_SKETCH_NOT_CONNECTED` found on the new baseline, it is
+/// marked invalid (so an earlier maneuver is no longer solved on it). Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
 /// (maneuver valid, plan will stop), or an `L2C_ERR_*` code:
 /// `L2C_ERR_NULL_POINTER` also when `input->map.cells` is NULL with a
-/// nonzero width or height; `L2C_ERR_OUT_OF_RANGE` for coordinates beyond
+/// nonzero width, height or `cells_len`; `L2C_ERR_INVALID_ARGUMENT` also
+/// when `cells_len` < width * height; `L2C_ERR_OUT_OF_RANGE` for coordinates beyond
 /// `L2C_MAX_ABS_COORDINATE`, a speed limit outside [0, 100] m/s, or an ego
 /// state outside v in [0, 100] m/s, |a| <= 50 m/s^2, |steer| <= 1.5 rad,
 /// |heading| <= 1000 rad; `L2C_ERR_SKETCH_NOT_CONNECTED` when no baseline
@@ -529,7 +540,16 @@ pub unsafe extern "C" fn l2c_extract_maneuver(
         Ok(o) => o,
         Err(e) => return e,
     };
-    let st = input.ego.validate();
+    let minput = ManeuverInput {
+        ego: input.ego,
+        speed_limit: input.speed_limit,
+        obstacles,
+        map,
+    };
+    // All of the input is checked before the workspace is written: the
+    // maneuver's inputs here, the sketch inside the fit (which checks
+    // before it writes).
+    let st = validate_input(&ws.params, &minput);
     if st != Status::Ok {
         return st;
     }
@@ -545,12 +565,6 @@ pub unsafe extern "C" fn l2c_extract_maneuver(
     if !fit.is_success() {
         return fit;
     }
-    let minput = ManeuverInput {
-        ego: input.ego,
-        speed_limit: input.speed_limit,
-        obstacles,
-        map,
-    };
     // SAFETY: checked writable; the maneuver is plain numbers, and
     // `extract_maneuver` writes it only after validating its inputs.
     let out = match unsafe { out.as_mut() } {
@@ -561,6 +575,10 @@ pub unsafe extern "C" fn l2c_extract_maneuver(
     if st == Status::Ok {
         fit
     } else {
+        // The baseline was refitted but no maneuver belongs to it (the ego
+        // is off its domain): mark it invalid, so that no earlier maneuver
+        // is solved against a baseline it was not extracted on.
+        ws.baseline.valid = 0;
         st
     }
 }

@@ -563,22 +563,16 @@ fn bound_obstacle(
 /// back to the map frame before the global projection is tried.
 const EGO_ROUND_TRIP: Real = 1e-6;
 
-/// Extracts the maneuver from a fitted baseline (Sec. III-B to III-E).
-///
-/// On an input error nothing is written to `out`; on success `out.valid` is 1.
-pub fn extract_maneuver(
-    baseline: &Baseline,
-    params: &Params,
-    input: &ManeuverInput,
-    scratch: &mut ManeuverScratch,
-    out: &mut Maneuver,
-) -> Status {
+/// Checks everything of `input` (and `params`) that the extraction reads
+/// besides the baseline, without writing anything: the parameters, the ego
+/// state, the speed limit (finite, in [0, 100] m/s) and the obstacles
+/// (count, class, hull point counts, coordinates). A caller that refits
+/// the baseline before extracting runs this first, so that an input error
+/// leaves its previous baseline in place.
+pub fn validate_input(params: &Params, input: &ManeuverInput) -> Status {
     let st = params.validate();
     if st != Status::Ok {
         return st;
-    }
-    if !baseline.is_valid() {
-        return Status::ErrInvalidBaseline;
     }
     let st = input.ego.validate();
     if st != Status::Ok {
@@ -590,9 +584,25 @@ pub fn extract_maneuver(
     if !(0.0..=100.0).contains(&input.speed_limit) {
         return Status::ErrOutOfRange;
     }
-    let st = validate_obstacles(input.obstacles);
+    validate_obstacles(input.obstacles)
+}
+
+/// Extracts the maneuver from a fitted baseline (Sec. III-B to III-E).
+///
+/// On an input error nothing is written to `out`; on success `out.valid` is 1.
+pub fn extract_maneuver(
+    baseline: &Baseline,
+    params: &Params,
+    input: &ManeuverInput,
+    scratch: &mut ManeuverScratch,
+    out: &mut Maneuver,
+) -> Status {
+    let st = validate_input(params, input);
     if st != Status::Ok {
         return st;
+    }
+    if !baseline.is_valid() {
+        return Status::ErrInvalidBaseline;
     }
     let config = match Configuration::from_u32(params.maneuver.configuration) {
         Some(c) => c,
@@ -624,9 +634,11 @@ pub fn extract_maneuver(
         return Status::ErrSketchNotConnected;
     }
     out.valid = 0;
-    extract_validated(baseline, params, config, input, ego, scratch, out);
-    out.valid = 1;
-    Status::Ok
+    let st = extract_validated(baseline, params, config, input, ego, scratch, out);
+    if st == Status::Ok {
+        out.valid = 1;
+    }
+    st
 }
 
 fn extract_validated(
@@ -637,7 +649,7 @@ fn extract_validated(
     ego: FrenetPoint,
     scratch: &mut ManeuverScratch,
     out: &mut Maneuver,
-) {
+) -> Status {
     let mp = &params.maneuver;
     let veh = &params.vehicle;
     out.stats = ManeuverStats::default();
@@ -695,13 +707,16 @@ fn extract_validated(
             // the two hits, so every distance is reduced by the effective
             // station spacing (and the rays look that much farther).
             let spacing_rays = mp.ray_spacing.min(0.5 * map.resolution());
-            let _ = cast_baseline_rays(
+            let st = cast_baseline_rays(
                 baseline,
                 map,
                 spacing_rays,
                 cap + map.resolution(),
                 &mut scratch.rays,
             );
+            if st != Status::Ok {
+                return st;
+            }
             let rays = &scratch.rays;
             let margin = rays.spacing.max(0.5 * map.resolution());
             let count = rays.len();
@@ -904,6 +919,7 @@ fn extract_validated(
             }
         }
     }
+    Status::Ok
 }
 
 /// A source code as stored in `Maneuver::tube_source` (every code fits: see

@@ -276,12 +276,17 @@ pub fn merit(ctx: &OcpContext, x: &[State; N + 1], u: &[Control; N]) -> (Real, R
         cost += ctx.stage_cost(k, &x[k], &uk).value;
         ctx.stage_rows(k, &x[k], &uk, &mut rows);
         for (i, r) in rows.iter().enumerate() {
-            if projected_row(i) || !r.is_active() {
+            if projected_row(i) {
                 continue;
             }
-            penalty += r.penalty(r.value);
-            let sl = r.slack(r.value);
-            if r.w1 < Real::INFINITY {
+            if r.is_active() {
+                penalty += r.penalty(r.value);
+            }
+            // The violation of a softened hard row is measured from its box,
+            // whatever its weight: a zero `hard_slack` prices the slack at
+            // nothing but must not make a violated row look satisfied.
+            if r.w1 < Real::INFINITY && (r.lo > Real::NEG_INFINITY || r.hi < Real::INFINITY) {
+                let sl = r.slack(r.value);
                 total += sl;
                 if sl > worst || sl.is_nan() {
                     worst = sl;

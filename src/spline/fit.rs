@@ -1,6 +1,6 @@
 //! Baseline fitting (Sec. III-A): progress by Eq. 1, control points by the
 //! regularised least squares of Eq. 2-3 with the second-order R of the
-//! supplement, solved through the banded normal equations.
+//! supplement, solved by a banded orthogonal (Givens QR) factorisation.
 
 use crate::config::{
     coordinate_in_range, Params, L2C_MAX_ABS_TIME, L2C_MAX_BEHIND_POINTS,
@@ -11,16 +11,18 @@ use crate::sketch::Sketch;
 use crate::spline::anchor::{
     end_extension, hermite, locate_ego, sketch_ends_in_stop, EgoConnection, FitAnchor,
 };
-use crate::spline::banded::{cholesky_in_place, solve_in_place};
-use crate::spline::basis::{eval_values, ACTIVE};
+use crate::spline::banded::BandedQr;
+use crate::spline::basis::eval_values;
 use crate::spline::{Baseline, ExtensionDirection, P_MIN};
 use crate::spline::{L2C_EGO_CONNECTED, L2C_EGO_NOT_GIVEN, L2C_EGO_ON_SKETCH};
 use crate::status::Status;
 use crate::Real;
 
-/// Rows of the second-order regularisation matrix R (supplement): each row
-/// is (-1, 2, -1) on three consecutive control points.
-const SECOND_DIFFERENCE: [Real; 3] = [-1.0, 2.0, -1.0];
+/// Smallest accepted ratio of the triangular factor's smallest to largest
+/// diagonal entry: below it the fit reports `ErrNumerical` (for every
+/// accepted `c_reg` the stacked matrix is far from this, see
+/// `config::L2C_MIN_C_REG`).
+const QR_RANK_TOLERANCE: Real = 1e-13;
 
 /// Checks the sketch and the optional ego heading without writing anything.
 pub fn validate_sketch(sketch: &Sketch, ego_heading: Option<Real>) -> Status {
@@ -94,8 +96,12 @@ pub fn fit_baseline(
     if st != Status::Ok {
         return st;
     }
+    let mut merged = [[0.0; 2]; L2C_MAX_WAYPOINTS];
+    let (count, merged_count) =
+        merge_waypoints(sketch, params.baseline.merge_distance, &mut merged);
+    let poly = merged.get(..count).unwrap_or(&[]);
     out.valid = 0;
-    let status = fit_validated(out, params, sketch, ego_heading, None);
+    let status = fit_validated(out, params, sketch, (poly, merged_count), ego_heading, None);
     if status.is_success() {
         out.valid = 1;
     }
@@ -138,7 +144,8 @@ pub fn fit_baseline_anchored(
         return Status::ErrOutOfRange;
     }
     let mut merged = [[0.0; 2]; L2C_MAX_WAYPOINTS];
-    let (count, _) = merge_waypoints(sketch, params.baseline.merge_distance, &mut merged);
+    let (count, merged_count) =
+        merge_waypoints(sketch, params.baseline.merge_distance, &mut merged);
     let poly = merged.get(..count).unwrap_or(&[]);
     let connection = locate_ego(poly, anchor, params.maneuver.lateral_threshold);
     if connection == EgoConnection::NotConnected {
@@ -149,6 +156,7 @@ pub fn fit_baseline_anchored(
         out,
         params,
         sketch,
+        (poly, merged_count),
         Some(anchor.heading),
         Some((anchor, connection)),
     );
@@ -196,30 +204,23 @@ fn push_point(scratch: &mut crate::spline::FitScratch, count: &mut usize, x: Rea
     }
 }
 
-/// Adds `v` to `a[i]` when `i` is in range.
-fn add_at(a: &mut [Real], i: usize, v: Real) {
-    if let Some(e) = a.get_mut(i) {
-        *e += v;
-    }
-}
-
 /// Number of points (>= 1, <= `cap`) that split `length` into pieces of at
 /// most `spacing` (more spacing when the cap binds).
 fn pieces(length: Real, spacing: Real, cap: usize) -> usize {
     (libm::ceil(length / spacing) as usize).clamp(1, cap)
 }
 
+/// The fit of a validated sketch whose waypoints `merge_waypoints` merged
+/// into `poly` (`merged` of them dropped as near-duplicates).
 fn fit_validated(
     out: &mut Baseline,
     params: &Params,
     sketch: &Sketch,
+    (poly, merged): (&[[Real; 2]], u32),
     ego_heading: Option<Real>,
     anchor: Option<(&FitAnchor, EgoConnection)>,
 ) -> Status {
     let bp = &params.baseline;
-    let mut poly = [[0.0; 2]; L2C_MAX_WAYPOINTS];
-    let (count, merged) = merge_waypoints(sketch, bp.merge_distance, &mut poly);
-    let poly = poly.get(..count).unwrap_or(&[]);
     let first = match poly.first() {
         Some(w) => *w,
         None => return Status::ErrEmptySketch,
@@ -373,50 +374,36 @@ fn fit_validated(
         *v = if p > p_max { p_max } else { p };
     }
 
-    // 5. Normal equations (B^T B + c_reg^2 R^T R) C = B^T W in the lower
-    //    band. The fit runs in coordinates relative to the first waypoint, so
-    //    its rounding scales with the sketch's extent, not with the map
-    //    frame's (UTM coordinates are ~1e6 m).
-    let band = &mut scratch.band;
-    for row in band.iter_mut().take(n_ctrl) {
-        *row = [0.0; ACTIVE];
-    }
+    // 5. The stacked least squares |[B; c_reg R] C - [W; 0]|^2 by banded
+    //    Givens QR (`spline::banded`): the rows are added in nondecreasing
+    //    order of their first column (the fit points' progress is
+    //    nondecreasing; R row r starts at column r). The fit runs in
+    //    coordinates relative to the first waypoint, so its rounding scales
+    //    with the sketch's extent, not with the map frame's (UTM
+    //    coordinates are ~1e6 m).
     let (ox, oy) = (first[0], first[1]);
     let mut rhs_x = [0.0; L2C_MAX_CONTROL_POINTS];
     let mut rhs_y = [0.0; L2C_MAX_CONTROL_POINTS];
+    let c = bp.c_reg;
+    let reg_row = [-c, 2.0 * c, -c, 0.0, 0.0];
+    let reg_rows = n_ctrl.saturating_sub(2);
+    let mut qr = BandedQr::new(&mut scratch.band, &mut rhs_x, &mut rhs_y, n_ctrl);
+    let mut next_reg = 0usize;
     for ((&p, &x), &y) in sp.iter().zip(fx).zip(fy) {
         let (first_ctrl, b) = eval_values(p, n_ctrl);
-        for (r, &br) in b.iter().enumerate() {
-            let i = first_ctrl + r;
-            add_at(&mut rhs_x, i, br * (x - ox));
-            add_at(&mut rhs_y, i, br * (y - oy));
-            if let Some(row) = band.get_mut(i).filter(|_| i < n_ctrl) {
-                // Column first_ctrl + c is at band offset r - c.
-                for (c, &bc) in b.iter().enumerate().take(r + 1) {
-                    add_at(row, r - c, br * bc);
-                }
-            }
+        while next_reg < reg_rows && next_reg <= first_ctrl {
+            qr.add_row(next_reg, reg_row, 0.0, 0.0);
+            next_reg += 1;
         }
+        qr.add_row(first_ctrl, b, x - ox, y - oy);
     }
-    let c2 = bp.c_reg * bp.c_reg;
-    for first_row in 0..n_ctrl.saturating_sub(2) {
-        // R row `first_row` is (-1, 2, -1) on columns first_row ..= first_row + 2.
-        for (a, &ra) in SECOND_DIFFERENCE.iter().enumerate() {
-            if let Some(row) = band
-                .get_mut(first_row + a)
-                .filter(|_| first_row + a < n_ctrl)
-            {
-                for (b, &rb) in SECOND_DIFFERENCE.iter().enumerate().take(a + 1) {
-                    add_at(row, a - b, c2 * ra * rb);
-                }
-            }
-        }
+    while next_reg < reg_rows {
+        qr.add_row(next_reg, reg_row, 0.0, 0.0);
+        next_reg += 1;
     }
-    if !cholesky_in_place(band, n_ctrl) {
+    if !qr.solve(QR_RANK_TOLERANCE) {
         return Status::ErrNumerical;
     }
-    solve_in_place(band, &mut rhs_x, n_ctrl);
-    solve_in_place(band, &mut rhs_y, n_ctrl);
     let (cx, cy) = match (rhs_x.get(..n_ctrl), rhs_y.get(..n_ctrl)) {
         (Some(x), Some(y)) => (x, y),
         _ => return Status::ErrNumerical,
