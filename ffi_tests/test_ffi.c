@@ -225,6 +225,49 @@ static void test_version(void)
     CHECK(sscanf(v, "%u.%u.%u%c", &major, &minor, &patch, &tail) == 3);
     CHECK(major == 0 && minor == 1 && patch == 0);
     CHECK(l2c_version() == v); /* static storage, stable */
+    /* The header's version macros name the library's version. */
+    CHECK(major == L2C_VERSION_MAJOR && minor == L2C_VERSION_MINOR &&
+          patch == L2C_VERSION_PATCH);
+    CHECK(l2c_abi_version() == L2C_ABI_VERSION);
+}
+
+/* Issue 14 item 1: l2c_init passes the header's ABI version and struct
+ * sizes; a caller built against another header gets L2C_ERR_ABI_MISMATCH,
+ * with nothing read (params may be garbage) or written. */
+static l2c_workspace g_abi_ws;
+
+static void test_abi_mismatch(void)
+{
+    g_section = "abi_mismatch";
+    const l2c_params p = defaults();
+    size_t sz[8] = {sizeof(l2c_workspace), sizeof(l2c_params),   sizeof(l2c_input),
+                    sizeof(l2c_output),    sizeof(l2c_maneuver), sizeof(l2c_baseline),
+                    sizeof(l2c_obstacle),  sizeof(l2c_warm_start)};
+#define INIT_WITH(ws, params, version) \
+    l2c_init_versioned((ws), (params), (version), sz[0], sz[1], sz[2], sz[3], sz[4], sz[5], sz[6], sz[7])
+    fill_sentinel(&g_abi_ws, sizeof g_abi_ws);
+    CHECK_STATUS(INIT_WITH(&g_abi_ws, &p, L2C_ABI_VERSION + 1u), L2C_ERR_ABI_MISMATCH);
+    CHECK_STATUS(INIT_WITH(&g_abi_ws, &p, 0u), L2C_ERR_ABI_MISMATCH);
+    CHECK(holds_sentinel(&g_abi_ws, sizeof g_abi_ws));
+    for (int i = 0; i < 8; i++) {
+        const size_t keep = sz[i];
+        const size_t wrong[2] = {keep - 8u, keep + 8u};
+        for (int w = 0; w < 2; w++) {
+            sz[i] = wrong[w];
+            CHECK_STATUS(INIT_WITH(&g_abi_ws, &p, L2C_ABI_VERSION), L2C_ERR_ABI_MISMATCH);
+        }
+        sz[i] = keep;
+    }
+    CHECK(holds_sentinel(&g_abi_ws, sizeof g_abi_ws));
+    /* The check comes first: a NULL workspace or garbage parameters are
+     * not looked at when the header does not match. */
+    CHECK_STATUS(INIT_WITH(NULL, NULL, L2C_ABI_VERSION + 1u), L2C_ERR_ABI_MISMATCH);
+    CHECK_STATUS(INIT_WITH(NULL, &p, L2C_ABI_VERSION), L2C_ERR_NULL_POINTER);
+    /* The matching call, spelled out and through the macro. */
+    CHECK_STATUS(INIT_WITH(&g_abi_ws, &p, L2C_ABI_VERSION), L2C_OK);
+    CHECK_STATUS(l2c_init(&g_abi_ws, &p), L2C_OK);
+    CHECK(strcmp(l2c_status_str(L2C_ERR_ABI_MISMATCH), "unknown status") != 0);
+#undef INIT_WITH
 }
 
 static void test_status_str(void)
@@ -248,6 +291,7 @@ static void test_status_str(void)
         L2C_ERR_OUT_OF_RANGE,
         L2C_ERR_NOT_INITIALISED,
         L2C_ERR_SKETCH_NOT_CONNECTED,
+        L2C_ERR_ABI_MISMATCH,
     };
     const size_t n = sizeof codes / sizeof codes[0];
 
@@ -276,7 +320,7 @@ static void test_status_str(void)
     }
     CHECK(strcmp(l2c_status_str(L2C_OK), "ok") == 0);
 
-    static const uint32_t unknown[] = {4u, 99u, 113u, 255u, 9999u, 0x7fffffffu, UINT32_MAX};
+    static const uint32_t unknown[] = {4u, 99u, 114u, 255u, 9999u, 0x7fffffffu, UINT32_MAX};
     for (size_t i = 0; i < sizeof unknown / sizeof unknown[0]; i++) {
         const char *s = l2c_status_str(unknown[i]);
         CHECK(s != NULL && strcmp(s, "unknown status") == 0);
@@ -1175,6 +1219,7 @@ int main(void)
         return 1;
     }
     test_version();
+    test_abi_mismatch();
     test_status_str();
     test_params_default();
     test_params_validate();

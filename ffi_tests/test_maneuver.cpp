@@ -86,7 +86,12 @@ static_assert(all_pod<l2c_workspace, l2c_input, l2c_maneuver, l2c_ego_state, l2c
 static_assert(offsetof(l2c_workspace, magic) == 0);
 
 // Function signatures as seen from C++.
-static_assert(std::is_same_v<decltype(&l2c_init), l2c_status (*)(l2c_workspace *, const l2c_params *)>);
+// l2c_init is a macro over l2c_init_versioned (ABI version and struct sizes).
+static_assert(std::is_same_v<decltype(l2c_init(static_cast<l2c_workspace *>(nullptr), static_cast<const l2c_params *>(nullptr))), l2c_status>);
+static_assert(std::is_same_v<decltype(&l2c_init_versioned),
+                             l2c_status (*)(l2c_workspace *, const l2c_params *, std::uint32_t, std::size_t,
+                                            std::size_t, std::size_t, std::size_t, std::size_t, std::size_t,
+                                            std::size_t, std::size_t)>);
 static_assert(std::is_same_v<decltype(&l2c_extract_maneuver),
                              l2c_status (*)(l2c_workspace *, const l2c_input *, l2c_maneuver *)>);
 

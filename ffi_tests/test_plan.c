@@ -1009,6 +1009,134 @@ static void test_raster_resolution(void)
     CHECK(holds_sentinel(&g_gout, sizeof g_gout));
 }
 
+/* ------------------------------------------------------------------------ */
+/* 8. Issue 14 item 5: l2c_update_params and l2c_params_check               */
+/* ------------------------------------------------------------------------ */
+
+static l2c_warm_start g_warm;
+
+/* Plans the lead-car scene at PLAN_TIME + 0.1 * cycle on `ws` into `out`. */
+static l2c_status plan_cycle(l2c_workspace *ws, const l2c_params *p, int cycle, l2c_output *out)
+{
+    lead_car_input(&g_in, p);
+    g_in.time = PLAN_TIME + 0.1 * cycle;
+    g_in.ego.x = 1.0 * cycle;
+    return l2c_plan(ws, &g_in, out);
+}
+
+static void test_update_params(void)
+{
+    g_section = "update_params";
+    const l2c_params p1 = defaults();
+    const uint32_t configs[] = {L2C_CONFIG_BASELINE, L2C_CONFIG_TRACKING, L2C_CONFIG_MAP,
+                                L2C_CONFIG_STAY_BEHIND, L2C_CONFIG_STAY_AHEAD};
+    for (int c = 0; c < 5; c++) {
+        /* Same dt and QP solver: the warm start is kept. The reference is a
+         * fresh workspace with the new parameters given the same warm start
+         * through l2c_set_warm_start. */
+        l2c_params p2 = p1;
+        p2.maneuver.configuration = configs[c];
+        p2.mpc.weights.lateral *= 2.0;
+        CHECK(init_with(&g_ws, &p1));
+        CHECK(is_success(plan_cycle(&g_ws, &p1, 0, &g_out)));
+        CHECK_STATUS(l2c_get_warm_start(&g_ws, &g_warm), L2C_OK);
+        uint32_t kept = 7u;
+        CHECK_STATUS(l2c_update_params(&g_ws, &p2, &kept), L2C_OK);
+        CHECK(kept == 1u);
+        const l2c_status st = plan_cycle(&g_ws, &p2, 1, &g_out);
+        CHECK(init_with(&g_ws2, &p2));
+        CHECK_STATUS(l2c_set_warm_start(&g_ws2, &g_warm), L2C_OK);
+        CHECK_STATUS(plan_cycle(&g_ws2, &p2, 1, &g_out2), st);
+        CHECK(memcmp(&g_out, &g_out2, sizeof g_out) == 0);
+
+        /* Another dt: the warm start is dropped; the plan is the plan of a
+         * fresh l2c_init with the new parameters, bit for bit. */
+        l2c_params p3 = p2;
+        p3.maneuver.dt = 0.25;
+        CHECK_STATUS(l2c_update_params(&g_ws, &p3, &kept), L2C_OK);
+        CHECK(kept == 0u);
+        const l2c_status st3 = plan_cycle(&g_ws, &p3, 2, &g_out);
+        CHECK(init_with(&g_ws2, &p3));
+        CHECK_STATUS(plan_cycle(&g_ws2, &p3, 2, &g_out2), st3);
+        CHECK(memcmp(&g_out, &g_out2, sizeof g_out) == 0);
+    }
+    /* Another QP solver also drops it; invalid parameters leave ws as it was. */
+    l2c_params p4 = p1;
+    p4.mpc.qp_solver = p1.mpc.qp_solver == L2C_QP_SOLVER_ADMM ? L2C_QP_SOLVER_IPM : L2C_QP_SOLVER_ADMM;
+    CHECK(init_with(&g_ws, &p1));
+    uint32_t kept = 7u;
+    CHECK_STATUS(l2c_update_params(&g_ws, &p4, &kept), L2C_OK);
+    CHECK(kept == 0u);
+    l2c_params bad = p1;
+    bad.baseline.c_reg = -1.0;
+    memcpy(&g_ws2, &g_ws, sizeof g_ws);
+    kept = 7u;
+    CHECK_STATUS(l2c_update_params(&g_ws, &bad, &kept), L2C_ERR_INVALID_PARAMS);
+    CHECK(kept == 7u);
+    CHECK(memcmp(&g_ws, &g_ws2, sizeof g_ws) == 0);
+    CHECK_STATUS(l2c_update_params(&g_ws, NULL, &kept), L2C_ERR_NULL_POINTER);
+    CHECK_STATUS(l2c_update_params(NULL, &p1, &kept), L2C_ERR_NULL_POINTER);
+    CHECK_STATUS(l2c_update_params(&g_ws_zero, &p1, &kept), L2C_ERR_NOT_INITIALISED);
+    CHECK_STATUS(l2c_update_params(&g_ws, &p1, NULL), L2C_OK);
+}
+
+static void test_params_check(void)
+{
+    g_section = "params_check";
+    const l2c_params good = defaults();
+    const char *field = "sentinel";
+    CHECK_STATUS(l2c_params_check(&good, &field), L2C_OK);
+    CHECK(field != NULL && strcmp(field, "") == 0);
+    CHECK_STATUS(l2c_params_check(&good, NULL), L2C_OK);
+    CHECK_STATUS(l2c_params_check(NULL, &field), L2C_ERR_NULL_POINTER);
+
+    /* One bad field at a time: the status of l2c_params_validate, and the
+     * field's name as spelled in C. */
+    struct {
+        const char *name;
+        l2c_status want;
+    } cases[] = {
+        {"vehicle.width", L2C_ERR_INVALID_PARAMS},
+        {"vehicle.wheelbase", L2C_ERR_INVALID_PARAMS},
+        {"baseline.c_reg", L2C_ERR_INVALID_PARAMS},
+        {"baseline.dist_max", L2C_ERR_NON_FINITE},
+        {"baseline.stop_at_path_end", L2C_ERR_INVALID_PARAMS},
+        {"maneuver.dt", L2C_ERR_INVALID_PARAMS},
+        {"maneuver.configuration", L2C_ERR_INVALID_PARAMS},
+        {"maneuver.longitudinal_threshold", L2C_ERR_INVALID_PARAMS},
+        {"mpc.weights.jerk", L2C_ERR_INVALID_PARAMS},
+        {"mpc.weights.hard_slack", L2C_ERR_NON_FINITE},
+        {"mpc.fallback_accel", L2C_ERR_INVALID_PARAMS},
+        {"mpc.qp_solver", L2C_ERR_INVALID_PARAMS},
+        {"mpc.ipm_tolerance", L2C_ERR_INVALID_PARAMS},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        l2c_params p = good;
+        switch (i) {
+        case 0: p.vehicle.width = 0.0; break;
+        case 1: p.vehicle.wheelbase = p.vehicle.front_length + 0.1; break;
+        case 2: p.baseline.c_reg = 1e-9; break;
+        case 3: p.baseline.dist_max = NAN; p.maneuver.dt = 0.0; break; /* NaN first */
+        case 4: p.baseline.stop_at_path_end = 2u; break;
+        case 5: p.maneuver.dt = 2.0; break;
+        case 6: p.maneuver.configuration = 99u; break;
+        case 7: p.maneuver.longitudinal_threshold = p.maneuver.lateral_threshold + 1.0; break;
+        case 8: p.mpc.weights.jerk = 0.0; break;
+        case 9: p.mpc.weights.hard_slack = INFINITY; break;
+        case 10: p.mpc.fallback_accel = 0.0; break;
+        case 11: p.mpc.qp_solver = 7u; break;
+        default: p.mpc.ipm_tolerance = 1.0; break;
+        }
+        field = NULL;
+        CHECK_STATUS(l2c_params_check(&p, &field), cases[i].want);
+        CHECK_STATUS(l2c_params_validate(&p), cases[i].want);
+        CHECK(field != NULL && strcmp(field, cases[i].name) == 0);
+        if (field != NULL && strcmp(field, cases[i].name) != 0) {
+            printf("  case %zu: got field \"%s\", want \"%s\"\n", i, field, cases[i].name);
+        }
+    }
+}
+
 int main(void)
 {
     if (!test_abi_probe()) {
@@ -1026,6 +1154,8 @@ int main(void)
     test_refused_extraction_keeps_baseline();
     test_zero_hard_slack();
     test_raster_resolution();
+    test_update_params();
+    test_params_check();
 
     printf("%u passed, %u failed\n", g_passed, g_failed);
     return g_failed == 0 ? 0 : 1;

@@ -19,6 +19,18 @@
 #include <stddef.h>
 
 /*
+ * l2c_init(ws, params): initialises a workspace (l2c_init_versioned). The
+ * macro passes this header's L2C_ABI_VERSION and the size of each public
+ * struct, so a library built from another header returns
+ * L2C_ERR_ABI_MISMATCH instead of corrupting memory.
+ */
+#define l2c_init(ws, params)                                                    \
+    l2c_init_versioned((ws), (params), L2C_ABI_VERSION, sizeof(l2c_workspace),  \
+                       sizeof(l2c_params), sizeof(l2c_input), sizeof(l2c_output), \
+                       sizeof(l2c_maneuver), sizeof(l2c_baseline),              \
+                       sizeof(l2c_obstacle), sizeof(l2c_warm_start))
+
+/*
  Maximum number of waypoints in a sketch.
  */
 #define L2C_MAX_WAYPOINTS 64
@@ -427,6 +439,28 @@
 #define L2C_MPC_STORAGE_WORDS 29477
 
 /*
+ ABI version of the header and the library: changes whenever a public
+ struct's layout, a function's signature or a constant's meaning changes.
+ `l2c_init` passes the header's value; the library refuses another one.
+ */
+#define L2C_ABI_VERSION 2
+
+/*
+ Library version, major part (the header's; `l2c_version()` is the library's).
+ */
+#define L2C_VERSION_MAJOR 0
+
+/*
+ Library version, minor part.
+ */
+#define L2C_VERSION_MINOR 1
+
+/*
+ Library version, patch part.
+ */
+#define L2C_VERSION_PATCH 0
+
+/*
  Outcome of a lab2car call.
 
  `L2C_OK` is zero. Codes below `L2C_ERR_NULL_POINTER` (100) are outcomes
@@ -518,6 +552,12 @@ enum l2c_status
    planned (no baseline through the ego follows such a sketch).
    */
   L2C_ERR_SKETCH_NOT_CONNECTED = 112,
+  /*
+   The caller was compiled against another version of the header: its
+   ABI version or the size of a public struct differs from the
+   library's (`l2c_init`). Nothing was read or written.
+   */
+  L2C_ERR_ABI_MISMATCH = 113,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -1260,74 +1300,6 @@ typedef struct {
 } l2c_baseline;
 
 /*
- A point on the baseline with its local geometry, as returned by `l2c_spline_eval`.
- */
-typedef struct {
-  /*
-   Progress p (spline parameter).
-   */
-  l2c_real p;
-  /*
-   Arc length s from the start of the valid domain [m].
-   */
-  l2c_real s;
-  /*
-   Position x [m], map frame.
-   */
-  l2c_real x;
-  /*
-   Position y [m], map frame.
-   */
-  l2c_real y;
-  /*
-   Unit tangent x component.
-   */
-  l2c_real tangent_x;
-  /*
-   Unit tangent y component.
-   */
-  l2c_real tangent_y;
-  /*
-   Heading of the tangent [rad], counter-clockwise from +x, in (-pi, pi].
-   */
-  l2c_real heading;
-  /*
-   Signed curvature [1/m], > 0 turning left.
-   */
-  l2c_real curvature;
-  /*
-   Derivative of curvature with respect to arc length [1/m^2].
-   */
-  l2c_real curvature_rate;
-} l2c_spline_point;
-
-/*
- A point in spline space, as returned by `l2c_spline_project`.
- */
-typedef struct {
-  /*
-   Progress p of the closest baseline point.
-   */
-  l2c_real p;
-  /*
-   Arc length s of the closest baseline point [m].
-   */
-  l2c_real s;
-  /*
-   Signed lateral offset n [m], > 0 left of the baseline.
-   */
-  l2c_real n;
-  /*
-   A `DomainFlag` value: 0 inside, 1 clamped at the start, 2 clamped at the end.
-   */
-  uint32_t domain;
-  /*
-   Always 0 (keeps the struct free of padding bytes).
-   */
-  uint32_t reserved;
-} l2c_frenet_point;
-
-/*
  Spline-space samples of one obstacle at one time step (internal scratch).
  */
 typedef struct {
@@ -1534,6 +1506,32 @@ typedef struct {
    */
   uint8_t warm[4][L2C_MAX_TUBE_KNOTS];
 } l2c_maneuver_scratch;
+
+/*
+ A point in spline space, as returned by `l2c_spline_project`.
+ */
+typedef struct {
+  /*
+   Progress p of the closest baseline point.
+   */
+  l2c_real p;
+  /*
+   Arc length s of the closest baseline point [m].
+   */
+  l2c_real s;
+  /*
+   Signed lateral offset n [m], > 0 left of the baseline.
+   */
+  l2c_real n;
+  /*
+   A `DomainFlag` value: 0 inside, 1 clamped at the start, 2 clamped at the end.
+   */
+  uint32_t domain;
+  /*
+   Always 0 (keeps the struct free of padding bytes).
+   */
+  uint32_t reserved;
+} l2c_frenet_point;
 
 /*
  Counters of what the extraction did.
@@ -1798,6 +1796,48 @@ typedef struct {
    */
   l2c_mpc_storage mpc;
 } l2c_workspace;
+
+/*
+ A point on the baseline with its local geometry, as returned by `l2c_spline_eval`.
+ */
+typedef struct {
+  /*
+   Progress p (spline parameter).
+   */
+  l2c_real p;
+  /*
+   Arc length s from the start of the valid domain [m].
+   */
+  l2c_real s;
+  /*
+   Position x [m], map frame.
+   */
+  l2c_real x;
+  /*
+   Position y [m], map frame.
+   */
+  l2c_real y;
+  /*
+   Unit tangent x component.
+   */
+  l2c_real tangent_x;
+  /*
+   Unit tangent y component.
+   */
+  l2c_real tangent_y;
+  /*
+   Heading of the tangent [rad], counter-clockwise from +x, in (-pi, pi].
+   */
+  l2c_real heading;
+  /*
+   Signed curvature [1/m], > 0 turning left.
+   */
+  l2c_real curvature;
+  /*
+   Derivative of curvature with respect to arc length [1/m^2].
+   */
+  l2c_real curvature_rate;
+} l2c_spline_point;
 
 /*
  The ego state in the map frame, reference point at the rear axle.
@@ -2247,6 +2287,46 @@ l2c_status l2c_params_default(l2c_params *out);
 l2c_status l2c_params_validate(const l2c_params *params);
 
 /*
+ [`l2c_params_validate`], naming the offending field.
+
+ `field`: NULL, or where to write a static NUL-terminated string (never
+ freed): the dotted name of the first field found invalid, as spelled in
+ C (`"baseline.c_reg"`, `"mpc.weights.jerk"`), or `""` on `L2C_OK`. NaN
+ or infinite fields are reported before finite ones out of range. Returns
+ the status `l2c_params_validate` returns; `*field` is written on every
+ return but `L2C_ERR_NULL_POINTER` for `params` (then it is untouched).
+
+ # Safety
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ no overlap; not mutated by another thread during the call.
+ */
+l2c_status l2c_params_check(const l2c_params *params, const char **field);
+
+/*
+ Replaces the parameters of an initialised workspace without `l2c_init`
+ (switching configuration mid-drive), keeping what stays valid.
+
+ `params`: read only, validated first (an error leaves `ws` untouched).
+ The warm start (the previous plan, refined by the next `l2c_plan` /
+ `l2c_solve_mpc`) is kept unless `maneuver.dt` or `mpc.qp_solver`
+ changes: its time grid or its multipliers then mean something else, and
+ the next plan starts cold, exactly as after `l2c_init` with `params`.
+ The baseline is kept (`l2c_spline_*` still work on it); the last
+ maneuver of `l2c_plan` is marked invalid (it was made with the old
+ parameters). `warm_start_kept`: NULL, or receives 1 when the warm start
+ was kept and 0 when it was dropped (written only on `L2C_OK`).
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`, or
+ the parameter error of `l2c_params_validate`.
+
+ # Safety
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ no overlap; not used by another thread during the call.
+ */
+l2c_status l2c_update_params(l2c_workspace *ws,
+                             const l2c_params *params,
+                             uint32_t *warm_start_kept);
+
+/*
  Fits the baseline spline to a sketch (Sec. III-A of the paper).
 
  `baseline`: caller-owned `l2c_baseline` (about 50 KiB: place it in static
@@ -2331,17 +2411,38 @@ l2c_status l2c_spline_to_cartesian(const l2c_baseline *baseline,
                                    l2c_real *out_y);
 
 /*
- Initialises a workspace in place with validated parameters.
+ The library's ABI version (`L2C_ABI_VERSION` of the header it was built
+ with), for a caller that loads the shared library at run time.
+ */
+uint32_t l2c_abi_version(void);
+
+/*
+ Initialises a workspace in place with validated parameters, after
+ checking that the caller was compiled against this library's header.
+ Call it through the `l2c_init(ws, params)` macro, which passes the
+ header's `L2C_ABI_VERSION` and the `sizeof` of each public struct.
 
  `ws`: caller-owned `l2c_workspace` (any contents; place it in static
- storage: it is about 520 KB, at most 512 KiB). Returns `L2C_OK`, a parameter error
- (then `ws` is untouched), or `L2C_ERR_NULL_POINTER`.
+ storage: it is about 520 KB, at most 512 KiB). `params`: read only.
+ Returns `L2C_OK`; `L2C_ERR_ABI_MISMATCH` when `abi_version` or any size
+ differs from the library's (checked first: nothing is read or written);
+ `L2C_ERR_NULL_POINTER`; or a parameter error (then `ws` is untouched).
 
  # Safety
  `ws` is NULL or points to writable memory of `sizeof(l2c_workspace)`
  bytes, aligned for it, not used by another thread during the call.
  */
-l2c_status l2c_init(l2c_workspace *ws, const l2c_params *params);
+l2c_status l2c_init_versioned(l2c_workspace *ws,
+                              const l2c_params *params,
+                              uint32_t abi_version,
+                              size_t workspace_size,
+                              size_t params_size,
+                              size_t input_size,
+                              size_t output_size,
+                              size_t maneuver_size,
+                              size_t baseline_size,
+                              size_t obstacle_size,
+                              size_t warm_start_size);
 
 /*
  Fits the baseline to `input->sketch` from the ego, as `l2c_plan` does

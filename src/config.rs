@@ -6,6 +6,7 @@
 
 use crate::status::Status;
 use crate::Real;
+use core::ffi::CStr;
 
 /// Maximum number of waypoints in a sketch.
 pub const L2C_MAX_WAYPOINTS: usize = 64;
@@ -545,138 +546,214 @@ impl Params {
     /// Returns `Status::ErrNonFinite` for NaN or infinite values and
     /// `Status::ErrInvalidParams` for finite values out of range.
     pub fn validate(&self) -> Status {
+        self.check().0
+    }
+
+    /// [`Params::validate`], naming the offending field: `(status, name)`,
+    /// where `name` is the dotted C name of the first field found NaN or
+    /// infinite (`Status::ErrNonFinite`) or, if all are finite, the first
+    /// field outside its documented range (`Status::ErrInvalidParams`), in
+    /// declaration order; `(Status::Ok, c"")` when every field is valid.
+    /// The non-MPC fields are checked before the MPC's.
+    pub fn check(&self) -> (Status, &'static CStr) {
         let v = &self.vehicle;
         let b = &self.baseline;
         let m = &self.maneuver;
-        let reals = [
-            m.dt,
-            m.lateral_threshold,
-            m.longitudinal_threshold,
-            m.min_tube_width,
-            m.longitudinal_margin,
-            m.tube_knot_spacing,
-            m.tube_smoothing,
-            m.soft_clearance,
-            m.ray_spacing,
-            m.hull_spacing,
-            v.front_length,
-            v.rear_length,
-            v.width,
-            v.wheelbase,
-            b.dist_max,
-            b.c_reg,
-            b.extension_behind,
-            b.merge_distance,
+        let checks = [
+            real(c"vehicle.front_length", v.front_length, 0.1, 20.0),
+            real(c"vehicle.rear_length", v.rear_length, 0.0, 10.0),
+            real(c"vehicle.width", v.width, 0.1, 5.0),
+            Check {
+                ok: within(v.wheelbase, 0.1, 10.0) && v.wheelbase <= v.front_length,
+                ..real(c"vehicle.wheelbase", v.wheelbase, 0.0, 0.0)
+            },
+            real(c"baseline.dist_max", b.dist_max, 0.1, 50.0),
+            real(c"baseline.c_reg", b.c_reg, L2C_MIN_C_REG, 1e3),
+            real(c"baseline.extension_behind", b.extension_behind, 0.0, 100.0),
+            real(c"baseline.merge_distance", b.merge_distance, 1e-9, 1.0),
+            cond(
+                c"baseline.projection_samples_per_unit",
+                b.projection_samples_per_unit >= 1
+                    && b.projection_samples_per_unit as usize <= L2C_MAX_SAMPLES_PER_UNIT,
+            ),
+            cond(
+                c"baseline.projection_iterations",
+                b.projection_iterations >= 1
+                    && b.projection_iterations <= L2C_MAX_PROJECTION_ITERATIONS,
+            ),
+            cond(c"baseline.stop_at_path_end", b.stop_at_path_end <= 1),
+            cond(c"baseline.reserved", b.reserved == 0),
+            cond(
+                c"maneuver.configuration",
+                Configuration::from_u32(m.configuration).is_some(),
+            ),
+            real(c"maneuver.dt", m.dt, 0.01, 1.0),
+            real(
+                c"maneuver.lateral_threshold",
+                m.lateral_threshold,
+                0.5,
+                50.0,
+            ),
+            real(
+                c"maneuver.longitudinal_threshold",
+                m.longitudinal_threshold,
+                0.0,
+                m.lateral_threshold,
+            ),
+            real(c"maneuver.min_tube_width", m.min_tube_width, 0.0, 20.0),
+            real(
+                c"maneuver.longitudinal_margin",
+                m.longitudinal_margin,
+                0.0,
+                20.0,
+            ),
+            real(
+                c"maneuver.tube_knot_spacing",
+                m.tube_knot_spacing,
+                0.1,
+                10.0,
+            ),
+            real(c"maneuver.tube_smoothing", m.tube_smoothing, 0.0, 1e4),
+            real(c"maneuver.soft_clearance", m.soft_clearance, 0.0, 5.0),
+            real(c"maneuver.ray_spacing", m.ray_spacing, 0.05, 10.0),
+            real(c"maneuver.hull_spacing", m.hull_spacing, 0.01, 2.0),
+            cond(
+                c"maneuver.tube_qp_max_iterations",
+                (1..=1000).contains(&m.tube_qp_max_iterations),
+            ),
         ];
-        if reals.iter().any(|x| !x.is_finite()) {
-            return Status::ErrNonFinite;
+        match first_failure(&checks) {
+            Some(failure) => failure,
+            None => self.mpc.check(),
         }
-        let ok = within(v.front_length, 0.1, 20.0)
-            && within(v.rear_length, 0.0, 10.0)
-            && within(v.width, 0.1, 5.0)
-            && within(v.wheelbase, 0.1, 10.0)
-            && v.wheelbase <= v.front_length
-            && within(b.dist_max, 0.1, 50.0)
-            && within(b.c_reg, L2C_MIN_C_REG, 1e3)
-            && within(b.extension_behind, 0.0, 100.0)
-            && within(b.merge_distance, 1e-9, 1.0)
-            && b.projection_samples_per_unit >= 1
-            && b.projection_samples_per_unit as usize <= L2C_MAX_SAMPLES_PER_UNIT
-            && b.projection_iterations >= 1
-            && b.projection_iterations <= L2C_MAX_PROJECTION_ITERATIONS
-            && b.stop_at_path_end <= 1
-            && b.reserved == 0
-            && Configuration::from_u32(m.configuration).is_some()
-            && within(m.dt, 0.01, 1.0)
-            && within(m.lateral_threshold, 0.5, 50.0)
-            && within(m.longitudinal_threshold, 0.0, m.lateral_threshold)
-            && within(m.min_tube_width, 0.0, 20.0)
-            && within(m.longitudinal_margin, 0.0, 20.0)
-            && within(m.tube_knot_spacing, 0.1, 10.0)
-            && within(m.tube_smoothing, 0.0, 1e4)
-            && within(m.soft_clearance, 0.0, 5.0)
-            && within(m.ray_spacing, 0.05, 10.0)
-            && within(m.hull_spacing, 0.01, 2.0)
-            && (1..=1000).contains(&m.tube_qp_max_iterations);
-        if !ok {
-            return Status::ErrInvalidParams;
-        }
-        self.mpc.validate()
     }
+}
+
+/// One field's check: its dotted C name, whether it is finite, and whether
+/// it lies in its documented range.
+#[derive(Clone, Copy)]
+struct Check {
+    name: &'static CStr,
+    finite: bool,
+    ok: bool,
+}
+
+/// A real field in [lo, hi].
+fn real(name: &'static CStr, x: Real, lo: Real, hi: Real) -> Check {
+    Check {
+        name,
+        finite: x.is_finite(),
+        ok: within(x, lo, hi),
+    }
+}
+
+/// An integer or derived condition.
+fn cond(name: &'static CStr, ok: bool) -> Check {
+    Check {
+        name,
+        finite: true,
+        ok,
+    }
+}
+
+/// The first non-finite field (`ErrNonFinite`), else the first field out of
+/// range (`ErrInvalidParams`), else None.
+fn first_failure(checks: &[Check]) -> Option<(Status, &'static CStr)> {
+    if let Some(c) = checks.iter().find(|c| !c.finite) {
+        return Some((Status::ErrNonFinite, c.name));
+    }
+    checks
+        .iter()
+        .find(|c| !c.ok)
+        .map(|c| (Status::ErrInvalidParams, c.name))
 }
 
 impl MpcParams {
     /// Checks every field against its documented range (`Status::ErrNonFinite`
     /// for NaN or infinite values, `Status::ErrInvalidParams` otherwise).
     pub fn validate(&self) -> Status {
+        self.check().0
+    }
+
+    /// [`MpcParams::validate`] naming the offending field (as
+    /// [`Params::check`], names prefixed `mpc.`).
+    pub fn check(&self) -> (Status, &'static CStr) {
         let w = &self.weights;
-        let weights = [
-            w.progress,
-            w.speed_ref,
-            w.accel_ref,
-            w.cruise,
-            w.speed_limit,
-            w.lateral,
-            w.heading,
-            w.accel,
-            w.jerk,
-            w.steer,
-            w.steer_rate,
-            w.lateral_accel,
-            w.terminal,
-            w.hard_slack,
-            w.soft_tube,
+        let weight = |name, x| real(name, x, 0.0, 1e6);
+        let checks = [
+            weight(c"mpc.weights.progress", w.progress),
+            weight(c"mpc.weights.speed_ref", w.speed_ref),
+            weight(c"mpc.weights.accel_ref", w.accel_ref),
+            weight(c"mpc.weights.cruise", w.cruise),
+            weight(c"mpc.weights.speed_limit", w.speed_limit),
+            weight(c"mpc.weights.lateral", w.lateral),
+            weight(c"mpc.weights.heading", w.heading),
+            weight(c"mpc.weights.accel", w.accel),
+            Check {
+                ok: within(w.jerk, 0.0, 1e6) && w.jerk > 0.0,
+                ..weight(c"mpc.weights.jerk", w.jerk)
+            },
+            weight(c"mpc.weights.steer", w.steer),
+            Check {
+                ok: within(w.steer_rate, 0.0, 1e6) && w.steer_rate > 0.0,
+                ..weight(c"mpc.weights.steer_rate", w.steer_rate)
+            },
+            weight(c"mpc.weights.lateral_accel", w.lateral_accel),
+            weight(c"mpc.weights.terminal", w.terminal),
+            weight(c"mpc.weights.hard_slack", w.hard_slack),
+            weight(c"mpc.weights.soft_tube", w.soft_tube),
+            open_below(c"mpc.jerk_min", self.jerk_min, -50.0),
+            open_above(c"mpc.jerk_max", self.jerk_max, 50.0),
+            open_above(c"mpc.steer_rate_max", self.steer_rate_max, 5.0),
+            open_above(c"mpc.steer_max", self.steer_max, 1.2),
+            open_below(c"mpc.accel_min", self.accel_min, -15.0),
+            open_above(c"mpc.accel_max", self.accel_max, 10.0),
+            open_above(c"mpc.lateral_accel_max", self.lateral_accel_max, 15.0),
+            Check {
+                ok: within(self.fallback_accel, self.accel_min, 0.0) && self.fallback_accel < 0.0,
+                ..real(c"mpc.fallback_accel", self.fallback_accel, 0.0, 0.0)
+            },
+            real(c"mpc.admm_tolerance", self.admm_tolerance, 1e-9, 1e-1),
+            real(c"mpc.sqp_tolerance", self.sqp_tolerance, 1e-9, 1.0),
+            real(
+                c"mpc.violation_tolerance",
+                self.violation_tolerance,
+                1e-6,
+                1.0,
+            ),
+            cond(
+                c"mpc.sqp_max_iterations",
+                (1..=50).contains(&self.sqp_max_iterations),
+            ),
+            cond(
+                c"mpc.admm_max_iterations",
+                (1..=10_000).contains(&self.admm_max_iterations),
+            ),
+            cond(c"mpc.rk4_substeps", (1..=16).contains(&self.rk4_substeps)),
+            cond(c"mpc.fixed_iterations", self.fixed_iterations <= 1),
+            cond(c"mpc.qp_solver", self.qp_solver <= L2C_QP_SOLVER_ADMM),
+            cond(
+                c"mpc.ipm_max_iterations",
+                (1..=200).contains(&self.ipm_max_iterations),
+            ),
+            real(c"mpc.ipm_tolerance", self.ipm_tolerance, 1e-12, 1e-2),
         ];
-        let reals = [
-            self.jerk_min,
-            self.jerk_max,
-            self.steer_rate_max,
-            self.steer_max,
-            self.accel_min,
-            self.accel_max,
-            self.lateral_accel_max,
-            self.fallback_accel,
-            self.admm_tolerance,
-            self.sqp_tolerance,
-            self.violation_tolerance,
-            self.ipm_tolerance,
-        ];
-        if weights.iter().chain(reals.iter()).any(|x| !x.is_finite()) {
-            return Status::ErrNonFinite;
-        }
-        let ok = weights.iter().all(|&x| within(x, 0.0, 1e6))
-            && w.jerk > 0.0
-            && w.steer_rate > 0.0
-            && within(self.jerk_min, -50.0, 0.0)
-            && self.jerk_min < 0.0
-            && within(self.jerk_max, 0.0, 50.0)
-            && self.jerk_max > 0.0
-            && within(self.steer_rate_max, 0.0, 5.0)
-            && self.steer_rate_max > 0.0
-            && within(self.steer_max, 0.0, 1.2)
-            && self.steer_max > 0.0
-            && within(self.accel_min, -15.0, 0.0)
-            && self.accel_min < 0.0
-            && within(self.accel_max, 0.0, 10.0)
-            && self.accel_max > 0.0
-            && within(self.lateral_accel_max, 0.0, 15.0)
-            && self.lateral_accel_max > 0.0
-            && within(self.fallback_accel, self.accel_min, 0.0)
-            && self.fallback_accel < 0.0
-            && within(self.admm_tolerance, 1e-9, 1e-1)
-            && within(self.sqp_tolerance, 1e-9, 1.0)
-            && within(self.violation_tolerance, 1e-6, 1.0)
-            && (1..=50).contains(&self.sqp_max_iterations)
-            && (1..=10_000).contains(&self.admm_max_iterations)
-            && (1..=16).contains(&self.rk4_substeps)
-            && self.fixed_iterations <= 1
-            && self.qp_solver <= L2C_QP_SOLVER_ADMM
-            && (1..=200).contains(&self.ipm_max_iterations)
-            && within(self.ipm_tolerance, 1e-12, 1e-2);
-        if ok {
-            Status::Ok
-        } else {
-            Status::ErrInvalidParams
-        }
+        first_failure(&checks).unwrap_or((Status::Ok, c""))
+    }
+}
+
+/// A real field in [lo, 0) (a strictly negative limit).
+fn open_below(name: &'static CStr, x: Real, lo: Real) -> Check {
+    Check {
+        ok: within(x, lo, 0.0) && x < 0.0,
+        ..real(name, x, lo, 0.0)
+    }
+}
+
+/// A real field in (0, hi] (a strictly positive limit).
+fn open_above(name: &'static CStr, x: Real, hi: Real) -> Check {
+    Check {
+        ok: within(x, 0.0, hi) && x > 0.0,
+        ..real(name, x, 0.0, hi)
     }
 }

@@ -56,6 +56,10 @@ pub enum Status {
     /// beside it, or leaves its first waypoint backwards. Nothing is
     /// planned (no baseline through the ego follows such a sketch).
     ErrSketchNotConnected = 112,
+    /// The caller was compiled against another version of the header: its
+    /// ABI version or the size of a public struct differs from the
+    /// library's (`l2c_init`). Nothing was read or written.
+    ErrAbiMismatch = 113,
 }
 
 impl Status {
@@ -97,6 +101,9 @@ impl Status {
             Status::ErrSketchNotConnected => {
                 c"the sketch cannot be connected to the ego (behind it, beside it, or backwards)"
             }
+            Status::ErrAbiMismatch => {
+                c"the header the caller was compiled with does not match the library (ABI version or struct size)"
+            }
         }
     }
 
@@ -120,6 +127,7 @@ impl Status {
             110 => Status::ErrOutOfRange,
             111 => Status::ErrNotInitialised,
             112 => Status::ErrSketchNotConnected,
+            113 => Status::ErrAbiMismatch,
             _ => return None,
         })
     }
@@ -144,6 +152,6 @@ mod tests {
                 seen += 1;
             }
         }
-        assert_eq!(seen, 17);
+        assert_eq!(seen, 18);
     }
 }

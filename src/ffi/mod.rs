@@ -109,6 +109,95 @@ pub unsafe extern "C" fn l2c_params_validate(params: *const Params) -> Status {
     }
 }
 
+/// [`l2c_params_validate`], naming the offending field.
+///
+/// `field`: NULL, or where to write a static NUL-terminated string (never
+/// freed): the dotted name of the first field found invalid, as spelled in
+/// C (`"baseline.c_reg"`, `"mpc.weights.jerk"`), or `""` on `L2C_OK`. NaN
+/// or infinite fields are reported before finite ones out of range. Returns
+/// the status `l2c_params_validate` returns; `*field` is written on every
+/// return but `L2C_ERR_NULL_POINTER` for `params` (then it is untouched).
+///
+/// # Safety
+/// Each pointer is NULL or points to a valid, aligned object of its type;
+/// no overlap; not mutated by another thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_params_check(
+    params: *const Params,
+    field: *mut *const c_char,
+) -> Status {
+    // SAFETY: caller contract on `params`.
+    let (st, name) = match unsafe { borrow(params) } {
+        Some(p) => p.check(),
+        None => return Status::ErrNullPointer,
+    };
+    if writable(field) {
+        // SAFETY: checked writable; a pointer has no validity requirement.
+        unsafe { write(field, name.as_ptr()) };
+    }
+    st
+}
+
+/// Replaces the parameters of an initialised workspace without `l2c_init`
+/// (switching configuration mid-drive), keeping what stays valid.
+///
+/// `params`: read only, validated first (an error leaves `ws` untouched).
+/// The warm start (the previous plan, refined by the next `l2c_plan` /
+/// `l2c_solve_mpc`) is kept unless `maneuver.dt` or `mpc.qp_solver`
+/// changes: its time grid or its multipliers then mean something else, and
+/// the next plan starts cold, exactly as after `l2c_init` with `params`.
+/// The baseline is kept (`l2c_spline_*` still work on it); the last
+/// maneuver of `l2c_plan` is marked invalid (it was made with the old
+/// parameters). `warm_start_kept`: NULL, or receives 1 when the warm start
+/// was kept and 0 when it was dropped (written only on `L2C_OK`).
+/// Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`, or
+/// the parameter error of `l2c_params_validate`.
+///
+/// # Safety
+/// Each pointer is NULL or points to a valid, aligned object of its type;
+/// no overlap; not used by another thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_update_params(
+    ws: *mut Workspace,
+    params: *const Params,
+    warm_start_kept: *mut u32,
+) -> Status {
+    // SAFETY: caller contract.
+    let ws = match unsafe { workspace(ws) } {
+        Ok(w) => w,
+        Err(e) => return e,
+    };
+    // SAFETY: caller contract.
+    let params = match unsafe { borrow(params) } {
+        Some(p) => *p,
+        None => return Status::ErrNullPointer,
+    };
+    let st = params.validate();
+    if st != Status::Ok {
+        return st;
+    }
+    let old = ws.params;
+    let keep = old.maneuver.dt.to_bits() == params.maneuver.dt.to_bits()
+        && old.mpc.qp_solver == params.mpc.qp_solver;
+    if !keep {
+        let cold = WarmStartState {
+            valid: 0,
+            ..mpc_scratch_ref(&ws.mpc).warm_start_state()
+        };
+        let st = mpc_scratch(&mut ws.mpc).set_warm_start_state(&cold);
+        if st != Status::Ok {
+            return st;
+        }
+    }
+    ws.params = params;
+    ws.last_maneuver.valid = 0;
+    if writable(warm_start_kept) {
+        // SAFETY: checked writable.
+        unsafe { write(warm_start_kept, u32::from(keep)) };
+    }
+    Status::Ok
+}
+
 /// Fits the baseline spline to a sketch (Sec. III-A of the paper).
 ///
 /// `baseline`: caller-owned `l2c_baseline` (about 50 KiB: place it in static
@@ -350,17 +439,81 @@ pub struct PlanInput {
     pub time: Real,
 }
 
-/// Initialises a workspace in place with validated parameters.
+/// ABI version of the header and the library: changes whenever a public
+/// struct's layout, a function's signature or a constant's meaning changes.
+/// `l2c_init` passes the header's value; the library refuses another one.
+pub const L2C_ABI_VERSION: u32 = 2;
+/// Library version, major part (the header's; `l2c_version()` is the library's).
+pub const L2C_VERSION_MAJOR: u32 = 0;
+/// Library version, minor part.
+pub const L2C_VERSION_MINOR: u32 = 1;
+/// Library version, patch part.
+pub const L2C_VERSION_PATCH: u32 = 0;
+
+/// Decimal digits to a number, at compile time (for the checks below).
+const fn decimal(s: &str) -> u32 {
+    let b = s.as_bytes();
+    let mut v = 0u32;
+    let mut i = 0;
+    while i < b.len() {
+        v = v * 10 + (b[i] - b'0') as u32;
+        i += 1;
+    }
+    v
+}
+
+const _: () = assert!(L2C_VERSION_MAJOR == decimal(env!("CARGO_PKG_VERSION_MAJOR")));
+const _: () = assert!(L2C_VERSION_MINOR == decimal(env!("CARGO_PKG_VERSION_MINOR")));
+const _: () = assert!(L2C_VERSION_PATCH == decimal(env!("CARGO_PKG_VERSION_PATCH")));
+
+/// The library's ABI version (`L2C_ABI_VERSION` of the header it was built
+/// with), for a caller that loads the shared library at run time.
+#[no_mangle]
+pub extern "C" fn l2c_abi_version() -> u32 {
+    L2C_ABI_VERSION
+}
+
+/// Initialises a workspace in place with validated parameters, after
+/// checking that the caller was compiled against this library's header.
+/// Call it through the `l2c_init(ws, params)` macro, which passes the
+/// header's `L2C_ABI_VERSION` and the `sizeof` of each public struct.
 ///
 /// `ws`: caller-owned `l2c_workspace` (any contents; place it in static
-/// storage: it is about 520 KB, at most 512 KiB). Returns `L2C_OK`, a parameter error
-/// (then `ws` is untouched), or `L2C_ERR_NULL_POINTER`.
+/// storage: it is about 520 KB, at most 512 KiB). `params`: read only.
+/// Returns `L2C_OK`; `L2C_ERR_ABI_MISMATCH` when `abi_version` or any size
+/// differs from the library's (checked first: nothing is read or written);
+/// `L2C_ERR_NULL_POINTER`; or a parameter error (then `ws` is untouched).
 ///
 /// # Safety
 /// `ws` is NULL or points to writable memory of `sizeof(l2c_workspace)`
 /// bytes, aligned for it, not used by another thread during the call.
 #[no_mangle]
-pub unsafe extern "C" fn l2c_init(ws: *mut Workspace, params: *const Params) -> Status {
+#[allow(clippy::too_many_arguments)] // one size per public struct, as the C macro passes them
+pub unsafe extern "C" fn l2c_init_versioned(
+    ws: *mut Workspace,
+    params: *const Params,
+    abi_version: u32,
+    workspace_size: usize,
+    params_size: usize,
+    input_size: usize,
+    output_size: usize,
+    maneuver_size: usize,
+    baseline_size: usize,
+    obstacle_size: usize,
+    warm_start_size: usize,
+) -> Status {
+    use core::mem::size_of;
+    let sizes_match = workspace_size == size_of::<Workspace>()
+        && params_size == size_of::<Params>()
+        && input_size == size_of::<PlanInput>()
+        && output_size == size_of::<Output>()
+        && maneuver_size == size_of::<Maneuver>()
+        && baseline_size == size_of::<Baseline>()
+        && obstacle_size == size_of::<Obstacle>()
+        && warm_start_size == size_of::<WarmStartState>();
+    if abi_version != L2C_ABI_VERSION || !sizes_match {
+        return Status::ErrAbiMismatch;
+    }
     // SAFETY: caller contract on `params`.
     let params = match unsafe { borrow(params) } {
         Some(p) => *p,
@@ -388,6 +541,32 @@ pub unsafe extern "C" fn l2c_init(ws: *mut Workspace, params: *const Params) -> 
     w.params = params;
     w.magic = L2C_WORKSPACE_MAGIC;
     Status::Ok
+}
+
+/// `l2c_init` for Rust callers: [`l2c_init_versioned`] with this crate's
+/// own ABI version and struct sizes (C callers get the same from the
+/// header's `l2c_init` macro).
+///
+/// # Safety
+/// As for [`l2c_init_versioned`].
+pub unsafe fn l2c_init(ws: *mut Workspace, params: *const Params) -> Status {
+    use core::mem::size_of;
+    // SAFETY: forwarded caller contract.
+    unsafe {
+        l2c_init_versioned(
+            ws,
+            params,
+            L2C_ABI_VERSION,
+            size_of::<Workspace>(),
+            size_of::<Params>(),
+            size_of::<PlanInput>(),
+            size_of::<Output>(),
+            size_of::<Maneuver>(),
+            size_of::<Baseline>(),
+            size_of::<Obstacle>(),
+            size_of::<WarmStartState>(),
+        )
+    }
 }
 
 /// Borrows an initialised workspace: reads the magic through the raw

@@ -206,6 +206,7 @@ fn main() -> ! {
         let [res, ox, oy] = vol(&MAP_GEOMETRY);
         input.map = MapInput {
             cells: black_box(MAP_CELLS.as_ptr()),
+            cells_len: black_box(MAP_CELLS.len()),
             width: 16,
             height: 8,
             resolution: res,
@@ -303,6 +304,7 @@ const INPUT_ZERO: PlanInput = PlanInput {
     reserved: 0,
     map: MapInput {
         cells: core::ptr::null(),
+        cells_len: 0,
         width: 0,
         height: 0,
         resolution: 0.0,
