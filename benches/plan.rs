@@ -146,6 +146,6 @@ fn run_loop(
     println!(
         "target: median <= {budget} us (ratio {:.2}); workspace {} B",
         percentile(&mut t_all, 0.5) / budget,
-        std::mem::size_of::<lab2car::workspace::Workspace>()
+        std::mem::size_of::<lab2car::ffi::WorkspaceStorage>()
     );
 }

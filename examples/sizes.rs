@@ -15,7 +15,7 @@ fn main() {
     );
     println!(
         "l2c_workspace    {}",
-        size_of::<lab2car::workspace::Workspace>()
+        size_of::<lab2car::ffi::WorkspaceStorage>()
     );
     println!("l2c_input        {}", size_of::<lab2car::ffi::PlanInput>());
 }

@@ -105,6 +105,27 @@ static uint8_t g_cells[MAP_W * MAP_H];
 /* Builders                                                                 */
 /* ------------------------------------------------------------------------ */
 
+/* The workspace is opaque: what l2c_init stored is read back through the API. */
+static l2c_params ws_params(const l2c_workspace *ws)
+{
+    l2c_params q;
+    memset(&q, 0, sizeof q);
+    (void)l2c_get_params(ws, &q);
+    return q;
+}
+
+static int is_initialised(const l2c_workspace *ws)
+{
+    l2c_params q;
+    return l2c_get_params(ws, &q) == L2C_OK;
+}
+
+static int ws_params_are(const l2c_workspace *ws, const l2c_params *p)
+{
+    const l2c_params q = ws_params(ws);
+    return memcmp(&q, p, sizeof q) == 0;
+}
+
 static l2c_params defaults(void)
 {
     l2c_params p;
@@ -283,8 +304,8 @@ static int test_abi_probe(void)
     fill_sentinel(&g_gws, sizeof g_gws);
     CHECK_STATUS(l2c_init(&g_gws.ws, &p), L2C_OK);
     CHECK(holds_sentinel(g_gws.guard, sizeof g_gws.guard));
-    CHECK(g_gws.ws.magic == L2C_WORKSPACE_MAGIC);
-    CHECK(memcmp(&g_gws.ws.params, &p, sizeof p) == 0);
+    CHECK(is_initialised(&g_gws.ws));
+    CHECK(ws_params_are(&g_gws.ws, &p));
 
     straight_input(&g_in);
     fill_sentinel(&g_gout, sizeof g_gout);
@@ -298,7 +319,7 @@ static int test_abi_probe(void)
     CHECK(g_gout.m.speed_limit == g_in.speed_limit);
     CHECK(g_gout.m.knot_count >= 2u && g_gout.m.knot_count <= L2C_MAX_TUBE_KNOTS);
     CHECK(g_gout.m.stats.tube_qp_failures == 0u && g_gout.m.stats.crossed_bounds == 0u);
-    CHECK(g_gws.ws.baseline.valid == 1u);
+    CHECK(l2c_workspace_baseline(&g_gws.ws)->valid == 1u);
     if (g_failed != failed_before) {
         printf("FATAL: include/lab2car.h and liblab2car.a disagree on the layout of "
                "l2c_workspace / l2c_maneuver (regenerate the header: L2C_BLESS=1 cargo test "
@@ -338,8 +359,8 @@ static void test_init(void)
     l2c_params p = def;
 
     CHECK_STATUS(l2c_init(&g_ws, &def), L2C_OK);
-    CHECK(g_ws.magic == L2C_WORKSPACE_MAGIC);
-    CHECK(memcmp(&g_ws.params, &def, sizeof def) == 0);
+    CHECK(is_initialised(&g_ws));
+    CHECK(ws_params_are(&g_ws, &def));
 
     /* NULL pointers. */
     CHECK_STATUS(l2c_init(NULL, &def), L2C_ERR_NULL_POINTER);
@@ -390,7 +411,7 @@ static void test_init(void)
         p = def;
         p.maneuver.configuration = c;
         CHECK_STATUS(l2c_init(&g_ws2, &p), L2C_OK);
-        CHECK(g_ws2.params.maneuver.configuration == c);
+        CHECK(ws_params(&g_ws2).maneuver.configuration == c);
     }
     p = def; p.maneuver.longitudinal_threshold = p.maneuver.lateral_threshold;
     CHECK_STATUS(l2c_init(&g_ws2, &p), L2C_OK);
@@ -404,8 +425,8 @@ static void test_init(void)
     /* Any previous contents: a garbage-filled workspace initialises. */
     memset(&g_gws, 0xAB, sizeof g_gws);
     CHECK_STATUS(l2c_init(&g_gws.ws, &def), L2C_OK);
-    CHECK(g_gws.ws.magic == L2C_WORKSPACE_MAGIC);
-    CHECK(memcmp(&g_gws.ws.params, &def, sizeof def) == 0);
+    CHECK(is_initialised(&g_gws.ws));
+    CHECK(ws_params_are(&g_gws.ws, &def));
     for (size_t i = 0; i < sizeof g_gws.guard; i++) {
         if (g_gws.guard[i] != 0xAB) {
             CHECK(!"guard after the workspace overwritten by l2c_init");
@@ -416,7 +437,7 @@ static void test_init(void)
     p = def;
     p.maneuver.configuration = L2C_CONFIG_MAP;
     CHECK_STATUS(l2c_init(&g_gws.ws, &p), L2C_OK);
-    CHECK(g_gws.ws.params.maneuver.configuration == (uint32_t)L2C_CONFIG_MAP);
+    CHECK(ws_params(&g_gws.ws).maneuver.configuration == (uint32_t)L2C_CONFIG_MAP);
 
     /* Extraction on workspaces l2c_init never initialised. */
     straight_input(&g_in);
@@ -439,9 +460,9 @@ static void test_init(void)
     CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_in, &g_out), L2C_ERR_NOT_INITIALISED);
     CHECK(holds_sentinel(&g_out, sizeof g_out));
 
-    /* A workspace whose magic was damaged is no longer initialised. */
+    /* A workspace whose bytes were overwritten is no longer initialised. */
     CHECK_STATUS(l2c_init(&g_ws2, &def), L2C_OK);
-    g_ws2.magic ^= 1u;
+    memset(&g_ws2, 0xAB, sizeof g_ws2); /* overwritten by the caller */
     CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_in, &g_out), L2C_ERR_NOT_INITIALISED);
     CHECK(holds_sentinel(&g_out, sizeof g_out));
 
@@ -486,9 +507,9 @@ static void test_straight_free(void)
     CHECK_NEAR(m->ego.n, 0.0, 1e-9);
     CHECK(m->ego.domain == L2C_DOMAIN_INSIDE);
     CHECK_NEAR(m->ego_heading_error, 0.0, 1e-9);
-    CHECK_NEAR(g_ws.baseline.length, length, 1e-6);
-    CHECK_NEAR(g_ws.baseline.report.end_extension, straight_end_extension(&p), 1e-9);
-    CHECK(g_ws.baseline.report.ego_connection == L2C_EGO_ON_SKETCH);
+    CHECK_NEAR(l2c_workspace_baseline(&g_ws)->length, length, 1e-6);
+    CHECK_NEAR(l2c_workspace_baseline(&g_ws)->report.end_extension, straight_end_extension(&p), 1e-9);
+    CHECK(l2c_workspace_baseline(&g_ws)->report.ego_connection == L2C_EGO_ON_SKETCH);
 
     /* s_ref(t_k) = 10 t_k + ext; v_ref = 10; a_ref = 0 (8 s < 100 m / 10 m/s). */
     CHECK(L2C_HORIZON * dt * 10.0 + ext < length);
@@ -508,7 +529,7 @@ static void test_straight_free(void)
 
     /* Knots every tube_knot_spacing over [0, length]. */
     CHECK(m->knot_spacing == p.maneuver.tube_knot_spacing);
-    CHECK(m->knot_count == (uint32_t)floor(g_ws.baseline.length / p.maneuver.tube_knot_spacing) + 1u);
+    CHECK(m->knot_count == (uint32_t)floor(l2c_workspace_baseline(&g_ws)->length / p.maneuver.tube_knot_spacing) + 1u);
     CHECK(m->knot_count == 117u); /* length 116 m (13.515 m continuation) */
 
     /* Nothing constrains laterally: the hard tubes sit at the lateral
@@ -666,7 +687,7 @@ static void test_map_band(void)
                                  fabs(soft_tube(m, k, L2C_TUBE_RIGHT_SOFT, j) - rh[j] - clearance) <= 1e-9);
         }
         /* 5.5 m or more of drivable width: never narrow. */
-        if (m->s_upper[k] < g_ws.baseline.length - 1e-6 || m->s_lower[k] != 0.0) {
+        if (m->s_upper[k] < l2c_workspace_baseline(&g_ws)->length - 1e-6 || m->s_lower[k] != 0.0) {
             CHECK(!"a longitudinal bound appeared on a wide band");
             break;
         }
@@ -906,7 +927,7 @@ static void test_bad_input(void)
     BAD_CASE(g_in.sketch.count = 0, L2C_ERR_EMPTY_SKETCH);
     /* An input error in the sketch keeps the workspace's previous (valid)
      * baseline, as documented for l2c_extract_maneuver. */
-    KNOWN_DEFECT(g_ws.baseline.valid == 1u,
+    KNOWN_DEFECT(l2c_workspace_baseline(&g_ws)->valid == 1u,
                  "a sketch input error keeps the previous baseline");
     BAD_CASE(g_in.sketch.count = L2C_MAX_WAYPOINTS + 1, L2C_ERR_TOO_MANY_WAYPOINTS);
     BAD_CASE(g_in.sketch.has_timestamps = 2, L2C_ERR_INVALID_ARGUMENT);

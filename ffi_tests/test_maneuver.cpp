@@ -83,7 +83,7 @@ constexpr bool all_pod = (... && (std::is_trivially_copyable_v<T> && std::is_sta
 static_assert(all_pod<l2c_workspace, l2c_input, l2c_maneuver, l2c_ego_state, l2c_hull_step,
                       l2c_obstacle, l2c_map_input, l2c_maneuver_stats,
                       l2c_maneuver_params>);
-static_assert(offsetof(l2c_workspace, magic) == 0);
+static_assert(sizeof(l2c_workspace) == L2C_WORKSPACE_SIZE && alignof(l2c_workspace) >= 8);
 
 // Function signatures as seen from C++.
 // l2c_init is a macro over l2c_init_versioned (ABI version and struct sizes).
@@ -211,6 +211,25 @@ template <class T>
 bool same_bytes(const T &a, const T &b)
 {
     return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+// The workspace is opaque: what l2c_init stored is read back through the API.
+l2c_params ws_params(const l2c_workspace *ws)
+{
+    l2c_params q{};
+    (void)l2c_get_params(ws, &q);
+    return q;
+}
+
+bool is_initialised(const l2c_workspace *ws)
+{
+    l2c_params q{};
+    return l2c_get_params(ws, &q) == L2C_OK;
+}
+
+bool ws_params_are(const l2c_workspace *ws, const l2c_params &p)
+{
+    return same_bytes(ws_params(ws), p);
 }
 
 // Field-wise comparison of two maneuvers (padding bytes excluded).
@@ -405,8 +424,8 @@ bool test_abi_probe()
     fill_sentinel(g_gws);
     CHECK_STATUS(l2c_init(&g_gws.ws, &p), L2C_OK);
     CHECK(holds_sentinel(g_gws.guard));
-    CHECK(g_gws.ws.magic == L2C_WORKSPACE_MAGIC);
-    CHECK(same_bytes(g_gws.ws.params, p));
+    CHECK(is_initialised(&g_gws.ws));
+    CHECK(ws_params_are(&g_gws.ws, p));
 
     straight_input(*g_in);
     fill_sentinel(*g_gout);
@@ -431,7 +450,7 @@ void test_init()
     g_section = "init";
     const l2c_params def = default_params();
     CHECK_STATUS(l2c_init(&g_ws, &def), L2C_OK);
-    CHECK(g_ws.magic == L2C_WORKSPACE_MAGIC && same_bytes(g_ws.params, def));
+    CHECK(is_initialised(&g_ws) && ws_params_are(&g_ws, def));
 
     CHECK_STATUS(l2c_init(nullptr, &def), L2C_ERR_NULL_POINTER);
     CHECK_STATUS(l2c_init(nullptr, nullptr), L2C_ERR_NULL_POINTER);
@@ -489,13 +508,13 @@ void test_init()
         l2c_params p = def;
         c.mutate(p);
         CHECK_STATUS(l2c_init(&g_ws2, &p), c.want);
-        CHECK(same_bytes(g_ws2.params, p));
+        CHECK(ws_params_are(&g_ws2, p));
     }
 
     // Garbage-filled memory initialises.
     std::memset(static_cast<void *>(&g_gws), 0xAB, sizeof g_gws);
     CHECK_STATUS(l2c_init(&g_gws.ws, &def), L2C_OK);
-    CHECK(g_gws.ws.magic == L2C_WORKSPACE_MAGIC && same_bytes(g_gws.ws.params, def));
+    CHECK(is_initialised(&g_gws.ws) && ws_params_are(&g_gws.ws, def));
     CHECK(std::all_of(g_gws.guard.begin(), g_gws.guard.end(), [](unsigned char b) { return b == 0xAB; }));
 
     // Never initialised: all-zero, sentinel, failed init.
@@ -543,7 +562,7 @@ void test_straight()
                std::fabs(m.s_upper[k] - length) <= 1e-6 && m.upper_source[k] == L2C_SOURCE_DOMAIN;
     });
     const int nk = static_cast<int>(m.knot_count);
-    CHECK(nk == static_cast<int>(std::floor(g_ws.baseline.length / m.knot_spacing)) + 1);
+    CHECK(nk == static_cast<int>(std::floor(l2c_workspace_baseline(&g_ws)->length / m.knot_spacing)) + 1);
     CHECK_ALL(nk, [&](int j) {
         return std::fabs(m.tubes[L2C_HORIZON][L2C_TUBE_LEFT_HARD][j] - cap) <= 1e-9 &&
                std::fabs(m.tubes[L2C_HORIZON][L2C_TUBE_RIGHT_HARD][j] + cap) <= 1e-9;
@@ -800,7 +819,7 @@ void test_bad_input()
     g_in->sketch.count = 0;
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, g_in.get(), g_out.get()), L2C_ERR_EMPTY_SKETCH);
     // An input error in the sketch keeps the previous (valid) baseline, as documented.
-    KNOWN_DEFECT(g_ws.baseline.valid == 1, "a sketch input error keeps the previous baseline");
+    KNOWN_DEFECT(l2c_workspace_baseline(&g_ws)->valid == 1, "a sketch input error keeps the previous baseline");
 }
 
 void test_determinism()

@@ -1080,6 +1080,39 @@ static void test_update_params(void)
     CHECK_STATUS(l2c_update_params(&g_ws, &p1, NULL), L2C_OK);
 }
 
+/* The opaque workspace: its size and the accessors. */
+static void test_opaque_workspace(void)
+{
+    g_section = "opaque_workspace";
+    CHECK(sizeof(l2c_workspace) == L2C_WORKSPACE_SIZE);
+    CHECK(_Alignof(l2c_workspace) >= 8);
+    const l2c_params p = defaults();
+    l2c_params q;
+    CHECK_STATUS(l2c_get_params(&g_ws_zero, &q), L2C_ERR_NOT_INITIALISED);
+    CHECK_STATUS(l2c_get_params(NULL, &q), L2C_ERR_NULL_POINTER);
+    CHECK(l2c_workspace_baseline(&g_ws_zero) == NULL);
+    CHECK(l2c_workspace_baseline(NULL) == NULL);
+    CHECK(l2c_workspace_last_maneuver(&g_ws_zero) == NULL);
+    CHECK(init_with(&g_ws, &p));
+    CHECK_STATUS(l2c_get_params(&g_ws, NULL), L2C_ERR_NULL_POINTER);
+    CHECK_STATUS(l2c_get_params(&g_ws, &q), L2C_OK);
+    CHECK(memcmp(&q, &p, sizeof q) == 0);
+    const l2c_baseline *b = l2c_workspace_baseline(&g_ws);
+    const l2c_maneuver *m = l2c_workspace_last_maneuver(&g_ws);
+    CHECK(b != NULL && b->valid == 0u);
+    CHECK(m != NULL && m->valid == 0u);
+    straight_input(&g_in);
+    CHECK_STATUS(l2c_plan(&g_ws, &g_in, &g_out), L2C_OK);
+    if (b != NULL && m != NULL) {
+        CHECK(b->valid == 1u && m->valid == 1u);
+        /* The plan's point 0 lies on the workspace's baseline at the ego. */
+        l2c_spline_point sp;
+        CHECK_STATUS(l2c_spline_eval(b, g_out.points[0].s, &sp), L2C_OK);
+        CHECK_NEAR(sp.x, g_in.ego.x, 1e-6);
+        CHECK_NEAR(sp.y, g_in.ego.y, 1e-6);
+    }
+}
+
 static void test_params_check(void)
 {
     g_section = "params_check";
@@ -1156,6 +1189,7 @@ int main(void)
     test_raster_resolution();
     test_update_params();
     test_params_check();
+    test_opaque_workspace();
 
     printf("%u passed, %u failed\n", g_passed, g_failed);
     return g_failed == 0 ? 0 : 1;

@@ -439,6 +439,17 @@
 #define L2C_MPC_STORAGE_WORDS 29477
 
 /*
+ Size of `l2c_workspace` in 8-byte words.
+ */
+#define L2C_WORKSPACE_WORDS 65536
+
+/*
+ Size of `l2c_workspace` [bytes]: 512 KiB, the budget of the planner's
+ memory (the internal layout may grow within it without an ABI change).
+ */
+#define L2C_WORKSPACE_SIZE (8 * L2C_WORKSPACE_WORDS)
+
+/*
  ABI version of the header and the library: changes whenever a public
  struct's layout, a function's signature or a constant's meaning changes.
  `l2c_init` passes the header's value; the library refuses another one.
@@ -564,45 +575,6 @@ enum l2c_status
 typedef enum l2c_status l2c_status;
 #else
 typedef uint32_t l2c_status;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
-
-/*
- Outcome of [`solve_tube`].
- */
-enum l2c_tube_status
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : uint32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
-  /*
-   The KKT conditions hold: `gamma` is the minimiser (to the rounding of
-   one tridiagonal solve; see `kkt_residual`).
-   */
-  L2C_TUBE_STATUS_SOLVED = 0,
-  /*
-   `max_iterations` linear solves were not enough. `gamma` is the last
-   (best) iterate made feasible: knots above their bound are clamped to
-   it and marked active, so `active` is a good warm start to resume.
-   */
-  L2C_TUBE_STATUS_ITERATION_LIMIT = 1,
-  /*
-   n = 0 or n > `L2C_MAX_TUBE_KNOTS`, a weight outside
-   [`L2C_TUBE_MIN_WEIGHT`, `L2C_TUBE_MAX_WEIGHT`] or NaN, a target
-   outside +-`L2C_MAX_ABS_COORDINATE` or NaN, a smoothing outside
-   [0, `L2C_TUBE_MAX_WEIGHT`] or NaN, or a bound that is NaN or excludes
-   everything beyond `L2C_MAX_ABS_COORDINATE` (an upper bound below
-   -`L2C_MAX_ABS_COORDINATE`, a lower bound above +). Only `status`,
-   `iterations` (0), `active_count` (0), `objective` and `kkt_residual`
-   (NaN) of the solution are written.
-   */
-  L2C_TUBE_STATUS_INVALID_INPUT = 100,
-};
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum l2c_tube_status l2c_tube_status;
-#else
-typedef uint32_t l2c_tube_status;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -1057,6 +1029,22 @@ typedef struct {
 } l2c_params;
 
 /*
+ All memory of one planner instance, opaque to C: caller-owned storage
+ of `L2C_WORKSPACE_SIZE` bytes, 8-byte aligned (so it can be a `static`).
+ Initialise it with `l2c_init`, then pass it to the other functions;
+ never copy it (copies are not tracked) and never read its bytes. All
+ zero bytes are a valid, uninitialised workspace (every function but
+ `l2c_init` then returns `L2C_ERR_NOT_INITIALISED`). Two workspaces never
+ interact; one workspace is used by one thread at a time.
+ */
+typedef struct {
+  /*
+   Opaque contents.
+   */
+  uint64_t opaque[L2C_WORKSPACE_WORDS];
+} l2c_workspace;
+
+/*
  What the fit did, for users and tests.
  */
 typedef struct {
@@ -1300,212 +1288,46 @@ typedef struct {
 } l2c_baseline;
 
 /*
- Spline-space samples of one obstacle at one time step (internal scratch).
+ A point on the baseline with its local geometry, as returned by `l2c_spline_eval`.
  */
 typedef struct {
   /*
-   Number of valid samples.
+   Progress p (spline parameter).
    */
-  size_t count;
+  l2c_real p;
   /*
-   Arc length s [m] of each sample (beyond an end of the baseline:
-   continued along the end's tangent, so below 0 or above the length).
+   Arc length s from the start of the valid domain [m].
    */
-  l2c_real s[L2C_MAX_OBSTACLE_SAMPLES];
+  l2c_real s;
   /*
-   Lateral offset n [m] of each sample (> 0 left).
+   Position x [m], map frame.
    */
-  l2c_real n[L2C_MAX_OBSTACLE_SAMPLES];
+  l2c_real x;
   /*
-   Smallest |n| over the samples [m].
+   Position y [m], map frame.
    */
-  l2c_real min_abs_n;
+  l2c_real y;
   /*
-   Progress of the first sample (warm start for the next step).
+   Unit tangent x component.
    */
-  l2c_real first_p;
+  l2c_real tangent_x;
   /*
-   Map-frame position of the first sample [m] (x, y), with `first_p`.
+   Unit tangent y component.
    */
-  l2c_real first_xy[2];
+  l2c_real tangent_y;
   /*
-   1 when some sample's closest point was clamped to an end of the baseline.
+   Heading of the tangent [rad], counter-clockwise from +x, in (-pi, pi].
    */
-  uint32_t clamped;
-} l2c_obstacle_samples;
-
-/*
- Lateral ray-cast results along a baseline (Sec. III-C), fixed capacity.
-
- Station k is at arc length `s[k]`. `left[k]` >= 0 is the distance [m]
- from the baseline point at `s[k]` to the first non-drivable cell along
- the left normal (-tangent_y, tangent_x), which is the spline-space sample
- (s[k], n = +left[k]). `right[k]` is the same along the right normal, the
- sample (s[k], n = -right[k]). A distance is `INFINITY` if nothing is hit
- within `range`, and 0 if the baseline point itself is not drivable.
- Entries from `count` up are unspecified.
- */
-typedef struct {
+  l2c_real heading;
   /*
-   Number of valid stations, 0..=`L2C_MAX_RAY_SAMPLES`; 0 after an error.
+   Signed curvature [1/m], > 0 turning left.
    */
-  uint32_t count;
+  l2c_real curvature;
   /*
-   1 if the requested spacing would have needed more than
-   `L2C_MAX_RAY_SAMPLES` stations and was stretched, else 0.
+   Derivative of curvature with respect to arc length [1/m^2].
    */
-  uint32_t stretched;
-  /*
-   Effective station spacing [m]: length / (count - 1). This is at most
-   the requested spacing (up to the relative tolerance of 1e-9 of
-   [`cast_baseline_rays`]) unless `stretched` is 1, and 0 for a single
-   station.
-   */
-  l2c_real spacing;
-  /*
-   Ray range used [m] (may be +inf).
-   */
-  l2c_real range;
-  /*
-   Station arc lengths [m], increasing from 0 to the baseline length.
-   */
-  l2c_real s[L2C_MAX_RAY_SAMPLES];
-  /*
-   Distance to the first non-drivable cell on the left [m], or `INFINITY`.
-   */
-  l2c_real left[L2C_MAX_RAY_SAMPLES];
-  /*
-   Distance to the first non-drivable cell on the right [m], or `INFINITY`.
-   */
-  l2c_real right[L2C_MAX_RAY_SAMPLES];
-} l2c_ray_samples;
-
-/*
- One tube QP: n knots, their weights w, targets g and bounds, and the
- smoothing lambda. Entries from index n on are ignored.
- */
-typedef struct {
-  /*
-   Number of knots n, in 1..=`L2C_MAX_TUBE_KNOTS`.
-   */
-  uint32_t n;
-  /*
-   First-difference smoothing lambda >= 0 (the supplement's R).
-   */
-  l2c_real smoothing;
-  /*
-   Knot weights w_j > 0.
-   */
-  l2c_real weight[L2C_MAX_TUBE_KNOTS];
-  /*
-   Targets g_j (for example the maximum tube half-width).
-   */
-  l2c_real target[L2C_MAX_TUBE_KNOTS];
-  /*
-   Bounds: u_j for [`BoundSide::Upper`], l_j for [`BoundSide::Lower`];
-   infinite means none.
-   */
-  l2c_real bound[L2C_MAX_TUBE_KNOTS];
-} l2c_tube_problem;
-
-/*
- Result of [`solve_tube`]. Entries from index n on are zero.
- */
-typedef struct {
-  /*
-   Outcome (also the return value of [`solve_tube`]).
-   */
-  l2c_tube_status status;
-  /*
-   Number of solves: the first one, then one per working-set update
-   (fixing the violators, or a pair of release sweeps), each O(n) and
-   recomputing only what the update changed.
-   */
-  uint32_t iterations;
-  /*
-   Number of knots in the final working set (held at their bound).
-   */
-  uint32_t active_count;
-  /*
-   f(gamma) at the returned gamma.
-   */
-  l2c_real objective;
-  /*
-   Largest violation of the KKT conditions at the returned gamma, as a
-   length (the units of gamma): the largest of the stationarity error
-   |mu_j| of free knots (mu_j from the differences of gamma) and the
-   dual infeasibility max(-mu_j, 0) of active ones, each divided by
-   H_jj, i.e. how far knot j alone would have to move to satisfy its
-   own condition. Primal feasibility gamma_j <= u_j and complementarity
-   (active knots sit exactly at their bound) hold by construction.
-   */
-  l2c_real kkt_residual;
-  /*
-   Tube offsets gamma_j.
-   */
-  l2c_real gamma[L2C_MAX_TUBE_KNOTS];
-  /*
-   Bound multipliers mu_j >= 0 (0 for free knots): relaxing bound j by
-   delta lowers f by about mu_j delta. For either side, the multiplier of
-   the bound as written (f's Lagrangian is f + mu (gamma - u) for `Upper`,
-   f - mu (gamma - l) for `Lower`).
-   */
-  l2c_real multiplier[L2C_MAX_TUBE_KNOTS];
-  /*
-   1 where knot j is held at its bound (the working set), else 0. Pass it
-   as the next solve's warm start.
-   */
-  uint8_t active[L2C_MAX_TUBE_KNOTS];
-} l2c_tube_solution;
-
-/*
- Scratch memory of the extraction (internal; all-zero bytes are a valid value).
- */
-typedef struct {
-  /*
-   One obstacle's samples at one step.
-   */
-  l2c_obstacle_samples samples;
-  /*
-   Map rays.
-   */
-  l2c_ray_samples rays;
-  /*
-   Static per-knot bounds from the map, (left distance, right distance) [m].
-   */
-  l2c_real map_bound[2][L2C_MAX_TUBE_KNOTS];
-  /*
-   Per-knot bounds (left, right distance) [m] of the latest step whose
-   tubes were fitted (a step with equal bounds reuses its tubes).
-   */
-  l2c_real previous_bound[2][L2C_MAX_TUBE_KNOTS];
-  /*
-   Indices (into `rays`) of map stations narrower than `min_tube_width`.
-   */
-  uint16_t narrow_station[L2C_MAX_RAY_SAMPLES];
-  /*
-   Lowest front-bumper arc length the ego can have at t_k [m] (its
-   hardest stop, `reach::braking_distance`).
-   */
-  l2c_real front_min[L2C_TIME_POINTS];
-  /*
-   Highest rear-bumper arc length the ego can have at t_k [m] (full
-   acceleration, `reach::accelerating_distance`).
-   */
-  l2c_real rear_max[L2C_TIME_POINTS];
-  /*
-   The QP of one tube.
-   */
-  l2c_tube_problem problem;
-  /*
-   Its solution.
-   */
-  l2c_tube_solution solution;
-  /*
-   Working set of each of the four tubes at the previous step (warm start).
-   */
-  uint8_t warm[4][L2C_MAX_TUBE_KNOTS];
-} l2c_maneuver_scratch;
+  l2c_real curvature_rate;
+} l2c_spline_point;
 
 /*
  A point in spline space, as returned by `l2c_spline_project`.
@@ -1753,91 +1575,6 @@ typedef struct {
    */
   l2c_maneuver_stats stats;
 } l2c_maneuver;
-
-/*
- Storage of the MPC's memory (an `MpcScratch`, whose layout is private):
- opaque 64-bit words to C (so 8-byte aligned); all-zero is its initial value.
- */
-typedef struct {
-  /*
-   Opaque contents.
-   */
-  uint64_t words[L2C_MPC_STORAGE_WORDS];
-} l2c_mpc_storage;
-
-/*
- All memory of one planner instance. Treat as opaque: initialise with
- `l2c_init`, then pass to the other functions. All-zero bytes are a valid
- (uninitialised) value.
- */
-typedef struct {
-  /*
-   `L2C_WORKSPACE_MAGIC` once initialised.
-   */
-  uint32_t magic;
-  /*
-   The validated parameters given to `l2c_init`.
-   */
-  l2c_params params;
-  /*
-   The baseline of the last cycle.
-   */
-  l2c_baseline baseline;
-  /*
-   Scratch of the maneuver extraction.
-   */
-  l2c_maneuver_scratch maneuver;
-  /*
-   The maneuver of the last `l2c_plan` (for drawing; valid = 1 after a plan).
-   */
-  l2c_maneuver last_maneuver;
-  /*
-   MPC memory (opaque to C; see `MpcStorage`).
-   */
-  l2c_mpc_storage mpc;
-} l2c_workspace;
-
-/*
- A point on the baseline with its local geometry, as returned by `l2c_spline_eval`.
- */
-typedef struct {
-  /*
-   Progress p (spline parameter).
-   */
-  l2c_real p;
-  /*
-   Arc length s from the start of the valid domain [m].
-   */
-  l2c_real s;
-  /*
-   Position x [m], map frame.
-   */
-  l2c_real x;
-  /*
-   Position y [m], map frame.
-   */
-  l2c_real y;
-  /*
-   Unit tangent x component.
-   */
-  l2c_real tangent_x;
-  /*
-   Unit tangent y component.
-   */
-  l2c_real tangent_y;
-  /*
-   Heading of the tangent [rad], counter-clockwise from +x, in (-pi, pi].
-   */
-  l2c_real heading;
-  /*
-   Signed curvature [1/m], > 0 turning left.
-   */
-  l2c_real curvature;
-  /*
-   Derivative of curvature with respect to arc length [1/m^2].
-   */
-  l2c_real curvature_rate;
-} l2c_spline_point;
 
 /*
  The ego state in the map frame, reference point at the rear axle.
@@ -2443,6 +2180,42 @@ l2c_status l2c_init_versioned(l2c_workspace *ws,
                               size_t baseline_size,
                               size_t obstacle_size,
                               size_t warm_start_size);
+
+/*
+ Copies the parameters of an initialised workspace (those of `l2c_init`
+ or the last `l2c_update_params`) to `*out`.
+
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER` or `L2C_ERR_NOT_INITIALISED`
+ (then `*out` is untouched).
+
+ # Safety
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ no overlap; `ws` not mutated by another thread during the call.
+ */
+l2c_status l2c_get_params(const l2c_workspace *ws, l2c_params *out);
+
+/*
+ The baseline inside an initialised workspace (the last one fitted by
+ `l2c_plan` or `l2c_extract_maneuver`; `valid` = 0 before the first),
+ for drawing and for the `l2c_spline_*` queries, or NULL when `ws` is
+ NULL or not initialised. The pointer is owned by the workspace: valid
+ until the next call that modifies `ws`; do not write through it.
+
+ # Safety
+ `ws` is NULL or points to a live `l2c_workspace`.
+ */
+const l2c_baseline *l2c_workspace_baseline(const l2c_workspace *ws);
+
+/*
+ The maneuver of the last `l2c_plan` inside an initialised workspace
+ (`valid` = 1 after a successful plan), for drawing, or NULL when `ws` is
+ NULL or not initialised. Owned by the workspace, as for
+ `l2c_workspace_baseline`.
+
+ # Safety
+ `ws` is NULL or points to a live `l2c_workspace`.
+ */
+const l2c_maneuver *l2c_workspace_last_maneuver(const l2c_workspace *ws);
 
 /*
  Fits the baseline to `input->sketch` from the ego, as `l2c_plan` does

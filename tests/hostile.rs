@@ -152,13 +152,13 @@ fn c_reg_range_is_bounded_below_by_the_validated_minimum() {
 // The C ABI, called as a C caller does (items 2, 3, 6 and the map length).
 
 mod capi {
+    use lab2car::ffi::WorkspaceStorage as Workspace;
     use lab2car::ffi::{
         l2c_extract_maneuver, l2c_init, l2c_plan, l2c_solve_mpc, MapInput, PlanInput,
     };
     use lab2car::maneuver::{EgoState, Maneuver};
     use lab2car::mpc::output::Output;
     use lab2car::obstacles::Obstacle;
-    use lab2car::workspace::Workspace;
     use lab2car::{Params, Status};
     use std::alloc::{alloc_zeroed, dealloc, Layout};
 

@@ -21,13 +21,13 @@ use std::cell::RefCell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use lab2car::config::{L2C_MAX_HULL_POINTS, L2C_MAX_OBSTACLES, L2C_MAX_WAYPOINTS, L2C_TIME_POINTS};
+use lab2car::ffi::WorkspaceStorage as Workspace;
 use lab2car::ffi::{
     l2c_fit_baseline, l2c_init, l2c_params_default, l2c_plan, l2c_spline_eval, l2c_spline_project,
     MapInput, PlanInput,
 };
 use lab2car::mpc::output::Output;
 use lab2car::obstacles::ObstacleSet;
-use lab2car::workspace::Workspace;
 use lab2car::{Baseline, FrenetPoint, Params, Sketch, SplinePoint, Status, Waypoint};
 use lab2car_check as chk;
 

@@ -9,9 +9,11 @@
 
 use std::alloc::{alloc_zeroed, dealloc, Layout};
 
-use lab2car::ffi::{l2c_init, l2c_plan, l2c_set_warm_start, MapInput, PlanInput, WarmStartState};
+use lab2car::ffi::{
+    l2c_init, l2c_plan, l2c_set_warm_start, MapInput, PlanInput, WarmStartState,
+    WorkspaceStorage as Workspace,
+};
 use lab2car::mpc::output::Output;
-use lab2car::workspace::Workspace;
 use lab2car::{Params, Status};
 
 /// A heap-allocated, initialised `l2c_workspace`.

@@ -25,6 +25,7 @@ use crate::spline::{Baseline, SplinePoint};
 use crate::status::Status;
 use crate::workspace::{MpcStorage, Workspace, L2C_WORKSPACE_MAGIC};
 use crate::Real;
+use core::mem::{align_of, size_of};
 
 /// Borrows `*ptr` when it is non-NULL and aligned.
 ///
@@ -158,7 +159,7 @@ pub unsafe extern "C" fn l2c_params_check(
 /// no overlap; not used by another thread during the call.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_update_params(
-    ws: *mut Workspace,
+    ws: *mut WorkspaceStorage,
     params: *const Params,
     warm_start_kept: *mut u32,
 ) -> Status {
@@ -439,6 +440,41 @@ pub struct PlanInput {
     pub time: Real,
 }
 
+/// Size of `l2c_workspace` in 8-byte words.
+pub const L2C_WORKSPACE_WORDS: usize = 65_536;
+/// Size of `l2c_workspace` [bytes]: 512 KiB, the budget of the planner's
+/// memory (the internal layout may grow within it without an ABI change).
+pub const L2C_WORKSPACE_SIZE: usize = 8 * L2C_WORKSPACE_WORDS;
+
+/// All memory of one planner instance, opaque to C: caller-owned storage
+/// of `L2C_WORKSPACE_SIZE` bytes, 8-byte aligned (so it can be a `static`).
+/// Initialise it with `l2c_init`, then pass it to the other functions;
+/// never copy it (copies are not tracked) and never read its bytes. All
+/// zero bytes are a valid, uninitialised workspace (every function but
+/// `l2c_init` then returns `L2C_ERR_NOT_INITIALISED`). Two workspaces never
+/// interact; one workspace is used by one thread at a time.
+#[repr(C)]
+pub struct WorkspaceStorage {
+    /// Opaque contents.
+    pub opaque: [u64; L2C_WORKSPACE_WORDS],
+}
+
+impl WorkspaceStorage {
+    /// An all-zero (uninitialised) workspace, for static placement.
+    pub const ZEROED: WorkspaceStorage = WorkspaceStorage {
+        opaque: [0; L2C_WORKSPACE_WORDS],
+    };
+}
+
+const _: () = assert!(size_of::<Workspace>() <= L2C_WORKSPACE_SIZE);
+const _: () = assert!(align_of::<Workspace>() <= align_of::<WorkspaceStorage>());
+const _: () = assert!(size_of::<WorkspaceStorage>() == L2C_WORKSPACE_SIZE);
+
+/// The workspace's parts inside its storage (no access is made).
+fn parts(ws: *mut WorkspaceStorage) -> *mut Workspace {
+    ws.cast::<Workspace>()
+}
+
 /// ABI version of the header and the library: changes whenever a public
 /// struct's layout, a function's signature or a constant's meaning changes.
 /// `l2c_init` passes the header's value; the library refuses another one.
@@ -490,7 +526,7 @@ pub extern "C" fn l2c_abi_version() -> u32 {
 #[no_mangle]
 #[allow(clippy::too_many_arguments)] // one size per public struct, as the C macro passes them
 pub unsafe extern "C" fn l2c_init_versioned(
-    ws: *mut Workspace,
+    ws: *mut WorkspaceStorage,
     params: *const Params,
     abi_version: u32,
     workspace_size: usize,
@@ -502,8 +538,7 @@ pub unsafe extern "C" fn l2c_init_versioned(
     obstacle_size: usize,
     warm_start_size: usize,
 ) -> Status {
-    use core::mem::size_of;
-    let sizes_match = workspace_size == size_of::<Workspace>()
+    let sizes_match = workspace_size == size_of::<WorkspaceStorage>()
         && params_size == size_of::<Params>()
         && input_size == size_of::<PlanInput>()
         && output_size == size_of::<Output>()
@@ -526,15 +561,16 @@ pub unsafe extern "C" fn l2c_init_versioned(
     if st != Status::Ok {
         return st;
     }
-    // SAFETY: `ws` is non-NULL, aligned and writable (caller contract).
-    // Zero bytes are a valid `Workspace` (every field is a number, an array
-    // of numbers or a `#[repr(u32)]` enum whose zero is a variant), so the
-    // reference created below points to a valid value whatever the memory
-    // held before. The zeroing happens in place: nothing large is put on
-    // the stack.
+    // SAFETY: `ws` is non-NULL, aligned and writable for
+    // `L2C_WORKSPACE_SIZE` bytes (caller contract). Zero bytes are a valid
+    // `Workspace` (every field is a number, an array of numbers or a
+    // `#[repr(u32)]` enum whose zero is a variant), which fits in the
+    // storage with its alignment (const assertions above), so the reference
+    // created below points to a valid value whatever the memory held
+    // before. The zeroing happens in place: nothing large is on the stack.
     unsafe { core::ptr::write_bytes(ws, 0u8, 1) };
     // SAFETY: just initialised; exclusive per the caller contract.
-    let w = match unsafe { ws.as_mut() } {
+    let w = match unsafe { parts(ws).as_mut() } {
         Some(w) => w,
         None => return Status::ErrNullPointer,
     };
@@ -549,15 +585,14 @@ pub unsafe extern "C" fn l2c_init_versioned(
 ///
 /// # Safety
 /// As for [`l2c_init_versioned`].
-pub unsafe fn l2c_init(ws: *mut Workspace, params: *const Params) -> Status {
-    use core::mem::size_of;
+pub unsafe fn l2c_init(ws: *mut WorkspaceStorage, params: *const Params) -> Status {
     // SAFETY: forwarded caller contract.
     unsafe {
         l2c_init_versioned(
             ws,
             params,
             L2C_ABI_VERSION,
-            size_of::<Workspace>(),
+            size_of::<WorkspaceStorage>(),
             size_of::<Params>(),
             size_of::<PlanInput>(),
             size_of::<Output>(),
@@ -575,11 +610,11 @@ pub unsafe fn l2c_init(ws: *mut Workspace, params: *const Params) -> Status {
 ///
 /// # Safety
 /// As for `l2c_init`.
-unsafe fn workspace<'a>(ws: *mut Workspace) -> Result<&'a mut Workspace, Status> {
+unsafe fn workspace<'a>(ws: *mut WorkspaceStorage) -> Result<&'a mut Workspace, Status> {
     // SAFETY: caller contract (as `workspace_ref`, plus exclusivity).
     unsafe { workspace_ref(ws) }?;
     // SAFETY: initialised by `l2c_init` (magic), exclusive per contract.
-    unsafe { ws.as_mut() }.ok_or(Status::ErrNullPointer)
+    unsafe { parts(ws).as_mut() }.ok_or(Status::ErrNullPointer)
 }
 
 /// Borrows an initialised workspace read-only: NULL or misaligned ->
@@ -588,17 +623,78 @@ unsafe fn workspace<'a>(ws: *mut Workspace) -> Result<&'a mut Workspace, Status>
 /// # Safety
 /// `ws` is NULL or points to a live `l2c_workspace` not mutated by another
 /// thread for the returned lifetime.
-unsafe fn workspace_ref<'a>(ws: *const Workspace) -> Result<&'a Workspace, Status> {
+unsafe fn workspace_ref<'a>(ws: *const WorkspaceStorage) -> Result<&'a Workspace, Status> {
     if ws.is_null() || !ws.is_aligned() {
         return Err(Status::ErrNullPointer);
     }
-    // SAFETY: non-NULL and aligned; reading one u32 field of caller memory.
-    let magic = unsafe { core::ptr::addr_of!((*ws).magic).read() };
+    let p = parts(ws.cast_mut()).cast_const();
+    // SAFETY: non-NULL and aligned (the parts need no more alignment than
+    // the storage); reading one u32 of caller memory, any bit pattern valid.
+    let magic = unsafe { core::ptr::addr_of!((*p).magic).read() };
     if magic != L2C_WORKSPACE_MAGIC {
         return Err(Status::ErrNotInitialised);
     }
     // SAFETY: initialised by `l2c_init` (magic); not mutated per contract.
-    unsafe { ws.as_ref() }.ok_or(Status::ErrNullPointer)
+    unsafe { p.as_ref() }.ok_or(Status::ErrNullPointer)
+}
+
+/// Copies the parameters of an initialised workspace (those of `l2c_init`
+/// or the last `l2c_update_params`) to `*out`.
+///
+/// Returns `L2C_OK`, `L2C_ERR_NULL_POINTER` or `L2C_ERR_NOT_INITIALISED`
+/// (then `*out` is untouched).
+///
+/// # Safety
+/// Each pointer is NULL or points to a valid, aligned object of its type;
+/// no overlap; `ws` not mutated by another thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_get_params(ws: *const WorkspaceStorage, out: *mut Params) -> Status {
+    if !writable(out) {
+        return Status::ErrNullPointer;
+    }
+    // SAFETY: caller contract.
+    let ws = match unsafe { workspace_ref(ws) } {
+        Ok(w) => w,
+        Err(e) => return e,
+    };
+    // SAFETY: checked writable.
+    unsafe { write(out, ws.params) };
+    Status::Ok
+}
+
+/// The baseline inside an initialised workspace (the last one fitted by
+/// `l2c_plan` or `l2c_extract_maneuver`; `valid` = 0 before the first),
+/// for drawing and for the `l2c_spline_*` queries, or NULL when `ws` is
+/// NULL or not initialised. The pointer is owned by the workspace: valid
+/// until the next call that modifies `ws`; do not write through it.
+///
+/// # Safety
+/// `ws` is NULL or points to a live `l2c_workspace`.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_workspace_baseline(ws: *const WorkspaceStorage) -> *const Baseline {
+    // SAFETY: caller contract.
+    match unsafe { workspace_ref(ws) } {
+        Ok(w) => &w.baseline,
+        Err(_) => core::ptr::null(),
+    }
+}
+
+/// The maneuver of the last `l2c_plan` inside an initialised workspace
+/// (`valid` = 1 after a successful plan), for drawing, or NULL when `ws` is
+/// NULL or not initialised. Owned by the workspace, as for
+/// `l2c_workspace_baseline`.
+///
+/// # Safety
+/// `ws` is NULL or points to a live `l2c_workspace`.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_workspace_last_maneuver(
+    ws: *const WorkspaceStorage,
+) -> *const Maneuver {
+    // SAFETY: caller contract.
+    match unsafe { workspace_ref(ws) } {
+        Ok(w) => &w.last_maneuver,
+        Err(_) => core::ptr::null(),
+    }
 }
 
 /// The obstacle predictions of an input as a slice.
@@ -692,7 +788,7 @@ unsafe fn map_view<'a>(map: &MapInput) -> Result<Option<RasterView<'a>>, Status>
 /// `ws`, `input` and `out`; not used by another thread during the call.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_extract_maneuver(
-    ws: *mut Workspace,
+    ws: *mut WorkspaceStorage,
     input: *const PlanInput,
     out: *mut Maneuver,
 ) -> Status {
@@ -796,7 +892,7 @@ pub use crate::mpc::solve::WarmStartState;
 /// no overlap; `ws` not mutated by another thread during the call.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_get_warm_start(
-    ws: *const Workspace,
+    ws: *const WorkspaceStorage,
     out: *mut WarmStartState,
 ) -> Status {
     if !writable(out) {
@@ -829,7 +925,7 @@ pub unsafe extern "C" fn l2c_get_warm_start(
 /// no overlap; not used by another thread during the call.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_set_warm_start(
-    ws: *mut Workspace,
+    ws: *mut WorkspaceStorage,
     warm: *const WarmStartState,
 ) -> Status {
     // SAFETY: caller contract.
@@ -867,7 +963,7 @@ pub unsafe extern "C" fn l2c_set_warm_start(
 /// As for `l2c_extract_maneuver`; `out` points to a writable `l2c_output`.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_plan(
-    ws: *mut Workspace,
+    ws: *mut WorkspaceStorage,
     input: *const PlanInput,
     out: *mut Output,
 ) -> Status {
@@ -928,7 +1024,7 @@ pub unsafe extern "C" fn l2c_plan(
 /// no overlap; not used by another thread during the call.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_solve_mpc(
-    ws: *mut Workspace,
+    ws: *mut WorkspaceStorage,
     maneuver: *const Maneuver,
     ego: *const EgoState,
     time: Real,

@@ -29,7 +29,7 @@ use lab2car::ffi::{
 use lab2car::maneuver::{EgoState, Maneuver};
 use lab2car::mpc::output::Output;
 use lab2car::obstacles::{HullStep, Obstacle, ObstacleSet};
-use lab2car::workspace::Workspace;
+use lab2car::ffi::WorkspaceStorage as Workspace;
 use lab2car::{Baseline, FrenetPoint, Params, Sketch, SplinePoint, Status, Waypoint};
 
 #[cfg(not(feature = "diagnose"))]
@@ -270,16 +270,7 @@ fn main() -> ! {
     fail()
 }
 
-const WS_ZERO: Workspace = Workspace {
-    magic: 0,
-    params: Params::defaults(),
-    baseline: Baseline::zeroed(),
-    maneuver: lab2car::maneuver::ManeuverScratch::ZEROED,
-    last_maneuver: Maneuver::ZEROED,
-    mpc: lab2car::workspace::MpcStorage {
-        words: [0; lab2car::workspace::L2C_MPC_STORAGE_WORDS],
-    },
-};
+const WS_ZERO: Workspace = Workspace::ZEROED;
 const INPUT_ZERO: PlanInput = PlanInput {
     ego: EgoState {
         x: 0.0,
