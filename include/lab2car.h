@@ -1,12 +1,28 @@
 /*
  * lab2car: a fixed-size, allocation-free Lab2Car planning wrapper (C ABI).
  *
- * Conventions: SI units (m, s, rad), angles counter-clockwise, one map
- * frame. Every function returns an l2c_status (L2C_OK = 0; codes >= 100 are
- * errors). Object first, then inputs, then outputs; `const` pointers are not
- * mutated; every pointer is NULL-checked. Outputs are written only on
- * success (or, for a baseline, marked invalid). All memory is caller-owned;
- * the library never allocates and keeps no global state.
+ * Quick reference
+ *   static l2c_workspace ws;              (512 KiB: static or heap storage)
+ *   l2c_params p; l2c_params_default(&p); l2c_init(&ws, &p);
+ *   per cycle: fill an l2c_input, then l2c_plan(&ws, &input, &output).
+ *
+ * Errors. Every function returns an l2c_status: L2C_OK = 0; codes 1..99 are
+ * outcomes with a valid output (a stop, a violated constraint, the braking
+ * fallback); codes >= 100 are errors, after which the outputs are untouched
+ * (or, for a baseline, marked invalid). l2c_status_str() gives the text;
+ * l2c_params_check() names an invalid parameter.
+ * Ownership. All memory is the caller's: the library never allocates, never
+ * keeps a pointer beyond a call, and keeps no global state. Object first,
+ * then inputs, then outputs; `const` pointers are not mutated; every pointer
+ * is NULL-checked. Arrays are fixed capacities (the L2C_MAX_* macros) with
+ * a count; more than a capacity is an error, never truncated.
+ * Threads. Functions are reentrant: one workspace per thread (or a lock);
+ * two workspaces never interact.
+ * Units and frames. SI units (m, s, rad), angles counter-clockwise, one map
+ * frame for every input and output; the ego's reference point is its rear
+ * axle.
+ * Versions. l2c_init passes L2C_ABI_VERSION and the sizes of the public
+ * structs: a library built from another header returns L2C_ERR_ABI_MISMATCH.
  */
 
 #ifndef LAB2CAR_H
@@ -164,30 +180,16 @@
 
 /*
  `qp_solver`: the Riccati-based primal-dual interior-point method
- (`lqp::ipm`): converges on the MPC's QPs in 10-30 iterations, but a warm
- cycle costs 4.6-4.9x the ADMM's instructions today (issue 12).
+ on the horizon's stage structure: converges on the MPC's QPs in 10-30
+ iterations, but a warm cycle costs 4.6-4.9x the ADMM's instructions.
  */
 #define L2C_QP_SOLVER_IPM 0
 
 /*
- `qp_solver`: ADMM with the Riccati primal step (`lqp::admm`), the
- default until the IPM's per-cycle cost is within the real-time budget.
+ `qp_solver`: ADMM with a Riccati primal step on the horizon's stage
+ structure, the default until the IPM's per-cycle cost is within the real-time budget.
  */
 #define L2C_QP_SOLVER_ADMM 1
-
-/*
- Default QP solver of the SQP (the ADMM at the real-time caps; every
- closed-loop figure of the README was measured with it).
- */
-#define DEFAULT_QP_SOLVER L2C_QP_SOLVER_ADMM
-
-/*
- Default interior-point iteration cap per QP (one Riccati factorisation
- each). The MPC's QPs converge in 10-30 iterations to 1e-8 (tests/lqp.rs
- against clarabel); an IPM gains nothing from a cold-start factor (it
- does not warm-start its multipliers), so a cold start uses this cap too.
- */
-#define DEFAULT_IPM_MAX_ITERATIONS 30
 
 /*
  Projection samples per chunk of the sampled argmin.
@@ -368,38 +370,13 @@
 #define L2C_CAUSE_TUBE_RIGHT 11
 
 /*
- [`SqpInfo::stop`]: the iteration cap.
- */
-#define STOP_CAP 0
-
-/*
- [`SqpInfo::stop`]: a full step below `sqp_tolerance`.
- */
-#define STOP_SMALL_STEP 1
-
-/*
- [`SqpInfo::stop`]: the QP model predicts no decrease.
- */
-#define STOP_NO_DECREASE 2
-
-/*
- [`SqpInfo::stop`]: no step length passed the line search.
- */
-#define STOP_LINE_SEARCH 3
-
-/*
- [`SqpInfo::stop`]: a QP failed.
- */
-#define STOP_QP_FAILED 4
-
-/*
  Maximum number of spline-space samples of one obstacle at one step; a
  hull whose perimeter needs more at `hull_spacing` is sampled more coarsely.
  */
 #define L2C_MAX_OBSTACLE_SAMPLES 256
 
 /*
- Absolute cap on the number of cell steps of one [`RasterView::cast_ray`].
+ Absolute cap on the number of cell steps of one ray cast on the raster.
 
  A ray also never takes more steps than there are cells between its start
  cell and the raster edges it moves towards, plus one (at most
@@ -412,31 +389,21 @@
 #define L2C_MAX_RAY_STEPS (1 << 20)
 
 /*
- `FitReport::ego_connection`: the fit had no ego state (`l2c_fit_baseline`).
+ `l2c_fit_report.ego_connection`: the fit had no ego state (`l2c_fit_baseline`).
  */
 #define L2C_EGO_NOT_GIVEN 0
 
 /*
- `FitReport::ego_connection`: the sketch passes within the lateral
+ `l2c_fit_report.ego_connection`: the sketch passes within the lateral
  threshold of the ego; the ego lies on the fitted sketch.
  */
 #define L2C_EGO_ON_SKETCH 1
 
 /*
- `FitReport::ego_connection`: the sketch starts ahead of the ego; the
+ `l2c_fit_report.ego_connection`: the sketch starts ahead of the ego; the
  baseline runs from behind the ego through it to the first waypoint.
  */
 #define L2C_EGO_CONNECTED 2
-
-/*
- Value of `Workspace::magic` after `l2c_init` ("L2C" and the ABI version 1).
- */
-#define L2C_WORKSPACE_MAGIC 1278362369
-
-/*
- 8-byte words reserved for the MPC's memory inside `l2c_workspace`.
- */
-#define L2C_MPC_STORAGE_WORDS 29477
 
 /*
  Size of `l2c_workspace` in 8-byte words.
@@ -715,12 +682,12 @@ typedef uint32_t l2c_obstacle_class;
 #endif // __cplusplus
 
 /*
- The one scalar type of the library (DESIGN.md: `Real = f64`).
+ The one scalar type of the library: IEEE-754 double precision.
  */
 typedef double l2c_real;
 
 /*
- Vehicle geometry. The reference point is the rear axle (DESIGN.md).
+ Vehicle geometry. The reference point is the rear axle.
  */
 typedef struct {
   /*
@@ -751,7 +718,7 @@ typedef struct {
   l2c_real dist_max;
   /*
    Regularisation coefficient `c_reg` of Eq. 2 (the fit minimises
-   |B C - W|^2 + c_reg^2 |R C|^2), in [`L2C_MIN_C_REG` = 1e-8, 1e3].
+   |B C - W|^2 + c_reg^2 |R C|^2), in [L2C_MIN_C_REG = 1e-8, 1e3].
    */
   l2c_real c_reg;
   /*
@@ -849,7 +816,7 @@ typedef struct {
 
 /*
  Weights of the MPC cost (Sec. IV). The cost is the sum over the stages
- of 1/2 sum_i w_i r_i^2 (residuals r_i below); see `src/mpc/ocp.rs`.
+ of 1/2 sum_i w_i r_i^2 (residuals r_i below).
  */
 typedef struct {
   /*
@@ -1554,8 +1521,7 @@ typedef struct {
    m = (left + right) / 2: at knot j, left soft = max(left - c, m),
    right soft = min(right + c, m), c = `soft_clearance`. Infinite hard
    values stay infinite (an unconstrained side's soft tube is
-   +-INFINITY). From C, apply this formula; in Rust, `Maneuver::tube_at`
-   and `Maneuver::tube_knot` evaluate all four tubes.
+   +-INFINITY): apply this formula to get the soft tubes.
    */
   l2c_real tubes[L2C_TIME_POINTS][2][L2C_MAX_TUBE_KNOTS];
   /*
@@ -1668,7 +1634,7 @@ typedef struct {
    */
   uint32_t height;
   /*
-   Cell edge [m], in [`L2C_MIN_RASTER_RESOLUTION`, ...) (smaller is
+   Cell edge [m], >= `L2C_MIN_RASTER_RESOLUTION` (smaller is
    `L2C_ERR_OUT_OF_RANGE`).
    */
   l2c_real resolution;
@@ -1936,7 +1902,7 @@ typedef struct {
  solves its least squares by an orthogonal factorisation, whose error
  grows like 1 / c_reg; at this bound it stays within 1e-5 m of an
  independent dense Householder solution on sketches of ~150 m, and a
- straight sketch is reproduced to 1e-12 m (tests/hostile.rs).
+ straight sketch is reproduced to 1e-12 m (the library's tests).
  */
 #define L2C_MIN_C_REG 1e-8
 
@@ -1959,12 +1925,6 @@ typedef struct {
  Largest accepted magnitude of a timestamp [s].
  */
 #define L2C_MAX_ABS_TIME 1e6
-
-/*
- Default interior-point tolerance (absolute and relative; see
- `lqp::ipm`).
- */
-#define DEFAULT_IPM_TOLERANCE 1e-7
 
 /*
  Relative tolerance of the admissibility gate on each limit (the QP
@@ -2024,7 +1984,7 @@ l2c_status l2c_params_default(l2c_params *out);
 l2c_status l2c_params_validate(const l2c_params *params);
 
 /*
- [`l2c_params_validate`], naming the offending field.
+ `l2c_params_validate`, naming the offending field.
 
  `field`: NULL, or where to write a static NUL-terminated string (never
  freed): the dotted name of the first field found invalid, as spelled in

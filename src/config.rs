@@ -65,7 +65,7 @@ pub const L2C_MAX_RAY_SAMPLES: usize = 1024;
 /// solves its least squares by an orthogonal factorisation, whose error
 /// grows like 1 / c_reg; at this bound it stays within 1e-5 m of an
 /// independent dense Householder solution on sketches of ~150 m, and a
-/// straight sketch is reproduced to 1e-12 m (tests/hostile.rs).
+/// straight sketch is reproduced to 1e-12 m (the library's tests).
 pub const L2C_MIN_C_REG: Real = 1e-8;
 
 /// Smallest accepted raster cell edge [m] (`l2c_map_input.resolution`).
@@ -171,11 +171,11 @@ pub const L2C_COLD_START_SQP_FACTOR: u32 = 3;
 /// `L2C_COLD_START_SQP_FACTOR`).
 pub const L2C_COLD_START_ADMM_FACTOR: u32 = 8;
 /// `qp_solver`: the Riccati-based primal-dual interior-point method
-/// (`lqp::ipm`): converges on the MPC's QPs in 10-30 iterations, but a warm
-/// cycle costs 4.6-4.9x the ADMM's instructions today (issue 12).
+/// on the horizon's stage structure: converges on the MPC's QPs in 10-30
+/// iterations, but a warm cycle costs 4.6-4.9x the ADMM's instructions.
 pub const L2C_QP_SOLVER_IPM: u32 = 0;
-/// `qp_solver`: ADMM with the Riccati primal step (`lqp::admm`), the
-/// default until the IPM's per-cycle cost is within the real-time budget.
+/// `qp_solver`: ADMM with a Riccati primal step on the horizon's stage
+/// structure, the default until the IPM's per-cycle cost is within the real-time budget.
 pub const L2C_QP_SOLVER_ADMM: u32 = 1;
 /// Default QP solver of the SQP (the ADMM at the real-time caps; every
 /// closed-loop figure of the README was measured with it).
@@ -320,7 +320,7 @@ pub struct ManeuverParams {
 }
 
 /// Weights of the MPC cost (Sec. IV). The cost is the sum over the stages
-/// of 1/2 sum_i w_i r_i^2 (residuals r_i below); see `src/mpc/ocp.rs`.
+/// of 1/2 sum_i w_i r_i^2 (residuals r_i below).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MpcWeights {
@@ -409,7 +409,7 @@ pub struct MpcParams {
     pub ipm_tolerance: Real,
 }
 
-/// Vehicle geometry. The reference point is the rear axle (DESIGN.md).
+/// Vehicle geometry. The reference point is the rear axle.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VehicleParams {
@@ -430,7 +430,7 @@ pub struct BaselineParams {
     /// Target control point spacing `dist_max` [m], in [0.1, 50].
     pub dist_max: Real,
     /// Regularisation coefficient `c_reg` of Eq. 2 (the fit minimises
-    /// |B C - W|^2 + c_reg^2 |R C|^2), in [`L2C_MIN_C_REG` = 1e-8, 1e3].
+    /// |B C - W|^2 + c_reg^2 |R C|^2), in [L2C_MIN_C_REG = 1e-8, 1e3].
     pub c_reg: Real,
     /// Length of the baseline extension behind the first waypoint [m], in
     /// [0, 100]. Default: rear overhang + 1 m, so the whole ego footprint

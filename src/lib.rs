@@ -53,7 +53,7 @@ pub mod workspace;
 #[allow(unsafe_code)]
 pub mod ffi;
 
-/// The one scalar type of the library (DESIGN.md: `Real = f64`).
+/// The one scalar type of the library: IEEE-754 double precision.
 pub type Real = f64;
 
 pub use config::Params;

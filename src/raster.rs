@@ -49,7 +49,7 @@ use crate::spline::Baseline;
 use crate::status::Status;
 use crate::Real;
 
-/// Absolute cap on the number of cell steps of one [`RasterView::cast_ray`].
+/// Absolute cap on the number of cell steps of one ray cast on the raster.
 ///
 /// A ray also never takes more steps than there are cells between its start
 /// cell and the raster edges it moves towards, plus one (at most
@@ -87,7 +87,7 @@ impl<'a> RasterView<'a> {
     /// * `cells`: row-major cell values. At least `width * height` bytes.
     /// * `width`, `height`: number of columns (x) and rows (y), each >= 1.
     /// * `resolution`: cell edge length [m], finite, in
-    ///   [`L2C_MIN_RASTER_RESOLUTION` = 1e-3, ...).
+    ///   [L2C_MIN_RASTER_RESOLUTION = 1e-3, ...).
     /// * `origin_x`, `origin_y`: map-frame position of the lower-left corner
     ///   of cell (0, 0) [m].
     ///

@@ -1,7 +1,14 @@
 //! Header drift check: regenerates `include/lab2car.h` with cbindgen from the
 //! core crate's sources and compares it with the committed file.
 //! `L2C_BLESS=1` rewrites the committed header instead.
+//!
+//! The header is curated by an allow list: `export.include` in
+//! `cbindgen.toml` names the only constants (and the enums no signature
+//! reaches) it exposes. cbindgen itself only knows a deny list, so the
+//! generation runs twice: once to learn every constant the crate defines,
+//! then with every constant not on the allow list excluded.
 
+use std::collections::BTreeSet;
 use std::path::PathBuf;
 
 /// cbindgen names enum values after their type (`L2C_STATUS_OK`); the C
@@ -16,18 +23,47 @@ fn shorten(header: &str) -> String {
         .replace("L2C_OBSTACLE_CLASS_", "L2C_CLASS_")
 }
 
-#[test]
-fn committed_header_matches_generated() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
-    let config = cbindgen::Config::from_file(root.join("cbindgen.toml")).expect("cbindgen.toml");
+fn generate(root: &PathBuf, config: cbindgen::Config) -> String {
     let mut bytes = Vec::new();
     cbindgen::Builder::new()
-        .with_crate(&root)
+        .with_crate(root)
         .with_config(config)
         .generate()
         .expect("cbindgen generation")
         .write(&mut bytes);
-    let generated = shorten(&String::from_utf8(bytes).expect("utf-8 header"));
+    String::from_utf8(bytes).expect("utf-8 header")
+}
+
+/// Names of the object-like macros (`#define NAME value`) of a header.
+fn defined_names(header: &str) -> BTreeSet<String> {
+    header
+        .lines()
+        .filter_map(|l| l.strip_prefix("#define "))
+        .filter_map(|rest| rest.split_whitespace().next())
+        .filter(|name| !name.contains('('))
+        .map(str::to_string)
+        .collect()
+}
+
+/// The curated header: the allow list applied over cbindgen's deny list.
+fn curated(root: &PathBuf) -> String {
+    let config = cbindgen::Config::from_file(root.join("cbindgen.toml")).expect("cbindgen.toml");
+    let allow: BTreeSet<String> = config.export.include.iter().cloned().collect();
+    let mut everything = config.clone();
+    everything.export.exclude.clear();
+    let all = defined_names(&generate(root, everything));
+    let mut config = config;
+    config.export.exclude = all
+        .into_iter()
+        .filter(|n| !allow.contains(n) && n != "LAB2CAR_H")
+        .collect();
+    shorten(&generate(root, config))
+}
+
+#[test]
+fn committed_header_matches_generated() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let generated = curated(&root);
     let path = root.join("include").join("lab2car.h");
     if std::env::var_os("L2C_BLESS").is_some() {
         std::fs::write(&path, &generated).expect("write header");
@@ -37,5 +73,51 @@ fn committed_header_matches_generated() {
     assert!(
         committed == generated,
         "include/lab2car.h is out of date: run `L2C_BLESS=1 cargo test -p lab2car-capi --test header`"
+    );
+}
+
+/// The committed header is what a C user reads: every macro in the
+/// library's namespace, no internal scratch struct of the workspace, and no
+/// comment that names a Rust item, a source file or a design document.
+#[test]
+fn header_is_curated() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let header = std::fs::read_to_string(root.join("include").join("lab2car.h")).expect("header");
+    let mut problems = Vec::new();
+    for name in defined_names(&header) {
+        if !(name.starts_with("L2C_") || name == "LAB2CAR_H") {
+            problems.push(format!("unprefixed macro {name}"));
+        }
+    }
+    for internal in [
+        "l2c_maneuver_scratch",
+        "l2c_mpc_storage",
+        "l2c_ray_samples",
+        "l2c_obstacle_samples",
+    ] {
+        if header.contains(internal) {
+            problems.push(format!("internal struct {internal}"));
+        }
+    }
+    for (i, line) in header.lines().enumerate() {
+        let leaks = [
+            ("[`", "a Rust intra-doc link"),
+            ("::", "a Rust path"),
+            (".rs", "a source file"),
+            ("DESIGN.md", "a design document"),
+            ("src/", "a source directory"),
+            ("tests/", "a test directory"),
+        ];
+        for (pattern, what) in leaks {
+            if line.contains(pattern) {
+                problems.push(format!("line {}: {what}: {}", i + 1, line.trim()));
+            }
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "include/lab2car.h is not curated ({} problems):\n{}",
+        problems.len(),
+        problems.join("\n")
     );
 }

@@ -110,7 +110,7 @@ pub unsafe extern "C" fn l2c_params_validate(params: *const Params) -> Status {
     }
 }
 
-/// [`l2c_params_validate`], naming the offending field.
+/// `l2c_params_validate`, naming the offending field.
 ///
 /// `field`: NULL, or where to write a static NUL-terminated string (never
 /// freed): the dotted name of the first field found invalid, as spelled in
@@ -403,7 +403,7 @@ pub struct MapInput {
     pub width: u32,
     /// Rows (y).
     pub height: u32,
-    /// Cell edge [m], in [`L2C_MIN_RASTER_RESOLUTION`, ...) (smaller is
+    /// Cell edge [m], >= `L2C_MIN_RASTER_RESOLUTION` (smaller is
     /// `L2C_ERR_OUT_OF_RANGE`).
     pub resolution: Real,
     /// Map-frame x of the lower-left corner of cell (0, 0) [m].

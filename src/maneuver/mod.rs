@@ -205,8 +205,7 @@ pub struct Maneuver {
     /// m = (left + right) / 2: at knot j, left soft = max(left - c, m),
     /// right soft = min(right + c, m), c = `soft_clearance`. Infinite hard
     /// values stay infinite (an unconstrained side's soft tube is
-    /// +-INFINITY). From C, apply this formula; in Rust, `Maneuver::tube_at`
-    /// and `Maneuver::tube_knot` evaluate all four tubes.
+    /// +-INFINITY): apply this formula to get the soft tubes.
     pub tubes: [[[Real; L2C_MAX_TUBE_KNOTS]; 2]; L2C_TIME_POINTS],
     /// The per-knot bounds the hard tubes were fitted to `[k][side][j]`
     /// (side 0 left: n <= bound; side 1 right: n >= bound, signed): the

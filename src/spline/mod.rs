@@ -82,12 +82,12 @@ pub struct FitReport {
     pub end_extension: Real,
 }
 
-/// `FitReport::ego_connection`: the fit had no ego state (`l2c_fit_baseline`).
+/// `l2c_fit_report.ego_connection`: the fit had no ego state (`l2c_fit_baseline`).
 pub const L2C_EGO_NOT_GIVEN: u32 = 0;
-/// `FitReport::ego_connection`: the sketch passes within the lateral
+/// `l2c_fit_report.ego_connection`: the sketch passes within the lateral
 /// threshold of the ego; the ego lies on the fitted sketch.
 pub const L2C_EGO_ON_SKETCH: u32 = 1;
-/// `FitReport::ego_connection`: the sketch starts ahead of the ego; the
+/// `l2c_fit_report.ego_connection`: the sketch starts ahead of the ego; the
 /// baseline runs from behind the ego through it to the first waypoint.
 pub const L2C_EGO_CONNECTED: u32 = 2;
 
