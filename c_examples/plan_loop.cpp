@@ -18,11 +18,11 @@
 //
 // Build and run:   make -C c_examples run
 //
-// Memory: l2c_workspace (~600 KB) and the predictions (~5.6 KB per obstacle) are too big
+// Memory: l2c_workspace (512 KiB) and the predictions (~5.6 KB per obstacle) are too big
 // for a thread's stack; they live on the heap behind std::unique_ptr here
 // (static storage works as well). The library itself never allocates.
 
-#include "lab2car.h"
+#include "lab2car.hpp"
 
 #include <algorithm>
 #include <array>
@@ -228,39 +228,6 @@ private:
     bool ignore_lead_;
 };
 
-// ---------------------------------------------------------------------------
-// lab2car behind a small RAII wrapper
-// ---------------------------------------------------------------------------
-
-class Lab2Car {
-public:
-    // Returns nullptr (and prints why) if the parameters are rejected.
-    static std::unique_ptr<Lab2Car> create(const l2c_params &params)
-    {
-        std::unique_ptr<Lab2Car> self(new Lab2Car());
-        const l2c_status st = l2c_init(self->ws_.get(), &params);
-        if (st != L2C_OK) {
-            std::fprintf(stderr, "l2c_init: %s (%u)\n", l2c_status_str(st),
-                         static_cast<unsigned>(st));
-            return nullptr;
-        }
-        self->params_ = params;
-        return self;
-    }
-
-    l2c_status plan(const l2c_input &in, l2c_output &out)
-    {
-        return l2c_plan(ws_.get(), &in, &out);
-    }
-    const l2c_params &params() const { return params_; }
-
-private:
-    Lab2Car() : ws_(std::make_unique<l2c_workspace>()) {}  // zeroed: "uninitialised"
-
-    std::unique_ptr<l2c_workspace> ws_;
-    l2c_params params_{};
-};
-
 double wrap_angle(double a)
 {
     while (a > kPi) a -= 2.0 * kPi;
@@ -359,19 +326,24 @@ int main(int argc, char **argv)
         return EXIT_FAILURE;
     }
 
-    l2c_params params{};
-    l2c_params_default(&params);
+    // lab2car through its C++ wrapper (include/lab2car.hpp): the planner
+    // owns its 512 KiB workspace on the heap; nothing throws.
+    l2c_params params = lab2car::default_params();
     params.maneuver.configuration =
         config == "stay-ahead" ? L2C_CONFIG_STAY_AHEAD : L2C_CONFIG_STAY_BEHIND;
-    if (l2c_params_validate(&params) != L2C_OK) {
+    const char *bad_field = nullptr;
+    if (lab2car::check(params, &bad_field) != lab2car::Status::Ok) {
+        std::fprintf(stderr, "invalid parameter %s\n", bad_field);
         return EXIT_FAILURE;
     }
-    std::unique_ptr<Lab2Car> planner = Lab2Car::create(params);
+    lab2car::Status init_status = lab2car::Status::Ok;
+    std::unique_ptr<lab2car::Planner> planner = lab2car::Planner::create(params, &init_status);
     if (!planner) {
+        std::fprintf(stderr, "l2c_init: %s\n", lab2car::to_string(init_status));
         return EXIT_FAILURE;
     }
-    const l2c_vehicle_params &veh = planner->params().vehicle;
-    const double dt = planner->params().maneuver.dt;
+    const l2c_vehicle_params &veh = params.vehicle;
+    const double dt = params.maneuver.dt;
 
     const Road road;
     const LeadCar lead;
@@ -434,13 +406,14 @@ int main(int argc, char **argv)
         input->ego = ego;
         input->time = now;
         const auto t0 = std::chrono::steady_clock::now();
-        const l2c_status st = planner->plan(*input, *output);
+        const lab2car::Status status = planner->plan(*input, *output);
+        const l2c_status st = lab2car::to_c(status);
         const double us =
             std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0)
                 .count();
         max_solve_us = std::max(max_solve_us, us);
         total_solve_us += us;
-        if (st >= L2C_ERR_NULL_POINTER) {
+        if (!lab2car::is_success(status)) {
             std::fprintf(stderr, "t = %.1f s: l2c_plan failed: %s (%u)\n", now,
                          l2c_status_str(st), static_cast<unsigned>(st));
             return EXIT_FAILURE;

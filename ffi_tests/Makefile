@@ -46,7 +46,7 @@ export ASAN_OPTIONS UBSAN_OPTIONS
 
 .PHONY: check lib clean FORCE
 
-TESTS := test_ffi_c test_ffi_cpp test_maneuver_c test_maneuver_cpp test_plan_c test_plan_cpp
+TESTS := test_ffi_c test_ffi_cpp test_maneuver_c test_maneuver_cpp test_plan_c test_plan_cpp test_hpp_cpp
 
 check: $(addprefix $(BUILD)/,$(TESTS))
 	@echo "== C11 test (test_ffi.c) =="
@@ -62,6 +62,8 @@ check: $(addprefix $(BUILD)/,$(TESTS))
 	'$(BUILD)/test_plan_c' || { echo "test_plan_c FAILED (exit $$?)"; status=1; }; \
 	echo "== C++17 test (test_plan.cpp) =="; \
 	'$(BUILD)/test_plan_cpp' || { echo "test_plan_cpp FAILED (exit $$?)"; status=1; }; \
+	echo "== C++17 wrapper test (test_hpp.cpp) =="; \
+	'$(BUILD)/test_hpp_cpp' || { echo "test_hpp_cpp FAILED (exit $$?)"; status=1; }; \
 	exit $$status
 
 lib: $(LIB)
@@ -90,6 +92,9 @@ $(BUILD)/test_plan_c: $(SRC)/test_plan.c $(SRC)/check.h $(HEADER) $(LIB) $(SRC)/
 
 $(BUILD)/test_plan_cpp: $(SRC)/test_plan.cpp $(HEADER) $(LIB) $(SRC)/Makefile | $(BUILD)
 	$(CXX) $(CXXFLAGS_T) -o '$@' '$(SRC)/test_plan.cpp' '$(LIB)' $(NATIVE_LIBS)
+
+$(BUILD)/test_hpp_cpp: $(SRC)/test_hpp.cpp $(SRC)/check.h $(HEADER) $(ROOT)/include/lab2car.hpp $(LIB) $(SRC)/Makefile | $(BUILD)
+	$(CXX) $(CXXFLAGS_T) -fno-exceptions -o '$@' '$(SRC)/test_hpp.cpp' '$(LIB)' $(NATIVE_LIBS)
 
 clean:
 	rm -rf '$(BUILD)'

@@ -1,6 +1,6 @@
 //! Runs the C11 and C++17 FFI tests (`ffi_tests/`: `test_ffi.c`,
 //! `test_ffi.cpp`, `test_maneuver.c`, `test_maneuver.cpp`, `test_plan.c`,
-//! `test_plan.cpp`) through
+//! `test_plan.cpp`, and `test_hpp.cpp` for the C++ wrapper) through
 //! `make -C ffi_tests check`, so that `cargo test --workspace` covers the C
 //! ABI as a C and a C++ compiler see it (ASan + UBSan, linked against the
 //! release `liblab2car.a`).
@@ -43,13 +43,14 @@ fn forward<R: Read + Send + 'static>(
 }
 
 /// The programs `make check` runs; each prints one summary line.
-const TEST_PROGRAMS: [&str; 6] = [
+const TEST_PROGRAMS: [&str; 7] = [
     "test_ffi.c",
     "test_ffi.cpp",
     "test_maneuver.c",
     "test_maneuver.cpp",
     "test_plan.c",
     "test_plan.cpp",
+    "test_hpp.cpp",
 ];
 
 /// `"N passed, 0 failed"` with N > 0.
