@@ -51,7 +51,7 @@ $(BUILD):
 $(BUILD)/minimal: $(SRC)/minimal.c $(ROOT)/include/lab2car.h $(LIB) $(SRC)/Makefile | $(BUILD)
 	$(CC) $(CFLAGS_EX) -o '$@' '$(SRC)/minimal.c' '$(LIB)' $(NATIVE_LIBS)
 
-$(BUILD)/plan_loop: $(SRC)/plan_loop.cpp $(ROOT)/include/lab2car.h $(LIB) $(SRC)/Makefile | $(BUILD)
+$(BUILD)/plan_loop: $(SRC)/plan_loop.cpp $(ROOT)/include/lab2car.h $(ROOT)/include/lab2car.hpp $(LIB) $(SRC)/Makefile | $(BUILD)
 	$(CXX) $(CXXFLAGS_EX) -o '$@' '$(SRC)/plan_loop.cpp' '$(LIB)' $(NATIVE_LIBS)
 
 clean:

@@ -27,6 +27,7 @@ ifeq ($(strip $(TARGET_DIR)),)
 TARGET_DIR := $(ROOT)/target
 endif
 LIB    := $(TARGET_DIR)/release/liblab2car.a
+SO     := $(TARGET_DIR)/release/liblab2car.so
 HEADER := $(ROOT)/include/lab2car.h
 
 # System libraries the Rust std inside the static library needs, from
@@ -49,6 +50,12 @@ export ASAN_OPTIONS UBSAN_OPTIONS
 TESTS := test_ffi_c test_ffi_cpp test_maneuver_c test_maneuver_cpp test_plan_c test_plan_cpp test_hpp_cpp
 
 check: $(addprefix $(BUILD)/,$(TESTS))
+	@echo "== exported symbols of liblab2car.so: only l2c_*, and every function of the header =="
+	@bad=$$(nm -D --defined-only '$(SO)' | awk '{print $$3}' | grep -v '^l2c_' || true); \
+	if [ -n "$$bad" ]; then echo "liblab2car.so exports symbols outside l2c_*:"; echo "$$bad"; exit 1; fi; \
+	for f in $$(grep -o '^[a-z0-9_ ]*[ *]\(l2c_[a-z_0-9]*\)(' '$(HEADER)' | grep -o 'l2c_[a-z_0-9]*(' | tr -d '('); do \
+	    nm -D --defined-only '$(SO)' | awk '{print $$3}' | grep -qx "$$f" || { echo "liblab2car.so lacks $$f"; exit 1; }; \
+	done; echo "ok: only l2c_* exported, every header function present"
 	@echo "== C11 test (test_ffi.c) =="
 	@status=0; \
 	'$(BUILD)/test_ffi_c' || { echo "test_ffi_c FAILED (exit $$?)"; status=1; }; \

@@ -20,6 +20,7 @@ use core::ptr::{addr_of, addr_of_mut, null, read_volatile};
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::debug::{self, EXIT_FAILURE, EXIT_SUCCESS};
+use lab2car::ffi::WorkspaceStorage as Workspace;
 use lab2car::ffi::{
     l2c_extract_maneuver, l2c_fit_baseline, l2c_get_warm_start, l2c_init, l2c_params_default,
     l2c_params_validate, l2c_plan, l2c_set_warm_start, l2c_solve_mpc, l2c_spline_eval,
@@ -29,7 +30,6 @@ use lab2car::ffi::{
 use lab2car::maneuver::{EgoState, Maneuver};
 use lab2car::mpc::output::Output;
 use lab2car::obstacles::{HullStep, Obstacle, ObstacleSet};
-use lab2car::ffi::WorkspaceStorage as Workspace;
 use lab2car::{Baseline, FrenetPoint, Params, Sketch, SplinePoint, Status, Waypoint};
 
 #[cfg(not(feature = "diagnose"))]
