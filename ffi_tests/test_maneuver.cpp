@@ -780,6 +780,19 @@ void test_bad_input()
         {"resolution -1", [](l2c_input &in) { in.map.resolution = -1.0; }, L2C_ERR_INVALID_ARGUMENT},
         {"resolution NaN", [](l2c_input &in) { in.map.resolution = kNaN; }, L2C_ERR_NON_FINITE},
         {"origin far", [](l2c_input &in) { in.map.origin_y = -2e8; }, L2C_ERR_OUT_OF_RANGE},
+        // Issue 16: a resolution no ray can be cast at, and the buffer's length.
+        {"resolution denormal", [](l2c_input &in) { in.map.resolution = 4.94e-324; }, L2C_ERR_OUT_OF_RANGE},
+        {"resolution below minimum",
+         [](l2c_input &in) { in.map.resolution = 0.5 * L2C_MIN_RASTER_RESOLUTION; }, L2C_ERR_OUT_OF_RANGE},
+        {"cells_len short", [](l2c_input &in) { in.map.cells_len -= 1; }, L2C_ERR_INVALID_ARGUMENT},
+        {"cells_len 0", [](l2c_input &in) { in.map.cells_len = 0; }, L2C_ERR_INVALID_ARGUMENT},
+        {"NULL cells, cells_len set",
+         [](l2c_input &in) {
+             in.map.cells = nullptr;
+             in.map.width = 0;
+             in.map.height = 0;
+         },
+         L2C_ERR_NULL_POINTER},
         {"ego v NaN", [](l2c_input &in) { in.ego.v = kNaN; }, L2C_ERR_NON_FINITE},
         {"ego far", [](l2c_input &in) { in.ego.x = 1.5e8; }, L2C_ERR_OUT_OF_RANGE},
         {"speed limit -1", [](l2c_input &in) { in.speed_limit = -1.0; }, L2C_ERR_OUT_OF_RANGE},
