@@ -46,6 +46,400 @@
                        sizeof(l2c_maneuver), sizeof(l2c_baseline),              \
                        sizeof(l2c_obstacle), sizeof(l2c_warm_start))
 
+/* The types the functions name, declared here, defined below. */
+typedef double l2c_real;
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+enum l2c_status : uint32_t;
+#endif
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum l2c_status l2c_status;
+#else
+typedef uint32_t l2c_status;
+#endif
+#endif
+typedef struct l2c_vehicle_params l2c_vehicle_params;
+typedef struct l2c_baseline_params l2c_baseline_params;
+typedef struct l2c_maneuver_params l2c_maneuver_params;
+typedef struct l2c_mpc_weights l2c_mpc_weights;
+typedef struct l2c_mpc_params l2c_mpc_params;
+typedef struct l2c_params l2c_params;
+typedef struct l2c_workspace l2c_workspace;
+typedef struct l2c_fit_report l2c_fit_report;
+typedef struct l2c_waypoint l2c_waypoint;
+typedef struct l2c_sketch l2c_sketch;
+typedef struct l2c_fit_scratch l2c_fit_scratch;
+typedef struct l2c_baseline l2c_baseline;
+typedef struct l2c_spline_point l2c_spline_point;
+typedef struct l2c_frenet_point l2c_frenet_point;
+typedef struct l2c_maneuver_stats l2c_maneuver_stats;
+typedef struct l2c_maneuver l2c_maneuver;
+typedef struct l2c_ego_state l2c_ego_state;
+typedef struct l2c_hull_step l2c_hull_step;
+typedef struct l2c_obstacle l2c_obstacle;
+typedef struct l2c_map_input l2c_map_input;
+typedef struct l2c_input l2c_input;
+typedef struct l2c_warm_start l2c_warm_start;
+typedef struct l2c_trajectory_point l2c_trajectory_point;
+typedef struct l2c_deviation l2c_deviation;
+typedef struct l2c_solve_stats l2c_solve_stats;
+typedef struct l2c_output l2c_output;
+
+#ifdef __cplusplus
+extern "C" {
+#endif // __cplusplus
+
+/*
+ Writes the default parameters (named constants in the `config` module)
+ to `*out`.
+
+ `out`: caller-owned `l2c_params`, written completely.
+ Returns `L2C_OK`, or `L2C_ERR_NULL_POINTER` when `out` is NULL or misaligned.
+
+ # Safety
+ Each pointer is NULL (reported, never dereferenced) or points to a valid,
+ properly aligned object of its type that no other thread mutates during
+ the call; output objects do not overlap inputs.
+ */
+l2c_status l2c_params_default(struct l2c_params *out);
+
+/*
+ Checks every field of `*params` against its documented range.
+
+ Returns `L2C_OK`, `L2C_ERR_NON_FINITE` (a NaN or infinite value),
+ `L2C_ERR_INVALID_PARAMS` (a finite value out of range) or
+ `L2C_ERR_NULL_POINTER`.
+
+ # Safety
+ Each pointer is NULL (reported, never dereferenced) or points to a valid,
+ properly aligned object of its type that no other thread mutates during
+ the call; output objects do not overlap inputs.
+ */
+l2c_status l2c_params_validate(const struct l2c_params *params);
+
+/*
+ `l2c_params_validate`, naming the offending field.
+
+ `field`: NULL, or where to write a static NUL-terminated string (never
+ freed): the dotted name of the first field found invalid, as spelled in
+ C (`"baseline.c_reg"`, `"mpc.weights.jerk"`), or `""` on `L2C_OK`. NaN
+ or infinite fields are reported before finite ones out of range. Returns
+ the status `l2c_params_validate` returns; `*field` is written on every
+ return but `L2C_ERR_NULL_POINTER` for `params` (then it is untouched).
+
+ # Safety
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ no overlap; not mutated by another thread during the call.
+ */
+l2c_status l2c_params_check(const struct l2c_params *params, const char **field);
+
+/*
+ Replaces the parameters of an initialised workspace without `l2c_init`
+ (switching configuration mid-drive), keeping what stays valid.
+
+ `params`: read only, validated first (an error leaves `ws` untouched).
+ The warm start (the previous plan, refined by the next `l2c_plan` /
+ `l2c_solve_mpc`) is kept unless `maneuver.dt` or `mpc.qp_solver`
+ changes: its time grid or its multipliers then mean something else, and
+ the next plan starts cold, exactly as after `l2c_init` with `params`.
+ The baseline is kept (`l2c_spline_*` still work on it); the last
+ maneuver of `l2c_plan` is marked invalid (it was made with the old
+ parameters). `warm_start_kept`: NULL, or receives 1 when the warm start
+ was kept and 0 when it was dropped (written only on `L2C_OK`).
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`, or
+ the parameter error of `l2c_params_validate`.
+
+ # Safety
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ no overlap; not used by another thread during the call.
+ */
+l2c_status l2c_update_params(struct l2c_workspace *ws,
+                             const struct l2c_params *params,
+                             uint32_t *warm_start_kept);
+
+/*
+ Fits the baseline spline to a sketch (Sec. III-A of the paper).
+
+ `baseline`: caller-owned `l2c_baseline` (about 50 KiB: place it in static
+ or heap memory, not on a small stack); it need not be initialised.
+ `params`: validated parameters. `sketch`: waypoints `points[0..count]`
+ in the map frame [m], timestamps [s] when `has_timestamps` is 1.
+ `ego_heading`: optional pointer to the ego heading [rad]; when non-NULL,
+ the baseline's extension behind the first waypoint follows it, else the
+ sketch's first segment.
+
+ Returns `L2C_OK`; `L2C_STATIONARY_SKETCH` when the sketch has a single
+ distinct point (a valid straight baseline is written, the plan stops);
+ on an input error (`L2C_ERR_*` for NULL, NaN, counts, unsorted
+ timestamps, coordinates beyond `L2C_MAX_ABS_COORDINATE`, parameters)
+ `*baseline` is untouched; on `L2C_ERR_NUMERICAL`
+ its `valid` field is 0.
+
+ # Safety
+ Each pointer is NULL (reported, never dereferenced) or points to a valid,
+ properly aligned object of its type that no other thread mutates during
+ the call; output objects do not overlap inputs.
+ */
+l2c_status l2c_fit_baseline(struct l2c_baseline *baseline,
+                            const struct l2c_params *params,
+                            const struct l2c_sketch *sketch,
+                            const l2c_real *ego_heading);
+
+/*
+ Evaluates the baseline at arc length `s` [m] from the start of its
+ valid domain (0 <= s <= `baseline->length`).
+
+ Writes position [m], unit tangent, heading [rad], curvature [1/m] and its
+ arc-length derivative [1/m^2] to `*out`. Returns `L2C_OK`,
+ `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`, `L2C_ERR_NON_FINITE`
+ or `L2C_ERR_OUT_OF_DOMAIN`; on error `*out` is untouched.
+
+ # Safety
+ Each pointer is NULL (reported, never dereferenced) or points to a valid,
+ properly aligned object of its type that no other thread mutates during
+ the call; output objects do not overlap inputs.
+ */
+l2c_status l2c_spline_eval(const struct l2c_baseline *baseline,
+                           l2c_real s,
+                           struct l2c_spline_point *out);
+
+/*
+ Projects the map point (x, y) [m] onto the baseline (supplement Alg. 1)
+ and writes its spline-space coordinates (p, s [m], n [m], domain flag)
+ to `*out`. Points whose closest point lies beyond either end are clamped
+ to that end and flagged in `out->domain`.
+
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
+ `L2C_ERR_NON_FINITE` or `L2C_ERR_OUT_OF_RANGE` (|x| or |y| above
+ `L2C_MAX_ABS_COORDINATE`); on error `*out` is untouched.
+
+ # Safety
+ Each pointer is NULL (reported, never dereferenced) or points to a valid,
+ properly aligned object of its type that no other thread mutates during
+ the call; output objects do not overlap inputs.
+ */
+l2c_status l2c_spline_project(const struct l2c_baseline *baseline,
+                              l2c_real x,
+                              l2c_real y,
+                              struct l2c_frenet_point *out);
+
+/*
+ Converts spline-space (s [m], n [m], n > 0 left) to the map frame and
+ writes x, y [m] to `*out_x`, `*out_y`. `s` must lie in
+ [0, `baseline->length`].
+
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
+ `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_DOMAIN` or `L2C_ERR_OUT_OF_RANGE`
+ (|n| above `L2C_MAX_ABS_COORDINATE`); on error nothing is written.
+
+ # Safety
+ Each pointer is NULL (reported, never dereferenced) or points to a valid,
+ properly aligned object of its type that no other thread mutates during
+ the call; output objects do not overlap inputs.
+ */
+l2c_status l2c_spline_to_cartesian(const struct l2c_baseline *baseline,
+                                   l2c_real s,
+                                   l2c_real n,
+                                   l2c_real *out_x,
+                                   l2c_real *out_y);
+
+/*
+ The library's ABI version (`L2C_ABI_VERSION` of the header it was built
+ with), for a caller that loads the shared library at run time.
+ */
+uint32_t l2c_abi_version(void);
+
+/*
+ Initialises a workspace in place with validated parameters, after
+ checking that the caller was compiled against this library's header.
+ Call it through the `l2c_init(ws, params)` macro, which passes the
+ header's `L2C_ABI_VERSION` and the `sizeof` of each public struct.
+
+ `ws`: caller-owned `l2c_workspace` (any contents; place it in static
+ storage: it is about 520 KB, at most 512 KiB). `params`: read only.
+ Returns `L2C_OK`; `L2C_ERR_ABI_MISMATCH` when `abi_version` or any size
+ differs from the library's (checked first: nothing is read or written);
+ `L2C_ERR_NULL_POINTER`; or a parameter error (then `ws` is untouched).
+
+ # Safety
+ `ws` is NULL or points to writable memory of `sizeof(l2c_workspace)`
+ bytes, aligned for it, not used by another thread during the call.
+ */
+l2c_status l2c_init_versioned(struct l2c_workspace *ws,
+                              const struct l2c_params *params,
+                              uint32_t abi_version,
+                              size_t workspace_size,
+                              size_t params_size,
+                              size_t input_size,
+                              size_t output_size,
+                              size_t maneuver_size,
+                              size_t baseline_size,
+                              size_t obstacle_size,
+                              size_t warm_start_size);
+
+/*
+ Copies the parameters of an initialised workspace (those of `l2c_init`
+ or the last `l2c_update_params`) to `*out`.
+
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER` or `L2C_ERR_NOT_INITIALISED`
+ (then `*out` is untouched).
+
+ # Safety
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ no overlap; `ws` not mutated by another thread during the call.
+ */
+l2c_status l2c_get_params(const struct l2c_workspace *ws, struct l2c_params *out);
+
+/*
+ The baseline inside an initialised workspace (the last one fitted by
+ `l2c_plan` or `l2c_extract_maneuver`; `valid` = 0 before the first),
+ for drawing and for the `l2c_spline_*` queries, or NULL when `ws` is
+ NULL or not initialised. The pointer is owned by the workspace: valid
+ until the next call that modifies `ws`; do not write through it.
+
+ # Safety
+ `ws` is NULL or points to a live `l2c_workspace`.
+ */
+const struct l2c_baseline *l2c_workspace_baseline(const struct l2c_workspace *ws);
+
+/*
+ The maneuver of the last `l2c_plan` inside an initialised workspace
+ (`valid` = 1 after a successful plan), for drawing, or NULL when `ws` is
+ NULL or not initialised. Owned by the workspace, as for
+ `l2c_workspace_baseline`.
+
+ # Safety
+ `ws` is NULL or points to a live `l2c_workspace`.
+ */
+const struct l2c_maneuver *l2c_workspace_last_maneuver(const struct l2c_workspace *ws);
+
+/*
+ Fits the baseline to `input->sketch` from the ego, as `l2c_plan` does
+ (connected back to the ego when the sketch starts ahead of it, continued
+ beyond its last waypoint) and extracts the maneuver (Sec. III of the
+ paper) into `*out`: tracking
+ references, longitudinal bounds, the hard tubes per time step (the soft
+ tubes follow from them, see `l2c_maneuver.tubes`), and the source of
+ every bound, for drawing and debugging.
+
+ `ws`: initialised workspace (its baseline is refitted). `out`:
+ caller-owned `l2c_maneuver` (~190 KB: static storage); on any error it is
+ left untouched. All of `*input` is checked before the workspace is
+ written: after an input error (NULL, NaN, counts, classes, ranges) the
+ workspace's previous baseline is kept; after `L2C_ERR_NUMERICAL` in the
+ fit, or `L2C_ERR_SKETCH_NOT_CONNECTED` found on the new baseline, it is
+ marked invalid (so an earlier maneuver is no longer solved on it). Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
+ (maneuver valid, plan will stop), or an `L2C_ERR_*` code:
+ `L2C_ERR_NULL_POINTER` also when `input->map.cells` is NULL with a
+ nonzero width, height or `cells_len`; `L2C_ERR_INVALID_ARGUMENT` also
+ when `cells_len` < width * height; `L2C_ERR_OUT_OF_RANGE` for coordinates beyond
+ `L2C_MAX_ABS_COORDINATE`, a speed limit outside [0, 100] m/s, or an ego
+ state outside v in [0, 100] m/s, |a| <= 50 m/s^2, |steer| <= 1.5 rad,
+ |heading| <= 1000 rad; `L2C_ERR_SKETCH_NOT_CONNECTED` when no baseline
+ through the ego follows the sketch (it starts behind the ego and never
+ comes within `lateral_threshold` of it, starts far beside it, or runs
+ against the ego's heading).
+
+ # Safety
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ `input->map.cells` as documented in `l2c_map_input`; no overlap between
+ `ws`, `input` and `out`; not used by another thread during the call.
+ */
+l2c_status l2c_extract_maneuver(struct l2c_workspace *ws,
+                                const struct l2c_input *input,
+                                struct l2c_maneuver *out);
+
+/*
+ Reads the warm start the next `l2c_plan` / `l2c_solve_mpc` on `ws` will
+ use (for recording a cycle's complete input before it runs).
+
+ `ws`: initialised workspace, not modified. `out`: caller-owned
+ `l2c_warm_start`, written completely on success.
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER` or `L2C_ERR_NOT_INITIALISED`.
+
+ # Safety
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ no overlap; `ws` not mutated by another thread during the call.
+ */
+l2c_status l2c_get_warm_start(const struct l2c_workspace *ws, struct l2c_warm_start *out);
+
+/*
+ Replaces the warm start of `ws` (for replaying a recorded cycle, or for
+ a cold start with `valid = 0`).
+
+ `warm`: read only. With `valid = 1`, `time` must be finite with
+ |time| <= 1e6 s, `dt` in [0.01, 1] s, every control finite with
+ magnitude <= 1e3, `rho` in [1e-6, 1e6] and every multiplier finite with
+ magnitude <= 1e15; `reserved` must be 0.
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`,
+ `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_RANGE` or
+ `L2C_ERR_INVALID_ARGUMENT`; on an error `ws` is unchanged.
+
+ # Safety
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ no overlap; not used by another thread during the call.
+ */
+l2c_status l2c_set_warm_start(struct l2c_workspace *ws, const struct l2c_warm_start *warm);
+
+/*
+ Runs one whole planning cycle (Sec. III and IV): fits the baseline to
+ `input->sketch`, extracts the maneuver, solves the MPC, and writes the
+ trajectory at `input->time + k dt` (k = 0..`L2C_HORIZON`), the solve
+ statistics and the deviation report into `*out`.
+
+ `ws`: initialised workspace; it keeps the last maneuver and the plan
+ (warm start of the next call). `out`: caller-owned `l2c_output`.
+ Returns:
+ - `L2C_OK`: `out` holds a plan that satisfies every constraint (SQP
+   converged, or stopped at its iteration cap with an admissible plan:
+   see `out->outcome`);
+ - `L2C_STATIONARY_SKETCH`: the sketch does not move; `out` is a stop;
+ - `L2C_CONSTRAINT_VIOLATED`: `out` obeys the dynamics and limits but a
+   tube, bound or limit needed slack above `violation_tolerance`;
+ - `L2C_FALLBACK`: the solve failed; `out` is a braking trajectory;
+ - an `L2C_ERR_*` code (as for `l2c_extract_maneuver`, and
+   `L2C_ERR_NON_FINITE` / `L2C_ERR_OUT_OF_RANGE` for `time`): `out` is untouched.
+
+ # Safety
+ As for `l2c_extract_maneuver`; `out` points to a writable `l2c_output`.
+ */
+l2c_status l2c_plan(struct l2c_workspace *ws,
+                    const struct l2c_input *input,
+                    struct l2c_output *out);
+
+/*
+ Solves the MPC (Sec. IV) on a given maneuver: `maneuver` must come from
+ `l2c_extract_maneuver` on this workspace, with its current baseline;
+ `ego` is the state it was extracted for (its v, a and steer start the
+ plan) and `time` [s] the time of that state. Writes `*out` as
+ `l2c_plan` does and returns the same codes (`L2C_ERR_INVALID_ARGUMENT`
+ for a maneuver that is not valid).
+
+ # Safety
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ no overlap; not used by another thread during the call.
+ */
+l2c_status l2c_solve_mpc(struct l2c_workspace *ws,
+                         const struct l2c_maneuver *maneuver,
+                         const struct l2c_ego_state *ego,
+                         l2c_real time,
+                         struct l2c_output *out);
+
+/*
+ Static description of a status code (NUL-terminated, never freed).
+ Unknown codes give "unknown status".
+ */
+const char *l2c_status_str(uint32_t status);
+
+/*
+ The library version as a NUL-terminated static string, "major.minor.patch".
+ */
+const char *l2c_version(void);
+
+#ifdef __cplusplus
+}  // extern "C"
+#endif  // __cplusplus
+
 /*
  Maximum number of waypoints in a sketch.
  */
@@ -689,7 +1083,7 @@ typedef double l2c_real;
 /*
  Vehicle geometry. The reference point is the rear axle.
  */
-typedef struct {
+typedef struct l2c_vehicle_params {
   /*
    Rear axle to front bumper, FL [m], in [0.1, 20].
    */
@@ -711,7 +1105,7 @@ typedef struct {
 /*
  Baseline fitting and projection parameters (Sec. III-A, supplement Alg. 1).
  */
-typedef struct {
+typedef struct l2c_baseline_params {
   /*
    Target control point spacing `dist_max` [m], in [0.1, 50].
    */
@@ -759,7 +1153,7 @@ typedef struct {
 /*
  Maneuver extraction parameters (Sec. III-B to III-E).
  */
-typedef struct {
+typedef struct l2c_maneuver_params {
   /*
    A `Configuration` value, 0..=5 (default 4, `StayAhead`).
    */
@@ -818,7 +1212,7 @@ typedef struct {
  Weights of the MPC cost (Sec. IV). The cost is the sum over the stages
  of 1/2 sum_i w_i r_i^2 (residuals r_i below).
  */
-typedef struct {
+typedef struct l2c_mpc_weights {
   /*
    (s - s_ref(t_k)) [1/m^2], when the configuration tracks.
    */
@@ -887,11 +1281,11 @@ typedef struct {
 /*
  MPC limits, weights and solver settings (Sec. IV; issue "MPC and the whole plan").
  */
-typedef struct {
+typedef struct l2c_mpc_params {
   /*
    Cost weights.
    */
-  l2c_mpc_weights weights;
+  struct l2c_mpc_weights weights;
   /*
    Jerk lower limit [m/s^3], in [-50, 0).
    */
@@ -976,23 +1370,23 @@ typedef struct {
  All run-time parameters. Fill with `l2c_params_default`, change what you
  need, check with `l2c_params_validate`.
  */
-typedef struct {
+typedef struct l2c_params {
   /*
    Ego vehicle geometry.
    */
-  l2c_vehicle_params vehicle;
+  struct l2c_vehicle_params vehicle;
   /*
    Baseline fit and projection.
    */
-  l2c_baseline_params baseline;
+  struct l2c_baseline_params baseline;
   /*
    Maneuver extraction.
    */
-  l2c_maneuver_params maneuver;
+  struct l2c_maneuver_params maneuver;
   /*
    MPC (Sec. IV).
    */
-  l2c_mpc_params mpc;
+  struct l2c_mpc_params mpc;
 } l2c_params;
 
 /*
@@ -1004,7 +1398,7 @@ typedef struct {
  `l2c_init` then returns `L2C_ERR_NOT_INITIALISED`). Two workspaces never
  interact; one workspace is used by one thread at a time.
  */
-typedef struct {
+typedef struct l2c_workspace {
   /*
    Opaque contents.
    */
@@ -1014,7 +1408,7 @@ typedef struct {
 /*
  What the fit did, for users and tests.
  */
-typedef struct {
+typedef struct l2c_fit_report {
   /*
    Control point spacing actually used [m]: `dist_max`, or larger when
    the sketch is too long for `L2C_MAX_CONTROL_POINTS` at `dist_max`.
@@ -1092,7 +1486,7 @@ typedef struct {
 /*
  One sketch waypoint in the map frame.
  */
-typedef struct {
+typedef struct l2c_waypoint {
   /*
    x position [m], map frame.
    */
@@ -1112,7 +1506,7 @@ typedef struct {
  A path or trajectory sketch. The caller fills `points[0..count]`; entries
  past `count` are ignored.
  */
-typedef struct {
+typedef struct l2c_sketch {
   /*
    Number of valid waypoints, 1..=`L2C_MAX_WAYPOINTS`.
    */
@@ -1125,13 +1519,13 @@ typedef struct {
   /*
    Waypoints, ordered along the sketch.
    */
-  l2c_waypoint points[L2C_MAX_WAYPOINTS];
+  struct l2c_waypoint points[L2C_MAX_WAYPOINTS];
 } l2c_sketch;
 
 /*
  Scratch memory of the fit (internal; contents are meaningless to callers).
  */
-typedef struct {
+typedef struct l2c_fit_scratch {
   /*
    Lower band of the normal matrix, `band[i][k] = A[i][i-k]`, 5 wide.
    */
@@ -1158,7 +1552,7 @@ typedef struct {
  Treat every field as read-only; fields documented as internal may change
  between versions.
  */
-typedef struct {
+typedef struct l2c_baseline {
   /*
    1 when the baseline holds a successful fit, 0 otherwise.
    */
@@ -1190,11 +1584,11 @@ typedef struct {
   /*
    What the fit did.
    */
-  l2c_fit_report report;
+  struct l2c_fit_report report;
   /*
    The sketch as given (timestamps carried through for tracking references).
    */
-  l2c_sketch sketch;
+  struct l2c_sketch sketch;
   /*
    Circle-approximation steps used by projections on this baseline
    (`projection_iterations` at fit time).
@@ -1251,13 +1645,13 @@ typedef struct {
   /*
    Internal: scratch memory of the fit.
    */
-  l2c_fit_scratch scratch;
+  struct l2c_fit_scratch scratch;
 } l2c_baseline;
 
 /*
  A point on the baseline with its local geometry, as returned by `l2c_spline_eval`.
  */
-typedef struct {
+typedef struct l2c_spline_point {
   /*
    Progress p (spline parameter).
    */
@@ -1299,7 +1693,7 @@ typedef struct {
 /*
  A point in spline space, as returned by `l2c_spline_project`.
  */
-typedef struct {
+typedef struct l2c_frenet_point {
   /*
    Progress p of the closest baseline point.
    */
@@ -1325,7 +1719,7 @@ typedef struct {
 /*
  Counters of what the extraction did.
  */
-typedef struct {
+typedef struct l2c_maneuver_stats {
   /*
    Obstacle-steps rejected by the cheap distance bound before projection.
    */
@@ -1423,7 +1817,7 @@ typedef struct {
  Arrays indexed `[k]` are on the time grid t_k = k dt; tube arrays are
  `[k][j]` at knots s_j = j `knot_spacing`.
  */
-typedef struct {
+typedef struct l2c_maneuver {
   /*
    1 when the maneuver is complete and valid.
    */
@@ -1448,7 +1842,7 @@ typedef struct {
   /*
    The ego rear axle in spline space at t = 0.
    */
-  l2c_frenet_point ego;
+  struct l2c_frenet_point ego;
   /*
    Ego heading relative to the baseline tangent at its projection [rad].
    */
@@ -1539,13 +1933,13 @@ typedef struct {
   /*
    Counters.
    */
-  l2c_maneuver_stats stats;
+  struct l2c_maneuver_stats stats;
 } l2c_maneuver;
 
 /*
  The ego state in the map frame, reference point at the rear axle.
  */
-typedef struct {
+typedef struct l2c_ego_state {
   /*
    Rear axle x [m].
    */
@@ -1575,7 +1969,7 @@ typedef struct {
 /*
  An obstacle's convex hull at one time step.
  */
-typedef struct {
+typedef struct l2c_hull_step {
   /*
    Number of valid points, 0..=`L2C_MAX_HULL_POINTS` (0: absent at this step).
    */
@@ -1589,7 +1983,7 @@ typedef struct {
 /*
  One obstacle's prediction over the time grid t_k = k dt, k = 0..=`L2C_HORIZON`.
  */
-typedef struct {
+typedef struct l2c_obstacle {
   /*
    Caller's identifier, reported back in the maneuver's constraint sources.
    */
@@ -1601,7 +1995,7 @@ typedef struct {
   /*
    Hull per time step.
    */
-  l2c_hull_step steps[L2C_TIME_POINTS];
+  struct l2c_hull_step steps[L2C_TIME_POINTS];
 } l2c_obstacle;
 
 /*
@@ -1615,7 +2009,7 @@ typedef struct {
  beyond `cells_len`. NULL `cells` (with `cells_len = width = height = 0`)
  means "no map".
  */
-typedef struct {
+typedef struct l2c_map_input {
   /*
    Cell bytes, or NULL for no map.
    */
@@ -1651,11 +2045,11 @@ typedef struct {
 /*
  Everything one planning cycle reads (also the unit of record and replay).
  */
-typedef struct {
+typedef struct l2c_input {
   /*
    The ego state at t = 0, rear axle, map frame.
    */
-  l2c_ego_state ego;
+  struct l2c_ego_state ego;
   /*
    Speed limit [m/s], in [0, 100].
    */
@@ -1663,14 +2057,14 @@ typedef struct {
   /*
    The experimental planner's sketch.
    */
-  l2c_sketch sketch;
+  struct l2c_sketch sketch;
   /*
    Obstacle predictions on the time grid t_k = k dt: an array of
    `obstacle_count` `l2c_obstacle`s in the caller's memory (read only,
    during the call; NULL when `obstacle_count` is 0). Obstacle i is
    bound source `L2C_SOURCE_OBSTACLE + i`.
    */
-  const l2c_obstacle *obstacles;
+  const struct l2c_obstacle *obstacles;
   /*
    Number of obstacles in `obstacles`, 0..=`L2C_MAX_OBSTACLES` (more is
    `L2C_ERR_INVALID_ARGUMENT`).
@@ -1683,7 +2077,7 @@ typedef struct {
   /*
    The drivable map.
    */
-  l2c_map_input map;
+  struct l2c_map_input map;
   /*
    Time of the ego state [s] (any clock, |time| <= `L2C_MAX_ABS_TIME`):
    the plan's points are at time + k dt, and the previous cycle's plan
@@ -1701,7 +2095,7 @@ typedef struct {
  cycle: replaying both into a workspace initialised with the same
  parameters reproduces the cycle's output bit for bit. About 7.6 KB.
  */
-typedef struct {
+typedef struct l2c_warm_start {
   /*
    1 when the fields hold a plan, 0 for none (the next plan is a cold
    start).
@@ -1739,7 +2133,7 @@ typedef struct {
 /*
  One point of the planned trajectory (rear axle, map frame).
  */
-typedef struct {
+typedef struct l2c_trajectory_point {
   /*
    Time [s]: the input's `time` plus k dt.
    */
@@ -1793,7 +2187,7 @@ typedef struct {
 /*
  How far one trajectory point departs from the sketch, and why.
  */
-typedef struct {
+typedef struct l2c_deviation {
   /*
    n minus the sketch's lateral offset at the same arc length
    (interpolated between the projected waypoints) [m].
@@ -1822,7 +2216,7 @@ typedef struct {
 /*
  Solve statistics.
  */
-typedef struct {
+typedef struct l2c_solve_stats {
   /*
    SQP iterations.
    */
@@ -1860,7 +2254,7 @@ typedef struct {
 /*
  The result of `l2c_plan` / `l2c_solve_mpc`. Caller-owned (about 5.3 KB).
  */
-typedef struct {
+typedef struct l2c_output {
   /*
    1 when `points` hold a trajectory (every success and outcome code), 0 after an error.
    */
@@ -1886,15 +2280,15 @@ typedef struct {
   /*
    The trajectory at t_k = time + k dt, k = 0..`L2C_HORIZON`.
    */
-  l2c_trajectory_point points[L2C_TIME_POINTS];
+  struct l2c_trajectory_point points[L2C_TIME_POINTS];
   /*
    The deviation report per point.
    */
-  l2c_deviation deviation[L2C_TIME_POINTS];
+  struct l2c_deviation deviation[L2C_TIME_POINTS];
   /*
    Statistics.
    */
-  l2c_solve_stats stats;
+  struct l2c_solve_stats stats;
 } l2c_output;
 
 /*
@@ -1951,355 +2345,5 @@ typedef struct {
  */
 #define L2C_TUBE_MAX_WEIGHT 1e100
 
-#ifdef __cplusplus
-extern "C" {
-#endif // __cplusplus
-
-/*
- Writes the default parameters (named constants in the `config` module)
- to `*out`.
-
- `out`: caller-owned `l2c_params`, written completely.
- Returns `L2C_OK`, or `L2C_ERR_NULL_POINTER` when `out` is NULL or misaligned.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
- */
-l2c_status l2c_params_default(l2c_params *out);
-
-/*
- Checks every field of `*params` against its documented range.
-
- Returns `L2C_OK`, `L2C_ERR_NON_FINITE` (a NaN or infinite value),
- `L2C_ERR_INVALID_PARAMS` (a finite value out of range) or
- `L2C_ERR_NULL_POINTER`.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
- */
-l2c_status l2c_params_validate(const l2c_params *params);
-
-/*
- `l2c_params_validate`, naming the offending field.
-
- `field`: NULL, or where to write a static NUL-terminated string (never
- freed): the dotted name of the first field found invalid, as spelled in
- C (`"baseline.c_reg"`, `"mpc.weights.jerk"`), or `""` on `L2C_OK`. NaN
- or infinite fields are reported before finite ones out of range. Returns
- the status `l2c_params_validate` returns; `*field` is written on every
- return but `L2C_ERR_NULL_POINTER` for `params` (then it is untouched).
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- no overlap; not mutated by another thread during the call.
- */
-l2c_status l2c_params_check(const l2c_params *params, const char **field);
-
-/*
- Replaces the parameters of an initialised workspace without `l2c_init`
- (switching configuration mid-drive), keeping what stays valid.
-
- `params`: read only, validated first (an error leaves `ws` untouched).
- The warm start (the previous plan, refined by the next `l2c_plan` /
- `l2c_solve_mpc`) is kept unless `maneuver.dt` or `mpc.qp_solver`
- changes: its time grid or its multipliers then mean something else, and
- the next plan starts cold, exactly as after `l2c_init` with `params`.
- The baseline is kept (`l2c_spline_*` still work on it); the last
- maneuver of `l2c_plan` is marked invalid (it was made with the old
- parameters). `warm_start_kept`: NULL, or receives 1 when the warm start
- was kept and 0 when it was dropped (written only on `L2C_OK`).
- Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`, or
- the parameter error of `l2c_params_validate`.
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- no overlap; not used by another thread during the call.
- */
-l2c_status l2c_update_params(l2c_workspace *ws,
-                             const l2c_params *params,
-                             uint32_t *warm_start_kept);
-
-/*
- Fits the baseline spline to a sketch (Sec. III-A of the paper).
-
- `baseline`: caller-owned `l2c_baseline` (about 50 KiB: place it in static
- or heap memory, not on a small stack); it need not be initialised.
- `params`: validated parameters. `sketch`: waypoints `points[0..count]`
- in the map frame [m], timestamps [s] when `has_timestamps` is 1.
- `ego_heading`: optional pointer to the ego heading [rad]; when non-NULL,
- the baseline's extension behind the first waypoint follows it, else the
- sketch's first segment.
-
- Returns `L2C_OK`; `L2C_STATIONARY_SKETCH` when the sketch has a single
- distinct point (a valid straight baseline is written, the plan stops);
- on an input error (`L2C_ERR_*` for NULL, NaN, counts, unsorted
- timestamps, coordinates beyond `L2C_MAX_ABS_COORDINATE`, parameters)
- `*baseline` is untouched; on `L2C_ERR_NUMERICAL`
- its `valid` field is 0.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
- */
-l2c_status l2c_fit_baseline(l2c_baseline *baseline,
-                            const l2c_params *params,
-                            const l2c_sketch *sketch,
-                            const l2c_real *ego_heading);
-
-/*
- Evaluates the baseline at arc length `s` [m] from the start of its
- valid domain (0 <= s <= `baseline->length`).
-
- Writes position [m], unit tangent, heading [rad], curvature [1/m] and its
- arc-length derivative [1/m^2] to `*out`. Returns `L2C_OK`,
- `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`, `L2C_ERR_NON_FINITE`
- or `L2C_ERR_OUT_OF_DOMAIN`; on error `*out` is untouched.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
- */
-l2c_status l2c_spline_eval(const l2c_baseline *baseline, l2c_real s, l2c_spline_point *out);
-
-/*
- Projects the map point (x, y) [m] onto the baseline (supplement Alg. 1)
- and writes its spline-space coordinates (p, s [m], n [m], domain flag)
- to `*out`. Points whose closest point lies beyond either end are clamped
- to that end and flagged in `out->domain`.
-
- Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
- `L2C_ERR_NON_FINITE` or `L2C_ERR_OUT_OF_RANGE` (|x| or |y| above
- `L2C_MAX_ABS_COORDINATE`); on error `*out` is untouched.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
- */
-l2c_status l2c_spline_project(const l2c_baseline *baseline,
-                              l2c_real x,
-                              l2c_real y,
-                              l2c_frenet_point *out);
-
-/*
- Converts spline-space (s [m], n [m], n > 0 left) to the map frame and
- writes x, y [m] to `*out_x`, `*out_y`. `s` must lie in
- [0, `baseline->length`].
-
- Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
- `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_DOMAIN` or `L2C_ERR_OUT_OF_RANGE`
- (|n| above `L2C_MAX_ABS_COORDINATE`); on error nothing is written.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
- */
-l2c_status l2c_spline_to_cartesian(const l2c_baseline *baseline,
-                                   l2c_real s,
-                                   l2c_real n,
-                                   l2c_real *out_x,
-                                   l2c_real *out_y);
-
-/*
- The library's ABI version (`L2C_ABI_VERSION` of the header it was built
- with), for a caller that loads the shared library at run time.
- */
-uint32_t l2c_abi_version(void);
-
-/*
- Initialises a workspace in place with validated parameters, after
- checking that the caller was compiled against this library's header.
- Call it through the `l2c_init(ws, params)` macro, which passes the
- header's `L2C_ABI_VERSION` and the `sizeof` of each public struct.
-
- `ws`: caller-owned `l2c_workspace` (any contents; place it in static
- storage: it is about 520 KB, at most 512 KiB). `params`: read only.
- Returns `L2C_OK`; `L2C_ERR_ABI_MISMATCH` when `abi_version` or any size
- differs from the library's (checked first: nothing is read or written);
- `L2C_ERR_NULL_POINTER`; or a parameter error (then `ws` is untouched).
-
- # Safety
- `ws` is NULL or points to writable memory of `sizeof(l2c_workspace)`
- bytes, aligned for it, not used by another thread during the call.
- */
-l2c_status l2c_init_versioned(l2c_workspace *ws,
-                              const l2c_params *params,
-                              uint32_t abi_version,
-                              size_t workspace_size,
-                              size_t params_size,
-                              size_t input_size,
-                              size_t output_size,
-                              size_t maneuver_size,
-                              size_t baseline_size,
-                              size_t obstacle_size,
-                              size_t warm_start_size);
-
-/*
- Copies the parameters of an initialised workspace (those of `l2c_init`
- or the last `l2c_update_params`) to `*out`.
-
- Returns `L2C_OK`, `L2C_ERR_NULL_POINTER` or `L2C_ERR_NOT_INITIALISED`
- (then `*out` is untouched).
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- no overlap; `ws` not mutated by another thread during the call.
- */
-l2c_status l2c_get_params(const l2c_workspace *ws, l2c_params *out);
-
-/*
- The baseline inside an initialised workspace (the last one fitted by
- `l2c_plan` or `l2c_extract_maneuver`; `valid` = 0 before the first),
- for drawing and for the `l2c_spline_*` queries, or NULL when `ws` is
- NULL or not initialised. The pointer is owned by the workspace: valid
- until the next call that modifies `ws`; do not write through it.
-
- # Safety
- `ws` is NULL or points to a live `l2c_workspace`.
- */
-const l2c_baseline *l2c_workspace_baseline(const l2c_workspace *ws);
-
-/*
- The maneuver of the last `l2c_plan` inside an initialised workspace
- (`valid` = 1 after a successful plan), for drawing, or NULL when `ws` is
- NULL or not initialised. Owned by the workspace, as for
- `l2c_workspace_baseline`.
-
- # Safety
- `ws` is NULL or points to a live `l2c_workspace`.
- */
-const l2c_maneuver *l2c_workspace_last_maneuver(const l2c_workspace *ws);
-
-/*
- Fits the baseline to `input->sketch` from the ego, as `l2c_plan` does
- (connected back to the ego when the sketch starts ahead of it, continued
- beyond its last waypoint) and extracts the maneuver (Sec. III of the
- paper) into `*out`: tracking
- references, longitudinal bounds, the hard tubes per time step (the soft
- tubes follow from them, see `l2c_maneuver.tubes`), and the source of
- every bound, for drawing and debugging.
-
- `ws`: initialised workspace (its baseline is refitted). `out`:
- caller-owned `l2c_maneuver` (~190 KB: static storage); on any error it is
- left untouched. All of `*input` is checked before the workspace is
- written: after an input error (NULL, NaN, counts, classes, ranges) the
- workspace's previous baseline is kept; after `L2C_ERR_NUMERICAL` in the
- fit, or `L2C_ERR_SKETCH_NOT_CONNECTED` found on the new baseline, it is
- marked invalid (so an earlier maneuver is no longer solved on it). Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
- (maneuver valid, plan will stop), or an `L2C_ERR_*` code:
- `L2C_ERR_NULL_POINTER` also when `input->map.cells` is NULL with a
- nonzero width, height or `cells_len`; `L2C_ERR_INVALID_ARGUMENT` also
- when `cells_len` < width * height; `L2C_ERR_OUT_OF_RANGE` for coordinates beyond
- `L2C_MAX_ABS_COORDINATE`, a speed limit outside [0, 100] m/s, or an ego
- state outside v in [0, 100] m/s, |a| <= 50 m/s^2, |steer| <= 1.5 rad,
- |heading| <= 1000 rad; `L2C_ERR_SKETCH_NOT_CONNECTED` when no baseline
- through the ego follows the sketch (it starts behind the ego and never
- comes within `lateral_threshold` of it, starts far beside it, or runs
- against the ego's heading).
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- `input->map.cells` as documented in `l2c_map_input`; no overlap between
- `ws`, `input` and `out`; not used by another thread during the call.
- */
-l2c_status l2c_extract_maneuver(l2c_workspace *ws,
-                                const l2c_input *input,
-                                l2c_maneuver *out);
-
-/*
- Reads the warm start the next `l2c_plan` / `l2c_solve_mpc` on `ws` will
- use (for recording a cycle's complete input before it runs).
-
- `ws`: initialised workspace, not modified. `out`: caller-owned
- `l2c_warm_start`, written completely on success.
- Returns `L2C_OK`, `L2C_ERR_NULL_POINTER` or `L2C_ERR_NOT_INITIALISED`.
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- no overlap; `ws` not mutated by another thread during the call.
- */
-l2c_status l2c_get_warm_start(const l2c_workspace *ws, l2c_warm_start *out);
-
-/*
- Replaces the warm start of `ws` (for replaying a recorded cycle, or for
- a cold start with `valid = 0`).
-
- `warm`: read only. With `valid = 1`, `time` must be finite with
- |time| <= 1e6 s, `dt` in [0.01, 1] s, every control finite with
- magnitude <= 1e3, `rho` in [1e-6, 1e6] and every multiplier finite with
- magnitude <= 1e15; `reserved` must be 0.
- Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`,
- `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_RANGE` or
- `L2C_ERR_INVALID_ARGUMENT`; on an error `ws` is unchanged.
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- no overlap; not used by another thread during the call.
- */
-l2c_status l2c_set_warm_start(l2c_workspace *ws, const l2c_warm_start *warm);
-
-/*
- Runs one whole planning cycle (Sec. III and IV): fits the baseline to
- `input->sketch`, extracts the maneuver, solves the MPC, and writes the
- trajectory at `input->time + k dt` (k = 0..`L2C_HORIZON`), the solve
- statistics and the deviation report into `*out`.
-
- `ws`: initialised workspace; it keeps the last maneuver and the plan
- (warm start of the next call). `out`: caller-owned `l2c_output`.
- Returns:
- - `L2C_OK`: `out` holds a plan that satisfies every constraint (SQP
-   converged, or stopped at its iteration cap with an admissible plan:
-   see `out->outcome`);
- - `L2C_STATIONARY_SKETCH`: the sketch does not move; `out` is a stop;
- - `L2C_CONSTRAINT_VIOLATED`: `out` obeys the dynamics and limits but a
-   tube, bound or limit needed slack above `violation_tolerance`;
- - `L2C_FALLBACK`: the solve failed; `out` is a braking trajectory;
- - an `L2C_ERR_*` code (as for `l2c_extract_maneuver`, and
-   `L2C_ERR_NON_FINITE` / `L2C_ERR_OUT_OF_RANGE` for `time`): `out` is untouched.
-
- # Safety
- As for `l2c_extract_maneuver`; `out` points to a writable `l2c_output`.
- */
-l2c_status l2c_plan(l2c_workspace *ws, const l2c_input *input, l2c_output *out);
-
-/*
- Solves the MPC (Sec. IV) on a given maneuver: `maneuver` must come from
- `l2c_extract_maneuver` on this workspace, with its current baseline;
- `ego` is the state it was extracted for (its v, a and steer start the
- plan) and `time` [s] the time of that state. Writes `*out` as
- `l2c_plan` does and returns the same codes (`L2C_ERR_INVALID_ARGUMENT`
- for a maneuver that is not valid).
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- no overlap; not used by another thread during the call.
- */
-l2c_status l2c_solve_mpc(l2c_workspace *ws,
-                         const l2c_maneuver *maneuver,
-                         const l2c_ego_state *ego,
-                         l2c_real time,
-                         l2c_output *out);
-
-/*
- Static description of a status code (NUL-terminated, never freed).
- Unknown codes give "unknown status".
- */
-const char *l2c_status_str(uint32_t status);
-
-/*
- The library version as a NUL-terminated static string, "major.minor.patch".
- */
-const char *l2c_version(void);
-
-#ifdef __cplusplus
-}  // extern "C"
-#endif  // __cplusplus
 
 #endif  /* LAB2CAR_H */

@@ -45,6 +45,54 @@ fn defined_names(header: &str) -> BTreeSet<String> {
         .collect()
 }
 
+/// Marker in `after_includes` (cbindgen.toml) where the functions go.
+const FUNCTIONS_MARKER: &str = "/* L2C_FUNCTIONS_HERE */";
+
+/// Puts the function prototypes first, right after the `l2c_init` macro:
+/// cbindgen writes them last, after every type. They need only the status
+/// enum, the scalar typedef and incomplete struct types, so a block of
+/// forward declarations precedes them (a repeated identical typedef is
+/// valid C11 and C++); the constants and the full types follow.
+fn functions_first(header: &str) -> String {
+    let begin = "#ifdef __cplusplus\nextern \"C\" {\n#endif // __cplusplus\n";
+    let end = "#ifdef __cplusplus\n}  // extern \"C\"\n#endif  // __cplusplus\n";
+    let (Some(b), Some(e)) = (header.find(begin), header.find(end)) else {
+        panic!("cbindgen's extern \"C\" block not found");
+    };
+    let e = e + end.len();
+    let functions = &header[b..e];
+    let rest = format!("{}{}", &header[..b], &header[e..]);
+    let mut structs: Vec<&str> = rest
+        .lines()
+        .filter_map(|l| l.strip_prefix("typedef struct "))
+        .filter_map(|l| l.strip_suffix(" {"))
+        .collect();
+    structs.dedup();
+    let mut forward = String::from(
+        "/* The types the functions name, declared here, defined below. */\n\
+         typedef double l2c_real;\n\
+         #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L\n\
+         enum l2c_status : uint32_t;\n\
+         #endif\n\
+         #ifndef __cplusplus\n\
+         #if __STDC_VERSION__ >= 202311L\n\
+         typedef enum l2c_status l2c_status;\n\
+         #else\n\
+         typedef uint32_t l2c_status;\n\
+         #endif\n\
+         #endif\n",
+    );
+    for name in structs {
+        forward.push_str(&format!("typedef struct {name} {name};\n"));
+    }
+    let block = format!("{forward}\n{functions}");
+    assert!(
+        rest.contains(FUNCTIONS_MARKER),
+        "marker missing from after_includes"
+    );
+    rest.replacen(FUNCTIONS_MARKER, block.trim_end(), 1)
+}
+
 /// The curated header: the allow list applied over cbindgen's deny list.
 fn curated(root: &PathBuf) -> String {
     let config = cbindgen::Config::from_file(root.join("cbindgen.toml")).expect("cbindgen.toml");
@@ -57,7 +105,7 @@ fn curated(root: &PathBuf) -> String {
         .into_iter()
         .filter(|n| !allow.contains(n) && n != "LAB2CAR_H")
         .collect();
-    shorten(&generate(root, config))
+    functions_first(&shorten(&generate(root, config)))
 }
 
 #[test]
