@@ -16,6 +16,10 @@
  * then inputs, then outputs; `const` pointers are not mutated; every pointer
  * is NULL-checked. Arrays are fixed capacities (the L2C_MAX_* macros) with
  * a count; more than a capacity is an error, never truncated.
+ * Pointers. Each pointer argument is NULL (reported, never dereferenced)
+ * or points to a valid, aligned object of its type that no other thread
+ * mutates during the call; outputs do not overlap inputs. Functions add
+ * what else they need under "Pointers:".
  * Threads. Functions are reentrant: one workspace per thread (or a lock);
  * two workspaces never interact.
  * Units and frames. SI units (m, s, rad), angles counter-clockwise, one map
@@ -95,11 +99,6 @@ extern "C" {
 
  `out`: caller-owned `l2c_params`, written completely.
  Returns `L2C_OK`, or `L2C_ERR_NULL_POINTER` when `out` is NULL or misaligned.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
  */
 l2c_status l2c_params_default(struct l2c_params *out);
 
@@ -109,11 +108,6 @@ l2c_status l2c_params_default(struct l2c_params *out);
  Returns `L2C_OK`, `L2C_ERR_NON_FINITE` (a NaN or infinite value),
  `L2C_ERR_INVALID_PARAMS` (a finite value out of range) or
  `L2C_ERR_NULL_POINTER`.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
  */
 l2c_status l2c_params_validate(const struct l2c_params *params);
 
@@ -126,10 +120,6 @@ l2c_status l2c_params_validate(const struct l2c_params *params);
  or infinite fields are reported before finite ones out of range. Returns
  the status `l2c_params_validate` returns; `*field` is written on every
  return but `L2C_ERR_NULL_POINTER` for `params` (then it is untouched).
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- no overlap; not mutated by another thread during the call.
  */
 l2c_status l2c_params_check(const struct l2c_params *params, const char **field);
 
@@ -148,10 +138,6 @@ l2c_status l2c_params_check(const struct l2c_params *params, const char **field)
  was kept and 0 when it was dropped (written only on `L2C_OK`).
  Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`, or
  the parameter error of `l2c_params_validate`.
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- no overlap; not used by another thread during the call.
  */
 l2c_status l2c_update_params(struct l2c_workspace *ws,
                              const struct l2c_params *params,
@@ -174,11 +160,6 @@ l2c_status l2c_update_params(struct l2c_workspace *ws,
  timestamps, coordinates beyond `L2C_MAX_ABS_COORDINATE`, parameters)
  `*baseline` is untouched; on `L2C_ERR_NUMERICAL`
  its `valid` field is 0.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
  */
 l2c_status l2c_fit_baseline(struct l2c_baseline *baseline,
                             const struct l2c_params *params,
@@ -193,11 +174,6 @@ l2c_status l2c_fit_baseline(struct l2c_baseline *baseline,
  arc-length derivative [1/m^2] to `*out`. Returns `L2C_OK`,
  `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`, `L2C_ERR_NON_FINITE`
  or `L2C_ERR_OUT_OF_DOMAIN`; on error `*out` is untouched.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
  */
 l2c_status l2c_spline_eval(const struct l2c_baseline *baseline,
                            l2c_real s,
@@ -212,11 +188,6 @@ l2c_status l2c_spline_eval(const struct l2c_baseline *baseline,
  Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
  `L2C_ERR_NON_FINITE` or `L2C_ERR_OUT_OF_RANGE` (|x| or |y| above
  `L2C_MAX_ABS_COORDINATE`); on error `*out` is untouched.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
  */
 l2c_status l2c_spline_project(const struct l2c_baseline *baseline,
                               l2c_real x,
@@ -231,11 +202,6 @@ l2c_status l2c_spline_project(const struct l2c_baseline *baseline,
  Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
  `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_DOMAIN` or `L2C_ERR_OUT_OF_RANGE`
  (|n| above `L2C_MAX_ABS_COORDINATE`); on error nothing is written.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
  */
 l2c_status l2c_spline_to_cartesian(const struct l2c_baseline *baseline,
                                    l2c_real s,
@@ -261,7 +227,7 @@ uint32_t l2c_abi_version(void);
  differs from the library's (checked first: nothing is read or written);
  `L2C_ERR_NULL_POINTER`; or a parameter error (then `ws` is untouched).
 
- # Safety
+ Pointers:
  `ws` is NULL or points to writable memory of `sizeof(l2c_workspace)`
  bytes, aligned for it, not used by another thread during the call.
  */
@@ -284,7 +250,7 @@ l2c_status l2c_init_versioned(struct l2c_workspace *ws,
  Returns `L2C_OK`, `L2C_ERR_NULL_POINTER` or `L2C_ERR_NOT_INITIALISED`
  (then `*out` is untouched).
 
- # Safety
+ Pointers:
  Each pointer is NULL or points to a valid, aligned object of its type;
  no overlap; `ws` not mutated by another thread during the call.
  */
@@ -297,7 +263,7 @@ l2c_status l2c_get_params(const struct l2c_workspace *ws, struct l2c_params *out
  NULL or not initialised. The pointer is owned by the workspace: valid
  until the next call that modifies `ws`; do not write through it.
 
- # Safety
+ Pointers:
  `ws` is NULL or points to a live `l2c_workspace`.
  */
 const struct l2c_baseline *l2c_workspace_baseline(const struct l2c_workspace *ws);
@@ -308,7 +274,7 @@ const struct l2c_baseline *l2c_workspace_baseline(const struct l2c_workspace *ws
  NULL or not initialised. Owned by the workspace, as for
  `l2c_workspace_baseline`.
 
- # Safety
+ Pointers:
  `ws` is NULL or points to a live `l2c_workspace`.
  */
 const struct l2c_maneuver *l2c_workspace_last_maneuver(const struct l2c_workspace *ws);
@@ -340,7 +306,7 @@ const struct l2c_maneuver *l2c_workspace_last_maneuver(const struct l2c_workspac
  comes within `lateral_threshold` of it, starts far beside it, or runs
  against the ego's heading).
 
- # Safety
+ Pointers:
  Each pointer is NULL or points to a valid, aligned object of its type;
  `input->map.cells` as documented in `l2c_map_input`; no overlap between
  `ws`, `input` and `out`; not used by another thread during the call.
@@ -357,7 +323,7 @@ l2c_status l2c_extract_maneuver(struct l2c_workspace *ws,
  `l2c_warm_start`, written completely on success.
  Returns `L2C_OK`, `L2C_ERR_NULL_POINTER` or `L2C_ERR_NOT_INITIALISED`.
 
- # Safety
+ Pointers:
  Each pointer is NULL or points to a valid, aligned object of its type;
  no overlap; `ws` not mutated by another thread during the call.
  */
@@ -374,10 +340,6 @@ l2c_status l2c_get_warm_start(const struct l2c_workspace *ws, struct l2c_warm_st
  Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`,
  `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_RANGE` or
  `L2C_ERR_INVALID_ARGUMENT`; on an error `ws` is unchanged.
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- no overlap; not used by another thread during the call.
  */
 l2c_status l2c_set_warm_start(struct l2c_workspace *ws, const struct l2c_warm_start *warm);
 
@@ -400,7 +362,7 @@ l2c_status l2c_set_warm_start(struct l2c_workspace *ws, const struct l2c_warm_st
  - an `L2C_ERR_*` code (as for `l2c_extract_maneuver`, and
    `L2C_ERR_NON_FINITE` / `L2C_ERR_OUT_OF_RANGE` for `time`): `out` is untouched.
 
- # Safety
+ Pointers:
  As for `l2c_extract_maneuver`; `out` points to a writable `l2c_output`.
  */
 l2c_status l2c_plan(struct l2c_workspace *ws,
@@ -414,10 +376,6 @@ l2c_status l2c_plan(struct l2c_workspace *ws,
  plan) and `time` [s] the time of that state. Writes `*out` as
  `l2c_plan` does and returns the same codes (`L2C_ERR_INVALID_ARGUMENT`
  for a maneuver that is not valid).
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- no overlap; not used by another thread during the call.
  */
 l2c_status l2c_solve_mpc(struct l2c_workspace *ws,
                          const struct l2c_maneuver *maneuver,

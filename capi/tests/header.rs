@@ -93,6 +93,36 @@ fn functions_first(header: &str) -> String {
     rest.replacen(FUNCTIONS_MARKER, block.trim_end(), 1)
 }
 
+/// The Rust `# Safety` sections as C reads them: the generic pointer
+/// contract (stated once, in the preamble) is dropped; a specific one is
+/// kept under the heading "Pointers:".
+fn safety_sections(header: &str) -> String {
+    let lines: Vec<&str> = header.lines().collect();
+    let mut out: Vec<String> = Vec::with_capacity(lines.len());
+    let mut i = 0;
+    while i < lines.len() {
+        if lines[i] == " # Safety" {
+            let end = (i..lines.len()).find(|&j| lines[j] == " */").unwrap_or(lines.len());
+            let text: String = lines[i + 1..end].join(" ");
+            if text.trim_start().starts_with("Each pointer is NULL") && !text.contains('`') {
+                if out.last().is_some_and(|l| l.is_empty()) {
+                    out.pop();
+                }
+                i = end;
+                continue;
+            }
+            out.push(" Pointers:".to_string());
+            i += 1;
+            continue;
+        }
+        out.push(lines[i].to_string());
+        i += 1;
+    }
+    let mut s = out.join("\n");
+    s.push('\n');
+    s
+}
+
 /// The curated header: the allow list applied over cbindgen's deny list.
 fn curated(root: &PathBuf) -> String {
     let config = cbindgen::Config::from_file(root.join("cbindgen.toml")).expect("cbindgen.toml");
@@ -105,7 +135,7 @@ fn curated(root: &PathBuf) -> String {
         .into_iter()
         .filter(|n| !allow.contains(n) && n != "LAB2CAR_H")
         .collect();
-    functions_first(&shorten(&generate(root, config)))
+    safety_sections(&functions_first(&shorten(&generate(root, config))))
 }
 
 #[test]
