@@ -1080,6 +1080,40 @@ static void test_update_params(void)
     CHECK_STATUS(l2c_update_params(&g_ws, &p1, NULL), L2C_OK);
 }
 
+/* Issue 14 item 5: l2c_plan is l2c_extract_maneuver + l2c_solve_mpc, the
+ * same output bit for bit (deviation report included), on fresh
+ * workspaces, for the straight and the lead-car scenes. */
+static void test_plan_equals_extract_and_solve(void)
+{
+    g_section = "plan_equals_extract_solve";
+    l2c_params p = defaults();
+    for (int scene = 0; scene < 3; scene++) {
+        p.maneuver.configuration = scene == 2 ? L2C_CONFIG_STAY_BEHIND : L2C_CONFIG_STAY_AHEAD;
+        if (scene == 0) {
+            straight_input(&g_in);
+            for (uint32_t k = 0; k < g_in.sketch.count; k++) {
+                g_in.sketch.points[k].y = 0.002 * g_in.sketch.points[k].x * g_in.sketch.points[k].x;
+            }
+        } else {
+            lead_car_input(&g_in, &p);
+        }
+        CHECK(init_with(&g_ws, &p));
+        CHECK(init_with(&g_ws2, &p));
+        memset(&g_out, 0, sizeof g_out);
+        memset(&g_out2, 0, sizeof g_out2);
+        const l2c_status st = l2c_plan(&g_ws, &g_in, &g_out);
+        CHECK(is_success(st));
+        CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_in, &g_man), L2C_OK);
+        CHECK_STATUS(l2c_solve_mpc(&g_ws2, &g_man, &g_in.ego, g_in.time, &g_out2), st);
+        CHECK(memcmp(&g_out, &g_out2, sizeof g_out) == 0);
+        int same_lateral = 1;
+        for (int k = 0; k < L2C_TIME_POINTS; k++) {
+            same_lateral &= memcmp(&g_out.deviation[k], &g_out2.deviation[k], sizeof g_out.deviation[k]) == 0;
+        }
+        CHECK(same_lateral);
+    }
+}
+
 /* The opaque workspace: its size and the accessors. */
 static void test_opaque_workspace(void)
 {
@@ -1190,6 +1224,7 @@ int main(void)
     test_update_params();
     test_params_check();
     test_opaque_workspace();
+    test_plan_equals_extract_and_solve();
 
     printf("%u passed, %u failed\n", g_passed, g_failed);
     return g_failed == 0 ? 0 : 1;

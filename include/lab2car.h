@@ -374,8 +374,10 @@ l2c_status l2c_plan(struct l2c_workspace *ws,
  `l2c_extract_maneuver` on this workspace, with its current baseline;
  `ego` is the state it was extracted for (its v, a and steer start the
  plan) and `time` [s] the time of that state. Writes `*out` as
- `l2c_plan` does and returns the same codes (`L2C_ERR_INVALID_ARGUMENT`
- for a maneuver that is not valid).
+ `l2c_plan` does (bit for bit the same output as `l2c_plan` on the same
+ input, but for a stationary sketch, whose stop `l2c_plan` reports as
+ `L2C_STATIONARY_SKETCH`) and returns the same codes
+ (`L2C_ERR_INVALID_ARGUMENT` for a maneuver that is not valid).
  */
 l2c_status l2c_solve_mpc(struct l2c_workspace *ws,
                          const struct l2c_maneuver *maneuver,

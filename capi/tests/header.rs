@@ -102,7 +102,9 @@ fn safety_sections(header: &str) -> String {
     let mut i = 0;
     while i < lines.len() {
         if lines[i] == " # Safety" {
-            let end = (i..lines.len()).find(|&j| lines[j] == " */").unwrap_or(lines.len());
+            let end = (i..lines.len())
+                .find(|&j| lines[j] == " */")
+                .unwrap_or(lines.len());
             let text: String = lines[i + 1..end].join(" ");
             if text.trim_start().starts_with("Each pointer is NULL") && !text.contains('`') {
                 if out.last().is_some_and(|l| l.is_empty()) {

@@ -1016,8 +1016,10 @@ pub unsafe extern "C" fn l2c_plan(
 /// `l2c_extract_maneuver` on this workspace, with its current baseline;
 /// `ego` is the state it was extracted for (its v, a and steer start the
 /// plan) and `time` [s] the time of that state. Writes `*out` as
-/// `l2c_plan` does and returns the same codes (`L2C_ERR_INVALID_ARGUMENT`
-/// for a maneuver that is not valid).
+/// `l2c_plan` does (bit for bit the same output as `l2c_plan` on the same
+/// input, but for a stationary sketch, whose stop `l2c_plan` reports as
+/// `L2C_STATIONARY_SKETCH`) and returns the same codes
+/// (`L2C_ERR_INVALID_ARGUMENT` for a maneuver that is not valid).
 ///
 /// # Safety
 /// Each pointer is NULL or points to a valid, aligned object of its type;
@@ -1050,7 +1052,13 @@ pub unsafe extern "C" fn l2c_solve_mpc(
     };
     let params = ws.params;
     let mpc = mpc_scratch(&mut ws.mpc);
-    mpc.sketch_count = 0;
+    // The deviation report measures against the sketch the baseline was
+    // fitted to, as `l2c_plan` does (the baseline keeps a copy of it).
+    if ws.baseline.is_valid() {
+        mpc.set_sketch(&ws.baseline, &ws.baseline.sketch);
+    } else {
+        mpc.sketch_count = 0;
+    }
     solve_maneuver(&ws.baseline, &params, maneuver, ego, time, false, mpc, out)
 }
 
