@@ -515,7 +515,7 @@ pub extern "C" fn l2c_abi_version() -> u32 {
 /// header's `L2C_ABI_VERSION` and the `sizeof` of each public struct.
 ///
 /// `ws`: caller-owned `l2c_workspace` (any contents; place it in static
-/// storage: it is about 520 KB, at most 512 KiB). `params`: read only.
+/// storage: `L2C_WORKSPACE_SIZE` = 512 KiB). `params`: read only.
 /// Returns `L2C_OK`; `L2C_ERR_ABI_MISMATCH` when `abi_version` or any size
 /// differs from the library's (checked first: nothing is read or written);
 /// `L2C_ERR_NULL_POINTER`; or a parameter error (then `ws` is untouched).
