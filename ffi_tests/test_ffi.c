@@ -225,6 +225,49 @@ static void test_version(void)
     CHECK(sscanf(v, "%u.%u.%u%c", &major, &minor, &patch, &tail) == 3);
     CHECK(major == 0 && minor == 1 && patch == 0);
     CHECK(l2c_version() == v); /* static storage, stable */
+    /* The header's version macros name the library's version. */
+    CHECK(major == L2C_VERSION_MAJOR && minor == L2C_VERSION_MINOR &&
+          patch == L2C_VERSION_PATCH);
+    CHECK(l2c_abi_version() == L2C_ABI_VERSION);
+}
+
+/* Issue 14 item 1: l2c_init passes the header's ABI version and struct
+ * sizes; a caller built against another header gets L2C_ERR_ABI_MISMATCH,
+ * with nothing read (params may be garbage) or written. */
+static l2c_workspace g_abi_ws;
+
+static void test_abi_mismatch(void)
+{
+    g_section = "abi_mismatch";
+    const l2c_params p = defaults();
+    size_t sz[8] = {sizeof(l2c_workspace), sizeof(l2c_params),   sizeof(l2c_input),
+                    sizeof(l2c_output),    sizeof(l2c_maneuver), sizeof(l2c_baseline),
+                    sizeof(l2c_obstacle),  sizeof(l2c_warm_start)};
+#define INIT_WITH(ws, params, version) \
+    l2c_init_versioned((ws), (params), (version), sz[0], sz[1], sz[2], sz[3], sz[4], sz[5], sz[6], sz[7])
+    fill_sentinel(&g_abi_ws, sizeof g_abi_ws);
+    CHECK_STATUS(INIT_WITH(&g_abi_ws, &p, L2C_ABI_VERSION + 1u), L2C_ERR_ABI_MISMATCH);
+    CHECK_STATUS(INIT_WITH(&g_abi_ws, &p, 0u), L2C_ERR_ABI_MISMATCH);
+    CHECK(holds_sentinel(&g_abi_ws, sizeof g_abi_ws));
+    for (int i = 0; i < 8; i++) {
+        const size_t keep = sz[i];
+        const size_t wrong[2] = {keep - 8u, keep + 8u};
+        for (int w = 0; w < 2; w++) {
+            sz[i] = wrong[w];
+            CHECK_STATUS(INIT_WITH(&g_abi_ws, &p, L2C_ABI_VERSION), L2C_ERR_ABI_MISMATCH);
+        }
+        sz[i] = keep;
+    }
+    CHECK(holds_sentinel(&g_abi_ws, sizeof g_abi_ws));
+    /* The check comes first: a NULL workspace or garbage parameters are
+     * not looked at when the header does not match. */
+    CHECK_STATUS(INIT_WITH(NULL, NULL, L2C_ABI_VERSION + 1u), L2C_ERR_ABI_MISMATCH);
+    CHECK_STATUS(INIT_WITH(NULL, &p, L2C_ABI_VERSION), L2C_ERR_NULL_POINTER);
+    /* The matching call, spelled out and through the macro. */
+    CHECK_STATUS(INIT_WITH(&g_abi_ws, &p, L2C_ABI_VERSION), L2C_OK);
+    CHECK_STATUS(l2c_init(&g_abi_ws, &p), L2C_OK);
+    CHECK(strcmp(l2c_status_str(L2C_ERR_ABI_MISMATCH), "unknown status") != 0);
+#undef INIT_WITH
 }
 
 static void test_status_str(void)
@@ -248,6 +291,7 @@ static void test_status_str(void)
         L2C_ERR_OUT_OF_RANGE,
         L2C_ERR_NOT_INITIALISED,
         L2C_ERR_SKETCH_NOT_CONNECTED,
+        L2C_ERR_ABI_MISMATCH,
     };
     const size_t n = sizeof codes / sizeof codes[0];
 
@@ -276,7 +320,7 @@ static void test_status_str(void)
     }
     CHECK(strcmp(l2c_status_str(L2C_OK), "ok") == 0);
 
-    static const uint32_t unknown[] = {4u, 99u, 113u, 255u, 9999u, 0x7fffffffu, UINT32_MAX};
+    static const uint32_t unknown[] = {4u, 99u, 114u, 255u, 9999u, 0x7fffffffu, UINT32_MAX};
     for (size_t i = 0; i < sizeof unknown / sizeof unknown[0]; i++) {
         const char *s = l2c_status_str(unknown[i]);
         CHECK(s != NULL && strcmp(s, "unknown status") == 0);
@@ -357,7 +401,11 @@ static void test_params_validate(void)
     p = defaults(); p.baseline.dist_max = nextafter(50.0, 100.0);
     CHECK_STATUS(l2c_params_validate(&p), L2C_ERR_INVALID_PARAMS);
 
-    p = defaults(); p.baseline.c_reg = 0.0; /* (0, 1e3] */
+    p = defaults(); p.baseline.c_reg = 0.0; /* [L2C_MIN_C_REG, 1e3] */
+    CHECK_STATUS(l2c_params_validate(&p), L2C_ERR_INVALID_PARAMS);
+    p = defaults(); p.baseline.c_reg = L2C_MIN_C_REG;
+    CHECK_STATUS(l2c_params_validate(&p), L2C_OK);
+    p = defaults(); p.baseline.c_reg = nextafter(L2C_MIN_C_REG, 0.0);
     CHECK_STATUS(l2c_params_validate(&p), L2C_ERR_INVALID_PARAMS);
     p = defaults(); p.baseline.c_reg = 1e3;
     CHECK_STATUS(l2c_params_validate(&p), L2C_OK);
@@ -1129,6 +1177,41 @@ static void test_extreme_magnitudes(void)
     }
 }
 
+/* Issue 16 item 5: c_reg down to L2C_MIN_C_REG fits the sketch (0,0),
+ * (10,0), (20,0) as the exact least-squares solution, the straight line
+ * along +x (collinear fit points equally spaced in progress: zero residual
+ * and zero regularisation cost). The normal equations gave a 28 m
+ * baseline that reversed (tangent_x = -1) at c_reg = 1e-8. */
+static void test_small_c_reg(void)
+{
+    g_section = "small_c_reg";
+    const double c_regs[] = {1e-5, 1e-6, 1e-7, 1e-8, L2C_MIN_C_REG};
+    l2c_sketch sk;
+    memset(&sk, 0, sizeof sk);
+    sk.count = 3;
+    for (int k = 0; k < 3; k++) {
+        sk.points[k].x = 10.0 * k;
+    }
+    for (size_t c = 0; c < sizeof c_regs / sizeof c_regs[0]; c++) {
+        l2c_params p = defaults();
+        p.baseline.c_reg = c_regs[c];
+        const double h0 = 0.0;
+        CHECK_STATUS(l2c_fit_baseline(&g_work, &p, &sk, &h0), L2C_OK);
+        /* From extension_behind behind the first waypoint to ceil(.) units
+         * of dist_max: the line x = s - extension_behind, y = 0. */
+        const double total = 20.0 + p.baseline.extension_behind;
+        const double want_len = ceil(total / p.baseline.dist_max) * p.baseline.dist_max;
+        CHECK_NEAR(g_work.length, want_len, 1e-6);
+        for (double s = 0.0; s < g_work.length - 1e-9; s += 0.25) {
+            l2c_spline_point q;
+            CHECK_STATUS(l2c_spline_eval(&g_work, s, &q), L2C_OK);
+            CHECK_NEAR(q.x, s - p.baseline.extension_behind, 1e-6);
+            CHECK_NEAR(q.y, 0.0, 1e-6);
+            CHECK_NEAR(q.tangent_x, 1.0, 1e-6);
+        }
+    }
+}
+
 int main(void)
 {
     if (!test_abi_probe()) {
@@ -1136,6 +1219,7 @@ int main(void)
         return 1;
     }
     test_version();
+    test_abi_mismatch();
     test_status_str();
     test_params_default();
     test_params_validate();
@@ -1148,6 +1232,7 @@ int main(void)
     test_query_errors();
     test_utm_offset();
     test_extreme_magnitudes();
+    test_small_c_reg();
 
     printf("%u passed, %u failed\n", g_passed, g_failed);
     return g_failed == 0 ? 0 : 1;

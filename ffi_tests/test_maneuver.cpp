@@ -41,7 +41,7 @@ static_assert(L2C_MAX_HULL_POINTS == 8);
 static_assert(L2C_MAX_TUBE_KNOTS == 128);
 static_assert(L2C_MAX_RAY_SAMPLES == 1024);
 static_assert(L2C_MAX_OBSTACLE_SAMPLES == 256);
-static_assert(L2C_WORKSPACE_MAGIC == 0x4C324301);  // "L2C", ABI version 1
+static_assert(L2C_WORKSPACE_SIZE == 512 * 1024 && L2C_ABI_VERSION == 2);
 
 // Source codes and tube indices.
 static_assert(L2C_SOURCE_NONE == 0 && L2C_SOURCE_MAP == 1 && L2C_SOURCE_DOMAIN == 2 &&
@@ -83,10 +83,15 @@ constexpr bool all_pod = (... && (std::is_trivially_copyable_v<T> && std::is_sta
 static_assert(all_pod<l2c_workspace, l2c_input, l2c_maneuver, l2c_ego_state, l2c_hull_step,
                       l2c_obstacle, l2c_map_input, l2c_maneuver_stats,
                       l2c_maneuver_params>);
-static_assert(offsetof(l2c_workspace, magic) == 0);
+static_assert(sizeof(l2c_workspace) == L2C_WORKSPACE_SIZE && alignof(l2c_workspace) >= 8);
 
 // Function signatures as seen from C++.
-static_assert(std::is_same_v<decltype(&l2c_init), l2c_status (*)(l2c_workspace *, const l2c_params *)>);
+// l2c_init is a macro over l2c_init_versioned (ABI version and struct sizes).
+static_assert(std::is_same_v<decltype(l2c_init(static_cast<l2c_workspace *>(nullptr), static_cast<const l2c_params *>(nullptr))), l2c_status>);
+static_assert(std::is_same_v<decltype(&l2c_init_versioned),
+                             l2c_status (*)(l2c_workspace *, const l2c_params *, std::uint32_t, std::size_t,
+                                            std::size_t, std::size_t, std::size_t, std::size_t, std::size_t,
+                                            std::size_t, std::size_t)>);
 static_assert(std::is_same_v<decltype(&l2c_extract_maneuver),
                              l2c_status (*)(l2c_workspace *, const l2c_input *, l2c_maneuver *)>);
 
@@ -208,6 +213,25 @@ bool same_bytes(const T &a, const T &b)
     return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
+// The workspace is opaque: what l2c_init stored is read back through the API.
+l2c_params ws_params(const l2c_workspace *ws)
+{
+    l2c_params q{};
+    (void)l2c_get_params(ws, &q);
+    return q;
+}
+
+bool is_initialised(const l2c_workspace *ws)
+{
+    l2c_params q{};
+    return l2c_get_params(ws, &q) == L2C_OK;
+}
+
+bool ws_params_are(const l2c_workspace *ws, const l2c_params &p)
+{
+    return same_bytes(ws_params(ws), p);
+}
+
 // Field-wise comparison of two maneuvers (padding bytes excluded).
 template <class M>
 bool same_field(const l2c_maneuver &a, const l2c_maneuver &b, M l2c_maneuver::*f)
@@ -321,7 +345,7 @@ void straight_input(l2c_input &in)
     for (std::uint32_t k = 0; k < in.sketch.count; ++k) {
         in.sketch.points[k] = l2c_waypoint{2.0 * k, 0.0, 0.2 * k};
     }
-    in.map = l2c_map_input{nullptr, 0, 0, 0.0, 0.0, 0.0};
+    in.map = l2c_map_input{nullptr, 0, 0, 0, 0.0, 0.0, 0.0};
     // The predictions live beside the input, in the caller's memory.
     Predictions &obs = &in == g_good.get() ? *g_good_obs : *g_in_obs;
     obs.fill(l2c_obstacle{});
@@ -358,7 +382,7 @@ struct Raster {
             std::fill_n(cells.begin() + j * kW, kW, drivable);
         }
     }
-    l2c_map_input view() const { return l2c_map_input{cells.data(), kW, kH, kRes, kX0, kY0}; }
+    l2c_map_input view() const { return l2c_map_input{cells.data(), cells.size(), kW, kH, kRes, kX0, kY0}; }
 };
 
 // ---------------------------------------------------------------------------
@@ -400,8 +424,8 @@ bool test_abi_probe()
     fill_sentinel(g_gws);
     CHECK_STATUS(l2c_init(&g_gws.ws, &p), L2C_OK);
     CHECK(holds_sentinel(g_gws.guard));
-    CHECK(g_gws.ws.magic == L2C_WORKSPACE_MAGIC);
-    CHECK(same_bytes(g_gws.ws.params, p));
+    CHECK(is_initialised(&g_gws.ws));
+    CHECK(ws_params_are(&g_gws.ws, p));
 
     straight_input(*g_in);
     fill_sentinel(*g_gout);
@@ -426,7 +450,7 @@ void test_init()
     g_section = "init";
     const l2c_params def = default_params();
     CHECK_STATUS(l2c_init(&g_ws, &def), L2C_OK);
-    CHECK(g_ws.magic == L2C_WORKSPACE_MAGIC && same_bytes(g_ws.params, def));
+    CHECK(is_initialised(&g_ws) && ws_params_are(&g_ws, def));
 
     CHECK_STATUS(l2c_init(nullptr, &def), L2C_ERR_NULL_POINTER);
     CHECK_STATUS(l2c_init(nullptr, nullptr), L2C_ERR_NULL_POINTER);
@@ -484,13 +508,13 @@ void test_init()
         l2c_params p = def;
         c.mutate(p);
         CHECK_STATUS(l2c_init(&g_ws2, &p), c.want);
-        CHECK(same_bytes(g_ws2.params, p));
+        CHECK(ws_params_are(&g_ws2, p));
     }
 
     // Garbage-filled memory initialises.
     std::memset(static_cast<void *>(&g_gws), 0xAB, sizeof g_gws);
     CHECK_STATUS(l2c_init(&g_gws.ws, &def), L2C_OK);
-    CHECK(g_gws.ws.magic == L2C_WORKSPACE_MAGIC && same_bytes(g_gws.ws.params, def));
+    CHECK(is_initialised(&g_gws.ws) && ws_params_are(&g_gws.ws, def));
     CHECK(std::all_of(g_gws.guard.begin(), g_gws.guard.end(), [](unsigned char b) { return b == 0xAB; }));
 
     // Never initialised: all-zero, sentinel, failed init.
@@ -538,7 +562,7 @@ void test_straight()
                std::fabs(m.s_upper[k] - length) <= 1e-6 && m.upper_source[k] == L2C_SOURCE_DOMAIN;
     });
     const int nk = static_cast<int>(m.knot_count);
-    CHECK(nk == static_cast<int>(std::floor(g_ws.baseline.length / m.knot_spacing)) + 1);
+    CHECK(nk == static_cast<int>(std::floor(l2c_workspace_baseline(&g_ws)->length / m.knot_spacing)) + 1);
     CHECK_ALL(nk, [&](int j) {
         return std::fabs(m.tubes[L2C_HORIZON][L2C_TUBE_LEFT_HARD][j] - cap) <= 1e-9 &&
                std::fabs(m.tubes[L2C_HORIZON][L2C_TUBE_RIGHT_HARD][j] + cap) <= 1e-9;
@@ -756,6 +780,19 @@ void test_bad_input()
         {"resolution -1", [](l2c_input &in) { in.map.resolution = -1.0; }, L2C_ERR_INVALID_ARGUMENT},
         {"resolution NaN", [](l2c_input &in) { in.map.resolution = kNaN; }, L2C_ERR_NON_FINITE},
         {"origin far", [](l2c_input &in) { in.map.origin_y = -2e8; }, L2C_ERR_OUT_OF_RANGE},
+        // Issue 16: a resolution no ray can be cast at, and the buffer's length.
+        {"resolution denormal", [](l2c_input &in) { in.map.resolution = 4.94e-324; }, L2C_ERR_OUT_OF_RANGE},
+        {"resolution below minimum",
+         [](l2c_input &in) { in.map.resolution = 0.5 * L2C_MIN_RASTER_RESOLUTION; }, L2C_ERR_OUT_OF_RANGE},
+        {"cells_len short", [](l2c_input &in) { in.map.cells_len -= 1; }, L2C_ERR_INVALID_ARGUMENT},
+        {"cells_len 0", [](l2c_input &in) { in.map.cells_len = 0; }, L2C_ERR_INVALID_ARGUMENT},
+        {"NULL cells, cells_len set",
+         [](l2c_input &in) {
+             in.map.cells = nullptr;
+             in.map.width = 0;
+             in.map.height = 0;
+         },
+         L2C_ERR_NULL_POINTER},
         {"ego v NaN", [](l2c_input &in) { in.ego.v = kNaN; }, L2C_ERR_NON_FINITE},
         {"ego far", [](l2c_input &in) { in.ego.x = 1.5e8; }, L2C_ERR_OUT_OF_RANGE},
         {"speed limit -1", [](l2c_input &in) { in.speed_limit = -1.0; }, L2C_ERR_OUT_OF_RANGE},
@@ -795,7 +832,7 @@ void test_bad_input()
     g_in->sketch.count = 0;
     CHECK_STATUS(l2c_extract_maneuver(&g_ws, g_in.get(), g_out.get()), L2C_ERR_EMPTY_SKETCH);
     // An input error in the sketch keeps the previous (valid) baseline, as documented.
-    KNOWN_DEFECT(g_ws.baseline.valid == 1, "a sketch input error keeps the previous baseline");
+    KNOWN_DEFECT(l2c_workspace_baseline(&g_ws)->valid == 1, "a sketch input error keeps the previous baseline");
 }
 
 void test_determinism()

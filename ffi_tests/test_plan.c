@@ -183,6 +183,7 @@ static void band_map(double half_width)
 static void attach_map(l2c_input *in)
 {
     in->map.cells = g_cells;
+    in->map.cells_len = sizeof g_cells;
     in->map.width = MAP_W;
     in->map.height = MAP_H;
     in->map.resolution = MAP_RES;
@@ -884,6 +885,325 @@ static void test_solve_mpc(void)
     CHECK_VALID_OUTPUT(&g_out2, &p, 0.0);
 }
 
+/* ------------------------------------------------------------------------ */
+/* 7. Issue 16: valid but hostile input                                     */
+/* ------------------------------------------------------------------------ */
+
+static l2c_maneuver g_man2;
+
+/* Item 3: an extraction refused for its input keeps the workspace's
+ * baseline: the first maneuver then solves exactly as on a workspace that
+ * never saw the refused call (and the straight sketch's plan ends on
+ * y = 0). The refused input is another sketch (bending left) with one bad
+ * field each. */
+static void test_refused_extraction_keeps_baseline(void)
+{
+    g_section = "refused_extraction";
+    const l2c_params p = defaults();
+    straight_input(&g_good);
+    CHECK(init_with(&g_ws2, &p));
+    CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_good, &g_man), L2C_OK);
+    CHECK_STATUS(l2c_solve_mpc(&g_ws2, &g_man, &g_good.ego, 0.0, &g_out2), L2C_OK);
+    CHECK_NEAR(g_out2.points[L2C_HORIZON].y, 0.0, 1e-6);
+    for (int c = 0; c < 6; c++) {
+        CHECK(init_with(&g_ws, &p));
+        CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_good, &g_man), L2C_OK);
+        memcpy(&g_in, &g_good, sizeof g_in);
+        for (uint32_t k = 0; k < g_in.sketch.count; k++) {
+            const double x = g_in.sketch.points[k].x;
+            g_in.sketch.points[k].y = 0.02 * x * x;
+        }
+        stopped_car(&g_in_obs[0], 1, 40.0, 0.0);
+        g_in.obstacles = g_in_obs;
+        g_in.obstacle_count = 1;
+        l2c_status want = L2C_ERR_INVALID_ARGUMENT;
+        switch (c) {
+        case 0: g_in.speed_limit = -1.0; want = L2C_ERR_OUT_OF_RANGE; break;
+        case 1: g_in.speed_limit = NAN; want = L2C_ERR_NON_FINITE; break;
+        case 2: g_in_obs[0].steps[3].points[1][0] = NAN; want = L2C_ERR_NON_FINITE; break;
+        case 3: g_in.obstacle_count = L2C_MAX_OBSTACLES + 1; break;
+        case 4: g_in_obs[0].steps[2].count = L2C_MAX_HULL_POINTS + 1; break;
+        default: g_in_obs[0].class_ = 7; break;
+        }
+        fill_sentinel(&g_man2, sizeof g_man2);
+        CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_in, &g_man2), want);
+        CHECK(holds_sentinel(&g_man2, sizeof g_man2));
+        CHECK_STATUS(l2c_solve_mpc(&g_ws, &g_man, &g_good.ego, 0.0, &g_out), L2C_OK);
+        CHECK(memcmp(&g_out, &g_out2, sizeof g_out) == 0);
+    }
+}
+
+/* Item 6: weights.hard_slack = 0 prices a hard row's slack at nothing and
+ * the plan drives into the lead car (4.5 x 1.8 m, rear at x = 40 + k at
+ * step k); the overlap, measured here from the points and the hull, is
+ * then never reported as L2C_OK, and max_violation covers it. */
+static void test_zero_hard_slack(void)
+{
+    g_section = "zero_hard_slack";
+    const double weights[] = {0.0, 5e-324, 1e3};
+    for (int c = 0; c < 3; c++) {
+        l2c_params p = defaults();
+        p.mpc.weights.hard_slack = weights[c];
+        CHECK(init_with(&g_ws, &p));
+        straight_input(&g_in);
+        l2c_obstacle *ob = &g_in_obs[0];
+        memset(ob, 0, sizeof *ob);
+        ob->class_ = L2C_CLASS_VEHICLE;
+        for (int k = 0; k < L2C_TIME_POINTS; k++) {
+            rect_hull(&ob->steps[k], 40.0 + k + 2.25, 0.0, 0.0, 4.5, 1.8);
+        }
+        g_in.obstacle_count = 1;
+        const l2c_status st = l2c_plan(&g_ws, &g_in, &g_out);
+        CHECK(is_success(st));
+        double overlap = 0.0;
+        for (int k = 0; k < L2C_TIME_POINTS; k++) {
+            const double front = g_out.points[k].x + p.vehicle.front_length * cos(g_out.points[k].yaw);
+            const double d = front - (40.0 + k - p.maneuver.longitudinal_margin);
+            overlap = d > overlap ? d : overlap;
+        }
+        if (overlap > p.mpc.violation_tolerance) {
+            CHECK(st != L2C_OK);
+            CHECK(g_out.stats.max_violation >= overlap - 1e-3);
+        }
+    }
+}
+
+/* Item 2: an all-blocked 200 x 40 raster with a denormal resolution is
+ * refused (it disabled the map with L2C_OK); at the smallest accepted
+ * resolution the map is used and the blocked plan is not L2C_OK. */
+static void test_raster_resolution(void)
+{
+    g_section = "raster_resolution";
+    static uint8_t blocked[200 * 40];
+    memset(blocked, 0, sizeof blocked);
+    const l2c_params p = defaults();
+    CHECK(init_with(&g_ws, &p));
+    const double bad[] = {4.94e-324, 9.88e-324, 0.5 * L2C_MIN_RASTER_RESOLUTION};
+    const double good[] = {L2C_MIN_RASTER_RESOLUTION, 0.25};
+    for (int c = 0; c < 5; c++) {
+        const double res = c < 3 ? bad[c] : good[c - 3];
+        straight_input(&g_in);
+        g_in.map.cells = blocked;
+        g_in.map.cells_len = sizeof blocked;
+        g_in.map.width = 200;
+        g_in.map.height = 40;
+        g_in.map.resolution = res;
+        g_in.map.origin_x = -100.0 * res;
+        g_in.map.origin_y = -20.0 * res;
+        fill_sentinel(&g_gout, sizeof g_gout);
+        const l2c_status st = l2c_plan(&g_ws, &g_in, &g_gout.o);
+        if (c < 3) {
+            CHECK_STATUS(st, L2C_ERR_OUT_OF_RANGE);
+            CHECK(holds_sentinel(&g_gout, sizeof g_gout));
+        } else {
+            CHECK(is_success(st) && st != L2C_OK);
+            CHECK(holds_sentinel(g_gout.guard, sizeof g_gout.guard));
+        }
+    }
+    /* The buffer length is checked: one byte short is refused, untouched. */
+    straight_input(&g_in);
+    attach_map(&g_in);
+    g_in.map.cells_len = sizeof g_cells - 1;
+    fill_sentinel(&g_gout, sizeof g_gout);
+    CHECK_STATUS(l2c_plan(&g_ws, &g_in, &g_gout.o), L2C_ERR_INVALID_ARGUMENT);
+    CHECK(holds_sentinel(&g_gout, sizeof g_gout));
+}
+
+/* ------------------------------------------------------------------------ */
+/* 8. Issue 14 item 5: l2c_update_params and l2c_params_check               */
+/* ------------------------------------------------------------------------ */
+
+static l2c_warm_start g_warm;
+
+/* Plans the lead-car scene at PLAN_TIME + 0.1 * cycle on `ws` into `out`. */
+static l2c_status plan_cycle(l2c_workspace *ws, const l2c_params *p, int cycle, l2c_output *out)
+{
+    lead_car_input(&g_in, p);
+    g_in.time = PLAN_TIME + 0.1 * cycle;
+    g_in.ego.x = 1.0 * cycle;
+    return l2c_plan(ws, &g_in, out);
+}
+
+static void test_update_params(void)
+{
+    g_section = "update_params";
+    const l2c_params p1 = defaults();
+    const uint32_t configs[] = {L2C_CONFIG_BASELINE, L2C_CONFIG_TRACKING, L2C_CONFIG_MAP,
+                                L2C_CONFIG_STAY_BEHIND, L2C_CONFIG_STAY_AHEAD};
+    for (int c = 0; c < 5; c++) {
+        /* Same dt and QP solver: the warm start is kept. The reference is a
+         * fresh workspace with the new parameters given the same warm start
+         * through l2c_set_warm_start. */
+        l2c_params p2 = p1;
+        p2.maneuver.configuration = configs[c];
+        p2.mpc.weights.lateral *= 2.0;
+        CHECK(init_with(&g_ws, &p1));
+        CHECK(is_success(plan_cycle(&g_ws, &p1, 0, &g_out)));
+        CHECK_STATUS(l2c_get_warm_start(&g_ws, &g_warm), L2C_OK);
+        uint32_t kept = 7u;
+        CHECK_STATUS(l2c_update_params(&g_ws, &p2, &kept), L2C_OK);
+        CHECK(kept == 1u);
+        const l2c_status st = plan_cycle(&g_ws, &p2, 1, &g_out);
+        CHECK(init_with(&g_ws2, &p2));
+        CHECK_STATUS(l2c_set_warm_start(&g_ws2, &g_warm), L2C_OK);
+        CHECK_STATUS(plan_cycle(&g_ws2, &p2, 1, &g_out2), st);
+        CHECK(memcmp(&g_out, &g_out2, sizeof g_out) == 0);
+
+        /* Another dt: the warm start is dropped; the plan is the plan of a
+         * fresh l2c_init with the new parameters, bit for bit. */
+        l2c_params p3 = p2;
+        p3.maneuver.dt = 0.25;
+        CHECK_STATUS(l2c_update_params(&g_ws, &p3, &kept), L2C_OK);
+        CHECK(kept == 0u);
+        const l2c_status st3 = plan_cycle(&g_ws, &p3, 2, &g_out);
+        CHECK(init_with(&g_ws2, &p3));
+        CHECK_STATUS(plan_cycle(&g_ws2, &p3, 2, &g_out2), st3);
+        CHECK(memcmp(&g_out, &g_out2, sizeof g_out) == 0);
+    }
+    /* Another QP solver also drops it; invalid parameters leave ws as it was. */
+    l2c_params p4 = p1;
+    p4.mpc.qp_solver = p1.mpc.qp_solver == L2C_QP_SOLVER_ADMM ? L2C_QP_SOLVER_IPM : L2C_QP_SOLVER_ADMM;
+    CHECK(init_with(&g_ws, &p1));
+    uint32_t kept = 7u;
+    CHECK_STATUS(l2c_update_params(&g_ws, &p4, &kept), L2C_OK);
+    CHECK(kept == 0u);
+    l2c_params bad = p1;
+    bad.baseline.c_reg = -1.0;
+    memcpy(&g_ws2, &g_ws, sizeof g_ws);
+    kept = 7u;
+    CHECK_STATUS(l2c_update_params(&g_ws, &bad, &kept), L2C_ERR_INVALID_PARAMS);
+    CHECK(kept == 7u);
+    CHECK(memcmp(&g_ws, &g_ws2, sizeof g_ws) == 0);
+    CHECK_STATUS(l2c_update_params(&g_ws, NULL, &kept), L2C_ERR_NULL_POINTER);
+    CHECK_STATUS(l2c_update_params(NULL, &p1, &kept), L2C_ERR_NULL_POINTER);
+    CHECK_STATUS(l2c_update_params(&g_ws_zero, &p1, &kept), L2C_ERR_NOT_INITIALISED);
+    CHECK_STATUS(l2c_update_params(&g_ws, &p1, NULL), L2C_OK);
+}
+
+/* Issue 14 item 5: l2c_plan is l2c_extract_maneuver + l2c_solve_mpc, the
+ * same output bit for bit (deviation report included), on fresh
+ * workspaces, for the straight and the lead-car scenes. */
+static void test_plan_equals_extract_and_solve(void)
+{
+    g_section = "plan_equals_extract_solve";
+    l2c_params p = defaults();
+    for (int scene = 0; scene < 3; scene++) {
+        p.maneuver.configuration = scene == 2 ? L2C_CONFIG_STAY_BEHIND : L2C_CONFIG_STAY_AHEAD;
+        if (scene == 0) {
+            straight_input(&g_in);
+            for (uint32_t k = 0; k < g_in.sketch.count; k++) {
+                g_in.sketch.points[k].y = 0.002 * g_in.sketch.points[k].x * g_in.sketch.points[k].x;
+            }
+        } else {
+            lead_car_input(&g_in, &p);
+        }
+        CHECK(init_with(&g_ws, &p));
+        CHECK(init_with(&g_ws2, &p));
+        memset(&g_out, 0, sizeof g_out);
+        memset(&g_out2, 0, sizeof g_out2);
+        const l2c_status st = l2c_plan(&g_ws, &g_in, &g_out);
+        CHECK(is_success(st));
+        CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_in, &g_man), L2C_OK);
+        CHECK_STATUS(l2c_solve_mpc(&g_ws2, &g_man, &g_in.ego, g_in.time, &g_out2), st);
+        CHECK(memcmp(&g_out, &g_out2, sizeof g_out) == 0);
+        int same_lateral = 1;
+        for (int k = 0; k < L2C_TIME_POINTS; k++) {
+            same_lateral &= memcmp(&g_out.deviation[k], &g_out2.deviation[k], sizeof g_out.deviation[k]) == 0;
+        }
+        CHECK(same_lateral);
+    }
+}
+
+/* The opaque workspace: its size and the accessors. */
+static void test_opaque_workspace(void)
+{
+    g_section = "opaque_workspace";
+    CHECK(sizeof(l2c_workspace) == L2C_WORKSPACE_SIZE);
+    CHECK(_Alignof(l2c_workspace) >= 8);
+    const l2c_params p = defaults();
+    l2c_params q;
+    CHECK_STATUS(l2c_get_params(&g_ws_zero, &q), L2C_ERR_NOT_INITIALISED);
+    CHECK_STATUS(l2c_get_params(NULL, &q), L2C_ERR_NULL_POINTER);
+    CHECK(l2c_workspace_baseline(&g_ws_zero) == NULL);
+    CHECK(l2c_workspace_baseline(NULL) == NULL);
+    CHECK(l2c_workspace_last_maneuver(&g_ws_zero) == NULL);
+    CHECK(init_with(&g_ws, &p));
+    CHECK_STATUS(l2c_get_params(&g_ws, NULL), L2C_ERR_NULL_POINTER);
+    CHECK_STATUS(l2c_get_params(&g_ws, &q), L2C_OK);
+    CHECK(memcmp(&q, &p, sizeof q) == 0);
+    const l2c_baseline *b = l2c_workspace_baseline(&g_ws);
+    const l2c_maneuver *m = l2c_workspace_last_maneuver(&g_ws);
+    CHECK(b != NULL && b->valid == 0u);
+    CHECK(m != NULL && m->valid == 0u);
+    straight_input(&g_in);
+    CHECK_STATUS(l2c_plan(&g_ws, &g_in, &g_out), L2C_OK);
+    if (b != NULL && m != NULL) {
+        CHECK(b->valid == 1u && m->valid == 1u);
+        /* The plan's point 0 lies on the workspace's baseline at the ego. */
+        l2c_spline_point sp;
+        CHECK_STATUS(l2c_spline_eval(b, g_out.points[0].s, &sp), L2C_OK);
+        CHECK_NEAR(sp.x, g_in.ego.x, 1e-6);
+        CHECK_NEAR(sp.y, g_in.ego.y, 1e-6);
+    }
+}
+
+static void test_params_check(void)
+{
+    g_section = "params_check";
+    const l2c_params good = defaults();
+    const char *field = "sentinel";
+    CHECK_STATUS(l2c_params_check(&good, &field), L2C_OK);
+    CHECK(field != NULL && strcmp(field, "") == 0);
+    CHECK_STATUS(l2c_params_check(&good, NULL), L2C_OK);
+    CHECK_STATUS(l2c_params_check(NULL, &field), L2C_ERR_NULL_POINTER);
+
+    /* One bad field at a time: the status of l2c_params_validate, and the
+     * field's name as spelled in C. */
+    struct {
+        const char *name;
+        l2c_status want;
+    } cases[] = {
+        {"vehicle.width", L2C_ERR_INVALID_PARAMS},
+        {"vehicle.wheelbase", L2C_ERR_INVALID_PARAMS},
+        {"baseline.c_reg", L2C_ERR_INVALID_PARAMS},
+        {"baseline.dist_max", L2C_ERR_NON_FINITE},
+        {"baseline.stop_at_path_end", L2C_ERR_INVALID_PARAMS},
+        {"maneuver.dt", L2C_ERR_INVALID_PARAMS},
+        {"maneuver.configuration", L2C_ERR_INVALID_PARAMS},
+        {"maneuver.longitudinal_threshold", L2C_ERR_INVALID_PARAMS},
+        {"mpc.weights.jerk", L2C_ERR_INVALID_PARAMS},
+        {"mpc.weights.hard_slack", L2C_ERR_NON_FINITE},
+        {"mpc.fallback_accel", L2C_ERR_INVALID_PARAMS},
+        {"mpc.qp_solver", L2C_ERR_INVALID_PARAMS},
+        {"mpc.ipm_tolerance", L2C_ERR_INVALID_PARAMS},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        l2c_params p = good;
+        switch (i) {
+        case 0: p.vehicle.width = 0.0; break;
+        case 1: p.vehicle.wheelbase = p.vehicle.front_length + 0.1; break;
+        case 2: p.baseline.c_reg = 1e-9; break;
+        case 3: p.baseline.dist_max = NAN; p.maneuver.dt = 0.0; break; /* NaN first */
+        case 4: p.baseline.stop_at_path_end = 2u; break;
+        case 5: p.maneuver.dt = 2.0; break;
+        case 6: p.maneuver.configuration = 99u; break;
+        case 7: p.maneuver.longitudinal_threshold = p.maneuver.lateral_threshold + 1.0; break;
+        case 8: p.mpc.weights.jerk = 0.0; break;
+        case 9: p.mpc.weights.hard_slack = INFINITY; break;
+        case 10: p.mpc.fallback_accel = 0.0; break;
+        case 11: p.mpc.qp_solver = 7u; break;
+        default: p.mpc.ipm_tolerance = 1.0; break;
+        }
+        field = NULL;
+        CHECK_STATUS(l2c_params_check(&p, &field), cases[i].want);
+        CHECK_STATUS(l2c_params_validate(&p), cases[i].want);
+        CHECK(field != NULL && strcmp(field, cases[i].name) == 0);
+        if (field != NULL && strcmp(field, cases[i].name) != 0) {
+            printf("  case %zu: got field \"%s\", want \"%s\"\n", i, field, cases[i].name);
+        }
+    }
+}
+
 int main(void)
 {
     if (!test_abi_probe()) {
@@ -898,6 +1218,13 @@ int main(void)
     test_record_replay();
     test_lead_car();
     test_solve_mpc();
+    test_refused_extraction_keeps_baseline();
+    test_zero_hard_slack();
+    test_raster_resolution();
+    test_update_params();
+    test_params_check();
+    test_opaque_workspace();
+    test_plan_equals_extract_and_solve();
 
     printf("%u passed, %u failed\n", g_passed, g_failed);
     return g_failed == 0 ? 0 : 1;

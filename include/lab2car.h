@@ -1,12 +1,32 @@
 /*
  * lab2car: a fixed-size, allocation-free Lab2Car planning wrapper (C ABI).
  *
- * Conventions: SI units (m, s, rad), angles counter-clockwise, one map
- * frame. Every function returns an l2c_status (L2C_OK = 0; codes >= 100 are
- * errors). Object first, then inputs, then outputs; `const` pointers are not
- * mutated; every pointer is NULL-checked. Outputs are written only on
- * success (or, for a baseline, marked invalid). All memory is caller-owned;
- * the library never allocates and keeps no global state.
+ * Quick reference
+ *   static l2c_workspace ws;              (512 KiB: static or heap storage)
+ *   l2c_params p; l2c_params_default(&p); l2c_init(&ws, &p);
+ *   per cycle: fill an l2c_input, then l2c_plan(&ws, &input, &output).
+ *
+ * Errors. Every function returns an l2c_status: L2C_OK = 0; codes 1..99 are
+ * outcomes with a valid output (a stop, a violated constraint, the braking
+ * fallback); codes >= 100 are errors, after which the outputs are untouched
+ * (or, for a baseline, marked invalid). l2c_status_str() gives the text;
+ * l2c_params_check() names an invalid parameter.
+ * Ownership. All memory is the caller's: the library never allocates, never
+ * keeps a pointer beyond a call, and keeps no global state. Object first,
+ * then inputs, then outputs; `const` pointers are not mutated; every pointer
+ * is NULL-checked. Arrays are fixed capacities (the L2C_MAX_* macros) with
+ * a count; more than a capacity is an error, never truncated.
+ * Pointers. Each pointer argument is NULL (reported, never dereferenced)
+ * or points to a valid, aligned object of its type that no other thread
+ * mutates during the call; outputs do not overlap inputs. Functions add
+ * what else they need under "Pointers:".
+ * Threads. Functions are reentrant: one workspace per thread (or a lock);
+ * two workspaces never interact.
+ * Units and frames. SI units (m, s, rad), angles counter-clockwise, one map
+ * frame for every input and output; the ego's reference point is its rear
+ * axle.
+ * Versions. l2c_init passes L2C_ABI_VERSION and the sizes of the public
+ * structs: a library built from another header returns L2C_ERR_ABI_MISMATCH.
  */
 
 #ifndef LAB2CAR_H
@@ -17,6 +37,368 @@
 
 #include <stdint.h>
 #include <stddef.h>
+
+/*
+ * l2c_init(ws, params): initialises a workspace (l2c_init_versioned). The
+ * macro passes this header's L2C_ABI_VERSION and the size of each public
+ * struct, so a library built from another header returns
+ * L2C_ERR_ABI_MISMATCH instead of corrupting memory.
+ */
+#define l2c_init(ws, params)                                                    \
+    l2c_init_versioned((ws), (params), L2C_ABI_VERSION, sizeof(l2c_workspace),  \
+                       sizeof(l2c_params), sizeof(l2c_input), sizeof(l2c_output), \
+                       sizeof(l2c_maneuver), sizeof(l2c_baseline),              \
+                       sizeof(l2c_obstacle), sizeof(l2c_warm_start))
+
+/* The types the functions name, declared here, defined below. */
+typedef double l2c_real;
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+enum l2c_status : uint32_t;
+#endif
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum l2c_status l2c_status;
+#else
+typedef uint32_t l2c_status;
+#endif
+#endif
+typedef struct l2c_vehicle_params l2c_vehicle_params;
+typedef struct l2c_baseline_params l2c_baseline_params;
+typedef struct l2c_maneuver_params l2c_maneuver_params;
+typedef struct l2c_mpc_weights l2c_mpc_weights;
+typedef struct l2c_mpc_params l2c_mpc_params;
+typedef struct l2c_params l2c_params;
+typedef struct l2c_workspace l2c_workspace;
+typedef struct l2c_fit_report l2c_fit_report;
+typedef struct l2c_waypoint l2c_waypoint;
+typedef struct l2c_sketch l2c_sketch;
+typedef struct l2c_fit_scratch l2c_fit_scratch;
+typedef struct l2c_baseline l2c_baseline;
+typedef struct l2c_spline_point l2c_spline_point;
+typedef struct l2c_frenet_point l2c_frenet_point;
+typedef struct l2c_maneuver_stats l2c_maneuver_stats;
+typedef struct l2c_maneuver l2c_maneuver;
+typedef struct l2c_ego_state l2c_ego_state;
+typedef struct l2c_hull_step l2c_hull_step;
+typedef struct l2c_obstacle l2c_obstacle;
+typedef struct l2c_map_input l2c_map_input;
+typedef struct l2c_input l2c_input;
+typedef struct l2c_warm_start l2c_warm_start;
+typedef struct l2c_trajectory_point l2c_trajectory_point;
+typedef struct l2c_deviation l2c_deviation;
+typedef struct l2c_solve_stats l2c_solve_stats;
+typedef struct l2c_output l2c_output;
+
+#ifdef __cplusplus
+extern "C" {
+#endif // __cplusplus
+
+/*
+ Writes the default parameters (named constants in the `config` module)
+ to `*out`.
+
+ `out`: caller-owned `l2c_params`, written completely.
+ Returns `L2C_OK`, or `L2C_ERR_NULL_POINTER` when `out` is NULL or misaligned.
+ */
+l2c_status l2c_params_default(struct l2c_params *out);
+
+/*
+ Checks every field of `*params` against its documented range.
+
+ Returns `L2C_OK`, `L2C_ERR_NON_FINITE` (a NaN or infinite value),
+ `L2C_ERR_INVALID_PARAMS` (a finite value out of range) or
+ `L2C_ERR_NULL_POINTER`.
+ */
+l2c_status l2c_params_validate(const struct l2c_params *params);
+
+/*
+ `l2c_params_validate`, naming the offending field.
+
+ `field`: NULL, or where to write a static NUL-terminated string (never
+ freed): the dotted name of the first field found invalid, as spelled in
+ C (`"baseline.c_reg"`, `"mpc.weights.jerk"`), or `""` on `L2C_OK`. NaN
+ or infinite fields are reported before finite ones out of range. Returns
+ the status `l2c_params_validate` returns; `*field` is written on every
+ return but `L2C_ERR_NULL_POINTER` for `params` (then it is untouched).
+ */
+l2c_status l2c_params_check(const struct l2c_params *params, const char **field);
+
+/*
+ Replaces the parameters of an initialised workspace without `l2c_init`
+ (switching configuration mid-drive), keeping what stays valid.
+
+ `params`: read only, validated first (an error leaves `ws` untouched).
+ The warm start (the previous plan, refined by the next `l2c_plan` /
+ `l2c_solve_mpc`) is kept unless `maneuver.dt` or `mpc.qp_solver`
+ changes: its time grid or its multipliers then mean something else, and
+ the next plan starts cold, exactly as after `l2c_init` with `params`.
+ The baseline is kept (`l2c_spline_*` still work on it); the last
+ maneuver of `l2c_plan` is marked invalid (it was made with the old
+ parameters). `warm_start_kept`: NULL, or receives 1 when the warm start
+ was kept and 0 when it was dropped (written only on `L2C_OK`).
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`, or
+ the parameter error of `l2c_params_validate`.
+ */
+l2c_status l2c_update_params(struct l2c_workspace *ws,
+                             const struct l2c_params *params,
+                             uint32_t *warm_start_kept);
+
+/*
+ Fits the baseline spline to a sketch (Sec. III-A of the paper).
+
+ `baseline`: caller-owned `l2c_baseline` (about 50 KiB: place it in static
+ or heap memory, not on a small stack); it need not be initialised.
+ `params`: validated parameters. `sketch`: waypoints `points[0..count]`
+ in the map frame [m], timestamps [s] when `has_timestamps` is 1.
+ `ego_heading`: optional pointer to the ego heading [rad]; when non-NULL,
+ the baseline's extension behind the first waypoint follows it, else the
+ sketch's first segment.
+
+ Returns `L2C_OK`; `L2C_STATIONARY_SKETCH` when the sketch has a single
+ distinct point (a valid straight baseline is written, the plan stops);
+ on an input error (`L2C_ERR_*` for NULL, NaN, counts, unsorted
+ timestamps, coordinates beyond `L2C_MAX_ABS_COORDINATE`, parameters)
+ `*baseline` is untouched; on `L2C_ERR_NUMERICAL`
+ its `valid` field is 0.
+ */
+l2c_status l2c_fit_baseline(struct l2c_baseline *baseline,
+                            const struct l2c_params *params,
+                            const struct l2c_sketch *sketch,
+                            const l2c_real *ego_heading);
+
+/*
+ Evaluates the baseline at arc length `s` [m] from the start of its
+ valid domain (0 <= s <= `baseline->length`).
+
+ Writes position [m], unit tangent, heading [rad], curvature [1/m] and its
+ arc-length derivative [1/m^2] to `*out`. Returns `L2C_OK`,
+ `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`, `L2C_ERR_NON_FINITE`
+ or `L2C_ERR_OUT_OF_DOMAIN`; on error `*out` is untouched.
+ */
+l2c_status l2c_spline_eval(const struct l2c_baseline *baseline,
+                           l2c_real s,
+                           struct l2c_spline_point *out);
+
+/*
+ Projects the map point (x, y) [m] onto the baseline (supplement Alg. 1)
+ and writes its spline-space coordinates (p, s [m], n [m], domain flag)
+ to `*out`. Points whose closest point lies beyond either end are clamped
+ to that end and flagged in `out->domain`.
+
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
+ `L2C_ERR_NON_FINITE` or `L2C_ERR_OUT_OF_RANGE` (|x| or |y| above
+ `L2C_MAX_ABS_COORDINATE`); on error `*out` is untouched.
+ */
+l2c_status l2c_spline_project(const struct l2c_baseline *baseline,
+                              l2c_real x,
+                              l2c_real y,
+                              struct l2c_frenet_point *out);
+
+/*
+ Converts spline-space (s [m], n [m], n > 0 left) to the map frame and
+ writes x, y [m] to `*out_x`, `*out_y`. `s` must lie in
+ [0, `baseline->length`].
+
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
+ `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_DOMAIN` or `L2C_ERR_OUT_OF_RANGE`
+ (|n| above `L2C_MAX_ABS_COORDINATE`); on error nothing is written.
+ */
+l2c_status l2c_spline_to_cartesian(const struct l2c_baseline *baseline,
+                                   l2c_real s,
+                                   l2c_real n,
+                                   l2c_real *out_x,
+                                   l2c_real *out_y);
+
+/*
+ The library's ABI version (`L2C_ABI_VERSION` of the header it was built
+ with), for a caller that loads the shared library at run time.
+ */
+uint32_t l2c_abi_version(void);
+
+/*
+ Initialises a workspace in place with validated parameters, after
+ checking that the caller was compiled against this library's header.
+ Call it through the `l2c_init(ws, params)` macro, which passes the
+ header's `L2C_ABI_VERSION` and the `sizeof` of each public struct.
+
+ `ws`: caller-owned `l2c_workspace` (any contents; place it in static
+ storage: `L2C_WORKSPACE_SIZE` = 512 KiB). `params`: read only.
+ Returns `L2C_OK`; `L2C_ERR_ABI_MISMATCH` when `abi_version` or any size
+ differs from the library's (checked first: nothing is read or written);
+ `L2C_ERR_NULL_POINTER`; or a parameter error (then `ws` is untouched).
+
+ Pointers:
+ `ws` is NULL or points to writable memory of `sizeof(l2c_workspace)`
+ bytes, aligned for it, not used by another thread during the call.
+ */
+l2c_status l2c_init_versioned(struct l2c_workspace *ws,
+                              const struct l2c_params *params,
+                              uint32_t abi_version,
+                              size_t workspace_size,
+                              size_t params_size,
+                              size_t input_size,
+                              size_t output_size,
+                              size_t maneuver_size,
+                              size_t baseline_size,
+                              size_t obstacle_size,
+                              size_t warm_start_size);
+
+/*
+ Copies the parameters of an initialised workspace (those of `l2c_init`
+ or the last `l2c_update_params`) to `*out`.
+
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER` or `L2C_ERR_NOT_INITIALISED`
+ (then `*out` is untouched).
+
+ Pointers:
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ no overlap; `ws` not mutated by another thread during the call.
+ */
+l2c_status l2c_get_params(const struct l2c_workspace *ws, struct l2c_params *out);
+
+/*
+ The baseline inside an initialised workspace (the last one fitted by
+ `l2c_plan` or `l2c_extract_maneuver`; `valid` = 0 before the first),
+ for drawing and for the `l2c_spline_*` queries, or NULL when `ws` is
+ NULL or not initialised. The pointer is owned by the workspace: valid
+ until the next call that modifies `ws`; do not write through it.
+
+ Pointers:
+ `ws` is NULL or points to a live `l2c_workspace`.
+ */
+const struct l2c_baseline *l2c_workspace_baseline(const struct l2c_workspace *ws);
+
+/*
+ The maneuver of the last `l2c_plan` inside an initialised workspace
+ (`valid` = 1 after a successful plan), for drawing, or NULL when `ws` is
+ NULL or not initialised. Owned by the workspace, as for
+ `l2c_workspace_baseline`.
+
+ Pointers:
+ `ws` is NULL or points to a live `l2c_workspace`.
+ */
+const struct l2c_maneuver *l2c_workspace_last_maneuver(const struct l2c_workspace *ws);
+
+/*
+ Fits the baseline to `input->sketch` from the ego, as `l2c_plan` does
+ (connected back to the ego when the sketch starts ahead of it, continued
+ beyond its last waypoint) and extracts the maneuver (Sec. III of the
+ paper) into `*out`: tracking
+ references, longitudinal bounds, the hard tubes per time step (the soft
+ tubes follow from them, see `l2c_maneuver.tubes`), and the source of
+ every bound, for drawing and debugging.
+
+ `ws`: initialised workspace (its baseline is refitted). `out`:
+ caller-owned `l2c_maneuver` (~190 KB: static storage); on any error it is
+ left untouched. All of `*input` is checked before the workspace is
+ written: after an input error (NULL, NaN, counts, classes, ranges) the
+ workspace's previous baseline is kept; after `L2C_ERR_NUMERICAL` in the
+ fit, or `L2C_ERR_SKETCH_NOT_CONNECTED` found on the new baseline, it is
+ marked invalid (so an earlier maneuver is no longer solved on it). Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
+ (maneuver valid, plan will stop), or an `L2C_ERR_*` code:
+ `L2C_ERR_NULL_POINTER` also when `input->map.cells` is NULL with a
+ nonzero width, height or `cells_len`; `L2C_ERR_INVALID_ARGUMENT` also
+ when `cells_len` < width * height; `L2C_ERR_OUT_OF_RANGE` for coordinates beyond
+ `L2C_MAX_ABS_COORDINATE`, a speed limit outside [0, 100] m/s, or an ego
+ state outside v in [0, 100] m/s, |a| <= 50 m/s^2, |steer| <= 1.5 rad,
+ |heading| <= 1000 rad; `L2C_ERR_SKETCH_NOT_CONNECTED` when no baseline
+ through the ego follows the sketch (it starts behind the ego and never
+ comes within `lateral_threshold` of it, starts far beside it, or runs
+ against the ego's heading).
+
+ Pointers:
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ `input->map.cells` as documented in `l2c_map_input`; no overlap between
+ `ws`, `input` and `out`; not used by another thread during the call.
+ */
+l2c_status l2c_extract_maneuver(struct l2c_workspace *ws,
+                                const struct l2c_input *input,
+                                struct l2c_maneuver *out);
+
+/*
+ Reads the warm start the next `l2c_plan` / `l2c_solve_mpc` on `ws` will
+ use (for recording a cycle's complete input before it runs).
+
+ `ws`: initialised workspace, not modified. `out`: caller-owned
+ `l2c_warm_start`, written completely on success.
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER` or `L2C_ERR_NOT_INITIALISED`.
+
+ Pointers:
+ Each pointer is NULL or points to a valid, aligned object of its type;
+ no overlap; `ws` not mutated by another thread during the call.
+ */
+l2c_status l2c_get_warm_start(const struct l2c_workspace *ws, struct l2c_warm_start *out);
+
+/*
+ Replaces the warm start of `ws` (for replaying a recorded cycle, or for
+ a cold start with `valid = 0`).
+
+ `warm`: read only. With `valid = 1`, `time` must be finite with
+ |time| <= 1e6 s, `dt` in [0.01, 1] s, every control finite with
+ magnitude <= 1e3, `rho` in [1e-6, 1e6] and every multiplier finite with
+ magnitude <= 1e15; `reserved` must be 0.
+ Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`,
+ `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_RANGE` or
+ `L2C_ERR_INVALID_ARGUMENT`; on an error `ws` is unchanged.
+ */
+l2c_status l2c_set_warm_start(struct l2c_workspace *ws, const struct l2c_warm_start *warm);
+
+/*
+ Runs one whole planning cycle (Sec. III and IV): fits the baseline to
+ `input->sketch`, extracts the maneuver, solves the MPC, and writes the
+ trajectory at `input->time + k dt` (k = 0..`L2C_HORIZON`), the solve
+ statistics and the deviation report into `*out`.
+
+ `ws`: initialised workspace; it keeps the last maneuver and the plan
+ (warm start of the next call). `out`: caller-owned `l2c_output`.
+ Returns:
+ - `L2C_OK`: `out` holds a plan that satisfies every constraint (SQP
+   converged, or stopped at its iteration cap with an admissible plan:
+   see `out->outcome`);
+ - `L2C_STATIONARY_SKETCH`: the sketch does not move; `out` is a stop;
+ - `L2C_CONSTRAINT_VIOLATED`: `out` obeys the dynamics and limits but a
+   tube, bound or limit needed slack above `violation_tolerance`;
+ - `L2C_FALLBACK`: the solve failed; `out` is a braking trajectory;
+ - an `L2C_ERR_*` code (as for `l2c_extract_maneuver`, and
+   `L2C_ERR_NON_FINITE` / `L2C_ERR_OUT_OF_RANGE` for `time`): `out` is untouched.
+
+ Pointers:
+ As for `l2c_extract_maneuver`; `out` points to a writable `l2c_output`.
+ */
+l2c_status l2c_plan(struct l2c_workspace *ws,
+                    const struct l2c_input *input,
+                    struct l2c_output *out);
+
+/*
+ Solves the MPC (Sec. IV) on a given maneuver: `maneuver` must come from
+ `l2c_extract_maneuver` on this workspace, with its current baseline;
+ `ego` is the state it was extracted for (its v, a and steer start the
+ plan) and `time` [s] the time of that state. Writes `*out` as
+ `l2c_plan` does (bit for bit the same output as `l2c_plan` on the same
+ input, but for a stationary sketch, whose stop `l2c_plan` reports as
+ `L2C_STATIONARY_SKETCH`) and returns the same codes
+ (`L2C_ERR_INVALID_ARGUMENT` for a maneuver that is not valid).
+ */
+l2c_status l2c_solve_mpc(struct l2c_workspace *ws,
+                         const struct l2c_maneuver *maneuver,
+                         const struct l2c_ego_state *ego,
+                         l2c_real time,
+                         struct l2c_output *out);
+
+/*
+ Static description of a status code (NUL-terminated, never freed).
+ Unknown codes give "unknown status".
+ */
+const char *l2c_status_str(uint32_t status);
+
+/*
+ The library version as a NUL-terminated static string, "major.minor.patch".
+ */
+const char *l2c_version(void);
+
+#ifdef __cplusplus
+}  // extern "C"
+#endif  // __cplusplus
 
 /*
  Maximum number of waypoints in a sketch.
@@ -152,30 +534,16 @@
 
 /*
  `qp_solver`: the Riccati-based primal-dual interior-point method
- (`lqp::ipm`): converges on the MPC's QPs in 10-30 iterations, but a warm
- cycle costs 4.6-4.9x the ADMM's instructions today (issue 12).
+ on the horizon's stage structure: converges on the MPC's QPs in 10-30
+ iterations, but a warm cycle costs 4.6-4.9x the ADMM's instructions.
  */
 #define L2C_QP_SOLVER_IPM 0
 
 /*
- `qp_solver`: ADMM with the Riccati primal step (`lqp::admm`), the
- default until the IPM's per-cycle cost is within the real-time budget.
+ `qp_solver`: ADMM with a Riccati primal step on the horizon's stage
+ structure, the default until the IPM's per-cycle cost is within the real-time budget.
  */
 #define L2C_QP_SOLVER_ADMM 1
-
-/*
- Default QP solver of the SQP (the ADMM at the real-time caps; every
- closed-loop figure of the README was measured with it).
- */
-#define DEFAULT_QP_SOLVER L2C_QP_SOLVER_ADMM
-
-/*
- Default interior-point iteration cap per QP (one Riccati factorisation
- each). The MPC's QPs converge in 10-30 iterations to 1e-8 (tests/lqp.rs
- against clarabel); an IPM gains nothing from a cold-start factor (it
- does not warm-start its multipliers), so a cold start uses this cap too.
- */
-#define DEFAULT_IPM_MAX_ITERATIONS 30
 
 /*
  Projection samples per chunk of the sampled argmin.
@@ -356,38 +724,13 @@
 #define L2C_CAUSE_TUBE_RIGHT 11
 
 /*
- [`SqpInfo::stop`]: the iteration cap.
- */
-#define STOP_CAP 0
-
-/*
- [`SqpInfo::stop`]: a full step below `sqp_tolerance`.
- */
-#define STOP_SMALL_STEP 1
-
-/*
- [`SqpInfo::stop`]: the QP model predicts no decrease.
- */
-#define STOP_NO_DECREASE 2
-
-/*
- [`SqpInfo::stop`]: no step length passed the line search.
- */
-#define STOP_LINE_SEARCH 3
-
-/*
- [`SqpInfo::stop`]: a QP failed.
- */
-#define STOP_QP_FAILED 4
-
-/*
  Maximum number of spline-space samples of one obstacle at one step; a
  hull whose perimeter needs more at `hull_spacing` is sampled more coarsely.
  */
 #define L2C_MAX_OBSTACLE_SAMPLES 256
 
 /*
- Absolute cap on the number of cell steps of one [`RasterView::cast_ray`].
+ Absolute cap on the number of cell steps of one ray cast on the raster.
 
  A ray also never takes more steps than there are cells between its start
  cell and the raster edges it moves towards, plus one (at most
@@ -400,31 +743,54 @@
 #define L2C_MAX_RAY_STEPS (1 << 20)
 
 /*
- `FitReport::ego_connection`: the fit had no ego state (`l2c_fit_baseline`).
+ `l2c_fit_report.ego_connection`: the fit had no ego state (`l2c_fit_baseline`).
  */
 #define L2C_EGO_NOT_GIVEN 0
 
 /*
- `FitReport::ego_connection`: the sketch passes within the lateral
+ `l2c_fit_report.ego_connection`: the sketch passes within the lateral
  threshold of the ego; the ego lies on the fitted sketch.
  */
 #define L2C_EGO_ON_SKETCH 1
 
 /*
- `FitReport::ego_connection`: the sketch starts ahead of the ego; the
+ `l2c_fit_report.ego_connection`: the sketch starts ahead of the ego; the
  baseline runs from behind the ego through it to the first waypoint.
  */
 #define L2C_EGO_CONNECTED 2
 
 /*
- Value of `Workspace::magic` after `l2c_init` ("L2C" and the ABI version 1).
+ Size of `l2c_workspace` in 8-byte words.
  */
-#define L2C_WORKSPACE_MAGIC 1278362369
+#define L2C_WORKSPACE_WORDS 65536
 
 /*
- 8-byte words reserved for the MPC's memory inside `l2c_workspace`.
+ Size of `l2c_workspace` [bytes]: 512 KiB, the budget of the planner's
+ memory (the internal layout may grow within it without an ABI change).
  */
-#define L2C_MPC_STORAGE_WORDS 29477
+#define L2C_WORKSPACE_SIZE (8 * L2C_WORKSPACE_WORDS)
+
+/*
+ ABI version of the header and the library: changes whenever a public
+ struct's layout, a function's signature or a constant's meaning changes.
+ `l2c_init` passes the header's value; the library refuses another one.
+ */
+#define L2C_ABI_VERSION 2
+
+/*
+ Library version, major part (the header's; `l2c_version()` is the library's).
+ */
+#define L2C_VERSION_MAJOR 0
+
+/*
+ Library version, minor part.
+ */
+#define L2C_VERSION_MINOR 1
+
+/*
+ Library version, patch part.
+ */
+#define L2C_VERSION_PATCH 0
 
 /*
  Outcome of a lab2car call.
@@ -518,51 +884,18 @@ enum l2c_status
    planned (no baseline through the ego follows such a sketch).
    */
   L2C_ERR_SKETCH_NOT_CONNECTED = 112,
+  /*
+   The caller was compiled against another version of the header: its
+   ABI version or the size of a public struct differs from the
+   library's (`l2c_init`). Nothing was read or written.
+   */
+  L2C_ERR_ABI_MISMATCH = 113,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
 typedef enum l2c_status l2c_status;
 #else
 typedef uint32_t l2c_status;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
-
-/*
- Outcome of [`solve_tube`].
- */
-enum l2c_tube_status
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : uint32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
-  /*
-   The KKT conditions hold: `gamma` is the minimiser (to the rounding of
-   one tridiagonal solve; see `kkt_residual`).
-   */
-  L2C_TUBE_STATUS_SOLVED = 0,
-  /*
-   `max_iterations` linear solves were not enough. `gamma` is the last
-   (best) iterate made feasible: knots above their bound are clamped to
-   it and marked active, so `active` is a good warm start to resume.
-   */
-  L2C_TUBE_STATUS_ITERATION_LIMIT = 1,
-  /*
-   n = 0 or n > `L2C_MAX_TUBE_KNOTS`, a weight outside
-   [`L2C_TUBE_MIN_WEIGHT`, `L2C_TUBE_MAX_WEIGHT`] or NaN, a target
-   outside +-`L2C_MAX_ABS_COORDINATE` or NaN, a smoothing outside
-   [0, `L2C_TUBE_MAX_WEIGHT`] or NaN, or a bound that is NaN or excludes
-   everything beyond `L2C_MAX_ABS_COORDINATE` (an upper bound below
-   -`L2C_MAX_ABS_COORDINATE`, a lower bound above +). Only `status`,
-   `iterations` (0), `active_count` (0), `objective` and `kkt_residual`
-   (NaN) of the solution are written.
-   */
-  L2C_TUBE_STATUS_INVALID_INPUT = 100,
-};
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum l2c_tube_status l2c_tube_status;
-#else
-typedef uint32_t l2c_tube_status;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -703,14 +1036,14 @@ typedef uint32_t l2c_obstacle_class;
 #endif // __cplusplus
 
 /*
- The one scalar type of the library (DESIGN.md: `Real = f64`).
+ The one scalar type of the library: IEEE-754 double precision.
  */
 typedef double l2c_real;
 
 /*
- Vehicle geometry. The reference point is the rear axle (DESIGN.md).
+ Vehicle geometry. The reference point is the rear axle.
  */
-typedef struct {
+typedef struct l2c_vehicle_params {
   /*
    Rear axle to front bumper, FL [m], in [0.1, 20].
    */
@@ -732,14 +1065,14 @@ typedef struct {
 /*
  Baseline fitting and projection parameters (Sec. III-A, supplement Alg. 1).
  */
-typedef struct {
+typedef struct l2c_baseline_params {
   /*
    Target control point spacing `dist_max` [m], in [0.1, 50].
    */
   l2c_real dist_max;
   /*
    Regularisation coefficient `c_reg` of Eq. 2 (the fit minimises
-   |B C - W|^2 + c_reg^2 |R C|^2), in (0, 1e3].
+   |B C - W|^2 + c_reg^2 |R C|^2), in [L2C_MIN_C_REG = 1e-8, 1e3].
    */
   l2c_real c_reg;
   /*
@@ -780,7 +1113,7 @@ typedef struct {
 /*
  Maneuver extraction parameters (Sec. III-B to III-E).
  */
-typedef struct {
+typedef struct l2c_maneuver_params {
   /*
    A `Configuration` value, 0..=5 (default 4, `StayAhead`).
    */
@@ -837,9 +1170,9 @@ typedef struct {
 
 /*
  Weights of the MPC cost (Sec. IV). The cost is the sum over the stages
- of 1/2 sum_i w_i r_i^2 (residuals r_i below); see `src/mpc/ocp.rs`.
+ of 1/2 sum_i w_i r_i^2 (residuals r_i below).
  */
-typedef struct {
+typedef struct l2c_mpc_weights {
   /*
    (s - s_ref(t_k)) [1/m^2], when the configuration tracks.
    */
@@ -908,11 +1241,11 @@ typedef struct {
 /*
  MPC limits, weights and solver settings (Sec. IV; issue "MPC and the whole plan").
  */
-typedef struct {
+typedef struct l2c_mpc_params {
   /*
    Cost weights.
    */
-  l2c_mpc_weights weights;
+  struct l2c_mpc_weights weights;
   /*
    Jerk lower limit [m/s^3], in [-50, 0).
    */
@@ -997,29 +1330,45 @@ typedef struct {
  All run-time parameters. Fill with `l2c_params_default`, change what you
  need, check with `l2c_params_validate`.
  */
-typedef struct {
+typedef struct l2c_params {
   /*
    Ego vehicle geometry.
    */
-  l2c_vehicle_params vehicle;
+  struct l2c_vehicle_params vehicle;
   /*
    Baseline fit and projection.
    */
-  l2c_baseline_params baseline;
+  struct l2c_baseline_params baseline;
   /*
    Maneuver extraction.
    */
-  l2c_maneuver_params maneuver;
+  struct l2c_maneuver_params maneuver;
   /*
    MPC (Sec. IV).
    */
-  l2c_mpc_params mpc;
+  struct l2c_mpc_params mpc;
 } l2c_params;
+
+/*
+ All memory of one planner instance, opaque to C: caller-owned storage
+ of `L2C_WORKSPACE_SIZE` bytes, 8-byte aligned (so it can be a `static`).
+ Initialise it with `l2c_init`, then pass it to the other functions;
+ never copy it (copies are not tracked) and never read its bytes. All
+ zero bytes are a valid, uninitialised workspace (every function but
+ `l2c_init` then returns `L2C_ERR_NOT_INITIALISED`). Two workspaces never
+ interact; one workspace is used by one thread at a time.
+ */
+typedef struct l2c_workspace {
+  /*
+   Opaque contents.
+   */
+  uint64_t opaque[L2C_WORKSPACE_WORDS];
+} l2c_workspace;
 
 /*
  What the fit did, for users and tests.
  */
-typedef struct {
+typedef struct l2c_fit_report {
   /*
    Control point spacing actually used [m]: `dist_max`, or larger when
    the sketch is too long for `L2C_MAX_CONTROL_POINTS` at `dist_max`.
@@ -1097,7 +1446,7 @@ typedef struct {
 /*
  One sketch waypoint in the map frame.
  */
-typedef struct {
+typedef struct l2c_waypoint {
   /*
    x position [m], map frame.
    */
@@ -1117,7 +1466,7 @@ typedef struct {
  A path or trajectory sketch. The caller fills `points[0..count]`; entries
  past `count` are ignored.
  */
-typedef struct {
+typedef struct l2c_sketch {
   /*
    Number of valid waypoints, 1..=`L2C_MAX_WAYPOINTS`.
    */
@@ -1130,13 +1479,13 @@ typedef struct {
   /*
    Waypoints, ordered along the sketch.
    */
-  l2c_waypoint points[L2C_MAX_WAYPOINTS];
+  struct l2c_waypoint points[L2C_MAX_WAYPOINTS];
 } l2c_sketch;
 
 /*
  Scratch memory of the fit (internal; contents are meaningless to callers).
  */
-typedef struct {
+typedef struct l2c_fit_scratch {
   /*
    Lower band of the normal matrix, `band[i][k] = A[i][i-k]`, 5 wide.
    */
@@ -1163,7 +1512,7 @@ typedef struct {
  Treat every field as read-only; fields documented as internal may change
  between versions.
  */
-typedef struct {
+typedef struct l2c_baseline {
   /*
    1 when the baseline holds a successful fit, 0 otherwise.
    */
@@ -1195,11 +1544,11 @@ typedef struct {
   /*
    What the fit did.
    */
-  l2c_fit_report report;
+  struct l2c_fit_report report;
   /*
    The sketch as given (timestamps carried through for tracking references).
    */
-  l2c_sketch sketch;
+  struct l2c_sketch sketch;
   /*
    Circle-approximation steps used by projections on this baseline
    (`projection_iterations` at fit time).
@@ -1256,13 +1605,13 @@ typedef struct {
   /*
    Internal: scratch memory of the fit.
    */
-  l2c_fit_scratch scratch;
+  struct l2c_fit_scratch scratch;
 } l2c_baseline;
 
 /*
  A point on the baseline with its local geometry, as returned by `l2c_spline_eval`.
  */
-typedef struct {
+typedef struct l2c_spline_point {
   /*
    Progress p (spline parameter).
    */
@@ -1304,7 +1653,7 @@ typedef struct {
 /*
  A point in spline space, as returned by `l2c_spline_project`.
  */
-typedef struct {
+typedef struct l2c_frenet_point {
   /*
    Progress p of the closest baseline point.
    */
@@ -1328,217 +1677,9 @@ typedef struct {
 } l2c_frenet_point;
 
 /*
- Spline-space samples of one obstacle at one time step (internal scratch).
- */
-typedef struct {
-  /*
-   Number of valid samples.
-   */
-  size_t count;
-  /*
-   Arc length s [m] of each sample (beyond an end of the baseline:
-   continued along the end's tangent, so below 0 or above the length).
-   */
-  l2c_real s[L2C_MAX_OBSTACLE_SAMPLES];
-  /*
-   Lateral offset n [m] of each sample (> 0 left).
-   */
-  l2c_real n[L2C_MAX_OBSTACLE_SAMPLES];
-  /*
-   Smallest |n| over the samples [m].
-   */
-  l2c_real min_abs_n;
-  /*
-   Progress of the first sample (warm start for the next step).
-   */
-  l2c_real first_p;
-  /*
-   Map-frame position of the first sample [m] (x, y), with `first_p`.
-   */
-  l2c_real first_xy[2];
-  /*
-   1 when some sample's closest point was clamped to an end of the baseline.
-   */
-  uint32_t clamped;
-} l2c_obstacle_samples;
-
-/*
- Lateral ray-cast results along a baseline (Sec. III-C), fixed capacity.
-
- Station k is at arc length `s[k]`. `left[k]` >= 0 is the distance [m]
- from the baseline point at `s[k]` to the first non-drivable cell along
- the left normal (-tangent_y, tangent_x), which is the spline-space sample
- (s[k], n = +left[k]). `right[k]` is the same along the right normal, the
- sample (s[k], n = -right[k]). A distance is `INFINITY` if nothing is hit
- within `range`, and 0 if the baseline point itself is not drivable.
- Entries from `count` up are unspecified.
- */
-typedef struct {
-  /*
-   Number of valid stations, 0..=`L2C_MAX_RAY_SAMPLES`; 0 after an error.
-   */
-  uint32_t count;
-  /*
-   1 if the requested spacing would have needed more than
-   `L2C_MAX_RAY_SAMPLES` stations and was stretched, else 0.
-   */
-  uint32_t stretched;
-  /*
-   Effective station spacing [m]: length / (count - 1). This is at most
-   the requested spacing (up to the relative tolerance of 1e-9 of
-   [`cast_baseline_rays`]) unless `stretched` is 1, and 0 for a single
-   station.
-   */
-  l2c_real spacing;
-  /*
-   Ray range used [m] (may be +inf).
-   */
-  l2c_real range;
-  /*
-   Station arc lengths [m], increasing from 0 to the baseline length.
-   */
-  l2c_real s[L2C_MAX_RAY_SAMPLES];
-  /*
-   Distance to the first non-drivable cell on the left [m], or `INFINITY`.
-   */
-  l2c_real left[L2C_MAX_RAY_SAMPLES];
-  /*
-   Distance to the first non-drivable cell on the right [m], or `INFINITY`.
-   */
-  l2c_real right[L2C_MAX_RAY_SAMPLES];
-} l2c_ray_samples;
-
-/*
- One tube QP: n knots, their weights w, targets g and bounds, and the
- smoothing lambda. Entries from index n on are ignored.
- */
-typedef struct {
-  /*
-   Number of knots n, in 1..=`L2C_MAX_TUBE_KNOTS`.
-   */
-  uint32_t n;
-  /*
-   First-difference smoothing lambda >= 0 (the supplement's R).
-   */
-  l2c_real smoothing;
-  /*
-   Knot weights w_j > 0.
-   */
-  l2c_real weight[L2C_MAX_TUBE_KNOTS];
-  /*
-   Targets g_j (for example the maximum tube half-width).
-   */
-  l2c_real target[L2C_MAX_TUBE_KNOTS];
-  /*
-   Bounds: u_j for [`BoundSide::Upper`], l_j for [`BoundSide::Lower`];
-   infinite means none.
-   */
-  l2c_real bound[L2C_MAX_TUBE_KNOTS];
-} l2c_tube_problem;
-
-/*
- Result of [`solve_tube`]. Entries from index n on are zero.
- */
-typedef struct {
-  /*
-   Outcome (also the return value of [`solve_tube`]).
-   */
-  l2c_tube_status status;
-  /*
-   Number of solves: the first one, then one per working-set update
-   (fixing the violators, or a pair of release sweeps), each O(n) and
-   recomputing only what the update changed.
-   */
-  uint32_t iterations;
-  /*
-   Number of knots in the final working set (held at their bound).
-   */
-  uint32_t active_count;
-  /*
-   f(gamma) at the returned gamma.
-   */
-  l2c_real objective;
-  /*
-   Largest violation of the KKT conditions at the returned gamma, as a
-   length (the units of gamma): the largest of the stationarity error
-   |mu_j| of free knots (mu_j from the differences of gamma) and the
-   dual infeasibility max(-mu_j, 0) of active ones, each divided by
-   H_jj, i.e. how far knot j alone would have to move to satisfy its
-   own condition. Primal feasibility gamma_j <= u_j and complementarity
-   (active knots sit exactly at their bound) hold by construction.
-   */
-  l2c_real kkt_residual;
-  /*
-   Tube offsets gamma_j.
-   */
-  l2c_real gamma[L2C_MAX_TUBE_KNOTS];
-  /*
-   Bound multipliers mu_j >= 0 (0 for free knots): relaxing bound j by
-   delta lowers f by about mu_j delta. For either side, the multiplier of
-   the bound as written (f's Lagrangian is f + mu (gamma - u) for `Upper`,
-   f - mu (gamma - l) for `Lower`).
-   */
-  l2c_real multiplier[L2C_MAX_TUBE_KNOTS];
-  /*
-   1 where knot j is held at its bound (the working set), else 0. Pass it
-   as the next solve's warm start.
-   */
-  uint8_t active[L2C_MAX_TUBE_KNOTS];
-} l2c_tube_solution;
-
-/*
- Scratch memory of the extraction (internal; all-zero bytes are a valid value).
- */
-typedef struct {
-  /*
-   One obstacle's samples at one step.
-   */
-  l2c_obstacle_samples samples;
-  /*
-   Map rays.
-   */
-  l2c_ray_samples rays;
-  /*
-   Static per-knot bounds from the map, (left distance, right distance) [m].
-   */
-  l2c_real map_bound[2][L2C_MAX_TUBE_KNOTS];
-  /*
-   Per-knot bounds (left, right distance) [m] of the latest step whose
-   tubes were fitted (a step with equal bounds reuses its tubes).
-   */
-  l2c_real previous_bound[2][L2C_MAX_TUBE_KNOTS];
-  /*
-   Indices (into `rays`) of map stations narrower than `min_tube_width`.
-   */
-  uint16_t narrow_station[L2C_MAX_RAY_SAMPLES];
-  /*
-   Lowest front-bumper arc length the ego can have at t_k [m] (its
-   hardest stop, `reach::braking_distance`).
-   */
-  l2c_real front_min[L2C_TIME_POINTS];
-  /*
-   Highest rear-bumper arc length the ego can have at t_k [m] (full
-   acceleration, `reach::accelerating_distance`).
-   */
-  l2c_real rear_max[L2C_TIME_POINTS];
-  /*
-   The QP of one tube.
-   */
-  l2c_tube_problem problem;
-  /*
-   Its solution.
-   */
-  l2c_tube_solution solution;
-  /*
-   Working set of each of the four tubes at the previous step (warm start).
-   */
-  uint8_t warm[4][L2C_MAX_TUBE_KNOTS];
-} l2c_maneuver_scratch;
-
-/*
  Counters of what the extraction did.
  */
-typedef struct {
+typedef struct l2c_maneuver_stats {
   /*
    Obstacle-steps rejected by the cheap distance bound before projection.
    */
@@ -1636,7 +1777,7 @@ typedef struct {
  Arrays indexed `[k]` are on the time grid t_k = k dt; tube arrays are
  `[k][j]` at knots s_j = j `knot_spacing`.
  */
-typedef struct {
+typedef struct l2c_maneuver {
   /*
    1 when the maneuver is complete and valid.
    */
@@ -1661,7 +1802,7 @@ typedef struct {
   /*
    The ego rear axle in spline space at t = 0.
    */
-  l2c_frenet_point ego;
+  struct l2c_frenet_point ego;
   /*
    Ego heading relative to the baseline tangent at its projection [rad].
    */
@@ -1734,8 +1875,7 @@ typedef struct {
    m = (left + right) / 2: at knot j, left soft = max(left - c, m),
    right soft = min(right + c, m), c = `soft_clearance`. Infinite hard
    values stay infinite (an unconstrained side's soft tube is
-   +-INFINITY). From C, apply this formula; in Rust, `Maneuver::tube_at`
-   and `Maneuver::tube_knot` evaluate all four tubes.
+   +-INFINITY): apply this formula to get the soft tubes.
    */
   l2c_real tubes[L2C_TIME_POINTS][2][L2C_MAX_TUBE_KNOTS];
   /*
@@ -1753,56 +1893,13 @@ typedef struct {
   /*
    Counters.
    */
-  l2c_maneuver_stats stats;
+  struct l2c_maneuver_stats stats;
 } l2c_maneuver;
-
-/*
- Storage of the MPC's memory (an `MpcScratch`, whose layout is private):
- opaque 64-bit words to C (so 8-byte aligned); all-zero is its initial value.
- */
-typedef struct {
-  /*
-   Opaque contents.
-   */
-  uint64_t words[L2C_MPC_STORAGE_WORDS];
-} l2c_mpc_storage;
-
-/*
- All memory of one planner instance. Treat as opaque: initialise with
- `l2c_init`, then pass to the other functions. All-zero bytes are a valid
- (uninitialised) value.
- */
-typedef struct {
-  /*
-   `L2C_WORKSPACE_MAGIC` once initialised.
-   */
-  uint32_t magic;
-  /*
-   The validated parameters given to `l2c_init`.
-   */
-  l2c_params params;
-  /*
-   The baseline of the last cycle.
-   */
-  l2c_baseline baseline;
-  /*
-   Scratch of the maneuver extraction.
-   */
-  l2c_maneuver_scratch maneuver;
-  /*
-   The maneuver of the last `l2c_plan` (for drawing; valid = 1 after a plan).
-   */
-  l2c_maneuver last_maneuver;
-  /*
-   MPC memory (opaque to C; see `MpcStorage`).
-   */
-  l2c_mpc_storage mpc;
-} l2c_workspace;
 
 /*
  The ego state in the map frame, reference point at the rear axle.
  */
-typedef struct {
+typedef struct l2c_ego_state {
   /*
    Rear axle x [m].
    */
@@ -1832,7 +1929,7 @@ typedef struct {
 /*
  An obstacle's convex hull at one time step.
  */
-typedef struct {
+typedef struct l2c_hull_step {
   /*
    Number of valid points, 0..=`L2C_MAX_HULL_POINTS` (0: absent at this step).
    */
@@ -1846,7 +1943,7 @@ typedef struct {
 /*
  One obstacle's prediction over the time grid t_k = k dt, k = 0..=`L2C_HORIZON`.
  */
-typedef struct {
+typedef struct l2c_obstacle {
   /*
    Caller's identifier, reported back in the maneuver's constraint sources.
    */
@@ -1858,22 +1955,30 @@ typedef struct {
   /*
    Hull per time step.
    */
-  l2c_hull_step steps[L2C_TIME_POINTS];
+  struct l2c_hull_step steps[L2C_TIME_POINTS];
 } l2c_obstacle;
 
 /*
  Raster of the drivable map, borrowed for the duration of a call.
 
- `cells`: `width * height` bytes, row-major, row 0 at `origin_y`; nonzero
- means drivable, 0 non-drivable, outside the raster is non-drivable. The
- caller owns the memory; the library never copies or keeps it. NULL
- `cells` (with `width = height = 0`) means "no map".
+ `cells`: a buffer of `cells_len` bytes, of which the first
+ `width * height` are the raster, row-major (cell (i, j) at byte
+ `j * width + i`), row 0 at `origin_y`; nonzero means drivable, 0
+ non-drivable, outside the raster is non-drivable. The caller owns the
+ memory; the library never copies or keeps it, and reads no byte at or
+ beyond `cells_len`. NULL `cells` (with `cells_len = width = height = 0`)
+ means "no map".
  */
-typedef struct {
+typedef struct l2c_map_input {
   /*
    Cell bytes, or NULL for no map.
    */
   const uint8_t *cells;
+  /*
+   Length of the buffer at `cells` [bytes], >= `width * height`
+   (`L2C_ERR_INVALID_ARGUMENT` when shorter); 0 for no map.
+   */
+  size_t cells_len;
   /*
    Columns (x).
    */
@@ -1883,7 +1988,8 @@ typedef struct {
    */
   uint32_t height;
   /*
-   Cell edge [m], > 0.
+   Cell edge [m], >= `L2C_MIN_RASTER_RESOLUTION` (smaller is
+   `L2C_ERR_OUT_OF_RANGE`).
    */
   l2c_real resolution;
   /*
@@ -1899,11 +2005,11 @@ typedef struct {
 /*
  Everything one planning cycle reads (also the unit of record and replay).
  */
-typedef struct {
+typedef struct l2c_input {
   /*
    The ego state at t = 0, rear axle, map frame.
    */
-  l2c_ego_state ego;
+  struct l2c_ego_state ego;
   /*
    Speed limit [m/s], in [0, 100].
    */
@@ -1911,14 +2017,14 @@ typedef struct {
   /*
    The experimental planner's sketch.
    */
-  l2c_sketch sketch;
+  struct l2c_sketch sketch;
   /*
    Obstacle predictions on the time grid t_k = k dt: an array of
    `obstacle_count` `l2c_obstacle`s in the caller's memory (read only,
    during the call; NULL when `obstacle_count` is 0). Obstacle i is
    bound source `L2C_SOURCE_OBSTACLE + i`.
    */
-  const l2c_obstacle *obstacles;
+  const struct l2c_obstacle *obstacles;
   /*
    Number of obstacles in `obstacles`, 0..=`L2C_MAX_OBSTACLES` (more is
    `L2C_ERR_INVALID_ARGUMENT`).
@@ -1931,7 +2037,7 @@ typedef struct {
   /*
    The drivable map.
    */
-  l2c_map_input map;
+  struct l2c_map_input map;
   /*
    Time of the ego state [s] (any clock, |time| <= `L2C_MAX_ABS_TIME`):
    the plan's points are at time + k dt, and the previous cycle's plan
@@ -1949,7 +2055,7 @@ typedef struct {
  cycle: replaying both into a workspace initialised with the same
  parameters reproduces the cycle's output bit for bit. About 7.6 KB.
  */
-typedef struct {
+typedef struct l2c_warm_start {
   /*
    1 when the fields hold a plan, 0 for none (the next plan is a cold
    start).
@@ -1987,7 +2093,7 @@ typedef struct {
 /*
  One point of the planned trajectory (rear axle, map frame).
  */
-typedef struct {
+typedef struct l2c_trajectory_point {
   /*
    Time [s]: the input's `time` plus k dt.
    */
@@ -2041,7 +2147,7 @@ typedef struct {
 /*
  How far one trajectory point departs from the sketch, and why.
  */
-typedef struct {
+typedef struct l2c_deviation {
   /*
    n minus the sketch's lateral offset at the same arc length
    (interpolated between the projected waypoints) [m].
@@ -2070,7 +2176,7 @@ typedef struct {
 /*
  Solve statistics.
  */
-typedef struct {
+typedef struct l2c_solve_stats {
   /*
    SQP iterations.
    */
@@ -2108,7 +2214,7 @@ typedef struct {
 /*
  The result of `l2c_plan` / `l2c_solve_mpc`. Caller-owned (about 5.3 KB).
  */
-typedef struct {
+typedef struct l2c_output {
   /*
    1 when `points` hold a trajectory (every success and outcome code), 0 after an error.
    */
@@ -2134,16 +2240,33 @@ typedef struct {
   /*
    The trajectory at t_k = time + k dt, k = 0..`L2C_HORIZON`.
    */
-  l2c_trajectory_point points[L2C_TIME_POINTS];
+  struct l2c_trajectory_point points[L2C_TIME_POINTS];
   /*
    The deviation report per point.
    */
-  l2c_deviation deviation[L2C_TIME_POINTS];
+  struct l2c_deviation deviation[L2C_TIME_POINTS];
   /*
    Statistics.
    */
-  l2c_solve_stats stats;
+  struct l2c_solve_stats stats;
 } l2c_output;
+
+/*
+ Smallest accepted regularisation coefficient `c_reg` of Eq. 2. The fit
+ solves its least squares by an orthogonal factorisation, whose error
+ grows like 1 / c_reg; at this bound it stays within 1e-5 m of an
+ independent dense Householder solution on sketches of ~150 m, and a
+ straight sketch is reproduced to 1e-12 m (the library's tests).
+ */
+#define L2C_MIN_C_REG 1e-8
+
+/*
+ Smallest accepted raster cell edge [m] (`l2c_map_input.resolution`).
+ The rays are cast from stations half a cell apart; below 1 mm a raster
+ of practical extent needs more stations than `L2C_MAX_RAY_SAMPLES` and
+ more cell steps per ray than `L2C_MAX_RAY_STEPS`.
+ */
+#define L2C_MIN_RASTER_RESOLUTION 1e-3
 
 /*
  Largest accepted magnitude of a map-frame coordinate or lateral offset
@@ -2156,12 +2279,6 @@ typedef struct {
  Largest accepted magnitude of a timestamp [s].
  */
 #define L2C_MAX_ABS_TIME 1e6
-
-/*
- Default interior-point tolerance (absolute and relative; see
- `lqp::ipm`).
- */
-#define DEFAULT_IPM_TOLERANCE 1e-7
 
 /*
  Relative tolerance of the admissibility gate on each limit (the QP
@@ -2188,253 +2305,5 @@ typedef struct {
  */
 #define L2C_TUBE_MAX_WEIGHT 1e100
 
-#ifdef __cplusplus
-extern "C" {
-#endif // __cplusplus
-
-/*
- Writes the default parameters (named constants in the `config` module)
- to `*out`.
-
- `out`: caller-owned `l2c_params`, written completely.
- Returns `L2C_OK`, or `L2C_ERR_NULL_POINTER` when `out` is NULL or misaligned.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
- */
-l2c_status l2c_params_default(l2c_params *out);
-
-/*
- Checks every field of `*params` against its documented range.
-
- Returns `L2C_OK`, `L2C_ERR_NON_FINITE` (a NaN or infinite value),
- `L2C_ERR_INVALID_PARAMS` (a finite value out of range) or
- `L2C_ERR_NULL_POINTER`.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
- */
-l2c_status l2c_params_validate(const l2c_params *params);
-
-/*
- Fits the baseline spline to a sketch (Sec. III-A of the paper).
-
- `baseline`: caller-owned `l2c_baseline` (about 50 KiB: place it in static
- or heap memory, not on a small stack); it need not be initialised.
- `params`: validated parameters. `sketch`: waypoints `points[0..count]`
- in the map frame [m], timestamps [s] when `has_timestamps` is 1.
- `ego_heading`: optional pointer to the ego heading [rad]; when non-NULL,
- the baseline's extension behind the first waypoint follows it, else the
- sketch's first segment.
-
- Returns `L2C_OK`; `L2C_STATIONARY_SKETCH` when the sketch has a single
- distinct point (a valid straight baseline is written, the plan stops);
- on an input error (`L2C_ERR_*` for NULL, NaN, counts, unsorted
- timestamps, coordinates beyond `L2C_MAX_ABS_COORDINATE`, parameters)
- `*baseline` is untouched; on `L2C_ERR_NUMERICAL`
- its `valid` field is 0.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
- */
-l2c_status l2c_fit_baseline(l2c_baseline *baseline,
-                            const l2c_params *params,
-                            const l2c_sketch *sketch,
-                            const l2c_real *ego_heading);
-
-/*
- Evaluates the baseline at arc length `s` [m] from the start of its
- valid domain (0 <= s <= `baseline->length`).
-
- Writes position [m], unit tangent, heading [rad], curvature [1/m] and its
- arc-length derivative [1/m^2] to `*out`. Returns `L2C_OK`,
- `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`, `L2C_ERR_NON_FINITE`
- or `L2C_ERR_OUT_OF_DOMAIN`; on error `*out` is untouched.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
- */
-l2c_status l2c_spline_eval(const l2c_baseline *baseline, l2c_real s, l2c_spline_point *out);
-
-/*
- Projects the map point (x, y) [m] onto the baseline (supplement Alg. 1)
- and writes its spline-space coordinates (p, s [m], n [m], domain flag)
- to `*out`. Points whose closest point lies beyond either end are clamped
- to that end and flagged in `out->domain`.
-
- Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
- `L2C_ERR_NON_FINITE` or `L2C_ERR_OUT_OF_RANGE` (|x| or |y| above
- `L2C_MAX_ABS_COORDINATE`); on error `*out` is untouched.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
- */
-l2c_status l2c_spline_project(const l2c_baseline *baseline,
-                              l2c_real x,
-                              l2c_real y,
-                              l2c_frenet_point *out);
-
-/*
- Converts spline-space (s [m], n [m], n > 0 left) to the map frame and
- writes x, y [m] to `*out_x`, `*out_y`. `s` must lie in
- [0, `baseline->length`].
-
- Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`,
- `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_DOMAIN` or `L2C_ERR_OUT_OF_RANGE`
- (|n| above `L2C_MAX_ABS_COORDINATE`); on error nothing is written.
-
- # Safety
- Each pointer is NULL (reported, never dereferenced) or points to a valid,
- properly aligned object of its type that no other thread mutates during
- the call; output objects do not overlap inputs.
- */
-l2c_status l2c_spline_to_cartesian(const l2c_baseline *baseline,
-                                   l2c_real s,
-                                   l2c_real n,
-                                   l2c_real *out_x,
-                                   l2c_real *out_y);
-
-/*
- Initialises a workspace in place with validated parameters.
-
- `ws`: caller-owned `l2c_workspace` (any contents; place it in static
- storage: it is about 520 KB, at most 512 KiB). Returns `L2C_OK`, a parameter error
- (then `ws` is untouched), or `L2C_ERR_NULL_POINTER`.
-
- # Safety
- `ws` is NULL or points to writable memory of `sizeof(l2c_workspace)`
- bytes, aligned for it, not used by another thread during the call.
- */
-l2c_status l2c_init(l2c_workspace *ws, const l2c_params *params);
-
-/*
- Fits the baseline to `input->sketch` from the ego, as `l2c_plan` does
- (connected back to the ego when the sketch starts ahead of it, continued
- beyond its last waypoint) and extracts the maneuver (Sec. III of the
- paper) into `*out`: tracking
- references, longitudinal bounds, the hard tubes per time step (the soft
- tubes follow from them, see `l2c_maneuver.tubes`), and the source of
- every bound, for drawing and debugging.
-
- `ws`: initialised workspace (its baseline is refitted). `out`:
- caller-owned `l2c_maneuver` (~190 KB: static storage); on any error it is
- left untouched. After an input error (NULL, NaN, counts, ranges) the
- workspace's previous baseline is kept; after `L2C_ERR_NUMERICAL` in the
- fit it is marked invalid. Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
- (maneuver valid, plan will stop), or an `L2C_ERR_*` code:
- `L2C_ERR_NULL_POINTER` also when `input->map.cells` is NULL with a
- nonzero width or height; `L2C_ERR_OUT_OF_RANGE` for coordinates beyond
- `L2C_MAX_ABS_COORDINATE`, a speed limit outside [0, 100] m/s, or an ego
- state outside v in [0, 100] m/s, |a| <= 50 m/s^2, |steer| <= 1.5 rad,
- |heading| <= 1000 rad; `L2C_ERR_SKETCH_NOT_CONNECTED` when no baseline
- through the ego follows the sketch (it starts behind the ego and never
- comes within `lateral_threshold` of it, starts far beside it, or runs
- against the ego's heading).
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- `input->map.cells` as documented in `l2c_map_input`; no overlap between
- `ws`, `input` and `out`; not used by another thread during the call.
- */
-l2c_status l2c_extract_maneuver(l2c_workspace *ws, const l2c_input *input, l2c_maneuver *out);
-
-/*
- Reads the warm start the next `l2c_plan` / `l2c_solve_mpc` on `ws` will
- use (for recording a cycle's complete input before it runs).
-
- `ws`: initialised workspace, not modified. `out`: caller-owned
- `l2c_warm_start`, written completely on success.
- Returns `L2C_OK`, `L2C_ERR_NULL_POINTER` or `L2C_ERR_NOT_INITIALISED`.
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- no overlap; `ws` not mutated by another thread during the call.
- */
-l2c_status l2c_get_warm_start(const l2c_workspace *ws, l2c_warm_start *out);
-
-/*
- Replaces the warm start of `ws` (for replaying a recorded cycle, or for
- a cold start with `valid = 0`).
-
- `warm`: read only. With `valid = 1`, `time` must be finite with
- |time| <= 1e6 s, `dt` in [0.01, 1] s, every control finite with
- magnitude <= 1e3, `rho` in [1e-6, 1e6] and every multiplier finite with
- magnitude <= 1e15; `reserved` must be 0.
- Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`,
- `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_RANGE` or
- `L2C_ERR_INVALID_ARGUMENT`; on an error `ws` is unchanged.
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- no overlap; not used by another thread during the call.
- */
-l2c_status l2c_set_warm_start(l2c_workspace *ws, const l2c_warm_start *warm);
-
-/*
- Runs one whole planning cycle (Sec. III and IV): fits the baseline to
- `input->sketch`, extracts the maneuver, solves the MPC, and writes the
- trajectory at `input->time + k dt` (k = 0..`L2C_HORIZON`), the solve
- statistics and the deviation report into `*out`.
-
- `ws`: initialised workspace; it keeps the last maneuver and the plan
- (warm start of the next call). `out`: caller-owned `l2c_output`.
- Returns:
- - `L2C_OK`: `out` holds a plan that satisfies every constraint (SQP
-   converged, or stopped at its iteration cap with an admissible plan:
-   see `out->outcome`);
- - `L2C_STATIONARY_SKETCH`: the sketch does not move; `out` is a stop;
- - `L2C_CONSTRAINT_VIOLATED`: `out` obeys the dynamics and limits but a
-   tube, bound or limit needed slack above `violation_tolerance`;
- - `L2C_FALLBACK`: the solve failed; `out` is a braking trajectory;
- - an `L2C_ERR_*` code (as for `l2c_extract_maneuver`, and
-   `L2C_ERR_NON_FINITE` / `L2C_ERR_OUT_OF_RANGE` for `time`): `out` is untouched.
-
- # Safety
- As for `l2c_extract_maneuver`; `out` points to a writable `l2c_output`.
- */
-l2c_status l2c_plan(l2c_workspace *ws, const l2c_input *input, l2c_output *out);
-
-/*
- Solves the MPC (Sec. IV) on a given maneuver: `maneuver` must come from
- `l2c_extract_maneuver` on this workspace, with its current baseline;
- `ego` is the state it was extracted for (its v, a and steer start the
- plan) and `time` [s] the time of that state. Writes `*out` as
- `l2c_plan` does and returns the same codes (`L2C_ERR_INVALID_ARGUMENT`
- for a maneuver that is not valid).
-
- # Safety
- Each pointer is NULL or points to a valid, aligned object of its type;
- no overlap; not used by another thread during the call.
- */
-l2c_status l2c_solve_mpc(l2c_workspace *ws,
-                         const l2c_maneuver *maneuver,
-                         const l2c_ego_state *ego,
-                         l2c_real time,
-                         l2c_output *out);
-
-/*
- Static description of a status code (NUL-terminated, never freed).
- Unknown codes give "unknown status".
- */
-const char *l2c_status_str(uint32_t status);
-
-/*
- The library version as a NUL-terminated static string, "major.minor.patch".
- */
-const char *l2c_version(void);
-
-#ifdef __cplusplus
-}  // extern "C"
-#endif  // __cplusplus
 
 #endif  /* LAB2CAR_H */

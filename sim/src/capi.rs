@@ -9,9 +9,11 @@
 
 use std::alloc::{alloc_zeroed, dealloc, Layout};
 
-use lab2car::ffi::{l2c_init, l2c_plan, l2c_set_warm_start, MapInput, PlanInput, WarmStartState};
+use lab2car::ffi::{
+    l2c_init, l2c_plan, l2c_set_warm_start, MapInput, PlanInput, WarmStartState,
+    WorkspaceStorage as Workspace,
+};
 use lab2car::mpc::output::Output;
-use lab2car::workspace::Workspace;
 use lab2car::{Params, Status};
 
 /// A heap-allocated, initialised `l2c_workspace`.
@@ -68,6 +70,7 @@ pub fn map_input(map: Option<&crate::world::Grid>) -> MapInput {
     match map {
         Some(g) => MapInput {
             cells: g.cells.as_ptr(),
+            cells_len: g.cells.len(),
             width: g.width as u32,
             height: g.height as u32,
             resolution: g.resolution,
@@ -76,6 +79,7 @@ pub fn map_input(map: Option<&crate::world::Grid>) -> MapInput {
         },
         None => MapInput {
             cells: std::ptr::null(),
+            cells_len: 0,
             width: 0,
             height: 0,
             resolution: 0.0,

@@ -12,7 +12,7 @@ use core::ffi::c_char;
 use crate::config::L2C_MAX_OBSTACLES;
 use crate::config::{coordinate_in_range, Params};
 use crate::frenet::FrenetPoint;
-use crate::maneuver::{extract_maneuver, EgoState, Maneuver, ManeuverInput};
+use crate::maneuver::{extract_maneuver, validate_input, EgoState, Maneuver, ManeuverInput};
 use crate::mpc::output::Output;
 use crate::mpc::solve::{solve_maneuver, MpcScratch};
 use crate::obstacles::Obstacle;
@@ -25,6 +25,7 @@ use crate::spline::{Baseline, SplinePoint};
 use crate::status::Status;
 use crate::workspace::{MpcStorage, Workspace, L2C_WORKSPACE_MAGIC};
 use crate::Real;
+use core::mem::{align_of, size_of};
 
 /// Borrows `*ptr` when it is non-NULL and aligned.
 ///
@@ -107,6 +108,95 @@ pub unsafe extern "C" fn l2c_params_validate(params: *const Params) -> Status {
         Some(p) => p.validate(),
         None => Status::ErrNullPointer,
     }
+}
+
+/// `l2c_params_validate`, naming the offending field.
+///
+/// `field`: NULL, or where to write a static NUL-terminated string (never
+/// freed): the dotted name of the first field found invalid, as spelled in
+/// C (`"baseline.c_reg"`, `"mpc.weights.jerk"`), or `""` on `L2C_OK`. NaN
+/// or infinite fields are reported before finite ones out of range. Returns
+/// the status `l2c_params_validate` returns; `*field` is written on every
+/// return but `L2C_ERR_NULL_POINTER` for `params` (then it is untouched).
+///
+/// # Safety
+/// Each pointer is NULL or points to a valid, aligned object of its type;
+/// no overlap; not mutated by another thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_params_check(
+    params: *const Params,
+    field: *mut *const c_char,
+) -> Status {
+    // SAFETY: caller contract on `params`.
+    let (st, name) = match unsafe { borrow(params) } {
+        Some(p) => p.check(),
+        None => return Status::ErrNullPointer,
+    };
+    if writable(field) {
+        // SAFETY: checked writable; a pointer has no validity requirement.
+        unsafe { write(field, name.as_ptr()) };
+    }
+    st
+}
+
+/// Replaces the parameters of an initialised workspace without `l2c_init`
+/// (switching configuration mid-drive), keeping what stays valid.
+///
+/// `params`: read only, validated first (an error leaves `ws` untouched).
+/// The warm start (the previous plan, refined by the next `l2c_plan` /
+/// `l2c_solve_mpc`) is kept unless `maneuver.dt` or `mpc.qp_solver`
+/// changes: its time grid or its multipliers then mean something else, and
+/// the next plan starts cold, exactly as after `l2c_init` with `params`.
+/// The baseline is kept (`l2c_spline_*` still work on it); the last
+/// maneuver of `l2c_plan` is marked invalid (it was made with the old
+/// parameters). `warm_start_kept`: NULL, or receives 1 when the warm start
+/// was kept and 0 when it was dropped (written only on `L2C_OK`).
+/// Returns `L2C_OK`, `L2C_ERR_NULL_POINTER`, `L2C_ERR_NOT_INITIALISED`, or
+/// the parameter error of `l2c_params_validate`.
+///
+/// # Safety
+/// Each pointer is NULL or points to a valid, aligned object of its type;
+/// no overlap; not used by another thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_update_params(
+    ws: *mut WorkspaceStorage,
+    params: *const Params,
+    warm_start_kept: *mut u32,
+) -> Status {
+    // SAFETY: caller contract.
+    let ws = match unsafe { workspace(ws) } {
+        Ok(w) => w,
+        Err(e) => return e,
+    };
+    // SAFETY: caller contract.
+    let params = match unsafe { borrow(params) } {
+        Some(p) => *p,
+        None => return Status::ErrNullPointer,
+    };
+    let st = params.validate();
+    if st != Status::Ok {
+        return st;
+    }
+    let old = ws.params;
+    let keep = old.maneuver.dt.to_bits() == params.maneuver.dt.to_bits()
+        && old.mpc.qp_solver == params.mpc.qp_solver;
+    if !keep {
+        let cold = WarmStartState {
+            valid: 0,
+            ..mpc_scratch_ref(&ws.mpc).warm_start_state()
+        };
+        let st = mpc_scratch(&mut ws.mpc).set_warm_start_state(&cold);
+        if st != Status::Ok {
+            return st;
+        }
+    }
+    ws.params = params;
+    ws.last_maneuver.valid = 0;
+    if writable(warm_start_kept) {
+        // SAFETY: checked writable.
+        unsafe { write(warm_start_kept, u32::from(keep)) };
+    }
+    Status::Ok
 }
 
 /// Fits the baseline spline to a sketch (Sec. III-A of the paper).
@@ -294,20 +384,27 @@ pub unsafe extern "C" fn l2c_spline_to_cartesian(
 
 /// Raster of the drivable map, borrowed for the duration of a call.
 ///
-/// `cells`: `width * height` bytes, row-major, row 0 at `origin_y`; nonzero
-/// means drivable, 0 non-drivable, outside the raster is non-drivable. The
-/// caller owns the memory; the library never copies or keeps it. NULL
-/// `cells` (with `width = height = 0`) means "no map".
+/// `cells`: a buffer of `cells_len` bytes, of which the first
+/// `width * height` are the raster, row-major (cell (i, j) at byte
+/// `j * width + i`), row 0 at `origin_y`; nonzero means drivable, 0
+/// non-drivable, outside the raster is non-drivable. The caller owns the
+/// memory; the library never copies or keeps it, and reads no byte at or
+/// beyond `cells_len`. NULL `cells` (with `cells_len = width = height = 0`)
+/// means "no map".
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct MapInput {
     /// Cell bytes, or NULL for no map.
     pub cells: *const u8,
+    /// Length of the buffer at `cells` [bytes], >= `width * height`
+    /// (`L2C_ERR_INVALID_ARGUMENT` when shorter); 0 for no map.
+    pub cells_len: usize,
     /// Columns (x).
     pub width: u32,
     /// Rows (y).
     pub height: u32,
-    /// Cell edge [m], > 0.
+    /// Cell edge [m], >= `L2C_MIN_RASTER_RESOLUTION` (smaller is
+    /// `L2C_ERR_OUT_OF_RANGE`).
     pub resolution: Real,
     /// Map-frame x of the lower-left corner of cell (0, 0) [m].
     pub origin_x: Real,
@@ -343,17 +440,115 @@ pub struct PlanInput {
     pub time: Real,
 }
 
-/// Initialises a workspace in place with validated parameters.
+/// Size of `l2c_workspace` in 8-byte words.
+pub const L2C_WORKSPACE_WORDS: usize = 65_536;
+/// Size of `l2c_workspace` [bytes]: 512 KiB, the budget of the planner's
+/// memory (the internal layout may grow within it without an ABI change).
+pub const L2C_WORKSPACE_SIZE: usize = 8 * L2C_WORKSPACE_WORDS;
+
+/// All memory of one planner instance, opaque to C: caller-owned storage
+/// of `L2C_WORKSPACE_SIZE` bytes, 8-byte aligned (so it can be a `static`).
+/// Initialise it with `l2c_init`, then pass it to the other functions;
+/// never copy it (copies are not tracked) and never read its bytes. All
+/// zero bytes are a valid, uninitialised workspace (every function but
+/// `l2c_init` then returns `L2C_ERR_NOT_INITIALISED`). Two workspaces never
+/// interact; one workspace is used by one thread at a time.
+#[repr(C)]
+pub struct WorkspaceStorage {
+    /// Opaque contents.
+    pub opaque: [u64; L2C_WORKSPACE_WORDS],
+}
+
+impl WorkspaceStorage {
+    /// An all-zero (uninitialised) workspace, for static placement.
+    pub const ZEROED: WorkspaceStorage = WorkspaceStorage {
+        opaque: [0; L2C_WORKSPACE_WORDS],
+    };
+}
+
+const _: () = assert!(size_of::<Workspace>() <= L2C_WORKSPACE_SIZE);
+const _: () = assert!(align_of::<Workspace>() <= align_of::<WorkspaceStorage>());
+const _: () = assert!(size_of::<WorkspaceStorage>() == L2C_WORKSPACE_SIZE);
+
+/// The workspace's parts inside its storage (no access is made).
+fn parts(ws: *mut WorkspaceStorage) -> *mut Workspace {
+    ws.cast::<Workspace>()
+}
+
+/// ABI version of the header and the library: changes whenever a public
+/// struct's layout, a function's signature or a constant's meaning changes.
+/// `l2c_init` passes the header's value; the library refuses another one.
+pub const L2C_ABI_VERSION: u32 = 2;
+/// Library version, major part (the header's; `l2c_version()` is the library's).
+pub const L2C_VERSION_MAJOR: u32 = 0;
+/// Library version, minor part.
+pub const L2C_VERSION_MINOR: u32 = 1;
+/// Library version, patch part.
+pub const L2C_VERSION_PATCH: u32 = 0;
+
+/// Decimal digits to a number, at compile time (for the checks below).
+const fn decimal(s: &str) -> u32 {
+    let b = s.as_bytes();
+    let mut v = 0u32;
+    let mut i = 0;
+    while i < b.len() {
+        v = v * 10 + (b[i] - b'0') as u32;
+        i += 1;
+    }
+    v
+}
+
+const _: () = assert!(L2C_VERSION_MAJOR == decimal(env!("CARGO_PKG_VERSION_MAJOR")));
+const _: () = assert!(L2C_VERSION_MINOR == decimal(env!("CARGO_PKG_VERSION_MINOR")));
+const _: () = assert!(L2C_VERSION_PATCH == decimal(env!("CARGO_PKG_VERSION_PATCH")));
+
+/// The library's ABI version (`L2C_ABI_VERSION` of the header it was built
+/// with), for a caller that loads the shared library at run time.
+#[no_mangle]
+pub extern "C" fn l2c_abi_version() -> u32 {
+    L2C_ABI_VERSION
+}
+
+/// Initialises a workspace in place with validated parameters, after
+/// checking that the caller was compiled against this library's header.
+/// Call it through the `l2c_init(ws, params)` macro, which passes the
+/// header's `L2C_ABI_VERSION` and the `sizeof` of each public struct.
 ///
 /// `ws`: caller-owned `l2c_workspace` (any contents; place it in static
-/// storage: it is about 520 KB, at most 512 KiB). Returns `L2C_OK`, a parameter error
-/// (then `ws` is untouched), or `L2C_ERR_NULL_POINTER`.
+/// storage: `L2C_WORKSPACE_SIZE` = 512 KiB). `params`: read only.
+/// Returns `L2C_OK`; `L2C_ERR_ABI_MISMATCH` when `abi_version` or any size
+/// differs from the library's (checked first: nothing is read or written);
+/// `L2C_ERR_NULL_POINTER`; or a parameter error (then `ws` is untouched).
 ///
 /// # Safety
 /// `ws` is NULL or points to writable memory of `sizeof(l2c_workspace)`
 /// bytes, aligned for it, not used by another thread during the call.
 #[no_mangle]
-pub unsafe extern "C" fn l2c_init(ws: *mut Workspace, params: *const Params) -> Status {
+#[allow(clippy::too_many_arguments)] // one size per public struct, as the C macro passes them
+pub unsafe extern "C" fn l2c_init_versioned(
+    ws: *mut WorkspaceStorage,
+    params: *const Params,
+    abi_version: u32,
+    workspace_size: usize,
+    params_size: usize,
+    input_size: usize,
+    output_size: usize,
+    maneuver_size: usize,
+    baseline_size: usize,
+    obstacle_size: usize,
+    warm_start_size: usize,
+) -> Status {
+    let sizes_match = workspace_size == size_of::<WorkspaceStorage>()
+        && params_size == size_of::<Params>()
+        && input_size == size_of::<PlanInput>()
+        && output_size == size_of::<Output>()
+        && maneuver_size == size_of::<Maneuver>()
+        && baseline_size == size_of::<Baseline>()
+        && obstacle_size == size_of::<Obstacle>()
+        && warm_start_size == size_of::<WarmStartState>();
+    if abi_version != L2C_ABI_VERSION || !sizes_match {
+        return Status::ErrAbiMismatch;
+    }
     // SAFETY: caller contract on `params`.
     let params = match unsafe { borrow(params) } {
         Some(p) => *p,
@@ -366,15 +561,16 @@ pub unsafe extern "C" fn l2c_init(ws: *mut Workspace, params: *const Params) -> 
     if st != Status::Ok {
         return st;
     }
-    // SAFETY: `ws` is non-NULL, aligned and writable (caller contract).
-    // Zero bytes are a valid `Workspace` (every field is a number, an array
-    // of numbers or a `#[repr(u32)]` enum whose zero is a variant), so the
-    // reference created below points to a valid value whatever the memory
-    // held before. The zeroing happens in place: nothing large is put on
-    // the stack.
+    // SAFETY: `ws` is non-NULL, aligned and writable for
+    // `L2C_WORKSPACE_SIZE` bytes (caller contract). Zero bytes are a valid
+    // `Workspace` (every field is a number, an array of numbers or a
+    // `#[repr(u32)]` enum whose zero is a variant), which fits in the
+    // storage with its alignment (const assertions above), so the reference
+    // created below points to a valid value whatever the memory held
+    // before. The zeroing happens in place: nothing large is on the stack.
     unsafe { core::ptr::write_bytes(ws, 0u8, 1) };
     // SAFETY: just initialised; exclusive per the caller contract.
-    let w = match unsafe { ws.as_mut() } {
+    let w = match unsafe { parts(ws).as_mut() } {
         Some(w) => w,
         None => return Status::ErrNullPointer,
     };
@@ -383,17 +579,42 @@ pub unsafe extern "C" fn l2c_init(ws: *mut Workspace, params: *const Params) -> 
     Status::Ok
 }
 
+/// `l2c_init` for Rust callers: [`l2c_init_versioned`] with this crate's
+/// own ABI version and struct sizes (C callers get the same from the
+/// header's `l2c_init` macro).
+///
+/// # Safety
+/// As for [`l2c_init_versioned`].
+pub unsafe fn l2c_init(ws: *mut WorkspaceStorage, params: *const Params) -> Status {
+    // SAFETY: forwarded caller contract.
+    unsafe {
+        l2c_init_versioned(
+            ws,
+            params,
+            L2C_ABI_VERSION,
+            size_of::<WorkspaceStorage>(),
+            size_of::<Params>(),
+            size_of::<PlanInput>(),
+            size_of::<Output>(),
+            size_of::<Maneuver>(),
+            size_of::<Baseline>(),
+            size_of::<Obstacle>(),
+            size_of::<WarmStartState>(),
+        )
+    }
+}
+
 /// Borrows an initialised workspace: reads the magic through the raw
 /// pointer first, so an uninitialised workspace is rejected before any
 /// reference to it exists.
 ///
 /// # Safety
 /// As for `l2c_init`.
-unsafe fn workspace<'a>(ws: *mut Workspace) -> Result<&'a mut Workspace, Status> {
+unsafe fn workspace<'a>(ws: *mut WorkspaceStorage) -> Result<&'a mut Workspace, Status> {
     // SAFETY: caller contract (as `workspace_ref`, plus exclusivity).
     unsafe { workspace_ref(ws) }?;
     // SAFETY: initialised by `l2c_init` (magic), exclusive per contract.
-    unsafe { ws.as_mut() }.ok_or(Status::ErrNullPointer)
+    unsafe { parts(ws).as_mut() }.ok_or(Status::ErrNullPointer)
 }
 
 /// Borrows an initialised workspace read-only: NULL or misaligned ->
@@ -402,24 +623,80 @@ unsafe fn workspace<'a>(ws: *mut Workspace) -> Result<&'a mut Workspace, Status>
 /// # Safety
 /// `ws` is NULL or points to a live `l2c_workspace` not mutated by another
 /// thread for the returned lifetime.
-unsafe fn workspace_ref<'a>(ws: *const Workspace) -> Result<&'a Workspace, Status> {
+unsafe fn workspace_ref<'a>(ws: *const WorkspaceStorage) -> Result<&'a Workspace, Status> {
     if ws.is_null() || !ws.is_aligned() {
         return Err(Status::ErrNullPointer);
     }
-    // SAFETY: non-NULL and aligned; reading one u32 field of caller memory.
-    let magic = unsafe { core::ptr::addr_of!((*ws).magic).read() };
+    let p = parts(ws.cast_mut()).cast_const();
+    // SAFETY: non-NULL and aligned (the parts need no more alignment than
+    // the storage); reading one u32 of caller memory, any bit pattern valid.
+    let magic = unsafe { core::ptr::addr_of!((*p).magic).read() };
     if magic != L2C_WORKSPACE_MAGIC {
         return Err(Status::ErrNotInitialised);
     }
     // SAFETY: initialised by `l2c_init` (magic); not mutated per contract.
-    unsafe { ws.as_ref() }.ok_or(Status::ErrNullPointer)
+    unsafe { p.as_ref() }.ok_or(Status::ErrNullPointer)
 }
 
-/// Converts the C map description into a raster view (None for "no map").
+/// Copies the parameters of an initialised workspace (those of `l2c_init`
+/// or the last `l2c_update_params`) to `*out`.
+///
+/// Returns `L2C_OK`, `L2C_ERR_NULL_POINTER` or `L2C_ERR_NOT_INITIALISED`
+/// (then `*out` is untouched).
 ///
 /// # Safety
-/// `map.cells` is NULL or points to `width * height` readable bytes that
-/// stay unchanged during the call.
+/// Each pointer is NULL or points to a valid, aligned object of its type;
+/// no overlap; `ws` not mutated by another thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_get_params(ws: *const WorkspaceStorage, out: *mut Params) -> Status {
+    if !writable(out) {
+        return Status::ErrNullPointer;
+    }
+    // SAFETY: caller contract.
+    let ws = match unsafe { workspace_ref(ws) } {
+        Ok(w) => w,
+        Err(e) => return e,
+    };
+    // SAFETY: checked writable.
+    unsafe { write(out, ws.params) };
+    Status::Ok
+}
+
+/// The baseline inside an initialised workspace (the last one fitted by
+/// `l2c_plan` or `l2c_extract_maneuver`; `valid` = 0 before the first),
+/// for drawing and for the `l2c_spline_*` queries, or NULL when `ws` is
+/// NULL or not initialised. The pointer is owned by the workspace: valid
+/// until the next call that modifies `ws`; do not write through it.
+///
+/// # Safety
+/// `ws` is NULL or points to a live `l2c_workspace`.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_workspace_baseline(ws: *const WorkspaceStorage) -> *const Baseline {
+    // SAFETY: caller contract.
+    match unsafe { workspace_ref(ws) } {
+        Ok(w) => &w.baseline,
+        Err(_) => core::ptr::null(),
+    }
+}
+
+/// The maneuver of the last `l2c_plan` inside an initialised workspace
+/// (`valid` = 1 after a successful plan), for drawing, or NULL when `ws` is
+/// NULL or not initialised. Owned by the workspace, as for
+/// `l2c_workspace_baseline`.
+///
+/// # Safety
+/// `ws` is NULL or points to a live `l2c_workspace`.
+#[no_mangle]
+pub unsafe extern "C" fn l2c_workspace_last_maneuver(
+    ws: *const WorkspaceStorage,
+) -> *const Maneuver {
+    // SAFETY: caller contract.
+    match unsafe { workspace_ref(ws) } {
+        Ok(w) => &w.last_maneuver,
+        Err(_) => core::ptr::null(),
+    }
+}
+
 /// The obstacle predictions of an input as a slice.
 ///
 /// # Safety
@@ -445,9 +722,14 @@ unsafe fn obstacle_slice<'a>(input: &PlanInput) -> Result<&'a [Obstacle], Status
     Ok(unsafe { core::slice::from_raw_parts(input.obstacles, count) })
 }
 
+/// Converts the C map description into a raster view (None for "no map").
+///
+/// # Safety
+/// `map.cells` is NULL or points to `map.cells_len` readable bytes that
+/// stay unchanged during the call.
 unsafe fn map_view<'a>(map: &MapInput) -> Result<Option<RasterView<'a>>, Status> {
     if map.cells.is_null() {
-        return if map.width == 0 && map.height == 0 {
+        return if map.width == 0 && map.height == 0 && map.cells_len == 0 {
             Ok(None)
         } else {
             Err(Status::ErrNullPointer)
@@ -456,11 +738,12 @@ unsafe fn map_view<'a>(map: &MapInput) -> Result<Option<RasterView<'a>>, Status>
     let len = (map.width as usize)
         .checked_mul(map.height as usize)
         .ok_or(Status::ErrInvalidArgument)?;
-    if len == 0 || len > isize::MAX as usize {
+    if len == 0 || len > map.cells_len || map.cells_len > isize::MAX as usize {
         return Err(Status::ErrInvalidArgument);
     }
-    // SAFETY: non-NULL, `len` bytes readable per the caller contract; u8
-    // has no alignment or validity requirements.
+    // SAFETY: non-NULL; the caller's buffer holds `cells_len` readable bytes
+    // (caller contract) and only the first `len` <= `cells_len` are borrowed;
+    // u8 has no alignment or validity requirements.
     let cells = unsafe { core::slice::from_raw_parts(map.cells, len) };
     RasterView::new(
         cells,
@@ -483,12 +766,15 @@ unsafe fn map_view<'a>(map: &MapInput) -> Result<Option<RasterView<'a>>, Status>
 ///
 /// `ws`: initialised workspace (its baseline is refitted). `out`:
 /// caller-owned `l2c_maneuver` (~190 KB: static storage); on any error it is
-/// left untouched. After an input error (NULL, NaN, counts, ranges) the
+/// left untouched. All of `*input` is checked before the workspace is
+/// written: after an input error (NULL, NaN, counts, classes, ranges) the
 /// workspace's previous baseline is kept; after `L2C_ERR_NUMERICAL` in the
-/// fit it is marked invalid. Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
+/// fit, or `L2C_ERR_SKETCH_NOT_CONNECTED` found on the new baseline, it is
+/// marked invalid (so an earlier maneuver is no longer solved on it). Returns `L2C_OK`, `L2C_STATIONARY_SKETCH`
 /// (maneuver valid, plan will stop), or an `L2C_ERR_*` code:
 /// `L2C_ERR_NULL_POINTER` also when `input->map.cells` is NULL with a
-/// nonzero width or height; `L2C_ERR_OUT_OF_RANGE` for coordinates beyond
+/// nonzero width, height or `cells_len`; `L2C_ERR_INVALID_ARGUMENT` also
+/// when `cells_len` < width * height; `L2C_ERR_OUT_OF_RANGE` for coordinates beyond
 /// `L2C_MAX_ABS_COORDINATE`, a speed limit outside [0, 100] m/s, or an ego
 /// state outside v in [0, 100] m/s, |a| <= 50 m/s^2, |steer| <= 1.5 rad,
 /// |heading| <= 1000 rad; `L2C_ERR_SKETCH_NOT_CONNECTED` when no baseline
@@ -502,7 +788,7 @@ unsafe fn map_view<'a>(map: &MapInput) -> Result<Option<RasterView<'a>>, Status>
 /// `ws`, `input` and `out`; not used by another thread during the call.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_extract_maneuver(
-    ws: *mut Workspace,
+    ws: *mut WorkspaceStorage,
     input: *const PlanInput,
     out: *mut Maneuver,
 ) -> Status {
@@ -529,7 +815,16 @@ pub unsafe extern "C" fn l2c_extract_maneuver(
         Ok(o) => o,
         Err(e) => return e,
     };
-    let st = input.ego.validate();
+    let minput = ManeuverInput {
+        ego: input.ego,
+        speed_limit: input.speed_limit,
+        obstacles,
+        map,
+    };
+    // All of the input is checked before the workspace is written: the
+    // maneuver's inputs here, the sketch inside the fit (which checks
+    // before it writes).
+    let st = validate_input(&ws.params, &minput);
     if st != Status::Ok {
         return st;
     }
@@ -545,12 +840,6 @@ pub unsafe extern "C" fn l2c_extract_maneuver(
     if !fit.is_success() {
         return fit;
     }
-    let minput = ManeuverInput {
-        ego: input.ego,
-        speed_limit: input.speed_limit,
-        obstacles,
-        map,
-    };
     // SAFETY: checked writable; the maneuver is plain numbers, and
     // `extract_maneuver` writes it only after validating its inputs.
     let out = match unsafe { out.as_mut() } {
@@ -561,6 +850,10 @@ pub unsafe extern "C" fn l2c_extract_maneuver(
     if st == Status::Ok {
         fit
     } else {
+        // The baseline was refitted but no maneuver belongs to it (the ego
+        // is off its domain): mark it invalid, so that no earlier maneuver
+        // is solved against a baseline it was not extracted on.
+        ws.baseline.valid = 0;
         st
     }
 }
@@ -599,7 +892,7 @@ pub use crate::mpc::solve::WarmStartState;
 /// no overlap; `ws` not mutated by another thread during the call.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_get_warm_start(
-    ws: *const Workspace,
+    ws: *const WorkspaceStorage,
     out: *mut WarmStartState,
 ) -> Status {
     if !writable(out) {
@@ -632,7 +925,7 @@ pub unsafe extern "C" fn l2c_get_warm_start(
 /// no overlap; not used by another thread during the call.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_set_warm_start(
-    ws: *mut Workspace,
+    ws: *mut WorkspaceStorage,
     warm: *const WarmStartState,
 ) -> Status {
     // SAFETY: caller contract.
@@ -670,7 +963,7 @@ pub unsafe extern "C" fn l2c_set_warm_start(
 /// As for `l2c_extract_maneuver`; `out` points to a writable `l2c_output`.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_plan(
-    ws: *mut Workspace,
+    ws: *mut WorkspaceStorage,
     input: *const PlanInput,
     out: *mut Output,
 ) -> Status {
@@ -723,15 +1016,17 @@ pub unsafe extern "C" fn l2c_plan(
 /// `l2c_extract_maneuver` on this workspace, with its current baseline;
 /// `ego` is the state it was extracted for (its v, a and steer start the
 /// plan) and `time` [s] the time of that state. Writes `*out` as
-/// `l2c_plan` does and returns the same codes (`L2C_ERR_INVALID_ARGUMENT`
-/// for a maneuver that is not valid).
+/// `l2c_plan` does (bit for bit the same output as `l2c_plan` on the same
+/// input, but for a stationary sketch, whose stop `l2c_plan` reports as
+/// `L2C_STATIONARY_SKETCH`) and returns the same codes
+/// (`L2C_ERR_INVALID_ARGUMENT` for a maneuver that is not valid).
 ///
 /// # Safety
 /// Each pointer is NULL or points to a valid, aligned object of its type;
 /// no overlap; not used by another thread during the call.
 #[no_mangle]
 pub unsafe extern "C" fn l2c_solve_mpc(
-    ws: *mut Workspace,
+    ws: *mut WorkspaceStorage,
     maneuver: *const Maneuver,
     ego: *const EgoState,
     time: Real,
@@ -757,7 +1052,13 @@ pub unsafe extern "C" fn l2c_solve_mpc(
     };
     let params = ws.params;
     let mpc = mpc_scratch(&mut ws.mpc);
-    mpc.sketch_count = 0;
+    // The deviation report measures against the sketch the baseline was
+    // fitted to, as `l2c_plan` does (the baseline keeps a copy of it).
+    if ws.baseline.is_valid() {
+        mpc.set_sketch(&ws.baseline, &ws.baseline.sketch);
+    } else {
+        mpc.sketch_count = 0;
+    }
     solve_maneuver(&ws.baseline, &params, maneuver, ego, time, false, mpc, out)
 }
 

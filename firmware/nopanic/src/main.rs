@@ -20,6 +20,7 @@ use core::ptr::{addr_of, addr_of_mut, null, read_volatile};
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::debug::{self, EXIT_FAILURE, EXIT_SUCCESS};
+use lab2car::ffi::WorkspaceStorage as Workspace;
 use lab2car::ffi::{
     l2c_extract_maneuver, l2c_fit_baseline, l2c_get_warm_start, l2c_init, l2c_params_default,
     l2c_params_validate, l2c_plan, l2c_set_warm_start, l2c_solve_mpc, l2c_spline_eval,
@@ -29,7 +30,6 @@ use lab2car::ffi::{
 use lab2car::maneuver::{EgoState, Maneuver};
 use lab2car::mpc::output::Output;
 use lab2car::obstacles::{HullStep, Obstacle, ObstacleSet};
-use lab2car::workspace::Workspace;
 use lab2car::{Baseline, FrenetPoint, Params, Sketch, SplinePoint, Status, Waypoint};
 
 #[cfg(not(feature = "diagnose"))]
@@ -206,6 +206,7 @@ fn main() -> ! {
         let [res, ox, oy] = vol(&MAP_GEOMETRY);
         input.map = MapInput {
             cells: black_box(MAP_CELLS.as_ptr()),
+            cells_len: black_box(MAP_CELLS.len()),
             width: 16,
             height: 8,
             resolution: res,
@@ -269,16 +270,7 @@ fn main() -> ! {
     fail()
 }
 
-const WS_ZERO: Workspace = Workspace {
-    magic: 0,
-    params: Params::defaults(),
-    baseline: Baseline::zeroed(),
-    maneuver: lab2car::maneuver::ManeuverScratch::ZEROED,
-    last_maneuver: Maneuver::ZEROED,
-    mpc: lab2car::workspace::MpcStorage {
-        words: [0; lab2car::workspace::L2C_MPC_STORAGE_WORDS],
-    },
-};
+const WS_ZERO: Workspace = Workspace::ZEROED;
 const INPUT_ZERO: PlanInput = PlanInput {
     ego: EgoState {
         x: 0.0,
@@ -303,6 +295,7 @@ const INPUT_ZERO: PlanInput = PlanInput {
     reserved: 0,
     map: MapInput {
         cells: core::ptr::null(),
+        cells_len: 0,
         width: 0,
         height: 0,
         resolution: 0.0,
