@@ -68,8 +68,9 @@ impl Buffers {
 }
 
 /// `base` in `configuration` (when given), with the SQP, ADMM and IPM caps
-/// from `PLAN_SQP_CAP`, `PLAN_ADMM_CAP` and `PLAN_IPM_CAP` when set, and
-/// the ADMM as the QP solver when `PLAN_QP_SOLVER=admm`.
+/// from `PLAN_SQP_CAP`, `PLAN_ADMM_CAP` and `PLAN_IPM_CAP` and the IPM
+/// tolerance from `PLAN_IPM_TOL` when set, and
+/// the ADMM (the IPM) as the QP solver when `PLAN_QP_SOLVER=admm` (`ipm`).
 pub fn loop_params(base: Params, configuration: Option<Configuration>) -> Params {
     let mut params = base;
     if let Some(c) = configuration {
@@ -85,8 +86,16 @@ pub fn loop_params(base: Params, configuration: Option<Configuration>) -> Params
     if let Some(v) = cap("PLAN_IPM_CAP") {
         params.mpc.ipm_max_iterations = v;
     }
-    if std::env::var("PLAN_QP_SOLVER").as_deref() == Ok("admm") {
-        params.mpc.qp_solver = lab2car::config::L2C_QP_SOLVER_ADMM;
+    if let Some(v) = std::env::var("PLAN_IPM_TOL")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        params.mpc.ipm_tolerance = v;
+    }
+    match std::env::var("PLAN_QP_SOLVER").as_deref() {
+        Ok("admm") => params.mpc.qp_solver = lab2car::config::L2C_QP_SOLVER_ADMM,
+        Ok("ipm") => params.mpc.qp_solver = lab2car::config::L2C_QP_SOLVER_IPM,
+        _ => {}
     }
     params
 }

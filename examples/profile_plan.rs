@@ -8,8 +8,8 @@
 //! no polish, as the default mode iterates): the difference of two such
 //! counts is the cost per ADMM iteration on the reference QP;
 //! `PLAN_IPM_ITERS=n` likewise with exactly n interior-point iterations.
-//! `PLAN_QP_SOLVER=admm` selects the ADMM for the plans (default: the
-//! interior-point method).
+//! `PLAN_QP_SOLVER=admm` (`ipm`) selects the ADMM (the interior-point
+//! method) for the plans (default: the library's default).
 #[path = "../benches/reference_scene.rs"]
 mod reference_scene;
 
@@ -31,8 +31,10 @@ fn main() {
     if std::env::var_os("PLAN_FIXED").is_some() {
         params.mpc.fixed_iterations = 1;
     }
-    if std::env::var("PLAN_QP_SOLVER").as_deref() == Ok("admm") {
-        params.mpc.qp_solver = lab2car::config::L2C_QP_SOLVER_ADMM;
+    match std::env::var("PLAN_QP_SOLVER").as_deref() {
+        Ok("admm") => params.mpc.qp_solver = lab2car::config::L2C_QP_SOLVER_ADMM,
+        Ok("ipm") => params.mpc.qp_solver = lab2car::config::L2C_QP_SOLVER_IPM,
+        _ => {}
     }
     let map = RasterView::new(&r.cells, 800, 160, 0.25, -50.0, -20.0).unwrap();
     let mut baseline = Box::new(Baseline::zeroed());

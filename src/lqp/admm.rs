@@ -901,6 +901,50 @@ pub(crate) fn primal_infeasible(
     g <= eps * norm && support - shift < -eps * norm
 }
 
+/// OSQP's primal infeasibility test (module documentation) on a
+/// multiplier vector delta y given by its norm max |delta y_i|, its support
+/// hi'delta y+ + lo'delta y- and its products C_k'delta y_k (`cty`, k <= N)
+/// and D_k'delta y_k (`dty`, k < N): the same test as [`primal_infeasible`]
+/// for a caller that formed these in its own row pass (the interior-point
+/// method, [`super::ipm`]).
+pub(crate) fn farkas_test(
+    p: &LqpProblem,
+    eps: Real,
+    norm: Real,
+    support: Real,
+    cty: &[[Real; NX]; N + 1],
+    dty: &[[Real; NU]; N],
+) -> bool {
+    if !(norm > DIVISION_TOL) {
+        return false;
+    }
+    // The costates of C'delta y (constraint_costates with the products given).
+    let mut lam = cty[N];
+    let mut gmax: Real = 0.0;
+    let mut shift = 0.0;
+    for k in (0..N).rev() {
+        let st = &p.stages[k];
+        let mut g = dty[k];
+        for a in 0..NU {
+            for t in 0..NX {
+                g[a] += st.b[t][a] * lam[t];
+            }
+            gmax = max(gmax, libm::fabs(g[a]));
+        }
+        for t in 0..NX {
+            shift += lam[t] * st.c[t];
+        }
+        lam = at_mul(p, k, &lam);
+        for t in 0..NX {
+            lam[t] += cty[k][t];
+        }
+    }
+    for t in 0..NX {
+        shift += lam[t] * p.x0[t];
+    }
+    gmax <= eps * norm && support - shift < -eps * norm
+}
+
 /// Row values rv = C x + D u, and z = Pi(rv) on hard rows (projection
 /// onto [lo, hi]), z = rv on penalised and free ones (psi is finite there).
 fn init_rows(

@@ -77,6 +77,18 @@
 //!    for the primal and dual variables alike ((x, u) moves by alpha on the
 //!    segment to (x+, u+), so the dynamics still hold).
 //!
+//! # Passes over the sides (the cost of an iteration)
+//!
+//! Four per iteration, each side's factors (1/D, Sigma, 1/lambda2) formed
+//! once per pass: (a) at the current iterate, the measures of step 1, the
+//! weights Sigma_i and the predictor's linear terms together; (b) along
+//! the predictor's step, alpha_aff and mu_aff, and the corrector's linear
+//! terms by linearity in r_c (g is affine in r_c, so the corrector's terms
+//! are the predictor's plus C'(w1 + sigma mu w2), with w1, w2 per row from
+//! the affine direction: see `predictor_pass`), so the corrector needs no
+//! pass of its own before its Riccati solve; (c) along the corrector's
+//! step, alpha; (d) the update by alpha.
+//!
 //! # Termination
 //!
 //! Solved when |r_p| <= eps_abs + eps_rel max(|v|, |b - s (t - e)|) on every side,
@@ -110,16 +122,18 @@
 //! lower / upper end (lambda in `rv` / `y`; t follows from lambda, and
 //! from the exact-penalty side t2 = t + s (v - b) likewise: both kept at
 //! r_p = 0). `side` holds each row's slot flags, `rho_row` the row weight
-//! Sigma_i (and y_hard at the infeasibility test), `best_x`, `best_u` the
-//! predictor's Riccati step, `xt`, `ut` the corrector's, `gx`, `gu` their
-//! linear terms, `factor` the factorisation. The row multipliers y are
-//! formed stage by stage where needed and written to `y` at the end. Row
-//! values are recomputed from (x, u) where needed (sparse rows: 1-3
-//! products).
+//! Sigma_i, `best_x`, `best_u` the predictor's Riccati step (before it,
+//! C_k'y_hard, D_k'y_hard for the infeasibility test), `xt`, `ut` the
+//! corrector's (before it, C_k'y, D_k'y for the dual residual, then the
+//! corrector's shift C'w2 of the linear terms), `gx`, `gu` the linear
+//! terms (after the update: C_k'dy_hard, D_k'dy_hard of the step's
+//! hard-side multiplier direction, for the next iteration's infeasibility
+//! test), `factor` the factorisation. The row multipliers y are written
+//! to `y` at the end. Row values are recomputed from (x, u) where needed
+//! (sparse rows: 1-3 products).
 
 use super::admm::{
-    add_ct_y, add_dt_y, at_mul, grad_x, primal_infeasible, row_kinds, row_value, sparse_add,
-    CLASS_SHIFT, NO_CONTROLS,
+    at_mul, farkas_test, grad_x, row_kinds, row_value, sparse_add, CLASS_SHIFT, NO_CONTROLS,
 };
 use super::penalty::RowCost;
 use super::riccati::{factor, rollout, solve_factored_step};
@@ -314,67 +328,101 @@ fn point(sd: &Side, t: Real, lam: Real, v: Real) -> Point {
     }
 }
 
-/// Which right-hand side of the complementarity a pass uses.
-#[derive(Clone, Copy, PartialEq)]
-enum Phase {
-    /// Target 0 (the affine-scaling predictor).
-    Predictor,
-    /// Target sigma mu - dt_aff dlambda_aff (the affine step from the
-    /// predictor's row step dv_aff).
-    Corrector { sigma_mu: Real },
+/// One side at the current iterate with the factors of its reduced Newton
+/// equations (module documentation, "Newton step"), formed once per side
+/// and pass: 1/D (D = t + lambda eps), Sigma = lambda / D (capped at
+/// `SIGMA_MAX`; the side's direction uses the same value, so that the
+/// step stays consistent with the factorisation), 1/lambda2 of an
+/// exact-penalty side, 1/w2 of a quadratic one, and the predictor's
+/// complementarity residuals r_c = t lambda, r_c2 = t2 lambda2.
+#[derive(Clone, Copy)]
+struct Local {
+    pt: Point,
+    s: Real,
+    kind: u8,
+    inv_d: Real,
+    sigma: Real,
+    /// 1 / lambda2 (exact penalty; 0 otherwise).
+    inv_lam2: Real,
+    /// 1 / w2 (quadratic; 0 otherwise).
+    inv_w: Real,
+    /// The predictor's r_c.
+    rc: Real,
+    /// The predictor's r_c2 (exact penalty; 0 otherwise).
+    rc2: Real,
 }
 
-/// (r_c, r_c2) of a side under `phase` (module documentation).
 #[inline(always)]
-fn rhs(sd: &Side, pt: &Point, dv_aff: Real, phase: Phase) -> (Real, Real) {
-    let l1 = sd.kind == KIND_L1;
-    let mut rc = pt.t * pt.lam;
-    let mut rc2 = if l1 { pt.t2 * (sd.w - pt.lam) } else { 0.0 };
-    if let Phase::Corrector { sigma_mu } = phase {
-        let (dt, dl, dt2) = direction(sd, pt, rc, rc2, dv_aff);
-        rc += dt * dl - sigma_mu;
-        if l1 {
-            rc2 -= dt2 * dl + sigma_mu;
+fn local(sd: &Side, t: Real, lam: Real, v: Real) -> Local {
+    let pt = point(sd, t, lam, v);
+    // eps = t2 / lambda2 (exact penalty), 1 / w2 (quadratic), 0 (hard).
+    let (eps, inv_lam2, inv_w, rc2) = match sd.kind {
+        KIND_L1 => {
+            let lam2 = sd.w - lam;
+            let inv = 1.0 / lam2;
+            (pt.t2 * inv, inv, 0.0, pt.t2 * lam2)
         }
+        KIND_QUAD => {
+            let inv = 1.0 / sd.w;
+            (inv, 0.0, inv, 0.0)
+        }
+        _ => (0.0, 0.0, 0.0, 0.0),
+    };
+    let inv_d = 1.0 / (pt.t + lam * eps);
+    let sigma = lam * inv_d;
+    Local {
+        pt,
+        s: sd.s,
+        kind: sd.kind,
+        inv_d,
+        sigma: if sigma < SIGMA_MAX { sigma } else { SIGMA_MAX },
+        inv_lam2,
+        inv_w,
+        rc: pt.t * lam,
+        rc2,
     }
-    (rc, rc2)
 }
 
-/// The reduction of one side's Newton equations to dv (module
-/// documentation, "Newton step"): (Sigma, g) with dlambda = Sigma s dv + g.
-#[inline(always)]
-fn reduce(sd: &Side, pt: &Point, rc: Real, rc2: Real) -> (Real, Real) {
-    let (eps, rho) = match sd.kind {
-        KIND_L1 => {
-            let lam2 = sd.w - pt.lam;
-            (pt.t2 / lam2, rc2 / lam2)
-        }
-        KIND_QUAD => (1.0 / sd.w, 0.0),
-        _ => (0.0, 0.0),
-    };
-    let d = pt.t + pt.lam * eps;
-    let sigma = pt.lam / d;
-    // Capped (`SIGMA_MAX`); the side's direction uses the same value, so
-    // that the step stays consistent with the factorisation.
-    let sigma = if sigma < SIGMA_MAX { sigma } else { SIGMA_MAX };
-    (sigma, (pt.lam * pt.rp - rc + pt.lam * rho) / d)
-}
+impl Local {
+    /// g = (lambda r_p - r_c + lambda r_c2 / lambda2) / D for the
+    /// complementarity residuals (r_c, r_c2) (module documentation: rho =
+    /// r_c2 / lambda2 of an exact-penalty side, 0 otherwise).
+    #[inline(always)]
+    fn g(&self, rc: Real, rc2: Real) -> Real {
+        let lam = self.pt.lam;
+        (lam * self.pt.rp - rc + lam * (rc2 * self.inv_lam2)) * self.inv_d
+    }
 
-/// The side's direction (dt, dlambda, dt2) for the row step dv (module
-/// documentation, "Newton step").
-#[inline(always)]
-fn direction(sd: &Side, pt: &Point, rc: Real, rc2: Real, dv: Real) -> (Real, Real, Real) {
-    let (sigma, g) = reduce(sd, pt, rc, rc2);
-    let dlam = sigma * sd.s * dv + g;
-    let (de, dt2) = match sd.kind {
-        KIND_L1 => {
-            let dt2 = (pt.t2 * dlam - rc2) / (sd.w - pt.lam);
-            (dt2, dt2)
-        }
-        KIND_QUAD => (dlam / sd.w, 0.0),
-        _ => (0.0, 0.0),
-    };
-    (-pt.rp - sd.s * dv + de, dlam, dt2)
+    /// The side's direction (dt, dlambda, dt2) for the row step dv and the
+    /// residuals (r_c, r_c2) (module documentation, "Newton step").
+    #[inline(always)]
+    fn direction(&self, dv: Real, rc: Real, rc2: Real) -> (Real, Real, Real) {
+        let dlam = self.sigma * self.s * dv + self.g(rc, rc2);
+        let (de, dt2) = match self.kind {
+            KIND_L1 => {
+                let dt2 = (self.pt.t2 * dlam - rc2) * self.inv_lam2;
+                (dt2, dt2)
+            }
+            KIND_QUAD => (dlam * self.inv_w, 0.0),
+            _ => (0.0, 0.0),
+        };
+        (-self.pt.rp - self.s * dv + de, dlam, dt2)
+    }
+
+    /// The corrector's residuals (Mehrotra): r_c = t lambda + dt_aff
+    /// dlambda_aff - sigma mu, r_c2 = t2 lambda2 - dt2_aff dlambda_aff -
+    /// sigma mu (exact penalty; 0 otherwise), with the affine direction of
+    /// the predictor's row step `dv_aff`.
+    #[inline(always)]
+    fn corrector(&self, dv_aff: Real, sigma_mu: Real) -> (Real, Real) {
+        let (dt, dl, dt2) = self.direction(dv_aff, self.rc, self.rc2);
+        let rc2 = if self.kind == KIND_L1 {
+            self.rc2 - (dt2 * dl + sigma_mu)
+        } else {
+            0.0
+        };
+        (self.rc + dt * dl - sigma_mu, rc2)
+    }
 }
 
 /// Largest alpha in (0, `limit`] with z + alpha dz >= 0 (z >= 0).
@@ -547,15 +595,21 @@ struct Measures {
     dual_scale: Real,
     /// False when anything computed was NaN or infinite.
     finite: bool,
-    /// The last step's multiplier direction passed the infeasibility test.
-    certified: bool,
+    /// max |y_hard| (the hard sides' row multipliers, "Termination").
+    hard_norm: Real,
+    /// hi'y_hard+ + lo'y_hard-.
+    hard_support: Real,
 }
 
-/// The measures of the current iterate: tests the last step's hard-side
-/// multiplier direction (in `ws.rho_row`) for infeasibility, then writes
-/// y_hard (the hard sides' multipliers) there for the second test.
-fn measure(p: &LqpProblem, ws: &mut LqpWorkspace, s: &IpmSettings) -> Measures {
-    let (eps_abs, eps_rel, eps_prim_inf) = (s.eps_abs, s.eps_rel, s.eps_prim_inf);
+/// The current iterate's pass (step 1 and the predictor's linear terms in
+/// one pass over the rows): the measures, the row weights Sigma_i into
+/// `ws.rho_row`, the predictor's linear terms into `ws.gx`, `ws.gu`
+/// (module documentation, "Riccati step"), C_k'y_k, D_k'y_k of the row
+/// multipliers into `ws.xt`, `ws.ut` (the dual residual's costates) and
+/// C_k'y_hard, D_k'y_hard into `ws.best_x`, `ws.best_u` (the second
+/// infeasibility test). Then the dual residual from these.
+fn current(p: &LqpProblem, ws: &mut LqpWorkspace, s: &IpmSettings) -> Measures {
+    let (eps_abs, eps_rel) = (s.eps_abs, s.eps_rel);
     let mut m = Measures {
         prim: 0.0,
         prim_ratio: 0.0,
@@ -564,26 +618,46 @@ fn measure(p: &LqpProblem, ws: &mut LqpWorkspace, s: &IpmSettings) -> Measures {
         dual: 0.0,
         dual_scale: 0.0,
         finite: true,
-        certified: false,
+        hard_norm: 0.0,
+        hard_support: 0.0,
     };
     let mut comp = 0.0;
     let mut sum = 0.0;
     for k in 0..=N {
         let st = &p.stages[k];
+        // The gradient of f at (x, u) (grad_u: sym(R) u + r + S'x).
+        let mut g = grad_x(p, k, &ws.x[k], ws.u.get(k));
+        let mut h = NO_CONTROLS;
+        if let Some(uk) = ws.u.get(k) {
+            h = st.r_lin;
+            for a in 0..NU {
+                for j in 0..NU {
+                    h[a] += 0.5 * (st.r[a][j] + st.r[j][a]) * uk[j];
+                }
+                for t in 0..NX {
+                    h[a] += st.s[t][a] * ws.x[k][t];
+                }
+            }
+        }
+        let (mut cy, mut dy) = ([0.0; NX], [0.0; NU]);
+        let (mut cyh, mut dyh) = ([0.0; NX], [0.0; NU]);
         for i in 0..NC {
+            ws.rho_row[k][i] = 0.0;
             let flags = ws.side[k][i] as u8;
             if flags == 0 {
                 continue;
             }
             let v = value(p, ws, k, i, &ws.x, &ws.u);
             sum += libm::fabs(v);
+            let (mut sigma_row, mut w, mut y, mut yh) = (0.0, 0.0, 0.0, 0.0);
             for slot in 0..4 {
                 if !has(flags, slot) {
                     continue;
                 }
                 let sd = side_of(st, i, flags, slot);
                 let (t, lam) = get(ws, slot, k, i);
-                let pt = point(&sd, t, lam, v);
+                let l = local(&sd, t, lam, v);
+                let pt = &l.pt;
                 let e = pt.t + sd.s * (v - sd.b) - pt.rp;
                 m.prim = max(m.prim, libm::fabs(pt.rp));
                 // Side by side: |r_p| against eps_abs + eps_rel times the
@@ -599,14 +673,31 @@ fn measure(p: &LqpProblem, ws: &mut LqpWorkspace, s: &IpmSettings) -> Measures {
                     comp += pt.t2 * (sd.w - lam);
                     m.pairs += 1;
                 }
+                sigma_row += l.sigma;
+                w += sd.s * (lam + l.g(l.rc, l.rc2));
+                y += sd.s * lam;
+                if sd.kind == KIND_HARD {
+                    yh += sd.s * lam;
+                }
+            }
+            ws.rho_row[k][i] = sigma_row;
+            let class = ws.kinds[k][i] >> CLASS_SHIFT;
+            sparse_add(class, &st.row_x[i], &st.row_u[i], w, &mut g, &mut h);
+            sparse_add(class, &st.row_x[i], &st.row_u[i], y, &mut cy, &mut dy);
+            if yh != 0.0 {
+                m.hard_norm = max(m.hard_norm, libm::fabs(yh));
+                m.hard_support += if yh > 0.0 { st.hi[i] } else { st.lo[i] } * yh;
+                sparse_add(class, &st.row_x[i], &st.row_u[i], yh, &mut cyh, &mut dyh);
             }
         }
-    }
-    // The last step's hard-side multiplier direction (in rho_row, see
-    // `side_pass`), then y_hard itself, as the certificate.
-    m.certified = primal_infeasible(p, &ws.kinds, eps_prim_inf, &ws.rho_row);
-    for k in 0..=N {
-        ws.rho_row[k] = stage_multipliers(p, ws, k, true);
+        ws.gx[k] = g;
+        ws.xt[k] = cy;
+        ws.best_x[k] = cyh;
+        if k < N {
+            ws.gu[k] = h;
+            ws.ut[k] = dy;
+            ws.best_u[k] = dyh;
+        }
     }
     if m.pairs > 0 {
         m.mu = comp / m.pairs as Real;
@@ -615,21 +706,12 @@ fn measure(p: &LqpProblem, ws: &mut LqpWorkspace, s: &IpmSettings) -> Measures {
     // costates of f (lf) and of y'(C x + D u) (ly) make every x-gradient
     // of the Lagrangian zero; the reduced u-gradient remains.
     let mut lf = grad_x(p, N, &ws.x[N], None);
-    let mut ly = [0.0; NX];
-    add_ct_y(
-        p,
-        &ws.kinds,
-        N,
-        &stage_multipliers(p, ws, N, false),
-        &mut ly,
-    );
+    let mut ly = ws.xt[N];
     for k in (0..N).rev() {
         let st = &p.stages[k];
-        let y = stage_multipliers(p, ws, k, false);
         let (xk, uk) = (&ws.x[k], &ws.u[k]);
         let mut gf = st.r_lin;
-        let mut gy = [0.0; NU];
-        add_dt_y(p, &ws.kinds, k, &y, &mut gy);
+        let mut gy = ws.ut[k];
         for a in 0..NU {
             for j in 0..NU {
                 gf[a] += 0.5 * (st.r[a][j] + st.r[j][a]) * uk[j];
@@ -649,7 +731,9 @@ fn measure(p: &LqpProblem, ws: &mut LqpWorkspace, s: &IpmSettings) -> Measures {
         }
         lf = nf;
         ly = at_mul(p, k, &ly);
-        add_ct_y(p, &ws.kinds, k, &y, &mut ly);
+        for t in 0..NX {
+            ly[t] += ws.xt[k][t];
+        }
     }
     for row in ws.x.iter() {
         for v in row {
@@ -660,160 +744,149 @@ fn measure(p: &LqpProblem, ws: &mut LqpWorkspace, s: &IpmSettings) -> Measures {
     m
 }
 
-/// The linear terms of the Riccati step for `phase` into `ws.gx`, `ws.gu`
-/// (module documentation, "Riccati step": grad f + C'(y + sum s g), D'(...)
-/// likewise); for the predictor also the row weights Sigma_i into
-/// `ws.rho_row` (the corrector reuses them). The corrector's affine step
-/// is read from `ws.best_x`, `ws.best_u`.
-fn terms(p: &LqpProblem, ws: &mut LqpWorkspace, phase: Phase) {
-    let predictor = phase == Phase::Predictor;
+/// The predictor's pass along its Riccati step (`ws.best_x`, `ws.best_u`):
+/// returns (alpha_aff, the largest step <= 1 to the boundary, and mu_aff,
+/// the mean complementarity over `pairs` there). By linearity in r_c the
+/// corrector's linear terms are the predictor's plus C'(w1 + sigma mu w2)
+/// (D' likewise), w1 = sum s (-dt_aff dl_aff - lambda/lambda2 dt2_aff
+/// dl_aff) / D and w2 = sum s (1 - lambda/lambda2) / D per row (lambda /
+/// lambda2 = 0 on a side without exact penalty): the C'w1 part is added
+/// to `ws.gx`, `ws.gu` here, C'w2 written to `ws.xt`, `ws.ut` (the
+/// caller adds sigma mu times it once mu_aff fixes sigma).
+fn predictor_pass(p: &LqpProblem, ws: &mut LqpWorkspace, pairs: usize) -> (Real, Real) {
+    let mut alpha: Real = 1.0;
+    let mut comp = [0.0; 3];
     for k in 0..=N {
         let st = &p.stages[k];
-        // The gradient of f at (x, u) (grad_u: sym(R) u + r + S'x).
-        let mut g = grad_x(p, k, &ws.x[k], ws.u.get(k));
-        let mut h = NO_CONTROLS;
-        if let Some(uk) = ws.u.get(k) {
-            h = st.r_lin;
-            for a in 0..NU {
-                for j in 0..NU {
-                    h[a] += 0.5 * (st.r[a][j] + st.r[j][a]) * uk[j];
-                }
-                for t in 0..NX {
-                    h[a] += st.s[t][a] * ws.x[k][t];
-                }
-            }
-        }
+        let mut g = ws.gx[k];
+        let mut h = ws.gu.get(k).copied().unwrap_or(NO_CONTROLS);
+        let (mut g2, mut h2) = ([0.0; NX], [0.0; NU]);
         for i in 0..NC {
-            if predictor {
-                ws.rho_row[k][i] = 0.0;
-            }
             let flags = ws.side[k][i] as u8;
             if flags == 0 {
                 continue;
             }
             let v = value(p, ws, k, i, &ws.x, &ws.u);
-            let dv_aff = if predictor {
-                0.0
-            } else {
-                value(p, ws, k, i, &ws.best_x, &ws.best_u)
-            };
-            let mut sigma_row = 0.0;
-            let mut w = 0.0;
+            let dv = value(p, ws, k, i, &ws.best_x, &ws.best_u);
+            let (mut w1, mut w2) = (0.0, 0.0);
             for slot in 0..4 {
                 if !has(flags, slot) {
                     continue;
                 }
                 let sd = side_of(st, i, flags, slot);
                 let (t, lam) = get(ws, slot, k, i);
-                let pt = point(&sd, t, lam, v);
-                let (rc, rc2) = rhs(&sd, &pt, dv_aff, phase);
-                let (sigma, gs) = reduce(&sd, &pt, rc, rc2);
-                sigma_row += sigma;
-                w += sd.s * (lam + gs);
-            }
-            if predictor {
-                ws.rho_row[k][i] = sigma_row;
+                let l = local(&sd, t, lam, v);
+                let (dt, dl, dt2) = l.direction(dv, l.rc, l.rc2);
+                let pt = &l.pt;
+                alpha = max_step(alpha, pt.t, dt);
+                alpha = max_step(alpha, lam, dl);
+                // sum (t + a dt)(lambda + a dl) = c0 + a c1 + a^2 c2.
+                comp[0] += pt.t * lam;
+                comp[1] += pt.t * dl + lam * dt;
+                comp[2] += dt * dl;
+                let (mut a1, mut a2) = (-dt * dl, 1.0);
+                if sd.kind == KIND_L1 {
+                    let lam2 = sd.w - lam;
+                    alpha = max_step(alpha, pt.t2, dt2);
+                    alpha = max_step(alpha, lam2, -dl);
+                    comp[0] += pt.t2 * lam2;
+                    comp[1] -= pt.t2 * dl - lam2 * dt2;
+                    comp[2] -= dt2 * dl;
+                    let r = lam * l.inv_lam2;
+                    a1 -= r * (dt2 * dl);
+                    a2 -= r;
+                }
+                w1 += sd.s * (a1 * l.inv_d);
+                w2 += sd.s * (a2 * l.inv_d);
             }
             let class = ws.kinds[k][i] >> CLASS_SHIFT;
-            sparse_add(class, &st.row_x[i], &st.row_u[i], w, &mut g, &mut h);
+            sparse_add(class, &st.row_x[i], &st.row_u[i], w1, &mut g, &mut h);
+            sparse_add(class, &st.row_x[i], &st.row_u[i], w2, &mut g2, &mut h2);
         }
         ws.gx[k] = g;
-        if let Some(guk) = ws.gu.get_mut(k) {
-            *guk = h;
+        ws.xt[k] = g2;
+        if k < N {
+            ws.gu[k] = h;
+            ws.ut[k] = h2;
         }
     }
+    let mu_aff = if pairs > 0 {
+        (comp[0] + alpha * (comp[1] + alpha * comp[2])) / pairs as Real
+    } else {
+        0.0
+    };
+    (alpha, mu_aff)
 }
 
-/// What [`side_pass`] does.
-#[derive(Clone, Copy, PartialEq)]
-enum Pass {
-    /// The largest step alpha to the boundary along the direction, and the
-    /// mean complementarity after it (mu_aff for the predictor).
-    Step,
-    /// Moves the sides by alpha.
-    Apply(Real),
-}
-
-/// One pass over every side along the direction of `phase`, whose row
-/// step dv is that of the predictor's Riccati step (`best_x`, `best_u`) or
-/// the corrector's (`xt`, `ut`): see [`Pass`]. Returns (alpha, the mean
-/// complementarity over `pairs` there) for Step, (alpha, 0) for Apply.
-fn side_pass(
+/// One pass over every side along the corrector's direction (row step dv
+/// of `ws.xt`, `ws.ut`; the affine one of `ws.best_x`, `ws.best_u` for the
+/// residuals): `apply = None` returns the largest step alpha <= 1 to the
+/// boundary; `Some(alpha)` moves the sides by alpha and forms the first
+/// infeasibility test's vector (module documentation, "Termination"): the
+/// hard sides' multiplier direction dy_hard, whose C_k'dy_hard and
+/// D_k'dy_hard it writes to `ws.gx`, `ws.gu` (the linear terms are no
+/// longer needed) and whose norm and support it returns after alpha.
+fn corrector_pass(
     p: &LqpProblem,
     ws: &mut LqpWorkspace,
-    phase: Phase,
-    pass: Pass,
-    pairs: usize,
-) -> (Real, Real) {
-    let predictor = phase == Phase::Predictor;
+    sigma_mu: Real,
+    apply: Option<Real>,
+) -> (Real, Real, Real) {
     let mut alpha: Real = 1.0;
-    let mut comp = [0.0; 3];
+    let (mut norm, mut support): (Real, Real) = (0.0, 0.0);
     for k in 0..=N {
         let st = &p.stages[k];
+        let (mut g, mut h) = ([0.0; NX], [0.0; NU]);
         for i in 0..NC {
-            if let Pass::Apply(_) = pass {
-                // The hard sides' multiplier direction (module
-                // documentation, "Termination"); the weights are no
-                // longer needed.
-                ws.rho_row[k][i] = 0.0;
-            }
             let flags = ws.side[k][i] as u8;
             if flags == 0 {
                 continue;
             }
             let v = value(p, ws, k, i, &ws.x, &ws.u);
             let dv_aff = value(p, ws, k, i, &ws.best_x, &ws.best_u);
-            let dv = if predictor {
-                dv_aff
-            } else {
-                value(p, ws, k, i, &ws.xt, &ws.ut)
-            };
+            let dv = value(p, ws, k, i, &ws.xt, &ws.ut);
+            let mut dyh = 0.0;
             for slot in 0..4 {
                 if !has(flags, slot) {
                     continue;
                 }
                 let sd = side_of(st, i, flags, slot);
                 let (t, lam) = get(ws, slot, k, i);
-                let pt = point(&sd, t, lam, v);
-                let (rc, rc2) = rhs(&sd, &pt, dv_aff, phase);
-                let (dt, dl, dt2) = direction(&sd, &pt, rc, rc2, dv);
-                let l1 = sd.kind == KIND_L1;
-                match pass {
-                    Pass::Step => {
-                        alpha = max_step(alpha, pt.t, dt);
+                let l = local(&sd, t, lam, v);
+                let (rc, rc2) = l.corrector(dv_aff, sigma_mu);
+                let (dt, dl, dt2) = l.direction(dv, rc, rc2);
+                match apply {
+                    None => {
+                        alpha = max_step(alpha, l.pt.t, dt);
                         alpha = max_step(alpha, lam, dl);
-                        // sum (t + a dt)(lambda + a dl) = c0 + a c1 + a^2 c2.
-                        comp[0] += pt.t * lam;
-                        comp[1] += pt.t * dl + lam * dt;
-                        comp[2] += dt * dl;
-                        if l1 {
-                            let lam2 = sd.w - lam;
-                            alpha = max_step(alpha, pt.t2, dt2);
-                            alpha = max_step(alpha, lam2, -dl);
-                            comp[0] += pt.t2 * lam2;
-                            comp[1] -= pt.t2 * dl - lam2 * dt2;
-                            comp[2] -= dt2 * dl;
+                        if sd.kind == KIND_L1 {
+                            alpha = max_step(alpha, l.pt.t2, dt2);
+                            alpha = max_step(alpha, sd.w - lam, -dl);
                         }
                     }
-                    Pass::Apply(a) => {
+                    Some(a) => {
                         set(ws, slot, k, i, t + a * dt, lam + a * dl);
                         if sd.kind == KIND_HARD {
-                            ws.rho_row[k][i] += sd.s * dl;
+                            dyh += sd.s * dl;
                         }
                     }
                 }
             }
+            if dyh != 0.0 {
+                norm = max(norm, libm::fabs(dyh));
+                support += if dyh > 0.0 { st.hi[i] } else { st.lo[i] } * dyh;
+                let class = ws.kinds[k][i] >> CLASS_SHIFT;
+                sparse_add(class, &st.row_x[i], &st.row_u[i], dyh, &mut g, &mut h);
+            }
+        }
+        if apply.is_some() {
+            ws.gx[k] = g;
+            if k < N {
+                ws.gu[k] = h;
+            }
         }
     }
-    let mu_at = if pairs > 0 {
-        (comp[0] + alpha * (comp[1] + alpha * comp[2])) / pairs as Real
-    } else {
-        0.0
-    };
-    match pass {
-        Pass::Step => (alpha, mu_at),
-        Pass::Apply(a) => (a, 0.0),
-    }
+    (alpha, norm, support)
 }
 
 /// Solves the LQP of [`super`] by the interior-point method of the module
@@ -855,15 +928,21 @@ pub fn solve(p: &LqpProblem, s: &IpmSettings, ws: &mut LqpWorkspace, warm_start:
     row_kinds(p, &mut ws.kinds);
     rollout(p, &ws.u, &mut ws.x);
     initialise(p, ws);
-    ws.rho_row = [[0.0; NC]; N + 1];
     let mut status = LqpStatus::MaxIterations;
     // Set once the iterate is certified (converged or infeasible): later
     // fixed iterations then step with alpha = 0.
     let mut frozen: Option<LqpStatus> = None;
     let mut it = 0u32;
+    // Norm and support of the last step's hard-side multiplier direction
+    // (none yet).
+    let mut last: (Real, Real) = (0.0, 0.0);
     loop {
-        // Step 1: measures and tests at the current iterate.
-        let m = measure(p, ws, s);
+        // Step 1: the first infeasibility test on the last step's hard-side
+        // multiplier direction (its products in gx, gu, see
+        // `corrector_pass`), then
+        // the measures and the predictor's terms at the current iterate.
+        let certified = farkas_test(p, s.eps_prim_inf, last.0, last.1, &ws.gx, &ws.gu);
+        let m = current(p, ws, s);
         info.primal_residual = m.prim;
         info.dual_residual = m.dual;
         info.rho = m.mu;
@@ -883,7 +962,15 @@ pub fn solve(p: &LqpProblem, s: &IpmSettings, ws: &mut LqpWorkspace, warm_start:
             if prim_ok && dual_ok && gap_ok {
                 frozen = Some(LqpStatus::Solved);
             } else if !prim_ok
-                && (m.certified || primal_infeasible(p, &ws.kinds, s.eps_prim_inf, &ws.rho_row))
+                && (certified
+                    || farkas_test(
+                        p,
+                        s.eps_prim_inf,
+                        m.hard_norm,
+                        m.hard_support,
+                        &ws.best_x,
+                        &ws.best_u,
+                    ))
             {
                 frozen = Some(LqpStatus::PrimalInfeasible);
             }
@@ -900,7 +987,6 @@ pub fn solve(p: &LqpProblem, s: &IpmSettings, ws: &mut LqpWorkspace, warm_start:
         it += 1;
         info.iterations = it;
         // Step 2: predictor, on the factorisation with the weights Sigma.
-        terms(p, ws, Phase::Predictor);
         if !factor(p, REGULARISATION, &ws.rho_row, &mut ws.factor) {
             // At the first iteration (weights about 1) the Hessian is not
             // convex; later the weights of the active sides have grown
@@ -920,7 +1006,7 @@ pub fn solve(p: &LqpProblem, s: &IpmSettings, ws: &mut LqpWorkspace, warm_start:
             &mut ws.best_x,
             &mut ws.best_u,
         );
-        let (_, mu_aff) = side_pass(p, ws, Phase::Predictor, Pass::Step, m.pairs);
+        let (_, mu_aff) = predictor_pass(p, ws, m.pairs);
         let mut ratio = if m.mu > 0.0 { mu_aff / m.mu } else { 0.0 };
         if !(ratio <= 1.0) {
             ratio = 1.0;
@@ -928,17 +1014,26 @@ pub fn solve(p: &LqpProblem, s: &IpmSettings, ws: &mut LqpWorkspace, warm_start:
         if ratio < 0.0 {
             ratio = 0.0;
         }
-        // Step 3: corrector on the same factorisation.
-        let phase = Phase::Corrector {
-            sigma_mu: ratio * ratio * ratio * m.mu,
-        };
-        terms(p, ws, phase);
+        // Step 3: corrector on the same factorisation; its linear terms
+        // are the predictor's plus the shift of `predictor_pass`.
+        let sigma_mu = ratio * ratio * ratio * m.mu;
+        for k in 0..=N {
+            for j in 0..NX {
+                ws.gx[k][j] += sigma_mu * ws.xt[k][j];
+            }
+            if k < N {
+                for j in 0..NU {
+                    ws.gu[k][j] += sigma_mu * ws.ut[k][j];
+                }
+            }
+        }
         solve_factored_step(p, &mut ws.factor, &ws.gx, &ws.gu, &mut ws.xt, &mut ws.ut);
-        let mut alpha = FRACTION_TO_BOUNDARY * side_pass(p, ws, phase, Pass::Step, m.pairs).0;
+        let mut alpha = FRACTION_TO_BOUNDARY * corrector_pass(p, ws, sigma_mu, None).0;
         if frozen.is_some() || !(alpha > 0.0) {
             alpha = 0.0;
         }
-        side_pass(p, ws, phase, Pass::Apply(alpha), m.pairs);
+        let (_, norm, support) = corrector_pass(p, ws, sigma_mu, Some(alpha));
+        last = (norm, support);
         for k in 0..N {
             for j in 0..NU {
                 ws.u[k][j] += alpha * ws.ut[k][j];
