@@ -275,6 +275,53 @@ fn has(flags: u8, slot: usize) -> bool {
     flags & (1u8 << (slot & 3)) != 0
 }
 
+/// Runs `body` on every side of row i of `st` with slot flags `flags`
+/// (binding the slot and the side), the common flag patterns of the MPC's
+/// rows (hard box, exact-penalty ends, the speed row, the tube rows)
+/// expanded with constant flags so that the slot loop, the slot lookups
+/// and the side kinds fold away at compile time; any other pattern takes
+/// the general path. A macro, not a closure: the body is inlined into
+/// every pattern's copy.
+macro_rules! for_sides {
+    ($st:expr, $i:expr, $flags:expr, |$slot:ident, $sd:ident| $body:block) => {{
+        macro_rules! with_flags {
+            ($f:expr) => {{
+                let f: u8 = $f;
+                for $slot in 0..4usize {
+                    if has(f, $slot) {
+                        let $sd = side_of($st, $i, f, $slot);
+                        $body
+                    }
+                }
+            }};
+        }
+        let flags: u8 = $flags;
+        match flags {
+            HARD_BOX => with_flags!(HARD_BOX),
+            L1_LO => with_flags!(L1_LO),
+            L1_HI => with_flags!(L1_HI),
+            L1_BOX => with_flags!(L1_BOX),
+            L1_LO_SOFT_LO => with_flags!(L1_LO_SOFT_LO),
+            L1_LO_SOFT_HI => with_flags!(L1_LO_SOFT_HI),
+            L1_HI_SOFT_HI => with_flags!(L1_HI_SOFT_HI),
+            _ => with_flags!(flags),
+        }
+    }};
+}
+
+/// Flag patterns of the MPC's rows ([`for_sides`]): hard box (actuator
+/// and state limits), one exact-penalty end (Frenet factor, bumpers),
+/// exact-penalty box (lateral acceleration), the right and left tube rows
+/// (exact-penalty end with the soft end on the same side) and the speed
+/// row (exact-penalty v >= 0, soft speed limit).
+const HARD_BOX: u8 = SLOT_LO | SLOT_HI;
+const L1_LO: u8 = L1 | SLOT_LO;
+const L1_HI: u8 = L1 | SLOT_HI;
+const L1_BOX: u8 = L1 | SLOT_LO | SLOT_HI;
+const L1_LO_SOFT_LO: u8 = L1 | SLOT_LO | SLOT_SOFT_LO;
+const L1_LO_SOFT_HI: u8 = L1 | SLOT_LO | SLOT_SOFT_HI;
+const L1_HI_SOFT_HI: u8 = L1 | SLOT_HI | SLOT_SOFT_HI;
+
 /// One side at the current iterate: t, lambda, t2 (exact penalty) and r_p
 /// (module documentation; t and t2 of the sides kept at r_p = 0 follow
 /// from lambda, t and v, floored at the smallest positive number against
@@ -535,11 +582,7 @@ fn initialise(p: &LqpProblem, ws: &mut LqpWorkspace) {
                 continue;
             }
             let v = value(p, ws, k, i, &ws.x, &ws.u);
-            for slot in 0..4 {
-                if !has(flags, slot) {
-                    continue;
-                }
-                let sd = side_of(st, i, flags, slot);
+            for_sides!(st, i, flags, |slot, sd| {
                 let g = sd.s * (v - sd.b);
                 let (t, lam) = match sd.kind {
                     // t2 = t + g >= 1.
@@ -552,7 +595,7 @@ fn initialise(p: &LqpProblem, ws: &mut LqpWorkspace) {
                     _ => (max(-g, INITIAL_SLACK), 1.0),
                 };
                 set(ws, slot, k, i, t, lam);
-            }
+            });
         }
     }
 }
@@ -582,9 +625,9 @@ fn stage_multipliers(p: &LqpProblem, ws: &LqpWorkspace, k: usize, hard_only: boo
 struct Measures {
     /// max |r_p|.
     prim: Real,
-    /// max over the sides of |r_p| / (eps_abs + eps_rel max(|v|, |b - s (t
-    /// - e)|)): at most 1 when the primal test holds.
-    prim_ratio: Real,
+    /// |r_p| <= eps_abs + eps_rel max(|v|, |b - s (t - e)|) on every side
+    /// (the primal test).
+    prim_ok: bool,
     /// Mean complementarity mu (0 without sides).
     mu: Real,
     /// Number of complementarity pairs m.
@@ -612,7 +655,7 @@ fn current(p: &LqpProblem, ws: &mut LqpWorkspace, s: &IpmSettings) -> Measures {
     let (eps_abs, eps_rel) = (s.eps_abs, s.eps_rel);
     let mut m = Measures {
         prim: 0.0,
-        prim_ratio: 0.0,
+        prim_ok: true,
         mu: 0.0,
         pairs: 0,
         dual: 0.0,
@@ -650,11 +693,7 @@ fn current(p: &LqpProblem, ws: &mut LqpWorkspace, s: &IpmSettings) -> Measures {
             let v = value(p, ws, k, i, &ws.x, &ws.u);
             sum += libm::fabs(v);
             let (mut sigma_row, mut w, mut y, mut yh) = (0.0, 0.0, 0.0, 0.0);
-            for slot in 0..4 {
-                if !has(flags, slot) {
-                    continue;
-                }
-                let sd = side_of(st, i, flags, slot);
+            for_sides!(st, i, flags, |slot, sd| {
                 let (t, lam) = get(ws, slot, k, i);
                 let l = local(&sd, t, lam, v);
                 let pt = &l.pt;
@@ -663,10 +702,7 @@ fn current(p: &LqpProblem, ws: &mut LqpWorkspace, s: &IpmSettings) -> Measures {
                 // Side by side: |r_p| against eps_abs + eps_rel times the
                 // side's own scale (a far bound elsewhere does not loosen it).
                 let scale = max(libm::fabs(v), libm::fabs(sd.b - sd.s * (pt.t - e)));
-                m.prim_ratio = max(
-                    m.prim_ratio,
-                    libm::fabs(pt.rp) / (eps_abs + eps_rel * scale),
-                );
+                m.prim_ok &= libm::fabs(pt.rp) <= eps_abs + eps_rel * scale;
                 comp += pt.t * lam;
                 m.pairs += 1;
                 if sd.kind == KIND_L1 {
@@ -679,7 +715,7 @@ fn current(p: &LqpProblem, ws: &mut LqpWorkspace, s: &IpmSettings) -> Measures {
                 if sd.kind == KIND_HARD {
                     yh += sd.s * lam;
                 }
-            }
+            });
             ws.rho_row[k][i] = sigma_row;
             let class = ws.kinds[k][i] >> CLASS_SHIFT;
             sparse_add(class, &st.row_x[i], &st.row_u[i], w, &mut g, &mut h);
@@ -769,11 +805,7 @@ fn predictor_pass(p: &LqpProblem, ws: &mut LqpWorkspace, pairs: usize) -> (Real,
             let v = value(p, ws, k, i, &ws.x, &ws.u);
             let dv = value(p, ws, k, i, &ws.best_x, &ws.best_u);
             let (mut w1, mut w2) = (0.0, 0.0);
-            for slot in 0..4 {
-                if !has(flags, slot) {
-                    continue;
-                }
-                let sd = side_of(st, i, flags, slot);
+            for_sides!(st, i, flags, |slot, sd| {
                 let (t, lam) = get(ws, slot, k, i);
                 let l = local(&sd, t, lam, v);
                 let (dt, dl, dt2) = l.direction(dv, l.rc, l.rc2);
@@ -798,7 +830,7 @@ fn predictor_pass(p: &LqpProblem, ws: &mut LqpWorkspace, pairs: usize) -> (Real,
                 }
                 w1 += sd.s * (a1 * l.inv_d);
                 w2 += sd.s * (a2 * l.inv_d);
-            }
+            });
             let class = ws.kinds[k][i] >> CLASS_SHIFT;
             sparse_add(class, &st.row_x[i], &st.row_u[i], w1, &mut g, &mut h);
             sparse_add(class, &st.row_x[i], &st.row_u[i], w2, &mut g2, &mut h2);
@@ -846,11 +878,7 @@ fn corrector_pass(
             let dv_aff = value(p, ws, k, i, &ws.best_x, &ws.best_u);
             let dv = value(p, ws, k, i, &ws.xt, &ws.ut);
             let mut dyh = 0.0;
-            for slot in 0..4 {
-                if !has(flags, slot) {
-                    continue;
-                }
-                let sd = side_of(st, i, flags, slot);
+            for_sides!(st, i, flags, |slot, sd| {
                 let (t, lam) = get(ws, slot, k, i);
                 let l = local(&sd, t, lam, v);
                 let (rc, rc2) = l.corrector(dv_aff, sigma_mu);
@@ -871,7 +899,7 @@ fn corrector_pass(
                         }
                     }
                 }
-            }
+            });
             if dyh != 0.0 {
                 norm = max(norm, libm::fabs(dyh));
                 support += if dyh > 0.0 { st.hi[i] } else { st.lo[i] } * dyh;
@@ -951,7 +979,7 @@ pub fn solve(p: &LqpProblem, s: &IpmSettings, ws: &mut LqpWorkspace, warm_start:
             break;
         }
         if frozen.is_none() {
-            let prim_ok = m.prim_ratio <= 1.0;
+            let prim_ok = m.prim_ok;
             let dual_ok = m.dual <= s.eps_abs + s.eps_rel * m.dual_scale;
             // The gap test (its objective) only when the others pass, or
             // always under fixed iterations (constant work).
