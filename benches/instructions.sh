@@ -27,15 +27,16 @@ man20=$(count "$man" 20)
 echo "instructions per extract_maneuver (reference problem): $(( (man20 - man10) / 10 ))"
 
 # Whole plan on the reference problem: default settings (early exits) and
-# fixed_iterations (every cap in full: the worst case, constant time).
+# fixed_iterations (every cap in full: the worst case, constant time), with
+# each QP solver (PLAN_QP_SOLVER).
 cargo build --release --example profile_plan -q
 pbin=target/release/examples/profile_plan
-plan1=$(count "$pbin" 1)
-plan2=$(count "$pbin" 2)
-fixed1=$(PLAN_FIXED=1 count "$pbin" 1)
-fixed2=$(PLAN_FIXED=1 count "$pbin" 2)
-echo "instructions per plan (reference problem, cold):            $(( plan2 - plan1 ))"
-echo "instructions per plan, fixed_iterations (worst case):       $(( fixed2 - fixed1 ))"
+plan1=$(PLAN_QP_SOLVER=ipm count "$pbin" 1)
+plan2=$(PLAN_QP_SOLVER=ipm count "$pbin" 2)
+fixed1=$(PLAN_QP_SOLVER=ipm PLAN_FIXED=1 count "$pbin" 1)
+fixed2=$(PLAN_QP_SOLVER=ipm PLAN_FIXED=1 count "$pbin" 2)
+echo "instructions per plan, IPM (reference problem, cold):       $(( plan2 - plan1 ))"
+echo "instructions per plan, IPM, fixed_iterations (worst case):  $(( fixed2 - fixed1 ))"
 aplan1=$(PLAN_QP_SOLVER=admm count "$pbin" 1)
 aplan2=$(PLAN_QP_SOLVER=admm count "$pbin" 2)
 afixed1=$(PLAN_QP_SOLVER=admm PLAN_FIXED=1 count "$pbin" 1)
@@ -63,11 +64,11 @@ cargo build --release --example plan_loop -q
 lbin=target/release/examples/plan_loop
 for scene in reference lead; do
     arg=$([ "$scene" = lead ] && echo lead || true)
-    l10=$(count "$lbin" 10 $arg)
-    l30=$(count "$lbin" 30 $arg)
-    f10=$(PLAN_FIXED=1 count "$lbin" 10 $arg)
-    f30=$(PLAN_FIXED=1 count "$lbin" 30 $arg)
-    echo "closed loop ($scene), mean instructions per warm cycle:   $(( (l30 - l10) / 20 )) (fixed_iterations: $(( (f30 - f10) / 20 )))"
+    l10=$(PLAN_QP_SOLVER=ipm count "$lbin" 10 $arg)
+    l30=$(PLAN_QP_SOLVER=ipm count "$lbin" 30 $arg)
+    f10=$(PLAN_QP_SOLVER=ipm PLAN_FIXED=1 count "$lbin" 10 $arg)
+    f30=$(PLAN_QP_SOLVER=ipm PLAN_FIXED=1 count "$lbin" 30 $arg)
+    echo "closed loop ($scene), IPM, mean instructions per warm cycle: $(( (l30 - l10) / 20 )) (fixed_iterations: $(( (f30 - f10) / 20 )))"
     a10=$(PLAN_QP_SOLVER=admm count "$lbin" 10 $arg)
     a30=$(PLAN_QP_SOLVER=admm count "$lbin" 30 $arg)
     echo "  with the ADMM:                                          $(( (a30 - a10) / 20 ))"

@@ -153,7 +153,7 @@
 /*
  `qp_solver`: the Riccati-based primal-dual interior-point method
  (`lqp::ipm`): converges on the MPC's QPs in 10-30 iterations, but a warm
- cycle costs 4.6-4.9x the ADMM's instructions today (issue 12).
+ cycle still costs 2.3-2.4x the ADMM's instructions (issue 12).
  */
 #define L2C_QP_SOLVER_IPM 0
 
@@ -172,8 +172,9 @@
 /*
  Default interior-point iteration cap per QP (one Riccati factorisation
  each). The MPC's QPs converge in 10-30 iterations to 1e-8 (tests/lqp.rs
- against clarabel); an IPM gains nothing from a cold-start factor (it
- does not warm-start its multipliers), so a cold start uses this cap too.
+ against clarabel); a cold start uses this cap too (its multipliers
+ start afresh, the warm start of the SQP's later QPs only shortens the
+ solve).
  */
 #define DEFAULT_IPM_MAX_ITERATIONS 30
 
@@ -2159,9 +2160,13 @@ typedef struct {
 
 /*
  Default interior-point tolerance (absolute and relative; see
- `lqp::ipm`).
+ `lqp::ipm`): 1e-5 relative is 1 mm on a 100 m arc-length row, the
+ amount at which a hard row's slack is reported as a violation. On the
+ plan bench's loops (300 cycles) it needs 20-35 % fewer iterations than
+ 1e-7 (with the multiplier warm start of the SQP's QPs) with the same
+ outcome counts up to the loops' sensitivity.
  */
-#define DEFAULT_IPM_TOLERANCE 1e-7
+#define DEFAULT_IPM_TOLERANCE 1e-5
 
 /*
  Relative tolerance of the admissibility gate on each limit (the QP

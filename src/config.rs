@@ -158,7 +158,7 @@ pub const L2C_COLD_START_SQP_FACTOR: u32 = 3;
 pub const L2C_COLD_START_ADMM_FACTOR: u32 = 8;
 /// `qp_solver`: the Riccati-based primal-dual interior-point method
 /// (`lqp::ipm`): converges on the MPC's QPs in 10-30 iterations, but a warm
-/// cycle costs 4.6-4.9x the ADMM's instructions today (issue 12).
+/// cycle still costs 2.3-2.4x the ADMM's instructions (issue 12).
 pub const L2C_QP_SOLVER_IPM: u32 = 0;
 /// `qp_solver`: ADMM with the Riccati primal step (`lqp::admm`), the
 /// default until the IPM's per-cycle cost is within the real-time budget.
@@ -168,12 +168,17 @@ pub const L2C_QP_SOLVER_ADMM: u32 = 1;
 pub const DEFAULT_QP_SOLVER: u32 = L2C_QP_SOLVER_ADMM;
 /// Default interior-point iteration cap per QP (one Riccati factorisation
 /// each). The MPC's QPs converge in 10-30 iterations to 1e-8 (tests/lqp.rs
-/// against clarabel); an IPM gains nothing from a cold-start factor (it
-/// does not warm-start its multipliers), so a cold start uses this cap too.
+/// against clarabel); a cold start uses this cap too (its multipliers
+/// start afresh, the warm start of the SQP's later QPs only shortens the
+/// solve).
 pub const DEFAULT_IPM_MAX_ITERATIONS: u32 = 30;
 /// Default interior-point tolerance (absolute and relative; see
-/// `lqp::ipm`).
-pub const DEFAULT_IPM_TOLERANCE: Real = 1e-7;
+/// `lqp::ipm`): 1e-5 relative is 1 mm on a 100 m arc-length row, the
+/// amount at which a hard row's slack is reported as a violation. On the
+/// plan bench's loops (300 cycles) it needs 20-35 % fewer iterations than
+/// 1e-7 (with the multiplier warm start of the SQP's QPs) with the same
+/// outcome counts up to the loops' sensitivity.
+pub const DEFAULT_IPM_TOLERANCE: Real = 1e-5;
 /// Default RK4 substeps per time step of the MPC model.
 pub const DEFAULT_RK4_SUBSTEPS: u32 = 2;
 /// Default ADMM tolerance (absolute and relative).

@@ -1712,6 +1712,61 @@ fn ipm_matches_clarabel_on_random_and_mpc_problems() {
     }
 }
 
+/// The multiplier warm start (`IpmSettings::warm_floor`) reaches clarabel's
+/// solution from the problem's own multipliers (a good start, as for the
+/// SQP's later QPs) and from the previous problem's (a poor one, rows of
+/// another problem), with the tolerances of the cold start.
+#[test]
+fn ipm_warm_start_matches_clarabel() {
+    let mut rng = Lcg(0x5eed);
+    let mut ws = Box::new(LqpWorkspace::new());
+    let warm = IpmSettings {
+        warm_floor: 0.1,
+        ..ipm_tight()
+    };
+    let (mut stalled, mut cases, mut cold_it, mut warm_it) = (0, 0, 0u64, 0u64);
+    for case in 0..120 {
+        let p = match case % 3 {
+            0 => random_problem(&mut rng, 0),
+            1 => mpc_problem(&mut rng, Rows::Hard),
+            _ => mpc_problem(&mut rng, Rows::Penalised),
+        };
+        let (xr, st, _) = clarabel_solve_data(&clarabel_stacked(&stacked(&p)));
+        assert_eq!(st, SolverStatus::Solved, "clarabel failed on case {case}");
+        let f_ref = penalised_reference(&p, &xr);
+        // Own multipliers: a cold solve first (its y), then the warm one.
+        // Odd cases keep the previous problem's y (another problem's rows).
+        if case % 2 == 0 {
+            let info = solve_ipm(&p, &ipm_tight(), &mut ws, false);
+            cold_it += info.iterations as u64;
+        }
+        ws.u = [[0.0; LQP_NU]; LQP_N];
+        let info = solve_ipm(&p, &warm, &mut ws, true);
+        cases += 1;
+        if info.status != LqpStatus::Solved {
+            assert_eq!(
+                info.status,
+                LqpStatus::MaxIterations,
+                "case {case}: {info:?}"
+            );
+            stalled += 1;
+            continue;
+        }
+        if case % 2 == 0 {
+            warm_it += info.iterations as u64;
+        }
+        let rel = (info.objective - f_ref).abs() / f_ref.abs().max(1.0);
+        assert!(rel <= 1e-6, "case {case}: objective rel error {rel}");
+        let viol = hard_violation(&p, &ws);
+        assert!(viol <= 1e-6, "case {case}: hard violation {viol}");
+    }
+    println!(
+        "{cases} warm starts: {stalled} not converged; on the own multipliers {warm_it} \
+         iterations against {cold_it} cold"
+    );
+    assert!(stalled * 50 <= cases, "{stalled} of {cases} not converged");
+}
+
 #[test]
 fn ipm_hand_derived_tiny_cases() {
     let s = IpmSettings {

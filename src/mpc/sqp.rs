@@ -157,6 +157,10 @@ impl Default for SqpScratch {
     }
 }
 
+/// Floor of the interior-point method's multiplier warm start (see
+/// [`IpmSettings::warm_floor`]).
+const IPM_WARM_FLOOR: Real = 1e-1;
+
 /// The QP solver of the SQP, with its settings (`qp_solver` parameter).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum QpSolver {
@@ -178,6 +182,7 @@ impl QpSolver {
                 eps_abs: p.ipm_tolerance,
                 eps_rel: p.ipm_tolerance,
                 fixed_iterations: p.fixed_iterations != 0,
+                warm_floor: IPM_WARM_FLOOR,
                 ..IpmSettings::defaults()
             })
         }
