@@ -5,8 +5,8 @@
 //! predictions to the current time, plans, and advances the ego along the
 //! plan by 0.1 s. Prints the median and p99 of the whole plan and of each
 //! stage (fit, extraction, MPC), the SQP / QP iteration counts and the
-//! outcomes, each loop with the interior-point QP solver (the default) and
-//! with the ADMM. Wall-clock figures on a shared machine; the worst case is
+//! outcomes, each loop with the interior-point QP solver and with the ADMM
+//! (the default). Wall-clock figures on a shared machine; the worst case is
 //! measured as an instruction count (`benches/instructions.sh`).
 //!
 //! Run: `cargo bench --bench plan` (`PLAN_SQP_CAP`, `PLAN_ADMM_CAP` override

@@ -1,6 +1,6 @@
 //! Sequential quadratic programming on the OCP of [`super::ocp`] (Sec. IV):
 //! Gauss-Newton Hessian, QPs solved on the horizon's Riccati structure
-//! ([`crate::lqp`]: the primal-dual interior-point method by default, ADMM
+//! ([`crate::lqp`]: ADMM by default, the primal-dual interior-point method
 //! selectable by the `qp_solver` parameter, see [`QpSolver`]), globalised
 //! by a backtracking line search on the exact-penalty merit function.
 //!
@@ -157,16 +157,19 @@ impl Default for SqpScratch {
     }
 }
 
-/// Floor of the interior-point method's multiplier warm start (see
-/// [`IpmSettings::warm_floor`]).
+/// Floor of the interior-point method's multiplier warm start of every QP
+/// but a cold plan's first (see [`IpmSettings::warm_floor`]): 0.1 cut the
+/// IPM iterations of the plan bench's loops by 20-35 % against a fresh
+/// start (0.01: 5-10 %, 0.001: erratic).
 const IPM_WARM_FLOOR: Real = 1e-1;
 
 /// The QP solver of the SQP, with its settings (`qp_solver` parameter).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum QpSolver {
-    /// The Riccati-based interior-point method ([`lqp::ipm`], the default).
+    /// The Riccati-based interior-point method ([`lqp::ipm`]).
     Ipm(IpmSettings),
-    /// ADMM with the Riccati primal step ([`lqp::admm`]).
+    /// ADMM with the Riccati primal step ([`lqp::admm`]; the default,
+    /// `DEFAULT_QP_SOLVER`).
     Admm(LqpSettings),
 }
 
