@@ -535,7 +535,7 @@ const char *l2c_version(void);
 /*
  `qp_solver`: the Riccati-based primal-dual interior-point method
  on the horizon's stage structure: converges on the MPC's QPs in 10-30
- iterations, but a warm cycle costs 4.6-4.9x the ADMM's instructions.
+ iterations; a warm cycle costs 0.8-1.4 times the ADMM's instructions.
  */
 #define L2C_QP_SOLVER_IPM 0
 
