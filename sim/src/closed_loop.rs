@@ -17,6 +17,7 @@ use lab2car::{Baseline, Params, Sketch, Status, Waypoint};
 
 use crate::frame::{Frame, FrameActor, FramePoint, ManeuverStep};
 use crate::metrics::{evaluate, TraceSample};
+use crate::planners::route::{Hint, Route};
 use crate::planners::{Observation, Planner, PlannerKind, PlannerSketch};
 use crate::plant::{control, step, PlantParams, Reference, ReferencePoint};
 use crate::results::{Mode, PlanCounts, RunResult};
@@ -381,7 +382,26 @@ pub struct RunOutput {
     pub record: Option<CycleInput>,
 }
 
+/// How far past the goal [m] (along the route) the ego's rear axle may be
+/// before an A* run's task is over: the A* planner's goal tolerance.
+pub const GOAL_PASSED_MARGIN: f64 = 1.5;
+
+/// Route progress [m] at which the run's task is over (the run ends
+/// there, for every mode alike): the end of the route for the lane-follow
+/// planners (beyond it the scenario has no road and no planner a route);
+/// for A*, its goal passed by `GOAL_PASSED_MARGIN` (the planner has no
+/// path to a goal behind the ego). `None`: no route, the run goes on.
+fn task_end(scenario: &Scenario, kind: PlannerKind, route: Option<&Route>) -> Option<f64> {
+    let route = route?;
+    Some(match (kind, scenario.goal) {
+        (PlannerKind::AStar, Some(g)) => route.project([g.x, g.y], None).s + GOAL_PASSED_MARGIN,
+        _ => route.length(),
+    })
+}
+
 /// Runs `scenario` with `planner` (made by the caller from `kind`) in `mode`.
+/// The run ends after `scenario.duration`, or earlier when the ego's rear
+/// axle passes the end of its task (`task_end`).
 pub fn run(
     scenario: &Scenario,
     kind: PlannerKind,
@@ -410,6 +430,9 @@ pub fn run(
     let mut reference: Option<Reference> = None;
     let mut noise_rng = Rng::new(options.noise_seed);
     let mut last_v = ego.v;
+    let route = Route::new(&scenario.route);
+    let end_of_task = task_end(scenario, kind, route.as_ref());
+    let mut route_hint = Hint::default();
     for k in 0..=steps {
         let t = k as f64 * SIM_DT;
         if k <= warm_steps {
@@ -429,6 +452,11 @@ pub fn run(
         last_v = ego.v;
         if k == steps {
             break;
+        }
+        if let (Some(r), Some(end)) = (route.as_ref(), end_of_task) {
+            if k >= warm_steps && route_hint.project(r, [ego.x, ego.y]).s > end {
+                break;
+            }
         }
         // The experimental planner, at its own rate.
         if t + 1e-9 >= next_sketch_time {
