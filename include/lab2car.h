@@ -638,6 +638,15 @@ const char *l2c_version(void);
 #define L2C_FALLBACK_LIMITS 5
 
 /*
+ `fallback_reason`: the plan's map-frame points do not follow from one
+ another (consecutive points farther apart, or turned by more, than the
+ vehicle moves or turns in one step): its spline-space states left the
+ region where the baseline maps them one-to-one onto the map (a sharp
+ bend of the baseline with the plan on its inner side).
+ */
+#define L2C_FALLBACK_FRAME 6
+
+/*
  Solve outcome: the SQP converged (step below `sqp_tolerance`).
  */
 #define L2C_OUTCOME_CONVERGED 0

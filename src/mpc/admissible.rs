@@ -35,6 +35,13 @@ pub const L2C_FALLBACK_LATERAL_RUNAWAY: u32 = 4;
 /// `L2C_ADMISSIBLE_RELATIVE` of its range.
 pub const L2C_FALLBACK_LIMITS: u32 = 5;
 
+/// `fallback_reason`: the plan's map-frame points do not follow from one
+/// another (consecutive points farther apart, or turned by more, than the
+/// vehicle moves or turns in one step): its spline-space states left the
+/// region where the baseline maps them one-to-one onto the map (a sharp
+/// bend of the baseline with the plan on its inner side).
+pub const L2C_FALLBACK_FRAME: u32 = 6;
+
 /// Relative tolerance of the admissibility gate on each limit (the QP
 /// meets its rows to its own tolerance; beyond this the plan is not one
 /// the vehicle can drive).
@@ -94,6 +101,42 @@ pub fn check(params: &Params, x: &[State; N + 1], u: &[Control; N]) -> u32 {
     L2C_FALLBACK_NONE
 }
 
+/// Absolute slack of the frame check: 0.1 m of distance, 0.05 rad of turn
+/// per step (the pose of a point is exact; this covers rounding and the
+/// end-tangent extension beyond the baseline's ends).
+const FRAME_SLACK_DISTANCE: Real = 0.1;
+const FRAME_SLACK_TURN: Real = 0.05;
+
+/// `L2C_FALLBACK_FRAME` unless every step of the plan moves its map-frame
+/// pose (`pose` of each state: rear axle x, y [m], yaw [rad]) by no more
+/// than the vehicle can: a chord of at most 1.1 dt max(v_k, v_{k+1}) +
+/// `FRAME_SLACK_DISTANCE`, a turn of at most 1.1 dt max(v) tan(steer_max)
+/// / L + `FRAME_SLACK_TURN` (independently of the spline space, whose
+/// 1 - kappa n guard keeps the states finite where the map frame is not
+/// followed). `L2C_FALLBACK_NONE` when it does.
+pub fn check_frame(
+    params: &Params,
+    dt: Real,
+    x: &[State; N + 1],
+    pose: impl Fn(&State) -> (Real, Real, Real),
+) -> u32 {
+    let yaw_rate_per_speed = libm::tan(params.mpc.steer_max) / params.vehicle.wheelbase;
+    let mut prev = pose(&x[0]);
+    for k in 0..N {
+        let next = pose(&x[k + 1]);
+        let v = x[k][IDX_V].abs().max(x[k + 1][IDX_V].abs());
+        let chord = libm::hypot(next.0 - prev.0, next.1 - prev.1);
+        let turn = libm::remainder(next.2 - prev.2, 2.0 * core::f64::consts::PI).abs();
+        let ok = chord <= 1.1 * dt * v + FRAME_SLACK_DISTANCE
+            && turn <= 1.1 * dt * v * yaw_rate_per_speed + FRAME_SLACK_TURN;
+        if !ok {
+            return L2C_FALLBACK_FRAME;
+        }
+        prev = next;
+    }
+    L2C_FALLBACK_NONE
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -107,6 +150,22 @@ mod tests {
             xk[IDX_V] = 10.0;
         }
         (x, [[0.0; 2]; N])
+    }
+
+    #[test]
+    fn a_jump_in_the_map_frame_is_named() {
+        // Straight along x at 10 m/s, dt 0.2 s: 2 m per step passes; a
+        // point 8 m off the line (a fold of the spline space) does not,
+        // nor does a 2 rad turn within one step.
+        let p = Params::default();
+        let (x, _) = cruise();
+        let straight = |s: &State| (s[0], s[IDX_N], 0.0);
+        assert_eq!(check_frame(&p, 0.2, &x, straight), L2C_FALLBACK_NONE);
+        let mut jump = x;
+        jump[7][IDX_N] = 8.0;
+        assert_eq!(check_frame(&p, 0.2, &jump, straight), L2C_FALLBACK_FRAME);
+        let turned = |s: &State| (s[0], 0.0, if s[0] > 20.0 { 2.0 } else { 0.0 });
+        assert_eq!(check_frame(&p, 0.2, &x, turned), L2C_FALLBACK_FRAME);
     }
 
     #[test]

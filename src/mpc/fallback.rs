@@ -289,3 +289,59 @@ pub fn rollout_standstill(
     }
     changed
 }
+
+/// The map-frame pose (rear axle x, y [m], yaw [rad]) of a stop or fallback,
+/// integrated in the map frame rather than through the baseline's spline
+/// space: the stop follows the ego's own arc (steering held, or reduced
+/// to the lateral-acceleration limit), which may leave the region where
+/// the Frenet frame is regular (1 - kappa n near its guard) or run past
+/// the baseline's end; the map-frame bicycle x' = v cos(yaw), y' = v
+/// sin(yaw), yaw' = v tan(beta) / L has no such limit. Within step k the
+/// speed is the chain's, v(t) = max(0, v_k + a_k t + jerk_k t^2 / 2) (the
+/// standstill of `rollout_standstill`), and beta(t) = beta_k + rate_k t.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StopPose {
+    /// Rear axle x [m].
+    pub x: Real,
+    /// Rear axle y [m].
+    pub y: Real,
+    /// Heading [rad].
+    pub yaw: Real,
+}
+
+impl StopPose {
+    /// One step of `dt` from state `xk` under `uk` (RK4 in `substeps`
+    /// pieces; wheelbase `wheelbase` [m]).
+    pub fn advance(&mut self, xk: &State, uk: &Control, dt: Real, wheelbase: Real, substeps: u32) {
+        let (v0, a0, b0) = (xk[IDX_V], xk[IDX_A], xk[IDX_BETA]);
+        let (jerk, rate) = (uk[IDX_JERK], uk[IDX_STEER_RATE]);
+        let speed = |t: Real| {
+            let v = v0 + a0 * t + 0.5 * jerk * t * t;
+            if v > 0.0 {
+                v
+            } else {
+                0.0
+            }
+        };
+        let deriv = |t: Real, yaw: Real| {
+            let v = speed(t);
+            (
+                v * libm::cos(yaw),
+                v * libm::sin(yaw),
+                v * libm::tan(b0 + rate * t) / wheelbase,
+            )
+        };
+        let m = substeps.clamp(1, 64);
+        let h = dt / m as Real;
+        for i in 0..m {
+            let t = i as Real * h;
+            let (x1, y1, w1) = deriv(t, self.yaw);
+            let (x2, y2, w2) = deriv(t + 0.5 * h, self.yaw + 0.5 * h * w1);
+            let (x3, y3, w3) = deriv(t + 0.5 * h, self.yaw + 0.5 * h * w2);
+            let (x4, y4, w4) = deriv(t + h, self.yaw + h * w3);
+            self.x += h / 6.0 * (x1 + 2.0 * x2 + 2.0 * x3 + x4);
+            self.y += h / 6.0 * (y1 + 2.0 * y2 + 2.0 * y3 + y4);
+            self.yaw += h / 6.0 * (w1 + 2.0 * w2 + 2.0 * w3 + w4);
+        }
+    }
+}

@@ -13,7 +13,7 @@
 
 use super::admissible::{self, L2C_FALLBACK_NONE, L2C_FALLBACK_SOLVER_FAILED};
 use super::curvature::CurvatureTable;
-use super::fallback::{braking_controls, guard_standstill, rollout_standstill};
+use super::fallback::{braking_controls, guard_standstill, rollout_standstill, StopPose};
 use super::model::{
     cartesian_pose, Control, State, IDX_A, IDX_BETA, IDX_JERK, IDX_N, IDX_OMEGA, IDX_S,
     IDX_STEER_RATE, IDX_V, L2C_MPC_CONTROLS,
@@ -366,14 +366,23 @@ pub fn solve_maneuver(
         L2C_OUTCOME_FALLBACK => (outcome, L2C_FALLBACK_SOLVER_FAILED),
         L2C_OUTCOME_STOP => (outcome, L2C_FALLBACK_NONE),
         _ => match admissible::check(params, &sq.x, &sq.u) {
-            L2C_FALLBACK_NONE => (outcome, L2C_FALLBACK_NONE),
+            L2C_FALLBACK_NONE => {
+                match admissible::check_frame(params, maneuver.dt, &sq.x, |x| pose(baseline, x)) {
+                    L2C_FALLBACK_NONE => (outcome, L2C_FALLBACK_NONE),
+                    reason => {
+                        braking_controls(&ctx, &mut sq.u);
+                        (L2C_OUTCOME_FALLBACK, reason)
+                    }
+                }
+            }
             reason => {
                 braking_controls(&ctx, &mut sq.u);
                 (L2C_OUTCOME_FALLBACK, reason)
             }
         },
     };
-    if matches!(outcome, L2C_OUTCOME_STOP | L2C_OUTCOME_FALLBACK) {
+    let stopping = matches!(outcome, L2C_OUTCOME_STOP | L2C_OUTCOME_FALLBACK);
+    if stopping {
         // The stop's jerks satisfy the limits by construction; its steering
         // is held unless the lateral-acceleration limit needs less (the
         // projection); its rollout stands still rather than reverse
@@ -416,10 +425,24 @@ pub fn solve_maneuver(
         outcome,
         L2C_OUTCOME_CONVERGED | L2C_OUTCOME_MAX_ITERATIONS | L2C_OUTCOME_CONSTRAINT_VIOLATED
     );
+    // A stop's or fallback's poses come from the map-frame bicycle from the
+    // ego's own pose (`fallback::StopPose`); the SQP's from its spline-space
+    // states.
+    let mut stop_pose = StopPose {
+        x: ego.x,
+        y: ego.y,
+        yaw: ego.heading,
+    };
     for k in 0..=N {
         let x = sq.x[k];
         let u = sq.u.get(k).copied().unwrap_or([0.0; L2C_MPC_CONTROLS]);
-        let (px, py, yaw) = pose(baseline, &x);
+        let (px, py, yaw) = if stopping {
+            let p = (stop_pose.x, stop_pose.y, stop_pose.yaw);
+            stop_pose.advance(&x, &u, maneuver.dt, wheelbase, params.mpc.rk4_substeps);
+            p
+        } else {
+            pose(baseline, &x)
+        };
         if let Some(p) = out.points.get_mut(k) {
             *p = TrajectoryPoint {
                 t: time + k as Real * maneuver.dt,
