@@ -297,8 +297,9 @@ pub fn rollout_standstill(
 /// the Frenet frame is regular (1 - kappa n near its guard) or run past
 /// the baseline's end; the map-frame bicycle x' = v cos(yaw), y' = v
 /// sin(yaw), yaw' = v tan(beta) / L has no such limit. Within step k the
-/// speed is the chain's, v(t) = max(0, v_k + a_k t + jerk_k t^2 / 2) (the
-/// standstill of `rollout_standstill`), and beta(t) = beta_k + rate_k t.
+/// speed is the chain's, v(t) = v_k + a_k t + jerk_k t^2 / 2, up to its
+/// first zero crossing (the standstill of `rollout_standstill`), the car
+/// at rest after it, and beta(t) = beta_k + rate_k t.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StopPose {
     /// Rear axle x [m].
@@ -315,14 +316,15 @@ impl StopPose {
     pub fn advance(&mut self, xk: &State, uk: &Control, dt: Real, wheelbase: Real, substeps: u32) {
         let (v0, a0, b0) = (xk[IDX_V], xk[IDX_A], xk[IDX_BETA]);
         let (jerk, rate) = (uk[IDX_JERK], uk[IDX_STEER_RATE]);
-        let speed = |t: Real| {
-            let v = v0 + a0 * t + 0.5 * jerk * t * t;
-            if v > 0.0 {
-                v
-            } else {
-                0.0
-            }
+        // Moving until the chain's first zero crossing (exact), standing
+        // from there (a stop's acceleration stays <= 0 once at rest).
+        let standing = v0 <= 0.0 && (a0 < 0.0 || (a0 == 0.0 && jerk <= 0.0));
+        let moving = if standing {
+            0.0
+        } else {
+            crossing(v0, a0, jerk, dt).unwrap_or(dt)
         };
+        let speed = |t: Real| v0 + a0 * t + 0.5 * jerk * t * t;
         let deriv = |t: Real, yaw: Real| {
             let v = speed(t);
             (
@@ -331,8 +333,11 @@ impl StopPose {
                 v * libm::tan(b0 + rate * t) / wheelbase,
             )
         };
+        if !(moving > 0.0) {
+            return;
+        }
         let m = substeps.clamp(1, 64);
-        let h = dt / m as Real;
+        let h = moving / m as Real;
         for i in 0..m {
             let t = i as Real * h;
             let (x1, y1, w1) = deriv(t, self.yaw);
