@@ -1175,6 +1175,7 @@ static void test_params_check(void)
         {"mpc.weights.hard_slack", L2C_ERR_NON_FINITE},
         {"mpc.fallback_accel", L2C_ERR_INVALID_PARAMS},
         {"mpc.qp_solver", L2C_ERR_INVALID_PARAMS},
+        {"mpc.fallback_accel", L2C_ERR_INVALID_PARAMS},
         {"mpc.ipm_tolerance", L2C_ERR_INVALID_PARAMS},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
@@ -1192,6 +1193,8 @@ static void test_params_check(void)
         case 9: p.mpc.weights.hard_slack = INFINITY; break;
         case 10: p.mpc.fallback_accel = 0.0; break;
         case 11: p.mpc.qp_solver = 7u; break;
+        /* Issue 16 item 4: a fallback that does not brake. */
+        case 12: p.mpc.fallback_accel = -1e-12; break;
         default: p.mpc.ipm_tolerance = 1.0; break;
         }
         field = NULL;

@@ -1284,7 +1284,8 @@ typedef struct l2c_mpc_params {
    */
   l2c_real lateral_accel_max;
   /*
-   Deceleration of the fallback trajectory [m/s^2], in [accel_min, 0).
+   Deceleration of the fallback trajectory [m/s^2], in [accel_min,
+   -`L2C_MIN_FALLBACK_DECEL`] (at most -0.5: a fallback that brakes).
    */
   l2c_real fallback_accel;
   /*
@@ -2288,6 +2289,15 @@ typedef struct l2c_output {
  Largest accepted magnitude of a timestamp [s].
  */
 #define L2C_MAX_ABS_TIME 1e6
+
+/*
+ Weakest deceleration [m/s^2] a braking fallback may be given
+ (`fallback_accel <= -L2C_MIN_FALLBACK_DECEL`): a "fallback" braking at
+ -1e-12 m/s^2 keeps the speed over the horizon, and its terminal
+ stopping distance v^2 / (2 b) is unbounded (5e13 m at -1e-12; NaN and
+ infinite statistics below), so weaker values are refused.
+ */
+#define L2C_MIN_FALLBACK_DECEL 0.5
 
 /*
  Relative tolerance of the admissibility gate on each limit (the QP

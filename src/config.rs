@@ -147,6 +147,12 @@ pub const DEFAULT_ACCEL_MAX: Real = 3.0;
 pub const DEFAULT_LATERAL_ACCEL_MAX: Real = 4.0;
 /// Default deceleration of the fallback (braking) trajectory [m/s^2], negative.
 pub const DEFAULT_FALLBACK_ACCEL: Real = -4.0;
+/// Weakest deceleration [m/s^2] a braking fallback may be given
+/// (`fallback_accel <= -L2C_MIN_FALLBACK_DECEL`): a "fallback" braking at
+/// -1e-12 m/s^2 keeps the speed over the horizon, and its terminal
+/// stopping distance v^2 / (2 b) is unbounded (5e13 m at -1e-12; NaN and
+/// infinite statistics below), so weaker values are refused.
+pub const L2C_MIN_FALLBACK_DECEL: Real = 0.5;
 /// Default SQP iteration cap: real-time iterations. Each cycle starts from
 /// the previous plan, so a few SQP iterations per 10 Hz cycle track the
 /// optimum (the closed-loop tables of the README were measured with these
@@ -384,7 +390,8 @@ pub struct MpcParams {
     pub accel_max: Real,
     /// Lateral-acceleration limit [m/s^2], in (0, 15].
     pub lateral_accel_max: Real,
-    /// Deceleration of the fallback trajectory [m/s^2], in [accel_min, 0).
+    /// Deceleration of the fallback trajectory [m/s^2], in [accel_min,
+    /// -`L2C_MIN_FALLBACK_DECEL`] (at most -0.5: a fallback that brakes).
     pub fallback_accel: Real,
     /// ADMM tolerance eps_abs = eps_rel, in [1e-9, 1e-1].
     pub admm_tolerance: Real,
@@ -715,7 +722,7 @@ impl MpcParams {
             open_above(c"mpc.accel_max", self.accel_max, 10.0),
             open_above(c"mpc.lateral_accel_max", self.lateral_accel_max, 15.0),
             Check {
-                ok: within(self.fallback_accel, self.accel_min, 0.0) && self.fallback_accel < 0.0,
+                ok: within(self.fallback_accel, self.accel_min, -L2C_MIN_FALLBACK_DECEL),
                 ..real(c"mpc.fallback_accel", self.fallback_accel, 0.0, 0.0)
             },
             real(c"mpc.admm_tolerance", self.admm_tolerance, 1e-9, 1e-1),

@@ -455,3 +455,55 @@ fn raster_resolution_and_length_are_checked() {
     let (st, _) = with_map(0.25, usize::MAX);
     assert_eq!(st, Status::ErrInvalidArgument);
 }
+
+/// Issue 16 item 4: a "fallback" braking at -1e-12 m/s^2 (or less) does not
+/// brake, and its statistics were 5e13, NaN or infinite. Such values are
+/// refused, naming the field. At the weakest accepted deceleration, -0.5
+/// m/s^2, a stationary sketch's stop (the fallback's braking controls)
+/// from 10 m/s brakes, by hand: one 0.2 s step at jerk -0.5 / 0.2 = -2.5
+/// m/s^3 (-0.05 m/s), then 7.8 s at -0.5 m/s^2 (-3.9 m/s): 6.05 m/s at
+/// 8 s; every statistic is finite, with the lead car ahead.
+#[test]
+fn a_fallback_that_does_not_brake_is_refused() {
+    use lab2car::config::L2C_MIN_FALLBACK_DECEL;
+    for weak in [-1e-12, -1e-20, -4.94e-324, -0.4999] {
+        let mut params = Params::default();
+        params.mpc.fallback_accel = weak;
+        let (st, field) = params.check();
+        assert_eq!(st, Status::ErrInvalidParams, "{weak}");
+        assert_eq!(field.to_str().unwrap(), "mpc.fallback_accel");
+    }
+    let mut params = Params::default();
+    params.mpc.fallback_accel = -L2C_MIN_FALLBACK_DECEL;
+    assert_eq!(params.validate(), Status::Ok);
+    let mut ws = Ws::new(&params);
+    let mut input = straight_input(0.5);
+    input.sketch.count = 3;
+    for (k, w) in input.sketch.points.iter_mut().take(3).enumerate() {
+        w.x = 0.0;
+        w.y = 0.0;
+        w.t = k as f64;
+    }
+    let car = lead_car();
+    input.obstacles = &*car;
+    input.obstacle_count = 1;
+    let mut out = Box::new(Output::ZEROED);
+    let st = ws.plan(&input, &mut out);
+    assert!(
+        matches!(st, Status::StationarySketch | Status::ConstraintViolated),
+        "{st:?}"
+    );
+    let v_end = out.points[L2C_TIME_POINTS - 1].v;
+    assert!((v_end - 6.05).abs() < 1e-9, "v at 8 s: {v_end}");
+    let s = out.stats;
+    for v in [
+        s.max_violation,
+        s.slack,
+        s.cost,
+        s.merit,
+        s.primal_residual,
+        s.dual_residual,
+    ] {
+        assert!(v.is_finite(), "{s:?}");
+    }
+}
