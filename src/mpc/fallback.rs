@@ -290,9 +290,10 @@ pub fn rollout_standstill(
     changed
 }
 
-/// The map-frame pose (rear axle x, y [m], yaw [rad]) of a stop or fallback,
+/// The map-frame pose (rear axle x, y [m], yaw [rad]) of a returned plan,
 /// integrated in the map frame rather than through the baseline's spline
-/// space: the stop follows the ego's own arc (steering held, or reduced
+/// space, so every returned plan is exactly kinematic. A stop follows the
+/// ego's own arc (steering held, or reduced
 /// to the lateral-acceleration limit), which may leave the region where
 /// the Frenet frame is regular (1 - kappa n near its guard) or run past
 /// the baseline's end; the map-frame bicycle x' = v cos(yaw), y' = v
@@ -301,7 +302,7 @@ pub fn rollout_standstill(
 /// first zero crossing (the standstill of `rollout_standstill`), the car
 /// at rest after it, and beta(t) = beta_k + rate_k t.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StopPose {
+pub struct MapPose {
     /// Rear axle x [m].
     pub x: Real,
     /// Rear axle y [m].
@@ -310,7 +311,7 @@ pub struct StopPose {
     pub yaw: Real,
 }
 
-impl StopPose {
+impl MapPose {
     /// One step of `dt` from state `xk` under `uk` (RK4 in `substeps`
     /// pieces; wheelbase `wheelbase` [m]).
     pub fn advance(&mut self, xk: &State, uk: &Control, dt: Real, wheelbase: Real, substeps: u32) {

@@ -13,7 +13,7 @@
 
 use super::admissible::{self, L2C_FALLBACK_NONE, L2C_FALLBACK_SOLVER_FAILED};
 use super::curvature::CurvatureTable;
-use super::fallback::{braking_controls, guard_standstill, rollout_standstill, StopPose};
+use super::fallback::{braking_controls, guard_standstill, rollout_standstill, MapPose};
 use super::model::{
     cartesian_pose, Control, State, IDX_A, IDX_BETA, IDX_JERK, IDX_N, IDX_OMEGA, IDX_S,
     IDX_STEER_RATE, IDX_V, L2C_MPC_CONTROLS,
@@ -367,7 +367,15 @@ pub fn solve_maneuver(
         L2C_OUTCOME_STOP => (outcome, L2C_FALLBACK_NONE),
         _ => match admissible::check(params, &sq.x, &sq.u) {
             L2C_FALLBACK_NONE => {
-                match admissible::check_frame(params, maneuver.dt, &sq.x, |x| pose(baseline, x)) {
+                let frame = match admissible::check_frame(params, maneuver.dt, &sq.x, |x| {
+                    pose(baseline, x)
+                }) {
+                    L2C_FALLBACK_NONE => {
+                        map_frame_divergence(baseline, params, ego, maneuver.dt, sq)
+                    }
+                    reason => reason,
+                };
+                match frame {
                     L2C_FALLBACK_NONE => (outcome, L2C_FALLBACK_NONE),
                     reason => {
                         braking_controls(&ctx, &mut sq.u);
@@ -425,10 +433,11 @@ pub fn solve_maneuver(
         outcome,
         L2C_OUTCOME_CONVERGED | L2C_OUTCOME_MAX_ITERATIONS | L2C_OUTCOME_CONSTRAINT_VIOLATED
     );
-    // A stop's or fallback's poses come from the map-frame bicycle from the
-    // ego's own pose (`fallback::StopPose`); the SQP's from its spline-space
-    // states.
-    let mut stop_pose = StopPose {
+    // Every plan's poses come from the map-frame bicycle from the ego's own
+    // pose (`fallback::MapPose`): an SQP plan's lie within
+    // `L2C_FRAME_DIVERGENCE` of its spline-space states (checked above),
+    // a stop's or fallback's follow the ego's own arc.
+    let mut map_pose = MapPose {
         x: ego.x,
         y: ego.y,
         yaw: ego.heading,
@@ -436,13 +445,9 @@ pub fn solve_maneuver(
     for k in 0..=N {
         let x = sq.x[k];
         let u = sq.u.get(k).copied().unwrap_or([0.0; L2C_MPC_CONTROLS]);
-        let (px, py, yaw) = if stopping {
-            let p = (stop_pose.x, stop_pose.y, stop_pose.yaw);
-            stop_pose.advance(&x, &u, maneuver.dt, wheelbase, params.mpc.rk4_substeps);
-            p
-        } else {
-            pose(baseline, &x)
-        };
+        let (px, py) = (map_pose.x, map_pose.y);
+        let yaw = libm::remainder(map_pose.yaw, 2.0 * core::f64::consts::PI);
+        map_pose.advance(&x, &u, maneuver.dt, wheelbase, params.mpc.rk4_substeps);
         if let Some(p) = out.points.get_mut(k) {
             *p = TrajectoryPoint {
                 t: time + k as Real * maneuver.dt,
@@ -512,6 +517,48 @@ pub fn solve_maneuver(
         L2C_OUTCOME_STOP => Status::StationarySketch,
         _ => Status::Ok,
     }
+}
+
+/// Largest distance [m] between an SQP plan's map-frame points integrated
+/// by the bicycle from the ego's pose (what is returned, exactly
+/// kinematic) and the map-frame points of its spline-space states (what
+/// its constraints were checked on). Beyond it the spline-space model and
+/// the map disagree (a curvature the table does not resolve, a state near
+/// the frame's 1 - kappa n guard), and the plan is replaced by the
+/// fallback (`L2C_FALLBACK_FRAME`).
+pub const L2C_FRAME_DIVERGENCE: Real = 0.05;
+
+/// `L2C_FALLBACK_FRAME` when the map-frame integration of the SQP plan in
+/// `sq` leaves its spline-space points by more than `L2C_FRAME_DIVERGENCE`.
+fn map_frame_divergence(
+    baseline: &Baseline,
+    params: &Params,
+    ego: &EgoState,
+    dt: Real,
+    sq: &SqpScratch,
+) -> u32 {
+    let mut p = MapPose {
+        x: ego.x,
+        y: ego.y,
+        yaw: ego.heading,
+    };
+    for k in 0..N {
+        let (Some(xk), Some(uk), Some(next)) = (sq.x.get(k), sq.u.get(k), sq.x.get(k + 1)) else {
+            return admissible::L2C_FALLBACK_FRAME;
+        };
+        p.advance(
+            xk,
+            uk,
+            dt,
+            params.vehicle.wheelbase,
+            params.mpc.rk4_substeps,
+        );
+        let (px, py, _) = pose(baseline, next);
+        if !(libm::hypot(p.x - px, p.y - py) <= L2C_FRAME_DIVERGENCE) {
+            return admissible::L2C_FALLBACK_FRAME;
+        }
+    }
+    L2C_FALLBACK_NONE
 }
 
 /// Map-frame pose of a Frenet state; beyond the baseline's ends the end
