@@ -60,6 +60,7 @@ fn release(
     dt: Real,
     jerk_min: Real,
     jerk_max: Real,
+    accel_min: Real,
 ) -> Option<(Real, Real)> {
     if m < 2 {
         return None;
@@ -68,7 +69,10 @@ fn release(
     let ja = (-a - 2.0 * (v + a * dt) / t) / (dt * (1.0 + dt / t));
     let a1 = a + ja * dt;
     let jb = -a1 / t;
-    let ok = ja >= jerk_min && ja <= jerk_max && jb >= 0.0 && jb <= jerk_max;
+    // A release may first brake a little harder (j_A < 0), but never below
+    // the acceleration limit (an ego already below it is not made worse).
+    let a_floor = if a < accel_min { a } else { accel_min };
+    let ok = ja >= jerk_min && ja <= jerk_max && jb >= 0.0 && jb <= jerk_max && a1 >= a_floor;
     if ok {
         Some((ja, jb))
     } else {
@@ -84,8 +88,9 @@ fn first_release(
     dt: Real,
     jmin: Real,
     jmax: Real,
+    amin: Real,
 ) -> Option<(usize, Real)> {
-    (2..=limit.max(2)).find_map(|m| release(v, a, m, dt, jmin, jmax).map(|(ja, _)| (m, ja)))
+    (2..=limit.max(2)).find_map(|m| release(v, a, m, dt, jmin, jmax, amin).map(|(ja, _)| (m, ja)))
 }
 
 /// Writes the stop's controls into `u` (steer rate 0). Longest release
@@ -94,7 +99,7 @@ fn first_release(
 pub fn braking_controls(ctx: &OcpContext, u: &mut [Control; N]) {
     let p = &ctx.params.mpc;
     let dt = ctx.maneuver.dt;
-    let (jmin, jmax) = (p.jerk_min, p.jerk_max);
+    let (jmin, jmax, amin) = (p.jerk_min, p.jerk_max, p.accel_min);
     let mut v = ctx.x0[IDX_V];
     let mut a = ctx.x0[IDX_A];
     let horizon = 5 * N;
@@ -106,10 +111,11 @@ pub fn braking_controls(ctx: &OcpContext, u: &mut [Control; N]) {
         } else {
             let brake = clip((p.fallback_accel - a) / dt, jmin, jmax);
             let (vb, ab) = (v + a * dt + 0.5 * brake * dt * dt, a + brake * dt);
-            let can_brake = vb > 0.0 && first_release(vb, ab, horizon, dt, jmin, jmax).is_some();
+            let can_brake =
+                vb > 0.0 && first_release(vb, ab, horizon, dt, jmin, jmax, amin).is_some();
             if can_brake {
                 brake
-            } else if let Some((_, ja)) = first_release(v, a, horizon, dt, jmin, jmax) {
+            } else if let Some((_, ja)) = first_release(v, a, horizon, dt, jmin, jmax, amin) {
                 ja
             } else if v + a * dt + 0.5 * jmax * dt * dt <= 0.0 || a < 0.0 {
                 // No exact release (state already braking too hard for its
@@ -130,11 +136,11 @@ pub const STANDSTILL_TOLERANCE: Real = 1e-6;
 
 /// Whether (v, a) can still come to rest with v >= 0 within the jerk limits:
 /// not decelerating, or a feasible release.
-fn can_stop(v: Real, a: Real, limit: usize, dt: Real, jmin: Real, jmax: Real) -> bool {
+fn can_stop(v: Real, a: Real, limit: usize, dt: Real, jmin: Real, jmax: Real, amin: Real) -> bool {
     if v < 0.0 {
         return false;
     }
-    a >= 0.0 || (v > 0.0 && first_release(v, a, limit, dt, jmin, jmax).is_some())
+    a >= 0.0 || (v > 0.0 && first_release(v, a, limit, dt, jmin, jmax, amin).is_some())
 }
 
 /// Replaces the plan's jerks from the first step after which it could no
@@ -143,7 +149,7 @@ fn can_stop(v: Real, a: Real, limit: usize, dt: Real, jmin: Real, jmax: Real) ->
 pub fn guard_standstill(ctx: &OcpContext, u: &mut [Control; N]) -> bool {
     let p = &ctx.params.mpc;
     let dt = ctx.maneuver.dt;
-    let (jmin, jmax) = (p.jerk_min, p.jerk_max);
+    let (jmin, jmax, amin) = (p.jerk_min, p.jerk_max, p.accel_min);
     let limit = 5 * N;
     // Only a plan whose speed does fall below 0 (beyond rounding) is
     // changed: the others already satisfy v >= 0 on the horizon.
@@ -167,7 +173,9 @@ pub fn guard_standstill(ctx: &OcpContext, u: &mut [Control; N]) -> bool {
             let (vn, an) = (v + a * dt + 0.5 * planned * dt * dt, a + planned * dt);
             // Keep the plan while it can still stop; an initial state that
             // cannot (already braking too hard) is left to the plan.
-            if can_stop(vn, an, limit, dt, jmin, jmax) || !can_stop(v, a, limit, dt, jmin, jmax) {
+            if can_stop(vn, an, limit, dt, jmin, jmax, amin)
+                || !can_stop(v, a, limit, dt, jmin, jmax, amin)
+            {
                 v = vn;
                 a = an;
                 continue;
@@ -177,7 +185,7 @@ pub fn guard_standstill(ctx: &OcpContext, u: &mut [Control; N]) -> bool {
         let stopped = v <= 1e-9 && a.abs() <= 1e-9;
         let j = if stopped {
             0.0
-        } else if let Some((_, ja)) = first_release(v, a, limit, dt, jmin, jmax) {
+        } else if let Some((_, ja)) = first_release(v, a, limit, dt, jmin, jmax, amin) {
             ja
         } else {
             // The last step of a release (a = -v / dt * 2 would need m = 1):

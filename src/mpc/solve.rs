@@ -340,6 +340,10 @@ pub fn solve_maneuver(
         // Exact v >= 0 at standstill (`fallback::guard_standstill`); the
         // merit and violation then describe the guarded trajectory.
         if info.outcome != SqpOutcome::Failed && guard_standstill(&ctx, &mut sq.u) {
+            // The release changes the speeds: the steering is projected
+            // onto the lateral-acceleration limit at the new ones (its
+            // jerks are within the limit boxes, which the projection keeps).
+            sqp::project_limits(&ctx, &mut sq.u);
             rollout(&ctx, &model, &sq.u, &mut sq.x);
             let (c, p, w, t) = sqp::merit(&ctx, &sq.x, &sq.u);
             info.cost = c;
