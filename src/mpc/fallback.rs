@@ -224,6 +224,12 @@ fn crossing(v: Real, a: Real, jerk: Real, left: Real) -> Option<Real> {
     (tau > 0.0 && tau < left).then_some(tau)
 }
 
+/// At rest with the brake applied: v <= 0 and the acceleration below 0, or
+/// at 0 and not rising (the car stands; `rollout_standstill`, `MapPose`).
+fn at_rest_braking(v: Real, a: Real, jerk: Real) -> bool {
+    v <= 0.0 && (a < 0.0 || (a == 0.0 && jerk <= 0.0))
+}
+
 /// Most phases (moving, standing) within one step: move, stand, move.
 const STEP_PHASES: usize = 3;
 
@@ -247,8 +253,7 @@ fn standstill_step(
             break;
         }
         let (v, a) = (x[IDX_V], x[IDX_A]);
-        let braking = a < 0.0 || (a == 0.0 && jerk <= 0.0);
-        if v <= 0.0 && braking && v >= -STANDSTILL_TOLERANCE {
+        if at_rest_braking(v, a, jerk) && v >= -STANDSTILL_TOLERANCE {
             // At rest with the brake applied: only the actuators move,
             // until the acceleration turns positive (at -a / jerk).
             let tau = if jerk > 0.0 && -a < jerk * left {
@@ -327,7 +332,7 @@ impl MapPose {
         let (jerk, rate) = (uk[IDX_JERK], uk[IDX_STEER_RATE]);
         // Moving until the chain's first zero crossing (exact), standing
         // from there (a stop's acceleration stays <= 0 once at rest).
-        let standing = v0 <= 0.0 && (a0 < 0.0 || (a0 == 0.0 && jerk <= 0.0));
+        let standing = at_rest_braking(v0, a0, jerk);
         let moving = if standing {
             0.0
         } else {
