@@ -46,10 +46,11 @@ fn main() {
                 .map(|k| format!("{k}:{}", out.deviation[k].cause))
                 .collect();
             println!(
-                "cycle {cycle} x {:.2} v {:.2} outcome {} {:?} causes {}",
+                "cycle {cycle} x {:.2} v {:.2} outcome {} fallback {} {:?} causes {}",
                 ego.x,
                 ego.v,
                 out.outcome,
+                out.fallback_reason,
                 out.stats,
                 causes.join(",")
             );
