@@ -5,8 +5,33 @@
 # (benches/reference_scene.rs). Repeatable for the same binary and inputs,
 # unlike wall time.
 # Usage: bash benches/instructions.sh
+# `bash benches/instructions.sh --update-doc` runs the same and writes the
+# output into docs/performance.md (between its `instructions` markers), with
+# the commit and compiler it measured.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ "${1:-}" = "--update-doc" ]; then
+    out=$(mktemp)
+    bash "$0" | tee "$out"
+    commit=$(git rev-parse --short HEAD)
+    git diff --quiet HEAD -- src benches examples || commit="$commit with local changes"
+    block=$(mktemp)
+    {
+        echo "measured at commit $commit ($(rustc --version), $(uname -m) host, release build):"
+        echo
+        echo '```text'
+        cat "$out"
+        echo '```'
+    } > "$block"
+    awk -v blockfile="$block" '
+        /<!-- BEGIN instructions/ { print; while ((getline line < blockfile) > 0) print line; skip = 1; next }
+        /<!-- END instructions -->/ { skip = 0 }
+        !skip { print }
+    ' docs/performance.md > docs/performance.md.new
+    mv docs/performance.md.new docs/performance.md
+    rm -f "$out" "$block"
+    exit 0
+fi
 command -v valgrind >/dev/null || { apt-get update -qq && apt-get install -y -qq valgrind; }
 cargo build --release --example profile_fit --example profile_maneuver -q
 bin=target/release/examples/profile_fit

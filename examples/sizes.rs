@@ -1,21 +1,21 @@
-//! Prints the sizes of the caller-owned structs (bytes), for the README and C users.
+//! Prints the sizes of the caller-owned structs and of the workspace's
+//! internal parts (bytes): the table of `docs/performance.md`, which
+//! `tests/performance_doc.rs` checks. `sizes --markdown` prints the
+//! markdown rows to paste between the document's markers.
+#[path = "../benches/sizes_table.rs"]
+mod sizes_table;
+
 fn main() {
-    use std::mem::size_of;
-    println!("l2c_params       {}", size_of::<lab2car::Params>());
-    println!("l2c_sketch       {}", size_of::<lab2car::Sketch>());
-    println!("l2c_baseline     {}", size_of::<lab2car::Baseline>());
-    println!(
-        "l2c_obstacle     {} (one prediction; the caller's array holds up to L2C_MAX_OBSTACLES = {})",
-        size_of::<lab2car::obstacles::Obstacle>(),
-        lab2car::config::L2C_MAX_OBSTACLES
-    );
-    println!(
-        "l2c_maneuver     {}",
-        size_of::<lab2car::maneuver::Maneuver>()
-    );
-    println!(
-        "l2c_workspace    {}",
-        size_of::<lab2car::ffi::WorkspaceStorage>()
-    );
-    println!("l2c_input        {}", size_of::<lab2car::ffi::PlanInput>());
+    if std::env::args().any(|a| a == "--markdown") {
+        print!("{}", sizes_table::markdown());
+        return;
+    }
+    for (what, bytes, note) in sizes_table::rows() {
+        let what = what.replace('`', "");
+        if note.is_empty() {
+            println!("{what:<80} {bytes:>8}");
+        } else {
+            println!("{what:<80} {bytes:>8}  ({note})");
+        }
+    }
 }

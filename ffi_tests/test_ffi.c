@@ -183,20 +183,21 @@ static int test_abi_probe(void)
     CHECK_STATUS(l2c_fit_baseline(&g_probe.b, &p, &sk, NULL), L2C_OK);
     CHECK(holds_sentinel(g_probe.guard, sizeof g_probe.guard));
     const l2c_baseline *b = &g_probe.b;
-    const uint32_t units = 21, spu = p.baseline.projection_samples_per_unit;
+    const uint32_t units = 21;
     CHECK(b->valid == 1u);
     CHECK(b->n_ctrl == units + 4u);
     CHECK(b->p_min == 1.5 && b->p_max == (double)units + 1.5);
     CHECK(b->report.fit_points == 22u && b->report.extension_points == 1u);
     CHECK(memcmp(&b->sketch, &sk, sizeof sk) == 0);
     CHECK(b->projection_iterations == p.baseline.projection_iterations);
-    CHECK(b->arc_table_len == units * L2C_ARC_SUBDIVISIONS + 1u);
-    CHECK(b->n_samples == units * spu + 1u);
-    CHECK(b->sample_step == 1.0 / (double)spu);
-    CHECK(b->n_chunks == (b->n_samples + L2C_PROJECTION_CHUNK - 1u) / L2C_PROJECTION_CHUNK);
-    if (g_failed == failed_before) { /* the counts are in range: index with them */
-        CHECK_NEAR(b->arc_table[b->arc_table_len - 1u], b->length, 1e-9);
-        CHECK_NEAR(b->sample_x[b->n_samples - 1u], 40.0, 1e-6);
+    /* The straight line's length by hand: the 40 m sketch plus the
+       extension behind its first waypoint. */
+    CHECK_NEAR(b->length, 40.0 + p.baseline.extension_behind, 1e-6);
+    if (g_failed == failed_before) { /* the public fields agree: query the tables */
+        l2c_spline_point end;
+        CHECK_STATUS(l2c_spline_eval(b, b->length, &end), L2C_OK);
+        CHECK_NEAR(end.x, 40.0, 1e-6);
+        CHECK_NEAR(end.y, 0.0, 1e-9);
     }
     if (g_failed != failed_before) {
         printf("FATAL: include/lab2car.h and liblab2car.a disagree on the layout of "
@@ -292,6 +293,7 @@ static void test_status_str(void)
         L2C_ERR_NOT_INITIALISED,
         L2C_ERR_SKETCH_NOT_CONNECTED,
         L2C_ERR_ABI_MISMATCH,
+        L2C_ERR_STALE_MANEUVER,
     };
     const size_t n = sizeof codes / sizeof codes[0];
 
@@ -320,7 +322,7 @@ static void test_status_str(void)
     }
     CHECK(strcmp(l2c_status_str(L2C_OK), "ok") == 0);
 
-    static const uint32_t unknown[] = {4u, 99u, 114u, 255u, 9999u, 0x7fffffffu, UINT32_MAX};
+    static const uint32_t unknown[] = {4u, 99u, 115u, 255u, 9999u, 0x7fffffffu, UINT32_MAX};
     for (size_t i = 0; i < sizeof unknown / sizeof unknown[0]; i++) {
         const char *s = l2c_status_str(unknown[i]);
         CHECK(s != NULL && strcmp(s, "unknown status") == 0);
@@ -966,9 +968,6 @@ static void test_capacity_and_stretch(void)
     CHECK(g_work.report.effective_dist_max > p.baseline.dist_max);
     CHECK_NEAR(g_work.report.effective_dist_max, total / (double)L2C_MAX_SPLINE_UNITS, 1e-9);
     CHECK_NEAR(g_work.length, total, 1e-5);
-    CHECK(g_work.arc_table_len <= L2C_ARC_TABLE_LEN);
-    CHECK(g_work.n_samples <= L2C_MAX_PROJECTION_SAMPLES);
-    CHECK(g_work.n_chunks <= L2C_MAX_PROJECTION_CHUNKS);
     l2c_frenet_point fp;
     CHECK_STATUS(l2c_spline_project(&g_work, 400.0, 1.0, &fp), L2C_OK);
     CHECK_NEAR(fp.s, 400.0 + p.baseline.extension_behind, 1e-6);
@@ -978,7 +977,6 @@ static void test_capacity_and_stretch(void)
     p.baseline.projection_samples_per_unit = L2C_MAX_SAMPLES_PER_UNIT;
     p.baseline.projection_iterations = L2C_MAX_PROJECTION_ITERATIONS;
     CHECK_STATUS(l2c_fit_baseline(&g_work, &p, &sk, NULL), L2C_OK);
-    CHECK(g_work.n_samples == L2C_MAX_PROJECTION_SAMPLES);
     CHECK(g_work.projection_iterations == L2C_MAX_PROJECTION_ITERATIONS);
     CHECK_STATUS(l2c_spline_project(&g_work, 123.0, -3.0, &fp), L2C_OK);
     CHECK_NEAR(fp.n, -3.0, 1e-6);

@@ -46,18 +46,13 @@ static_assert(L2C_MAX_PROJECTION_CHUNKS * L2C_PROJECTION_CHUNK >= L2C_MAX_PROJEC
 static_assert(std::extent_v<decltype(l2c_sketch::points)> == L2C_MAX_WAYPOINTS);
 static_assert(std::extent_v<decltype(l2c_baseline::ctrl_x)> == L2C_MAX_CONTROL_POINTS);
 static_assert(std::extent_v<decltype(l2c_baseline::ctrl_y)> == L2C_MAX_CONTROL_POINTS);
-static_assert(std::extent_v<decltype(l2c_baseline::arc_table)> == L2C_ARC_TABLE_LEN);
-static_assert(std::extent_v<decltype(l2c_baseline::sample_x)> == L2C_MAX_PROJECTION_SAMPLES);
-static_assert(std::extent_v<decltype(l2c_baseline::chunks)> == L2C_MAX_PROJECTION_CHUNKS);
-static_assert(std::extent_v<decltype(l2c_fit_scratch::band)> == L2C_MAX_CONTROL_POINTS);
-static_assert(std::extent_v<decltype(l2c_fit_scratch::band), 1> == L2C_BASIS_FUNCTIONS);
-static_assert(std::extent_v<decltype(l2c_fit_scratch::x)> == L2C_MAX_FIT_POINTS);
+static_assert(std::extent_v<decltype(l2c_baseline::internal)> == L2C_BASELINE_INTERNAL_WORDS);
 
 // Plain old data: safe to memset/memcpy and to place in static storage.
 template <class... T>
 constexpr bool all_pod = (... && (std::is_trivially_copyable_v<T> && std::is_standard_layout_v<T>));
 static_assert(all_pod<l2c_params, l2c_vehicle_params, l2c_baseline_params, l2c_fit_report,
-                      l2c_waypoint, l2c_sketch, l2c_fit_scratch, l2c_baseline, l2c_spline_point,
+                      l2c_waypoint, l2c_sketch, l2c_baseline, l2c_spline_point,
                       l2c_frenet_point>);
 static_assert(std::is_same_v<l2c_real, double>);
 static_assert(sizeof(l2c_waypoint) == 3 * sizeof(double));
@@ -238,15 +233,16 @@ bool test_abi_probe()
     CHECK(holds_sentinel(g_probe.guard));
     const l2c_baseline &b = g_probe.b;
     constexpr std::uint32_t units = 21;
-    const std::uint32_t spu = p.baseline.projection_samples_per_unit;
     CHECK(b.valid == 1 && b.n_ctrl == units + 4);
     CHECK(same_bytes(b.sketch, sk));
     CHECK(b.projection_iterations == p.baseline.projection_iterations);
-    CHECK(b.arc_table_len == units * L2C_ARC_SUBDIVISIONS + 1);
-    CHECK(b.n_samples == units * spu + 1);
-    CHECK(b.n_chunks == (b.n_samples + L2C_PROJECTION_CHUNK - 1) / L2C_PROJECTION_CHUNK);
-    if (g_failed == failed_before) {  // the counts are in range: index with them
-        CHECK_NEAR(b.arc_table[b.arc_table_len - 1], b.length, 1e-9);
+    // The straight line's length by hand: the 40 m sketch plus the extension
+    // behind its first waypoint.
+    CHECK_NEAR(b.length, 40.0 + p.baseline.extension_behind, 1e-6);
+    if (g_failed == failed_before) {  // the public fields agree: query the tables
+        l2c_spline_point end{};
+        CHECK_STATUS(l2c_spline_eval(&b, b.length, &end), L2C_OK);
+        CHECK_NEAR(end.x, 40.0, 1e-6);
     }
     if (g_failed != failed_before) {
         std::printf("FATAL: include/lab2car.h and liblab2car.a disagree on the layout of "
@@ -263,7 +259,7 @@ void test_version_and_status()
     CHECK(v != nullptr);
     CHECK(v != nullptr && std::string_view(v) == "0.1.0");
 
-    constexpr std::array<l2c_status, 18> codes{
+    constexpr std::array<l2c_status, 19> codes{
         L2C_OK,
         L2C_STATIONARY_SKETCH,
         L2C_CONSTRAINT_VIOLATED,
@@ -282,6 +278,7 @@ void test_version_and_status()
         L2C_ERR_NOT_INITIALISED,
         L2C_ERR_SKETCH_NOT_CONNECTED,
         L2C_ERR_ABI_MISMATCH,
+        L2C_ERR_STALE_MANEUVER,
     };
     std::set<std::string_view> texts;
     for (l2c_status code : codes) {
@@ -298,7 +295,7 @@ void test_version_and_status()
     CHECK(texts.size() == codes.size());  // all distinct
     CHECK(std::string_view(l2c_status_str(L2C_OK)) == "ok");
 
-    for (std::uint32_t unknown : {4u, 99u, 114u, 9999u, std::numeric_limits<std::uint32_t>::max()}) {
+    for (std::uint32_t unknown : {4u, 99u, 115u, 9999u, std::numeric_limits<std::uint32_t>::max()}) {
         const char *s = l2c_status_str(unknown);
         CHECK(s != nullptr && std::string_view(s) == "unknown status");
     }

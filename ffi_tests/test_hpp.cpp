@@ -20,6 +20,7 @@ extern "C" {
 // The enum class carries the C values.
 static_assert(static_cast<std::uint32_t>(lab2car::Status::Ok) == L2C_OK);
 static_assert(static_cast<std::uint32_t>(lab2car::Status::ErrAbiMismatch) == L2C_ERR_ABI_MISMATCH);
+static_assert(static_cast<std::uint32_t>(lab2car::Status::ErrStaleManeuver) == L2C_ERR_STALE_MANEUVER);
 static_assert(lab2car::is_success(lab2car::Status::Fallback));
 static_assert(!lab2car::is_success(lab2car::Status::ErrNullPointer));
 static_assert(!std::is_copy_constructible_v<lab2car::Planner>);

@@ -1114,6 +1114,64 @@ static void test_plan_equals_extract_and_solve(void)
     }
 }
 
+/* Issue 14 item 5: a maneuver carries the stamp of the workspace state
+ * that made it (the baseline, bit for bit, and the generation: refits and
+ * parameter changes); l2c_solve_mpc refuses any other without writing. */
+static void test_stale_maneuver(void)
+{
+    g_section = "stale_maneuver";
+    l2c_params p = defaults();
+    p.maneuver.configuration = L2C_CONFIG_STAY_BEHIND;
+    lead_car_input(&g_in, &p);
+    straight_input(&g_good); /* then bent: another sketch, another baseline */
+    for (uint32_t k = 0; k < g_good.sketch.count; k++) {
+        g_good.sketch.points[k].y = 0.002 * g_good.sketch.points[k].x * g_good.sketch.points[k].x;
+    }
+    CHECK(init_with(&g_ws, &p));
+    CHECK(init_with(&g_ws2, &p));
+    CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_in, &g_man), L2C_OK);
+    CHECK(g_man.workspace_stamp != 0u);
+    /* From another workspace, whose baseline was fitted to another sketch. */
+    CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_good, &g_man2), L2C_OK);
+    CHECK(g_man2.workspace_stamp != g_man.workspace_stamp);
+    EXPECT_UNTOUCHED(l2c_solve_mpc(&g_ws2, &g_man, &g_in.ego, g_in.time, &g_out),
+                     L2C_ERR_STALE_MANEUVER);
+    CHECK_STATUS(l2c_solve_mpc(&g_ws2, &g_man2, &g_good.ego, 0.0, &g_out2), L2C_OK);
+    /* Stale after the workspace was refitted to another sketch; the new
+     * maneuver solves, and re-extracting the first input (the same
+     * baseline, bit for bit) gives the first stamp back. */
+    l2c_maneuver *fresh = &g_man;
+    const uint64_t first_stamp = g_man2.workspace_stamp;
+    CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_in, fresh), L2C_OK);
+    EXPECT_UNTOUCHED(l2c_solve_mpc(&g_ws2, &g_man2, &g_good.ego, 0.0, &g_out),
+                     L2C_ERR_STALE_MANEUVER);
+    CHECK_STATUS(l2c_solve_mpc(&g_ws2, fresh, &g_in.ego, g_in.time, &g_out2), L2C_OK);
+    CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_good, &g_man2), L2C_OK);
+    CHECK(g_man2.workspace_stamp == first_stamp);
+    CHECK_STATUS(l2c_extract_maneuver(&g_ws2, &g_in, fresh), L2C_OK);
+    /* Stale after new parameters. */
+    CHECK_STATUS(l2c_update_params(&g_ws2, &p, NULL), L2C_OK);
+    EXPECT_UNTOUCHED(l2c_solve_mpc(&g_ws2, fresh, &g_in.ego, g_in.time, &g_out),
+                     L2C_ERR_STALE_MANEUVER);
+    /* Stale after l2c_plan refits to another sketch; a copy of the plan's own last maneuver
+     * carries the new stamp and solves. */
+    CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_in, &g_man2), L2C_OK);
+    const l2c_status planned = l2c_plan(&g_ws, &g_good, &g_out2);
+    CHECK(is_success(planned));
+    EXPECT_UNTOUCHED(l2c_solve_mpc(&g_ws, &g_man2, &g_in.ego, g_in.time, &g_out),
+                     L2C_ERR_STALE_MANEUVER);
+    const l2c_maneuver *last = l2c_workspace_last_maneuver(&g_ws);
+    CHECK(last != NULL);
+    if (last != NULL) {
+        memcpy(&g_man2, last, sizeof g_man2);
+        CHECK(is_success(l2c_solve_mpc(&g_ws, &g_man2, &g_good.ego, 0.0, &g_out2)));
+    }
+    /* A zeroed (never stamped) maneuver is refused too. */
+    memset(&g_man2, 0, sizeof g_man2);
+    EXPECT_UNTOUCHED(l2c_solve_mpc(&g_ws, &g_man2, &g_in.ego, g_in.time, &g_out),
+                     L2C_ERR_STALE_MANEUVER);
+}
+
 /* The opaque workspace: its size and the accessors. */
 static void test_opaque_workspace(void)
 {
@@ -1228,6 +1286,7 @@ int main(void)
     test_params_check();
     test_opaque_workspace();
     test_plan_equals_extract_and_solve();
+    test_stale_maneuver();
 
     printf("%u passed, %u failed\n", g_passed, g_failed);
     return g_failed == 0 ? 0 : 1;

@@ -69,11 +69,8 @@ typedef struct l2c_mpc_weights l2c_mpc_weights;
 typedef struct l2c_mpc_params l2c_mpc_params;
 typedef struct l2c_params l2c_params;
 typedef struct l2c_workspace l2c_workspace;
-typedef struct l2c_fit_report l2c_fit_report;
 typedef struct l2c_waypoint l2c_waypoint;
 typedef struct l2c_sketch l2c_sketch;
-typedef struct l2c_fit_scratch l2c_fit_scratch;
-typedef struct l2c_baseline l2c_baseline;
 typedef struct l2c_spline_point l2c_spline_point;
 typedef struct l2c_frenet_point l2c_frenet_point;
 typedef struct l2c_maneuver_stats l2c_maneuver_stats;
@@ -88,6 +85,8 @@ typedef struct l2c_trajectory_point l2c_trajectory_point;
 typedef struct l2c_deviation l2c_deviation;
 typedef struct l2c_solve_stats l2c_solve_stats;
 typedef struct l2c_output l2c_output;
+typedef struct l2c_fit_report l2c_fit_report;
+typedef struct l2c_baseline l2c_baseline;
 
 #ifdef __cplusplus
 extern "C" {
@@ -161,7 +160,7 @@ l2c_status l2c_update_params(struct l2c_workspace *ws,
  `*baseline` is untouched; on `L2C_ERR_NUMERICAL`
  its `valid` field is 0.
  */
-l2c_status l2c_fit_baseline(struct l2c_baseline *baseline,
+l2c_status l2c_fit_baseline(l2c_baseline *baseline,
                             const struct l2c_params *params,
                             const struct l2c_sketch *sketch,
                             const l2c_real *ego_heading);
@@ -175,9 +174,7 @@ l2c_status l2c_fit_baseline(struct l2c_baseline *baseline,
  `L2C_ERR_NULL_POINTER`, `L2C_ERR_INVALID_BASELINE`, `L2C_ERR_NON_FINITE`
  or `L2C_ERR_OUT_OF_DOMAIN`; on error `*out` is untouched.
  */
-l2c_status l2c_spline_eval(const struct l2c_baseline *baseline,
-                           l2c_real s,
-                           struct l2c_spline_point *out);
+l2c_status l2c_spline_eval(const l2c_baseline *baseline, l2c_real s, struct l2c_spline_point *out);
 
 /*
  Projects the map point (x, y) [m] onto the baseline (supplement Alg. 1)
@@ -189,7 +186,7 @@ l2c_status l2c_spline_eval(const struct l2c_baseline *baseline,
  `L2C_ERR_NON_FINITE` or `L2C_ERR_OUT_OF_RANGE` (|x| or |y| above
  `L2C_MAX_ABS_COORDINATE`); on error `*out` is untouched.
  */
-l2c_status l2c_spline_project(const struct l2c_baseline *baseline,
+l2c_status l2c_spline_project(const l2c_baseline *baseline,
                               l2c_real x,
                               l2c_real y,
                               struct l2c_frenet_point *out);
@@ -203,7 +200,7 @@ l2c_status l2c_spline_project(const struct l2c_baseline *baseline,
  `L2C_ERR_NON_FINITE`, `L2C_ERR_OUT_OF_DOMAIN` or `L2C_ERR_OUT_OF_RANGE`
  (|n| above `L2C_MAX_ABS_COORDINATE`); on error nothing is written.
  */
-l2c_status l2c_spline_to_cartesian(const struct l2c_baseline *baseline,
+l2c_status l2c_spline_to_cartesian(const l2c_baseline *baseline,
                                    l2c_real s,
                                    l2c_real n,
                                    l2c_real *out_x,
@@ -266,7 +263,7 @@ l2c_status l2c_get_params(const struct l2c_workspace *ws, struct l2c_params *out
  Pointers:
  `ws` is NULL or points to a live `l2c_workspace`.
  */
-const struct l2c_baseline *l2c_workspace_baseline(const struct l2c_workspace *ws);
+const l2c_baseline *l2c_workspace_baseline(const struct l2c_workspace *ws);
 
 /*
  The maneuver of the last `l2c_plan` inside an initialised workspace
@@ -371,7 +368,10 @@ l2c_status l2c_plan(struct l2c_workspace *ws,
 
 /*
  Solves the MPC (Sec. IV) on a given maneuver: `maneuver` must come from
- `l2c_extract_maneuver` on this workspace, with its current baseline;
+ `l2c_extract_maneuver` (or be a copy of `l2c_plan`'s last maneuver) on
+ this workspace in its current state: the same baseline and parameters
+ (`l2c_maneuver.workspace_stamp`; else `L2C_ERR_STALE_MANEUVER`, nothing
+ written);
  `ego` is the state it was extracted for (its v, a and steer start the
  plan) and `time` [s] the time of that state. Writes `*out` as
  `l2c_plan` does (bit for bit the same output as `l2c_plan` on the same
@@ -769,6 +769,11 @@ const char *l2c_version(void);
 #define L2C_EGO_CONNECTED 2
 
 /*
+ Number of 4-byte words of a baseline's internal part (`l2c_baseline`).
+ */
+#define L2C_BASELINE_INTERNAL_WORDS 11769
+
+/*
  Size of `l2c_workspace` in 8-byte words.
  */
 #define L2C_WORKSPACE_WORDS 65536
@@ -784,7 +789,7 @@ const char *l2c_version(void);
  struct's layout, a function's signature or a constant's meaning changes.
  `l2c_init` passes the header's value; the library refuses another one.
  */
-#define L2C_ABI_VERSION 2
+#define L2C_ABI_VERSION 3
 
 /*
  Library version, major part (the header's; `l2c_version()` is the library's).
@@ -899,6 +904,13 @@ enum l2c_status
    library's (`l2c_init`). Nothing was read or written.
    */
   L2C_ERR_ABI_MISMATCH = 113,
+  /*
+   The maneuver given to `l2c_solve_mpc` was not made by this workspace
+   in its current state: it comes from another workspace, or the
+   workspace's baseline was refitted or its parameters changed since
+   (`l2c_maneuver.workspace_stamp`). Nothing was written.
+   */
+  L2C_ERR_STALE_MANEUVER = 114,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -1376,84 +1388,6 @@ typedef struct l2c_workspace {
 } l2c_workspace;
 
 /*
- What the fit did, for users and tests.
- */
-typedef struct l2c_fit_report {
-  /*
-   Control point spacing actually used [m]: `dist_max`, or larger when
-   the sketch is too long for `L2C_MAX_CONTROL_POINTS` at `dist_max`.
-   */
-  l2c_real effective_dist_max;
-  /*
-   1 when `effective_dist_max > dist_max` (spacing was stretched).
-   */
-  uint32_t stretched;
-  /*
-   Number of sketch waypoints merged into their predecessor (closer than `merge_distance`).
-   */
-  uint32_t merged_waypoints;
-  /*
-   Number of synthetic points of the extension behind the first waypoint.
-   */
-  uint32_t extension_points;
-  /*
-   Number of points in the least-squares fit (distinct waypoints + extension).
-   */
-  uint32_t fit_points;
-  /*
-   Source of the extension direction, an `ExtensionDirection` value
-   (0 ego heading, 1 first segment, 2 map +x axis).
-   */
-  uint32_t extension_direction;
-  /*
-   How the ego was placed on the baseline: `L2C_EGO_NOT_GIVEN` (fit
-   without an ego state), `L2C_EGO_ON_SKETCH` (the sketch passes the
-   ego) or `L2C_EGO_CONNECTED` (the sketch starts ahead of the ego and
-   the baseline connects the ego to its first waypoint).
-   */
-  uint32_t ego_connection;
-  /*
-   Progress p of the first sketch waypoint (Eq. 1, shifted into the domain).
-   */
-  l2c_real first_waypoint_p;
-  /*
-   Arc length s of the first sketch waypoint along the baseline [m].
-   */
-  l2c_real first_waypoint_s;
-  /*
-   Largest distance between a fit point and the spline at its progress [m].
-   */
-  l2c_real max_residual;
-  /*
-   Root-mean-square of those distances [m].
-   */
-  l2c_real rms_residual;
-  /*
-   Progress p where the ego lies (the start of its projection); the
-   first waypoint's progress when no ego was given.
-   */
-  l2c_real ego_p;
-  /*
-   Arc length s at `ego_p` [m].
-   */
-  l2c_real ego_s;
-  /*
-   Number of synthetic points connecting the ego to the first waypoint
-   (0 unless `ego_connection` is `L2C_EGO_CONNECTED`).
-   */
-  uint32_t connection_points;
-  /*
-   Always 0 (keeps the struct free of padding bytes).
-   */
-  uint32_t reserved;
-  /*
-   Length of the continuation beyond the last waypoint [m] (0 without
-   an ego state or for a stationary sketch).
-   */
-  l2c_real end_extension;
-} l2c_fit_report;
-
-/*
  One sketch waypoint in the map frame.
  */
 typedef struct l2c_waypoint {
@@ -1491,132 +1425,6 @@ typedef struct l2c_sketch {
    */
   struct l2c_waypoint points[L2C_MAX_WAYPOINTS];
 } l2c_sketch;
-
-/*
- Scratch memory of the fit (internal; contents are meaningless to callers).
- */
-typedef struct l2c_fit_scratch {
-  /*
-   Lower band of the normal matrix, `band[i][k] = A[i][i-k]`, 5 wide.
-   */
-  l2c_real band[L2C_MAX_CONTROL_POINTS][L2C_BASIS_FUNCTIONS];
-  /*
-   Fit point x [m].
-   */
-  l2c_real x[L2C_MAX_FIT_POINTS];
-  /*
-   Fit point y [m].
-   */
-  l2c_real y[L2C_MAX_FIT_POINTS];
-  /*
-   Fit point progress.
-   */
-  l2c_real p[L2C_MAX_FIT_POINTS];
-} l2c_fit_scratch;
-
-/*
- A fitted baseline with everything precomputed for evaluation and projection.
-
- Owned by the caller (place it in static memory on an MCU: it is about
- 50 KiB); written only by `l2c_fit_baseline`, read by everything else.
- Treat every field as read-only; fields documented as internal may change
- between versions.
- */
-typedef struct l2c_baseline {
-  /*
-   1 when the baseline holds a successful fit, 0 otherwise.
-   */
-  uint32_t valid;
-  /*
-   Number of control points N, 5..=`L2C_MAX_CONTROL_POINTS`.
-   */
-  uint32_t n_ctrl;
-  /*
-   Control point x [m], entries 0..N.
-   */
-  l2c_real ctrl_x[L2C_MAX_CONTROL_POINTS];
-  /*
-   Control point y [m], entries 0..N.
-   */
-  l2c_real ctrl_y[L2C_MAX_CONTROL_POINTS];
-  /*
-   Start of the valid domain in progress (always 1.5).
-   */
-  l2c_real p_min;
-  /*
-   End of the valid domain in progress (N - 2.5).
-   */
-  l2c_real p_max;
-  /*
-   Arc length of the whole valid domain [m]; s runs over [0, length].
-   */
-  l2c_real length;
-  /*
-   What the fit did.
-   */
-  struct l2c_fit_report report;
-  /*
-   The sketch as given (timestamps carried through for tracking references).
-   */
-  struct l2c_sketch sketch;
-  /*
-   Circle-approximation steps used by projections on this baseline
-   (`projection_iterations` at fit time).
-   */
-  uint32_t projection_iterations;
-  /*
-   Internal: number of sample chunks.
-   */
-  uint32_t n_chunks;
-  /*
-   Internal: power-basis x coefficients per segment (knot interval).
-   */
-  l2c_real seg_x[L2C_MAX_SPLINE_UNITS][L2C_BASIS_FUNCTIONS];
-  /*
-   Internal: power-basis y coefficients per segment.
-   */
-  l2c_real seg_y[L2C_MAX_SPLINE_UNITS][L2C_BASIS_FUNCTIONS];
-  /*
-   Internal: cumulative arc length [m] at p_min + k / `L2C_ARC_SUBDIVISIONS`.
-   */
-  l2c_real arc_table[L2C_ARC_TABLE_LEN];
-  /*
-   Internal: ds/dp at the same progress values [m].
-   */
-  l2c_real arc_speed[L2C_ARC_TABLE_LEN];
-  /*
-   Internal: d2s/dp2 at the same progress values [m].
-   */
-  l2c_real arc_rate[L2C_ARC_TABLE_LEN];
-  /*
-   Internal: number of used entries of `arc_table`.
-   */
-  uint32_t arc_table_len;
-  /*
-   Internal: number of projection samples.
-   */
-  uint32_t n_samples;
-  /*
-   Internal: progress step between projection samples.
-   */
-  l2c_real sample_step;
-  /*
-   Internal: projection sample x [m].
-   */
-  l2c_real sample_x[L2C_MAX_PROJECTION_SAMPLES];
-  /*
-   Internal: projection sample y [m].
-   */
-  l2c_real sample_y[L2C_MAX_PROJECTION_SAMPLES];
-  /*
-   Internal: chunk bounding circles, (centre x [m], centre y [m], radius [m]).
-   */
-  l2c_real chunks[L2C_MAX_PROJECTION_CHUNKS][3];
-  /*
-   Internal: scratch memory of the fit.
-   */
-  struct l2c_fit_scratch scratch;
-} l2c_baseline;
 
 /*
  A point on the baseline with its local geometry, as returned by `l2c_spline_eval`.
@@ -1805,6 +1613,17 @@ typedef struct l2c_maneuver {
    Always 0 (keeps the struct free of padding bytes).
    */
   uint32_t reserved;
+  /*
+   Which workspace state made the maneuver (set by
+   `l2c_extract_maneuver` and `l2c_plan`: a fingerprint of the
+   workspace's baseline mixed with its count of `l2c_update_params`
+   calls): `l2c_solve_mpc` accepts the maneuver only on a workspace
+   that holds that baseline, bit for bit, after as many parameter
+   updates (not after a refit to another sketch, not after new
+   parameters, not on a workspace fitted to another sketch); 0 from
+   the Rust API.
+   */
+  uint64_t workspace_stamp;
   /*
    Time step [s].
    */
@@ -2260,6 +2079,144 @@ typedef struct l2c_output {
    */
   struct l2c_solve_stats stats;
 } l2c_output;
+
+/*
+ What the fit did, for users and tests.
+ */
+typedef struct l2c_fit_report {
+  /*
+   Control point spacing actually used [m]: `dist_max`, or larger when
+   the sketch is too long for `L2C_MAX_CONTROL_POINTS` at `dist_max`.
+   */
+  l2c_real effective_dist_max;
+  /*
+   1 when `effective_dist_max > dist_max` (spacing was stretched).
+   */
+  uint32_t stretched;
+  /*
+   Number of sketch waypoints merged into their predecessor (closer than `merge_distance`).
+   */
+  uint32_t merged_waypoints;
+  /*
+   Number of synthetic points of the extension behind the first waypoint.
+   */
+  uint32_t extension_points;
+  /*
+   Number of points in the least-squares fit (distinct waypoints + extension).
+   */
+  uint32_t fit_points;
+  /*
+   Source of the extension direction, an `ExtensionDirection` value
+   (0 ego heading, 1 first segment, 2 map +x axis).
+   */
+  uint32_t extension_direction;
+  /*
+   How the ego was placed on the baseline: `L2C_EGO_NOT_GIVEN` (fit
+   without an ego state), `L2C_EGO_ON_SKETCH` (the sketch passes the
+   ego) or `L2C_EGO_CONNECTED` (the sketch starts ahead of the ego and
+   the baseline connects the ego to its first waypoint).
+   */
+  uint32_t ego_connection;
+  /*
+   Progress p of the first sketch waypoint (Eq. 1, shifted into the domain).
+   */
+  l2c_real first_waypoint_p;
+  /*
+   Arc length s of the first sketch waypoint along the baseline [m].
+   */
+  l2c_real first_waypoint_s;
+  /*
+   Largest distance between a fit point and the spline at its progress [m].
+   */
+  l2c_real max_residual;
+  /*
+   Root-mean-square of those distances [m].
+   */
+  l2c_real rms_residual;
+  /*
+   Progress p where the ego lies (the start of its projection); the
+   first waypoint's progress when no ego was given.
+   */
+  l2c_real ego_p;
+  /*
+   Arc length s at `ego_p` [m].
+   */
+  l2c_real ego_s;
+  /*
+   Number of synthetic points connecting the ego to the first waypoint
+   (0 unless `ego_connection` is `L2C_EGO_CONNECTED`).
+   */
+  uint32_t connection_points;
+  /*
+   Always 0 (keeps the struct free of padding bytes).
+   */
+  uint32_t reserved;
+  /*
+   Length of the continuation beyond the last waypoint [m] (0 without
+   an ego state or for a stationary sketch).
+   */
+  l2c_real end_extension;
+} l2c_fit_report;
+
+/*
+ A fitted baseline as C sees it (`l2c_baseline`): what a caller reads,
+ then the precomputed tables the evaluations and projections use, opaque.
+ The header declares this view under the name of `Baseline`, which the
+ functions take: the two share one layout (asserted below), so C reads
+ the public fields at the baseline's own offsets.
+
+ Owned by the caller (about 50 KiB: place it in static memory on an
+ MCU); written only by `l2c_fit_baseline`, read by everything else.
+ Read-only for the caller; all-zero bytes are an invalid (unfitted)
+ baseline, which every function reports as `L2C_ERR_INVALID_BASELINE`.
+ */
+typedef struct l2c_baseline {
+  /*
+   1 when the baseline holds a successful fit, 0 otherwise.
+   */
+  uint32_t valid;
+  /*
+   Number of control points N, 5..=`L2C_MAX_CONTROL_POINTS`.
+   */
+  uint32_t n_ctrl;
+  /*
+   Control point x [m], entries 0..N.
+   */
+  l2c_real ctrl_x[L2C_MAX_CONTROL_POINTS];
+  /*
+   Control point y [m], entries 0..N.
+   */
+  l2c_real ctrl_y[L2C_MAX_CONTROL_POINTS];
+  /*
+   Start of the valid domain in progress p (always 1.5).
+   */
+  l2c_real p_min;
+  /*
+   End of the valid domain in progress p (N - 2.5).
+   */
+  l2c_real p_max;
+  /*
+   Arc length of the whole valid domain [m]; s runs over [0, length].
+   */
+  l2c_real length;
+  /*
+   What the fit did.
+   */
+  struct l2c_fit_report report;
+  /*
+   The sketch as given (timestamps carried through for tracking references).
+   */
+  struct l2c_sketch sketch;
+  /*
+   Circle-approximation steps used by projections on this baseline
+   (`projection_iterations` at fit time).
+   */
+  uint32_t projection_iterations;
+  /*
+   Opaque: the evaluation and projection tables.
+   */
+  uint32_t internal[L2C_BASELINE_INTERNAL_WORDS];
+} l2c_baseline;
 
 /*
  Smallest accepted regularisation coefficient `c_reg` of Eq. 2. The fit

@@ -45,6 +45,7 @@ enum class Status : std::uint32_t {
     ErrNotInitialised = L2C_ERR_NOT_INITIALISED,
     ErrSketchNotConnected = L2C_ERR_SKETCH_NOT_CONNECTED,
     ErrAbiMismatch = L2C_ERR_ABI_MISMATCH,
+    ErrStaleManeuver = L2C_ERR_STALE_MANEUVER,
 };
 
 /* The C value of a status and back. */

@@ -60,6 +60,11 @@ pub enum Status {
     /// ABI version or the size of a public struct differs from the
     /// library's (`l2c_init`). Nothing was read or written.
     ErrAbiMismatch = 113,
+    /// The maneuver given to `l2c_solve_mpc` was not made by this workspace
+    /// in its current state: it comes from another workspace, or the
+    /// workspace's baseline was refitted or its parameters changed since
+    /// (`l2c_maneuver.workspace_stamp`). Nothing was written.
+    ErrStaleManeuver = 114,
 }
 
 impl Status {
@@ -104,6 +109,9 @@ impl Status {
             Status::ErrAbiMismatch => {
                 c"the header the caller was compiled with does not match the library (ABI version or struct size)"
             }
+            Status::ErrStaleManeuver => {
+                c"the maneuver was not made by this workspace in its current state (another workspace, a refit or new parameters since)"
+            }
         }
     }
 
@@ -128,6 +136,7 @@ impl Status {
             111 => Status::ErrNotInitialised,
             112 => Status::ErrSketchNotConnected,
             113 => Status::ErrAbiMismatch,
+            114 => Status::ErrStaleManeuver,
             _ => return None,
         })
     }
@@ -152,6 +161,6 @@ mod tests {
                 seen += 1;
             }
         }
-        assert_eq!(seen, 18);
+        assert_eq!(seen, 19);
     }
 }

@@ -29,6 +29,30 @@ pub struct Workspace {
     pub last_maneuver: Maneuver,
     /// MPC memory (opaque to C; see `MpcStorage`).
     pub mpc: MpcStorage,
+    /// Number of `l2c_update_params` calls since `l2c_init` (the
+    /// parameters' generation); with the baseline's fingerprint it makes
+    /// the stamp that ties a maneuver to the state it was extracted in.
+    pub params_generation: u64,
+}
+
+impl Workspace {
+    /// The stamp of the current state (`Maneuver::workspace_stamp`): the
+    /// baseline's fingerprint mixed with the parameters' generation (never
+    /// 0, the Rust API's unstamped value). It depends on the contents and
+    /// the call sequence only (no address, no clock), so the same calls
+    /// give the same stamps in every workspace and run (outputs stay
+    /// bit-identical); a maneuver solves on a workspace that holds the
+    /// bit-identical baseline it was extracted on, after as many parameter
+    /// updates.
+    pub fn stamp(&self) -> u64 {
+        let mixed = self.baseline.fingerprint()
+            ^ self.params_generation.wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        if mixed == 0 {
+            1
+        } else {
+            mixed
+        }
+    }
 }
 
 /// 8-byte words reserved for the MPC's memory inside `l2c_workspace`.

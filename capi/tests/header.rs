@@ -133,10 +133,14 @@ fn curated(root: &PathBuf) -> String {
     everything.export.exclude.clear();
     let all = defined_names(&generate(root, everything));
     let mut config = config;
-    config.export.exclude = all
-        .into_iter()
-        .filter(|n| !allow.contains(n) && n != "LAB2CAR_H")
-        .collect();
+    // cbindgen.toml's own exclusions (types declared to C another way), then
+    // every generated name outside the allow list.
+    let mut exclude = config.export.exclude.clone();
+    exclude.extend(
+        all.into_iter()
+            .filter(|n| !allow.contains(n) && n != "LAB2CAR_H"),
+    );
+    config.export.exclude = exclude;
     safety_sections(&functions_first(&shorten(&generate(root, config))))
 }
 
@@ -174,6 +178,7 @@ fn header_is_curated() {
         "l2c_mpc_storage",
         "l2c_ray_samples",
         "l2c_obstacle_samples",
+        "l2c_fit_scratch",
     ] {
         if header.contains(internal) {
             problems.push(format!("internal struct {internal}"));

@@ -9,6 +9,7 @@
 
 use core::ffi::c_char;
 
+use crate::config::L2C_MAX_CONTROL_POINTS;
 use crate::config::L2C_MAX_OBSTACLES;
 use crate::config::{coordinate_in_range, Params};
 use crate::frenet::FrenetPoint;
@@ -21,7 +22,7 @@ use crate::raster::RasterView;
 use crate::sketch::Sketch;
 use crate::spline::anchor::FitAnchor;
 use crate::spline::fit::{fit_baseline, fit_baseline_anchored};
-use crate::spline::{Baseline, SplinePoint};
+use crate::spline::{Baseline, FitReport, SplinePoint};
 use crate::status::Status;
 use crate::workspace::{MpcStorage, Workspace, L2C_WORKSPACE_MAGIC};
 use crate::Real;
@@ -70,6 +71,69 @@ unsafe fn write<T>(ptr: *mut T, value: T) {
 fn writable<T>(ptr: *mut T) -> bool {
     !ptr.is_null() && ptr.is_aligned()
 }
+
+/// Number of 4-byte words of a baseline's internal part (`l2c_baseline`).
+pub const L2C_BASELINE_INTERNAL_WORDS: usize = 11_769;
+
+/// A fitted baseline as C sees it (`l2c_baseline`): what a caller reads,
+/// then the precomputed tables the evaluations and projections use, opaque.
+/// The header declares this view under the name of `Baseline`, which the
+/// functions take: the two share one layout (asserted below), so C reads
+/// the public fields at the baseline's own offsets.
+///
+/// Owned by the caller (about 50 KiB: place it in static memory on an
+/// MCU); written only by `l2c_fit_baseline`, read by everything else.
+/// Read-only for the caller; all-zero bytes are an invalid (unfitted)
+/// baseline, which every function reports as `L2C_ERR_INVALID_BASELINE`.
+#[repr(C)]
+pub struct BaselineView {
+    /// 1 when the baseline holds a successful fit, 0 otherwise.
+    pub valid: u32,
+    /// Number of control points N, 5..=`L2C_MAX_CONTROL_POINTS`.
+    pub n_ctrl: u32,
+    /// Control point x [m], entries 0..N.
+    pub ctrl_x: [Real; L2C_MAX_CONTROL_POINTS],
+    /// Control point y [m], entries 0..N.
+    pub ctrl_y: [Real; L2C_MAX_CONTROL_POINTS],
+    /// Start of the valid domain in progress p (always 1.5).
+    pub p_min: Real,
+    /// End of the valid domain in progress p (N - 2.5).
+    pub p_max: Real,
+    /// Arc length of the whole valid domain [m]; s runs over [0, length].
+    pub length: Real,
+    /// What the fit did.
+    pub report: FitReport,
+    /// The sketch as given (timestamps carried through for tracking references).
+    pub sketch: Sketch,
+    /// Circle-approximation steps used by projections on this baseline
+    /// (`projection_iterations` at fit time).
+    pub projection_iterations: u32,
+    /// Opaque: the evaluation and projection tables.
+    pub internal: [u32; L2C_BASELINE_INTERNAL_WORDS],
+}
+
+// The view is the baseline's own layout: same size and alignment, and every
+// public field at the baseline's offset, so the C declaration describes the
+// object the `l2c_*baseline*` functions read and write.
+const _: () = {
+    use core::mem::{align_of, offset_of, size_of};
+    assert!(size_of::<BaselineView>() == size_of::<Baseline>());
+    assert!(align_of::<BaselineView>() == align_of::<Baseline>());
+    assert!(offset_of!(BaselineView, valid) == offset_of!(Baseline, valid));
+    assert!(offset_of!(BaselineView, n_ctrl) == offset_of!(Baseline, n_ctrl));
+    assert!(offset_of!(BaselineView, ctrl_x) == offset_of!(Baseline, ctrl_x));
+    assert!(offset_of!(BaselineView, ctrl_y) == offset_of!(Baseline, ctrl_y));
+    assert!(offset_of!(BaselineView, p_min) == offset_of!(Baseline, p_min));
+    assert!(offset_of!(BaselineView, p_max) == offset_of!(Baseline, p_max));
+    assert!(offset_of!(BaselineView, length) == offset_of!(Baseline, length));
+    assert!(offset_of!(BaselineView, report) == offset_of!(Baseline, report));
+    assert!(offset_of!(BaselineView, sketch) == offset_of!(Baseline, sketch));
+    assert!(
+        offset_of!(BaselineView, projection_iterations)
+            == offset_of!(Baseline, projection_iterations)
+    );
+    assert!(offset_of!(BaselineView, internal) == offset_of!(Baseline, n_chunks));
+};
 
 /// Writes the default parameters (named constants in the `config` module)
 /// to `*out`.
@@ -192,6 +256,8 @@ pub unsafe extern "C" fn l2c_update_params(
     }
     ws.params = params;
     ws.last_maneuver.valid = 0;
+    // Maneuvers extracted with the old parameters are stale now.
+    ws.params_generation = ws.params_generation.wrapping_add(1);
     if writable(warm_start_kept) {
         // SAFETY: checked writable.
         unsafe { write(warm_start_kept, u32::from(keep)) };
@@ -478,7 +544,7 @@ fn parts(ws: *mut WorkspaceStorage) -> *mut Workspace {
 /// ABI version of the header and the library: changes whenever a public
 /// struct's layout, a function's signature or a constant's meaning changes.
 /// `l2c_init` passes the header's value; the library refuses another one.
-pub const L2C_ABI_VERSION: u32 = 2;
+pub const L2C_ABI_VERSION: u32 = 3;
 /// Library version, major part (the header's; `l2c_version()` is the library's).
 pub const L2C_VERSION_MAJOR: u32 = 0;
 /// Library version, minor part.
@@ -575,6 +641,7 @@ pub unsafe extern "C" fn l2c_init_versioned(
         None => return Status::ErrNullPointer,
     };
     w.params = params;
+    w.params_generation = 0;
     w.magic = L2C_WORKSPACE_MAGIC;
     Status::Ok
 }
@@ -848,6 +915,7 @@ pub unsafe extern "C" fn l2c_extract_maneuver(
     };
     let st = extract_maneuver(&ws.baseline, &ws.params, &minput, &mut ws.maneuver, out);
     if st == Status::Ok {
+        out.workspace_stamp = ws.stamp();
         fit
     } else {
         // The baseline was refitted but no maneuver belongs to it (the ego
@@ -1009,11 +1077,19 @@ pub unsafe extern "C" fn l2c_plan(
         maneuver: &mut ws.last_maneuver,
         mpc: mpc_scratch(&mut ws.mpc),
     };
-    plan(&mut buffers, &input.sketch, &minput, input.time, out)
+    let st = plan(&mut buffers, &input.sketch, &minput, input.time, out);
+    // The last maneuver carries the stamp `l2c_extract_maneuver`'s would.
+    if ws.last_maneuver.valid == 1 {
+        ws.last_maneuver.workspace_stamp = ws.stamp();
+    }
+    st
 }
 
 /// Solves the MPC (Sec. IV) on a given maneuver: `maneuver` must come from
-/// `l2c_extract_maneuver` on this workspace, with its current baseline;
+/// `l2c_extract_maneuver` (or be a copy of `l2c_plan`'s last maneuver) on
+/// this workspace in its current state: the same baseline and parameters
+/// (`l2c_maneuver.workspace_stamp`; else `L2C_ERR_STALE_MANEUVER`, nothing
+/// written);
 /// `ego` is the state it was extracted for (its v, a and steer start the
 /// plan) and `time` [s] the time of that state. Writes `*out` as
 /// `l2c_plan` does (bit for bit the same output as `l2c_plan` on the same
@@ -1044,6 +1120,9 @@ pub unsafe extern "C" fn l2c_solve_mpc(
     };
     if !writable(out) {
         return Status::ErrNullPointer;
+    }
+    if maneuver.workspace_stamp != ws.stamp() {
+        return Status::ErrStaleManeuver;
     }
     // SAFETY: checked writable; written only after validation.
     let out = match unsafe { out.as_mut() } {

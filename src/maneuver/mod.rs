@@ -160,6 +160,15 @@ pub struct Maneuver {
     pub stay_ahead: u32,
     /// Always 0 (keeps the struct free of padding bytes).
     pub reserved: u32,
+    /// Which workspace state made the maneuver (set by
+    /// `l2c_extract_maneuver` and `l2c_plan`: a fingerprint of the
+    /// workspace's baseline mixed with its count of `l2c_update_params`
+    /// calls): `l2c_solve_mpc` accepts the maneuver only on a workspace
+    /// that holds that baseline, bit for bit, after as many parameter
+    /// updates (not after a refit to another sketch, not after new
+    /// parameters, not on a workspace fitted to another sketch); 0 from
+    /// the Rust API.
+    pub workspace_stamp: u64,
     /// Time step [s].
     pub dt: Real,
     /// The ego rear axle in spline space at t = 0.
@@ -225,7 +234,7 @@ const _: () = {
     const T: usize = L2C_TIME_POINTS;
     const J: usize = L2C_MAX_TUBE_KNOTS;
     let real = size_of::<Real>();
-    let fields = 4 * 4 // valid, configuration, stay_ahead, reserved
+    let fields = 4 * 4 + 8 // valid, configuration, stay_ahead, reserved, workspace_stamp
         + real + size_of::<FrenetPoint>() + 2 * real // dt, ego, heading error, speed limit
         + 2 * 4 // has_references, tracking
         + 5 * T * real + 2 * T * 4 // references, bounds, sources
@@ -289,6 +298,7 @@ impl Maneuver {
         configuration: 0,
         stay_ahead: 0,
         reserved: 0,
+        workspace_stamp: 0,
         dt: 0.0,
         ego: FrenetPoint {
             p: 0.0,

@@ -329,6 +329,33 @@ impl Baseline {
         }
     }
 
+    /// A 64-bit fingerprint of the fitted curve (FNV-1a over the bit
+    /// patterns of `valid`, N, the N control points, the domain end and the
+    /// length): equal for bit-identical fits, different (up to hash
+    /// collisions) for any other. Ties a maneuver to the baseline it was
+    /// extracted on (`l2c_maneuver.workspace_stamp`).
+    pub fn fingerprint(&self) -> u64 {
+        const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+        const PRIME: u64 = 0x0000_0100_0000_01b3;
+        let mut h = OFFSET;
+        let mut eat = |word: u64| {
+            for byte in word.to_le_bytes() {
+                h ^= u64::from(byte);
+                h = h.wrapping_mul(PRIME);
+            }
+        };
+        eat(u64::from(self.valid));
+        eat(u64::from(self.n_ctrl));
+        let n = self.n();
+        for (x, y) in self.ctrl_x.iter().zip(self.ctrl_y.iter()).take(n) {
+            eat(x.to_bits());
+            eat(y.to_bits());
+        }
+        eat(self.p_max.to_bits());
+        eat(self.length.to_bits());
+        h
+    }
+
     /// True when the baseline holds a successful fit whose sizes are consistent.
     pub fn is_valid(&self) -> bool {
         let n = self.n_ctrl as usize;
