@@ -1,6 +1,8 @@
 //! `docs/performance.md` cannot go stale on memory: its sizes block must be
 //! exactly the table the code gives (`benches/sizes_table.rs`, printed by
-//! `cargo run --example sizes -- --markdown`).
+//! `cargo run --example sizes -- --markdown`), and its instruction block
+//! (written by `bash benches/instructions.sh --update-doc`) must name the
+//! commit it was measured on.
 #[path = "../benches/sizes_table.rs"]
 mod sizes_table;
 
@@ -37,4 +39,14 @@ fn sizes_block_matches_the_code() {
         "| `l2c_workspace` | {} |",
         lab2car::ffi::L2C_WORKSPACE_SIZE
     )));
+}
+#[test]
+fn instruction_block_names_its_commit() {
+    let doc = document();
+    let b = block(&doc, "instructions");
+    assert!(
+        b.contains("measured at commit "),
+        "the instruction counts must say which commit they were measured on \
+         (bash benches/instructions.sh --update-doc)"
+    );
 }
