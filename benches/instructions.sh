@@ -98,3 +98,29 @@ for scene in reference lead; do
     a30=$(PLAN_QP_SOLVER=admm count "$lbin" 30 $arg)
     echo "  with the ADMM:                                          $(( (a30 - a10) / 20 ))"
 done
+
+# Worst-case model of a plan (the statement in l2c_mpc_params' header
+# documentation): with fixed_iterations a cold plan runs S = 3 x
+# sqp_max_iterations SQP iterations (L2C_COLD_START_SQP_FACTOR) of Q QP
+# iterations each; its cost is about E + S (L + Q C). Fitted from four
+# fixed_iterations cold plans per solver (S = 3, 6; two Q), and L's growth
+# per RK4 substep from one more.
+wc() {
+    local one two
+    one=$(env "$@" valgrind --tool=callgrind --callgrind-out-file=/dev/null "$pbin" 1 2>&1 | sed -n 's/.*Collected : \([0-9]*\).*/\1/p')
+    two=$(env "$@" valgrind --tool=callgrind --callgrind-out-file=/dev/null "$pbin" 2 2>&1 | sed -n 's/.*Collected : \([0-9]*\).*/\1/p')
+    echo $(( two - one ))
+}
+for solver in ipm admm; do
+    if [ "$solver" = ipm ]; then capvar=PLAN_IPM_CAP; per=1; else capvar=PLAN_ADMM_CAP; per=8; fi
+    w1=$(wc PLAN_QP_SOLVER=$solver PLAN_FIXED=1 PLAN_SQP_CAP=1 $capvar=10)
+    w2=$(wc PLAN_QP_SOLVER=$solver PLAN_FIXED=1 PLAN_SQP_CAP=1 $capvar=20)
+    w3=$(wc PLAN_QP_SOLVER=$solver PLAN_FIXED=1 PLAN_SQP_CAP=2 $capvar=10)
+    w4=$(wc PLAN_QP_SOLVER=$solver PLAN_FIXED=1 PLAN_SQP_CAP=1 $capvar=10 PLAN_RK4=16)
+    q=$(( 10 * per ))
+    c=$(( (w2 - w1) / (3 * q) ))
+    l=$(( (w3 - w1) / 3 - q * c ))
+    e=$(( w1 - 3 * (l + q * c) ))
+    r=$(( (w4 - w1) / (3 * 14) ))
+    echo "worst-case model, $solver: E $e + S (L $l + $r per RK4 substep above 2 + Q x C $c) instructions (S SQP iterations, Q QP iterations each)"
+done

@@ -9,7 +9,9 @@
 //! counts is the cost per ADMM iteration on the reference QP;
 //! `PLAN_IPM_ITERS=n` likewise with exactly n interior-point iterations.
 //! `PLAN_QP_SOLVER=admm` (`ipm`) selects the ADMM (the interior-point
-//! method) for the plans (default: the library's default).
+//! method) for the plans (default: the library's default). `PLAN_SQP_CAP`,
+//! `PLAN_ADMM_CAP`, `PLAN_IPM_CAP` and `PLAN_RK4` set the caps and the RK4
+//! substeps (the worst-case model of `benches/instructions.sh`).
 #[path = "../benches/reference_scene.rs"]
 mod reference_scene;
 
@@ -30,6 +32,20 @@ fn main() {
     let mut params = r.params;
     if std::env::var_os("PLAN_FIXED").is_some() {
         params.mpc.fixed_iterations = 1;
+    }
+    // Caps for the worst-case model of `benches/instructions.sh`.
+    let cap = |name: &str| std::env::var(name).ok().and_then(|v| v.parse::<u32>().ok());
+    if let Some(v) = cap("PLAN_SQP_CAP") {
+        params.mpc.sqp_max_iterations = v;
+    }
+    if let Some(v) = cap("PLAN_ADMM_CAP") {
+        params.mpc.admm_max_iterations = v;
+    }
+    if let Some(v) = cap("PLAN_IPM_CAP") {
+        params.mpc.ipm_max_iterations = v;
+    }
+    if let Some(v) = cap("PLAN_RK4") {
+        params.mpc.rk4_substeps = v;
     }
     match std::env::var("PLAN_QP_SOLVER").as_deref() {
         Ok("admm") => params.mpc.qp_solver = lab2car::config::L2C_QP_SOLVER_ADMM,

@@ -359,6 +359,9 @@ l2c_status l2c_set_warm_start(struct l2c_workspace *ws, const struct l2c_warm_st
  - an `L2C_ERR_*` code (as for `l2c_extract_maneuver`, and
    `L2C_ERR_NON_FINITE` / `L2C_ERR_OUT_OF_RANGE` for `time`): `out` is untouched.
 
+ Cost: bounded by the iteration caps; the worst case per parameter
+ setting is stated with `l2c_mpc_params`.
+
  Pointers:
  As for `l2c_extract_maneuver`; `out` points to a writable `l2c_output`.
  */
@@ -1260,7 +1263,26 @@ typedef struct l2c_mpc_weights {
 } l2c_mpc_weights;
 
 /*
- MPC limits, weights and solver settings (Sec. IV; issue "MPC and the whole plan").
+ MPC limits, weights and solver settings (Sec. IV).
+
+ Worst-case cost, for budgeting a cycle. A plan runs at most S SQP
+ iterations (`sqp_max_iterations`, times `L2C_COLD_START_SQP_FACTOR` = 3
+ on a cold start) of at most Q QP iterations each (`ipm_max_iterations`;
+ or `admm_max_iterations`, times `L2C_COLD_START_ADMM_FACTOR` = 8 cold).
+ With `fixed_iterations` = 1 every cap runs in full (constant work) and
+ a plan costs about E + S (L + Q C) instructions, measured on x86-64
+ (callgrind, the reference problem: 16 obstacles, an 800 x 160 raster):
+ interior-point QP E = 11 M, L = 4.8 M + 0.71 M per `rk4_substeps` above
+ 2, C = 1.18 M; ADMM E = 13 M, L = 9.7 M + 0.71 M per substep above 2,
+ C = 0.25 M. So the defaults' worst case (a cold start) is about 367 M
+ instructions with the interior-point QP and 963 M with the ADMM, and the
+ largest accepted caps (50 x 3 SQP iterations, 200 interior-point or
+ 10,000 x 8 ADMM iterations, 16 substeps) about 38 G and 3,050 G. E is
+ the reference problem's fit and extraction (6.6 M of it); an extraction
+ at full capacity (64 obstacles, the largest raster) costs more and is
+ not part of these figures. Convert to time with a measurement on the
+ target core; the instruction mix is the same code, but cycles per
+ instruction differ.
  */
 typedef struct l2c_mpc_params {
   /*

@@ -1027,6 +1027,9 @@ pub unsafe extern "C" fn l2c_set_warm_start(
 /// - an `L2C_ERR_*` code (as for `l2c_extract_maneuver`, and
 ///   `L2C_ERR_NON_FINITE` / `L2C_ERR_OUT_OF_RANGE` for `time`): `out` is untouched.
 ///
+/// Cost: bounded by the iteration caps; the worst case per parameter
+/// setting is stated with `l2c_mpc_params`.
+///
 /// # Safety
 /// As for `l2c_extract_maneuver`; `out` points to a writable `l2c_output`.
 #[no_mangle]
