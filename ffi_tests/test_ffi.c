@@ -292,6 +292,9 @@ static void test_status_str(void)
         L2C_ERR_NOT_INITIALISED,
         L2C_ERR_SKETCH_NOT_CONNECTED,
         L2C_ERR_ABI_MISMATCH,
+        L2C_ERR_EGO_ACCEL,
+        L2C_ERR_EGO_STEER,
+        L2C_ERR_EGO_LATERAL_ACCEL,
     };
     const size_t n = sizeof codes / sizeof codes[0];
 
@@ -320,7 +323,7 @@ static void test_status_str(void)
     }
     CHECK(strcmp(l2c_status_str(L2C_OK), "ok") == 0);
 
-    static const uint32_t unknown[] = {4u, 99u, 114u, 255u, 9999u, 0x7fffffffu, UINT32_MAX};
+    static const uint32_t unknown[] = {4u, 99u, 117u, 255u, 9999u, 0x7fffffffu, UINT32_MAX};
     for (size_t i = 0; i < sizeof unknown / sizeof unknown[0]; i++) {
         const char *s = l2c_status_str(unknown[i]);
         CHECK(s != NULL && strcmp(s, "unknown status") == 0);

@@ -263,7 +263,7 @@ void test_version_and_status()
     CHECK(v != nullptr);
     CHECK(v != nullptr && std::string_view(v) == "0.1.0");
 
-    constexpr std::array<l2c_status, 18> codes{
+    constexpr std::array<l2c_status, 21> codes{
         L2C_OK,
         L2C_STATIONARY_SKETCH,
         L2C_CONSTRAINT_VIOLATED,
@@ -282,6 +282,9 @@ void test_version_and_status()
         L2C_ERR_NOT_INITIALISED,
         L2C_ERR_SKETCH_NOT_CONNECTED,
         L2C_ERR_ABI_MISMATCH,
+        L2C_ERR_EGO_ACCEL,
+        L2C_ERR_EGO_STEER,
+        L2C_ERR_EGO_LATERAL_ACCEL,
     };
     std::set<std::string_view> texts;
     for (l2c_status code : codes) {
@@ -298,7 +301,7 @@ void test_version_and_status()
     CHECK(texts.size() == codes.size());  // all distinct
     CHECK(std::string_view(l2c_status_str(L2C_OK)) == "ok");
 
-    for (std::uint32_t unknown : {4u, 99u, 114u, 9999u, std::numeric_limits<std::uint32_t>::max()}) {
+    for (std::uint32_t unknown : {4u, 99u, 117u, 9999u, std::numeric_limits<std::uint32_t>::max()}) {
         const char *s = l2c_status_str(unknown);
         CHECK(s != nullptr && std::string_view(s) == "unknown status");
     }

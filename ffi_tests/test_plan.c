@@ -1009,6 +1009,65 @@ static void test_raster_resolution(void)
     CHECK(holds_sentinel(&g_gout, sizeof g_gout));
 }
 
+/* An ego state beyond the vehicle's limits (defaults: accel [-6, 3],
+ * steer_max 0.6, lateral 4, wheelbase 2.85; band L2C_EGO_LIMIT_RELATIVE =
+ * 0.1: a <= 3.9, |steer| <= 0.66, v^2 tan|steer| / L <= 4.4). Beyond a
+ * band it is refused, the status naming the field, nothing written (before:
+ * L2C_FALLBACK, with a = +20 reaching 43 m/s against a 13.9 m/s limit and
+ * steer 1.0 at 10 m/s a loop at 55 m/s^2). Within it (braking at -50,
+ * 57 m/s above the limit) the plan starts at the ego and never reverses;
+ * above the limit its speed never rises. */
+static void test_ego_beyond_limits(void)
+{
+    g_section = "ego_beyond_limits";
+    const l2c_params p = defaults();
+    CHECK(init_with(&g_ws, &p));
+    CHECK_NEAR(L2C_EGO_LIMIT_RELATIVE, 0.1, 0.0);
+    static const struct {
+        double v, a, steer;
+        l2c_status want;
+        const char *field;
+    } refused[] = {
+        {10.0, 20.0, 0.0, L2C_ERR_EGO_ACCEL, "ego.a"},
+        {10.0, 3.9 + 1e-9, 0.0, L2C_ERR_EGO_ACCEL, "ego.a"},
+        {10.0, 0.0, -1.4, L2C_ERR_EGO_STEER, "ego.steer"},
+        {0.0, 0.0, 0.66 + 1e-9, L2C_ERR_EGO_STEER, "ego.steer"},
+        {30.0, 0.0, 0.6, L2C_ERR_EGO_LATERAL_ACCEL, "lateral acceleration"},
+    };
+    for (size_t c = 0; c < sizeof refused / sizeof refused[0]; c++) {
+        straight_input(&g_in);
+        g_in.ego.v = refused[c].v;
+        g_in.ego.a = refused[c].a;
+        g_in.ego.steer = refused[c].steer;
+        fill_sentinel(&g_gout, sizeof g_gout);
+        CHECK_STATUS(l2c_plan(&g_ws, &g_in, &g_gout.o), refused[c].want);
+        CHECK(holds_sentinel(&g_gout, sizeof g_gout));
+        fill_sentinel(&g_man2, sizeof g_man2);
+        CHECK_STATUS(l2c_extract_maneuver(&g_ws, &g_in, &g_man2), refused[c].want);
+        CHECK(holds_sentinel(&g_man2, sizeof g_man2));
+        CHECK(strstr(l2c_status_str(refused[c].want), refused[c].field) != NULL);
+    }
+    static const struct {
+        double v, a;
+    } planned[] = {{10.0, -50.0}, {57.0, 0.0}};
+    for (size_t c = 0; c < 2; c++) {
+        straight_input(&g_in);
+        g_in.ego.v = planned[c].v;
+        g_in.ego.a = planned[c].a;
+        const l2c_status st = l2c_plan(&g_ws, &g_in, &g_out);
+        CHECK(is_success(st));
+        CHECK_NEAR(g_out.points[0].v, planned[c].v, 1e-9);
+        CHECK_NEAR(g_out.points[0].a, planned[c].a, 1e-9);
+        for (int k = 0; k < L2C_HORIZON; k++) {
+            const double v0 = g_out.points[k].v, v1 = g_out.points[k + 1].v;
+            CHECK(v1 >= 0.0);
+            if (v0 > g_in.speed_limit) {
+                CHECK(v1 <= v0 + 1e-9);
+            }
+        }
+    }
+}
+
 /* ------------------------------------------------------------------------ */
 /* 8. Issue 14 item 5: l2c_update_params and l2c_params_check               */
 /* ------------------------------------------------------------------------ */
@@ -1224,6 +1283,7 @@ int main(void)
     test_refused_extraction_keeps_baseline();
     test_zero_hard_slack();
     test_raster_resolution();
+    test_ego_beyond_limits();
     test_update_params();
     test_params_check();
     test_opaque_workspace();

@@ -899,6 +899,26 @@ enum l2c_status
    library's (`l2c_init`). Nothing was read or written.
    */
   L2C_ERR_ABI_MISMATCH = 113,
+  /*
+   The ego's acceleration `ego.a` is above `mpc.accel_max` by more
+   than `L2C_EGO_LIMIT_RELATIVE` of the acceleration range: releasing
+   it at the jerk limit would accelerate the car far beyond any speed
+   limit. Nothing is written.
+   */
+  L2C_ERR_EGO_ACCEL = 114,
+  /*
+   The ego's steering angle `|ego.steer|` is above
+   `mpc.steer_max` (1 + `L2C_EGO_LIMIT_RELATIVE`): beyond the
+   steering's travel. Nothing is written.
+   */
+  L2C_ERR_EGO_STEER = 115,
+  /*
+   The ego's lateral acceleration `ego.v`^2 tan|`ego.steer`| /
+   `vehicle.wheelbase` is above `mpc.lateral_accel_max` (1 +
+   `L2C_EGO_LIMIT_RELATIVE`): the kinematic bicycle does not describe
+   a car in that state (it would turn a loop). Nothing is written.
+   */
+  L2C_ERR_EGO_LATERAL_ACCEL = 116,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -1927,11 +1947,20 @@ typedef struct l2c_ego_state {
    */
   l2c_real v;
   /*
-   Longitudinal acceleration [m/s^2].
+   Longitudinal acceleration [m/s^2], in [-50, 50] and at most
+   `mpc.accel_max` + `L2C_EGO_LIMIT_RELATIVE` (accel_max - accel_min)
+   (`L2C_ERR_EGO_ACCEL` above). Braking harder than `mpc.accel_min` is
+   planned: the plan releases the brake at the jerk limit and stands
+   still at v = 0 rather than reverse.
    */
   l2c_real a;
   /*
-   Steering angle [rad].
+   Steering angle [rad], |steer| <= 1.5 and at most
+   `mpc.steer_max` (1 + `L2C_EGO_LIMIT_RELATIVE`) (`L2C_ERR_EGO_STEER`
+   above), with a lateral acceleration v^2 tan|steer| / wheelbase of at
+   most `mpc.lateral_accel_max` (1 + `L2C_EGO_LIMIT_RELATIVE`)
+   (`L2C_ERR_EGO_LATERAL_ACCEL` above). Within these bands an ego
+   beyond a limit is planned back inside it at the steering-rate limit.
    */
   l2c_real steer;
 } l2c_ego_state;
@@ -2298,6 +2327,18 @@ typedef struct l2c_output {
  infinite statistics below), so weaker values are refused.
  */
 #define L2C_MIN_FALLBACK_DECEL 0.5
+
+/*
+ Band beyond the vehicle's limits within which an ego state is accepted
+ and planned back inside them at the rate limits (a fraction: of the
+ acceleration range above `accel_max`, of `steer_max`, of
+ `lateral_accel_max`). Beyond it `l2c_plan`, `l2c_extract_maneuver` and
+ `l2c_solve_mpc` return `L2C_ERR_EGO_ACCEL`, `L2C_ERR_EGO_STEER` or
+ `L2C_ERR_EGO_LATERAL_ACCEL`. It equals `L2C_ADMISSIBLE_RELATIVE`, the
+ band a plan's own points may use: an accepted ego is a state the library
+ would itself return as a plan point.
+ */
+#define L2C_EGO_LIMIT_RELATIVE 0.1
 
 /*
  Relative tolerance of the admissibility gate on each limit (the QP

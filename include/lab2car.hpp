@@ -45,6 +45,9 @@ enum class Status : std::uint32_t {
     ErrNotInitialised = L2C_ERR_NOT_INITIALISED,
     ErrSketchNotConnected = L2C_ERR_SKETCH_NOT_CONNECTED,
     ErrAbiMismatch = L2C_ERR_ABI_MISMATCH,
+    ErrEgoAccel = L2C_ERR_EGO_ACCEL,
+    ErrEgoSteer = L2C_ERR_EGO_STEER,
+    ErrEgoLateralAccel = L2C_ERR_EGO_LATERAL_ACCEL,
 };
 
 /* The C value of a status and back. */

@@ -153,6 +153,16 @@ pub const DEFAULT_FALLBACK_ACCEL: Real = -4.0;
 /// stopping distance v^2 / (2 b) is unbounded (5e13 m at -1e-12; NaN and
 /// infinite statistics below), so weaker values are refused.
 pub const L2C_MIN_FALLBACK_DECEL: Real = 0.5;
+/// Band beyond the vehicle's limits within which an ego state is accepted
+/// and planned back inside them at the rate limits (a fraction: of the
+/// acceleration range above `accel_max`, of `steer_max`, of
+/// `lateral_accel_max`). Beyond it `l2c_plan`, `l2c_extract_maneuver` and
+/// `l2c_solve_mpc` return `L2C_ERR_EGO_ACCEL`, `L2C_ERR_EGO_STEER` or
+/// `L2C_ERR_EGO_LATERAL_ACCEL`. It equals `L2C_ADMISSIBLE_RELATIVE`, the
+/// band a plan's own points may use: an accepted ego is a state the library
+/// would itself return as a plan point.
+pub const L2C_EGO_LIMIT_RELATIVE: Real = 0.1;
+const _: () = assert!(L2C_EGO_LIMIT_RELATIVE == crate::mpc::admissible::L2C_ADMISSIBLE_RELATIVE);
 /// Default SQP iteration cap: real-time iterations. Each cycle starts from
 /// the previous plan, so a few SQP iterations per 10 Hz cycle track the
 /// optimum (the closed-loop tables of the README were measured with these

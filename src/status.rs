@@ -60,6 +60,20 @@ pub enum Status {
     /// ABI version or the size of a public struct differs from the
     /// library's (`l2c_init`). Nothing was read or written.
     ErrAbiMismatch = 113,
+    /// The ego's acceleration `ego.a` is above `mpc.accel_max` by more
+    /// than `L2C_EGO_LIMIT_RELATIVE` of the acceleration range: releasing
+    /// it at the jerk limit would accelerate the car far beyond any speed
+    /// limit. Nothing is written.
+    ErrEgoAccel = 114,
+    /// The ego's steering angle `|ego.steer|` is above
+    /// `mpc.steer_max` (1 + `L2C_EGO_LIMIT_RELATIVE`): beyond the
+    /// steering's travel. Nothing is written.
+    ErrEgoSteer = 115,
+    /// The ego's lateral acceleration `ego.v`^2 tan|`ego.steer`| /
+    /// `vehicle.wheelbase` is above `mpc.lateral_accel_max` (1 +
+    /// `L2C_EGO_LIMIT_RELATIVE`): the kinematic bicycle does not describe
+    /// a car in that state (it would turn a loop). Nothing is written.
+    ErrEgoLateralAccel = 116,
 }
 
 impl Status {
@@ -104,6 +118,11 @@ impl Status {
             Status::ErrAbiMismatch => {
                 c"the header the caller was compiled with does not match the library (ABI version or struct size)"
             }
+            Status::ErrEgoAccel => c"ego.a is above mpc.accel_max beyond L2C_EGO_LIMIT_RELATIVE",
+            Status::ErrEgoSteer => c"|ego.steer| is above mpc.steer_max beyond L2C_EGO_LIMIT_RELATIVE",
+            Status::ErrEgoLateralAccel => {
+                c"the ego's lateral acceleration ego.v^2 tan|ego.steer| / wheelbase is above mpc.lateral_accel_max beyond L2C_EGO_LIMIT_RELATIVE"
+            }
         }
     }
 
@@ -128,6 +147,9 @@ impl Status {
             111 => Status::ErrNotInitialised,
             112 => Status::ErrSketchNotConnected,
             113 => Status::ErrAbiMismatch,
+            114 => Status::ErrEgoAccel,
+            115 => Status::ErrEgoSteer,
+            116 => Status::ErrEgoLateralAccel,
             _ => return None,
         })
     }

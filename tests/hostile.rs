@@ -507,3 +507,172 @@ fn a_fallback_that_does_not_brake_is_refused() {
         assert!(v.is_finite(), "{s:?}");
     }
 }
+
+// ---------------------------------------------------------------------------
+// Item "ranges that mean what they say": an ego state beyond the vehicle's
+// limits. The bands, by hand from the defaults (accel [-6, 3] m/s^2,
+// steer_max 0.6 rad, lateral 4 m/s^2, wheelbase 2.85 m) and
+// L2C_EGO_LIMIT_RELATIVE = 0.1: a <= 3 + 0.1 (9) = 3.9, |steer| <= 0.66,
+// v^2 tan|steer| / 2.85 <= 4.4.
+
+/// Bytes of a value, to show that an error wrote nothing.
+fn raw<T>(v: &T) -> Vec<u8> {
+    // SAFETY: reads size_of::<T>() initialised bytes of a live object (the
+    // output and maneuver structs hold only numbers and arrays of them).
+    unsafe { std::slice::from_raw_parts((v as *const T).cast::<u8>(), std::mem::size_of::<T>()) }
+        .to_vec()
+}
+
+type EgoCase = (&'static str, fn(&mut PlanInput));
+
+/// Before (main at 9562512): `FALLBACK` for each of these, with the speed
+/// rising to 43 m/s against the 15 m/s limit (a = +20: released at -6
+/// m/s^3 it keeps accelerating for 3.3 s) or a plan turning a loop at 55
+/// m/s^2 (steer 1.0 at 10 m/s). Now each is refused with the status naming
+/// the field, by `l2c_plan`, `l2c_extract_maneuver` and `l2c_solve_mpc`
+/// alike, and nothing is written.
+#[test]
+fn an_ego_beyond_the_limits_is_refused_naming_the_field() {
+    let cases: [(EgoCase, Status, &str); 7] = [
+        (("a +20", |i| i.ego.a = 20.0), Status::ErrEgoAccel, "ego.a"),
+        (
+            ("a just above the band", |i| i.ego.a = 3.9 + 1e-9),
+            Status::ErrEgoAccel,
+            "ego.a",
+        ),
+        (
+            ("steer -1.4 at 10 m/s", |i| i.ego.steer = -1.4),
+            Status::ErrEgoSteer,
+            "ego.steer",
+        ),
+        (
+            ("steer just above the band at rest", |i| {
+                i.ego.v = 0.0;
+                i.ego.steer = 0.66 + 1e-9;
+            }),
+            Status::ErrEgoSteer,
+            "ego.steer",
+        ),
+        (
+            ("steer 1.0 at 10 m/s", |i| i.ego.steer = 1.0),
+            Status::ErrEgoSteer,
+            "ego.steer",
+        ),
+        (
+            ("steer 0.6 at 30 m/s (216 m/s^2)", |i| {
+                i.ego.v = 30.0;
+                i.ego.steer = 0.6;
+            }),
+            Status::ErrEgoLateralAccel,
+            "lateral acceleration",
+        ),
+        (
+            ("lateral just above the band at 10 m/s", |i| {
+                i.ego.steer = (4.4f64 * 2.85 / 100.0).atan() + 1e-9;
+            }),
+            Status::ErrEgoLateralAccel,
+            "lateral acceleration",
+        ),
+    ];
+    let params = Params::default();
+    let good = straight_input(0.5);
+    for ((what, spoil), want, field) in cases {
+        assert!(want.as_str().contains(field), "{what}: {}", want.as_str());
+        let mut bad = good;
+        spoil(&mut bad);
+        let mut ws = Ws::new(&params);
+        let mut out = Box::new(Output::ZEROED);
+        out.valid = 7;
+        let before = raw(&*out);
+        assert_eq!(ws.plan(&bad, &mut out), want, "{what}: l2c_plan");
+        assert!(raw(&*out) == before, "{what}: l2c_plan wrote its output");
+        let mut m = Box::new(Maneuver::ZEROED);
+        m.valid = 7;
+        let before = raw(&*m);
+        assert_eq!(ws.extract(&bad, &mut m), want, "{what}: extract");
+        assert!(raw(&*m) == before, "{what}: extract wrote its maneuver");
+        let mut m = Box::new(Maneuver::ZEROED);
+        assert_eq!(ws.extract(&good, &mut m), Status::Ok);
+        let before = raw(&*out);
+        assert_eq!(ws.solve(&m, &bad.ego, 0.0, &mut out), want, "{what}: solve");
+        assert!(
+            raw(&*out) == before,
+            "{what}: l2c_solve_mpc wrote its output"
+        );
+    }
+}
+
+/// Within the bands an ego beyond a limit is planned back inside it: point
+/// 0 is the ego, the independent checker's limits widened only by a return
+/// at the rate limits (`lab2car_check::Report::accel`, `steer`,
+/// `lateral_accel`, `speed_max`) hold, with the input's 15 m/s speed limit
+/// as `speed_max` (never accelerating away above it), and each point
+/// follows from the one before. By hand besides:
+/// - a = -50 m/s^2 at 10 m/s, released at jerk_max = 4: v = 10 - 50 t + 2
+///   t^2 reaches 0 at t = 0.2008 s; from point 2 (0.4 s) on the car stands
+///   (v = 0), it never reverses;
+/// - a = 3.9 at 15 m/s (the band's edge): released at -6 m/s^3 it gains at
+///   most 3.9^2 / 12 = 1.2675 m/s: v <= 16.2675;
+/// - v = 57 against 15: the speed never rises while above the limit;
+/// - steer 0.66 at 2 m/s (1.09 m/s^2) and steer 0.12 at 10 m/s (4.23 m/s^2
+///   against 4): the steering returns at most at 0.5 rad/s.
+#[test]
+fn an_ego_beyond_a_limit_within_the_band_is_planned_back() {
+    use lab2car_check::lab2car::{sketch_points, Checked};
+    let cases: [EgoCase; 6] = [
+        ("a -50", |i| i.ego.a = -50.0),
+        ("a -12", |i| i.ego.a = -12.0),
+        ("a 3.9 at the speed limit", |i| {
+            i.ego.a = 3.9;
+            i.ego.v = 15.0;
+        }),
+        ("v 57 against 15", |i| i.ego.v = 57.0),
+        ("steer 0.66 at 2 m/s", |i| {
+            i.ego.v = 2.0;
+            i.ego.steer = 0.66;
+        }),
+        ("steer 0.12 at 10 m/s", |i| i.ego.steer = 0.12),
+    ];
+    let params = Params::default();
+    for (what, setup) in cases {
+        let mut input = straight_input(0.5);
+        setup(&mut input);
+        let mut ws = Ws::new(&params);
+        let mut out = Box::new(Output::ZEROED);
+        let st = ws.plan(&input, &mut out);
+        assert!(st.is_success(), "{what}: {st:?}");
+        let xy = sketch_points(&input.sketch);
+        let mut c = Checked::new(&params, &input.ego, &xy);
+        c.speed_max = input.speed_limit;
+        let report = c.check(&out);
+        common::check::assert_plan_contract(what, &report, &out);
+        let pts = &out.points[..L2C_TIME_POINTS];
+        for w in pts.windows(2) {
+            assert!(
+                w[1].v <= w[0].v.max(input.speed_limit) + 1e-9 || input.ego.a > 0.0,
+                "{what}: accelerates above the limit at t = {}: {} -> {}",
+                w[0].t,
+                w[0].v,
+                w[1].v
+            );
+        }
+        match what {
+            "a -50" => {
+                assert!(pts[1].v < 0.08 + 1e-9, "{what}: v(0.2) = {}", pts[1].v);
+                assert!(
+                    pts[2..].iter().all(|q| q.v == 0.0),
+                    "{what}: does not stand"
+                );
+            }
+            "a 3.9 at the speed limit" => {
+                let peak = pts.iter().map(|q| q.v).fold(0.0, f64::max);
+                assert!(peak <= 16.2675 + 1e-9, "{what}: peak {peak}");
+            }
+            _ => {}
+        }
+        for w in pts.windows(2) {
+            let rate = (w[1].steer - w[0].steer).abs() / (w[1].t - w[0].t);
+            assert!(rate <= 0.5 + 1e-9, "{what}: steering at {rate} rad/s");
+        }
+    }
+}

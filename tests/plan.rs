@@ -65,6 +65,7 @@ impl Planner {
             let report = common::check::check_output(
                 &self.params,
                 &scene.ego,
+                &scene.sketch,
                 &scene.obstacles,
                 cells,
                 &out,
@@ -972,7 +973,8 @@ fn sketch_from(x0: f64) -> (Status, chk::Report) {
         mpc: &mut pl.mpc,
     };
     let st = plan(&mut b, &sc.sketch, &input, 0.0, &mut out);
-    let report = common::check::check_output(&pl.params, &sc.ego, &sc.obstacles, None, &out);
+    let report =
+        common::check::check_output(&pl.params, &sc.ego, &sc.sketch, &sc.obstacles, None, &out);
     println!("x0 {x0}: {st:?} point 0 x {:.3}\n{report}", out.points[0].x);
     (st, report)
 }

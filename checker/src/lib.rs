@@ -15,9 +15,10 @@
 //! * keeps the ego's footprint off the obstacles (separating-axis test,
 //!   penetration depth, clearance) and off the blocked raster cells.
 //!
-//! It deliberately depends on nothing of lab2car and shares no code with
-//! it: its inputs are its own plain types, filled by an adapter on the
-//! caller's side. Units are SI (m, s, rad), angles counter-clockwise from
+//! It deliberately shares no code with lab2car: its inputs are its own
+//! plain types. The optional feature `lab2car` (off by default) adds the
+//! one adapter from lab2car's types ([`lab2car`] module), which the tests,
+//! the simulation and the fuzz targets use; the checks never call lab2car. Units are SI (m, s, rad), angles counter-clockwise from
 //! +x, one map frame, the ego's reference point at the rear axle.
 //!
 //! ```
@@ -44,6 +45,8 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod geometry;
+#[cfg(feature = "lab2car")]
+pub mod lab2car;
 
 use core::f64::consts::PI;
 use core::fmt;
@@ -362,7 +365,9 @@ pub struct Report {
     pub start_steer: Check,
     /// -v [m/s]: speed below 0.
     pub speed_min: Check,
-    /// v - speed_max [m/s].
+    /// v - speed_max [m/s]; for an ego above speed_max (or accelerating
+    /// towards it) the bound at t is widened to the ego's speed plus what
+    /// releasing its acceleration at jerk_min gains by t.
     pub speed_max: Check,
     /// Acceleration beyond [accel_min, accel_max] [m/s^2]. An ego state
     /// outside the limits is allowed to return at the jerk limits: the bound
@@ -375,12 +380,16 @@ pub struct Report {
     pub steer: Check,
     /// |steer_rate| beyond steer_rate_max [rad/s].
     pub steer_rate: Check,
-    /// |v^2 tan(steer) / L| beyond lateral_accel_max [m/s^2], points 1.. (point 0 is the ego's).
+    /// |v^2 tan(steer) / L| beyond lateral_accel_max [m/s^2], points 1..
+    /// (point 0 is the ego's); for an ego beyond it the bound at t and
+    /// speed v is widened to v^2 tan(|ego.steer| - steer_rate_max t) / L
+    /// (the steering returning at its rate limit).
     pub lateral_accel: Check,
     /// |v_k^2 kappa_k| beyond lateral_accel_max [m/s^2], kappa_k the heading
     /// change between the chords (k-1, k) and (k, k+1) over their mean
     /// length (chords shorter than `MIN_CHORD` are skipped; a chord
-    /// pointing against the yaw at its start counts turned by pi).
+    /// pointing against the yaw at its start counts turned by pi); widened
+    /// for an ego beyond the limit as `lateral_accel` is.
     pub lateral_accel_path: Check,
     /// Net heading change between any two points (max - min of the
     /// unwrapped yaw and of the unwrapped chord heading) minus
@@ -701,6 +710,70 @@ fn point_finite(p: &PlanPoint) -> usize {
     .count()
 }
 
+/// The limits of a plan whose ego starts beyond them: "an ego beyond a
+/// limit may return at the rate limits". Each bound at time t after point
+/// 0 is the larger of the limit and what the ego's state forces when it
+/// returns at the rate limits from t = 0:
+///
+/// * acceleration: ego.a + jerk_min t above `accel_max`, ego.a + jerk_max t
+///   below `accel_min`;
+/// * steering: |ego.steer| - steer_rate_max t above `steer_max`;
+/// * lateral acceleration (model and path) at point speed v: v^2
+///   tan(|ego.steer| - steer_rate_max t) / L while that angle is > 0 (the
+///   steering returning at its rate limit, at whatever speed the plan has);
+/// * speed: ego.v + the speed gained while the ego's acceleration is
+///   released at jerk_min, int_0^t max(0, ego.a + jerk_min tau) dtau (the
+///   speed the plan cannot avoid; beyond it a plan above `speed_max` is
+///   accelerating away from a limit it could hold).
+///
+/// For an ego within every limit each bound is the limit itself.
+#[derive(Clone, Copy, Debug)]
+struct Return {
+    ego: EgoState,
+    lim: Limits,
+    wheelbase: f64,
+}
+
+impl Return {
+    fn new(ego: &EgoState, lim: &Limits, veh: &Vehicle) -> Return {
+        Return {
+            ego: *ego,
+            lim: *lim,
+            wheelbase: veh.wheelbase,
+        }
+    }
+
+    /// Upper bound of |steer| at t.
+    fn steer_max(&self, t: f64) -> f64 {
+        self.lim
+            .steer_max
+            .max(self.ego.steer.abs() - self.lim.steer_rate_max * t)
+    }
+
+    /// Upper bound of the lateral acceleration at t and speed v.
+    fn lateral_accel_max(&self, t: f64, v: f64) -> f64 {
+        let beta = self.ego.steer.abs() - self.lim.steer_rate_max * t;
+        let forced = if beta > 0.0 {
+            v * v * beta.min(0.5 * PI).tan() / self.wheelbase
+        } else {
+            0.0
+        };
+        self.lim.lateral_accel_max.max(forced)
+    }
+
+    /// Upper bound of the speed at t.
+    fn speed_max(&self, t: f64) -> f64 {
+        let a0 = self.ego.a;
+        let gain = if a0 > 0.0 && self.lim.jerk_min < 0.0 {
+            let tau = t.min(a0 / -self.lim.jerk_min).max(0.0);
+            a0 * tau + 0.5 * self.lim.jerk_min * tau * tau
+        } else {
+            0.0
+        };
+        self.lim.speed_max.max(self.ego.v + gain)
+    }
+}
+
 /// Checks `plan` against `scene` with the tolerances `tol`.
 ///
 /// An empty plan fails the `finite` check (excess +infinity) and nothing
@@ -763,16 +836,17 @@ pub fn check(scene: &Scene, plan: &[PlanPoint], tol: &Tolerances) -> Report {
         .update((p0.steer - ego.steer).abs(), p0.steer - ego.steer, 0);
 
     // Vehicle limits, point by point.
+    let ret = Return::new(ego, lim, veh);
     for (k, p) in plan.iter().enumerate() {
         let t = p.t - p0.t;
         r.speed_min.update(-p.v, p.v, k);
         if lim.speed_max.is_finite() {
-            r.speed_max.update(p.v - lim.speed_max, p.v, k);
+            r.speed_max.update(p.v - ret.speed_max(t), p.v, k);
         }
         let a_hi = lim.accel_max.max(ego.a + lim.jerk_min * t);
         let a_lo = lim.accel_min.min(ego.a + lim.jerk_max * t);
         r.accel.update((p.a - a_hi).max(a_lo - p.a), p.a, k);
-        let steer_hi = lim.steer_max.max(ego.steer.abs() - lim.steer_rate_max * t);
+        let steer_hi = ret.steer_max(t);
         r.steer.update(p.steer.abs() - steer_hi, p.steer, k);
         if k + 1 < n {
             r.jerk.update(
@@ -786,7 +860,7 @@ pub fn check(scene: &Scene, plan: &[PlanPoint], tol: &Tolerances) -> Report {
         if k >= 1 {
             let lat = p.v * p.v * p.steer.tan() / veh.wheelbase;
             r.lateral_accel
-                .update(lat.abs() - lim.lateral_accel_max, lat, k);
+                .update(lat.abs() - ret.lateral_accel_max(t, p.v), lat, k);
         }
     }
 
@@ -813,8 +887,8 @@ pub fn check(scene: &Scene, plan: &[PlanPoint], tol: &Tolerances) -> Report {
             let kappa = wrap(h1 - h0) / (0.5 * (l0 + l1));
             let v = plan[k].v;
             let lat = v * v * kappa;
-            r.lateral_accel_path
-                .update(lat.abs() - lim.lateral_accel_max, lat, k);
+            let bound = ret.lateral_accel_max(plan[k].t - p0.t, v);
+            r.lateral_accel_path.update(lat.abs() - bound, lat, k);
         }
     }
     let yaw_range = unwrapped_range(

@@ -521,3 +521,116 @@ fn a_u_turn_that_its_sketch_asks_for_is_no_loop() {
     let t = Tolerances::following(&straight_sketch);
     assert_eq!(t.heading_range, std::f64::consts::PI);
 }
+
+/// `straight` from acceleration `a0`: the same closed form per step.
+fn straight_from(v0: f64, a0: f64, jerk: impl Fn(usize) -> f64) -> Vec<PlanPoint> {
+    let mut out = Vec::new();
+    let (mut x, mut v, mut a) = (0.0, v0, a0);
+    for k in 0..=40 {
+        let j = if k < 40 { jerk(k) } else { 0.0 };
+        out.push(PlanPoint {
+            t: DT * k as f64,
+            x,
+            v,
+            a,
+            jerk: j,
+            ..PlanPoint::default()
+        });
+        x += v * DT + a * DT * DT / 2.0 + j * DT.powi(3) / 6.0;
+        v += a * DT + j * DT * DT / 2.0;
+        a += j * DT;
+    }
+    out
+}
+
+/// "An ego beyond a limit may return at the rate limits", for the speed:
+/// with speed_max 15 and the ego at 15 m/s accelerating at 3 m/s^2,
+/// releasing at jerk_min = -6 gains 3^2 / 12 = 0.75 m/s over 0.5 s (v =
+/// 15.75 at its peak): allowed. Holding a = 3 for one 0.2 s step first,
+/// then releasing, gives v = 15.6 + 3 t' - 3 t'^2 (t' = t - 0.2): 16.32 at
+/// t = 0.6 and 0.8, against the bound 15.75 there: 0.57 m/s over it,
+/// accelerating away. An ego at 20 m/s holding its
+/// speed is not accelerating away (bound 20); 0.1 m/s more is.
+#[test]
+fn an_ego_above_the_speed_limit_may_not_accelerate_away() {
+    let lim = Limits {
+        speed_max: 15.0,
+        ..Limits::EXAMPLE
+    };
+    let ego = EgoState {
+        v: 15.0,
+        a: 3.0,
+        ..EgoState::default()
+    };
+    let run = |ego: EgoState, plan: &[PlanPoint]| {
+        let mut sc = scene(ego, &[], None);
+        sc.limits = lim;
+        check(&sc, plan, &Tolerances::default())
+    };
+    // Released at -6 m/s^3 from the start: v = 15.72 at t = 0.4 and 0.6.
+    let release = straight_from(15.0, 3.0, |_| -6.0);
+    let r = run(ego, &release);
+    assert!(r.speed_max.pass, "{r}");
+    let peak = release.iter().map(|p| p.v).fold(0.0, f64::max);
+    assert!(
+        peak > 15.0 + 1e-3,
+        "the plan does go above speed_max: {peak}"
+    );
+    let hold = straight_from(15.0, 3.0, |k| if k == 0 { 0.0 } else { -6.0 });
+    let r = run(ego, &hold);
+    assert!(!r.speed_max.pass);
+    assert!((r.speed_max.excess - 0.57).abs() < 1e-9, "{r}");
+    assert!(matches!(r.speed_max.at, Some(3 | 4)), "{r}");
+
+    let fast = ego_at(0.0, 20.0);
+    let r = run(fast, &straight(20.0, |_| 0.0));
+    assert!(r.speed_max.pass, "{r}");
+    let r = run(fast, &straight(20.0, |k| if k == 0 { 2.5 } else { 0.0 }));
+    // One step at 2.5 m/s^3: v(0.2) = 20 + 2.5 (0.04) / 2 = 20.05, then a
+    // = 0.5 for the remaining steps: +0.1 per step.
+    assert!(!r.speed_max.pass);
+    assert!(
+        (r.speed_max.excess - (0.05 + 0.1 * 39.0)).abs() < 1e-9,
+        "{r}"
+    );
+}
+
+/// The lateral acceleration of an ego beyond it: at 10 m/s with steering
+/// 0.3 rad (100 tan(0.3) / 2.85 = 10.85 m/s^2 against 4) a plan that
+/// steers back at the rate limit 0.5 rad/s passes (the bound at t is 100
+/// tan(0.3 - 0.5 t) / 2.85 until that is below 4); one that holds the
+/// steering one step longer fails by 100 (tan(0.3) - tan(0.2)) / 2.85 at
+/// point 1. (Only the lateral checks are asserted: the plan's positions
+/// are not integrated here.)
+#[test]
+fn an_ego_beyond_the_lateral_limit_may_steer_back_at_the_rate_limit() {
+    let ego = EgoState {
+        v: 10.0,
+        steer: 0.3,
+        ..EgoState::default()
+    };
+    let plan = |delay: usize| -> Vec<PlanPoint> {
+        (0..=40usize)
+            .map(|k| {
+                let t = DT * k as f64;
+                let back = DT * k.saturating_sub(delay) as f64;
+                let steer = (0.3 - 0.5 * back).max(0.0);
+                PlanPoint {
+                    t,
+                    x: 10.0 * t,
+                    v: 10.0,
+                    steer,
+                    steer_rate: if steer > 0.0 && k >= delay { -0.5 } else { 0.0 },
+                    ..PlanPoint::default()
+                }
+            })
+            .collect()
+    };
+    let r = check(&scene(ego, &[], None), &plan(0), &Tolerances::default());
+    assert!(r.lateral_accel.pass && r.steer.pass, "{r}");
+    let r = check(&scene(ego, &[], None), &plan(1), &Tolerances::default());
+    assert!(!r.lateral_accel.pass);
+    let want = 100.0 * (0.3f64.tan() - 0.2f64.tan()) / L;
+    assert!((r.lateral_accel.excess - want).abs() < 1e-9, "{r}");
+    assert_eq!(r.lateral_accel.at, Some(1));
+}

@@ -1,12 +1,14 @@
 //! The independent output checker (`lab2car-check`, issues 11 and 16) on
-//! every plan of the closed loop: an adapter from lab2car's types to the
-//! checker's, and the per-run tally of what it finds (`PlanCounts`).
+//! every plan of the closed loop, through its one adapter
+//! (`lab2car_check::lab2car`), and the per-run tally of what it finds
+//! (`PlanCounts`).
 
 use lab2car::maneuver::EgoState;
 use lab2car::mpc::output::Output;
 use lab2car::obstacles::ObstacleSet;
 use lab2car::{Params, Status};
 use lab2car_check as chk;
+use lab2car_check::lab2car::Checked;
 
 use crate::results::PlanCounts;
 use crate::world::Grid;
@@ -37,75 +39,18 @@ pub fn check_output(
     map: Option<&Grid>,
     out: &Output,
 ) -> chk::Report {
-    let obs: Vec<chk::Obstacle> = obstacles
-        .map(|set| {
-            set.valid()
-                .iter()
-                .map(|ob| chk::Obstacle {
-                    id: ob.id,
-                    steps: ob.steps.iter().map(|s| s.valid_points().to_vec()).collect(),
-                })
-                .collect()
-        })
-        .unwrap_or_default();
-    let n = (out.count as usize).min(out.points.len());
-    let plan: Vec<chk::PlanPoint> = out.points[..n]
-        .iter()
-        .map(|q| chk::PlanPoint {
-            t: q.t,
-            x: q.x,
-            y: q.y,
-            yaw: q.yaw,
-            v: q.v,
-            a: q.a,
-            steer: q.steer,
-            jerk: q.jerk,
-            steer_rate: q.steer_rate,
-        })
-        .collect();
-    let v = &params.vehicle;
-    let m = &params.mpc;
-    let scene = chk::Scene {
-        ego: chk::EgoState {
-            x: ego.x,
-            y: ego.y,
-            heading: ego.heading,
-            v: ego.v,
-            a: ego.a,
-            steer: ego.steer,
-        },
-        vehicle: chk::Vehicle {
-            front_length: v.front_length,
-            rear_length: v.rear_length,
-            width: v.width,
-            wheelbase: v.wheelbase,
-        },
-        limits: chk::Limits {
-            accel_min: m.accel_min,
-            accel_max: m.accel_max,
-            jerk_min: m.jerk_min,
-            jerk_max: m.jerk_max,
-            steer_max: m.steer_max,
-            steer_rate_max: m.steer_rate_max,
-            lateral_accel_max: m.lateral_accel_max,
-            // The input's speed limit is a cost term, not a hard limit.
-            speed_max: f64::INFINITY,
-        },
-        obstacles: &obs,
-        raster: map.map(|g| chk::Raster {
-            cells: &g.cells,
-            width: g.width,
-            height: g.height,
-            resolution: g.resolution,
-            origin_x: g.origin_x,
-            origin_y: g.origin_y,
-        }),
-    };
-    let tolerances = chk::Tolerances {
-        heading_range: chk::Tolerances::following(sketch).heading_range,
-        ..tolerances()
-    };
-    chk::check(&scene, &plan, &tolerances)
+    let mut c = Checked::new(params, ego, sketch);
+    c.obstacles = obstacles;
+    c.raster = map.map(|g| chk::Raster {
+        cells: &g.cells,
+        width: g.width,
+        height: g.height,
+        resolution: g.resolution,
+        origin_x: g.origin_x,
+        origin_y: g.origin_y,
+    });
+    c.tolerances = tolerances();
+    c.check(out)
 }
 
 /// Adds one checked plan with status `status` to `counts`. With

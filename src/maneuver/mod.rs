@@ -13,8 +13,8 @@ pub mod references;
 pub mod tubes;
 
 use crate::config::{
-    coordinate_in_range, Configuration, Params, L2C_MAX_OBSTACLES, L2C_MAX_TUBE_KNOTS,
-    L2C_TIME_POINTS,
+    coordinate_in_range, Configuration, Params, L2C_EGO_LIMIT_RELATIVE, L2C_MAX_OBSTACLES,
+    L2C_MAX_TUBE_KNOTS, L2C_TIME_POINTS,
 };
 use crate::frenet::FrenetPoint;
 use crate::obstacles::{
@@ -52,9 +52,18 @@ pub struct EgoState {
     pub heading: Real,
     /// Longitudinal speed [m/s], >= 0.
     pub v: Real,
-    /// Longitudinal acceleration [m/s^2].
+    /// Longitudinal acceleration [m/s^2], in [-50, 50] and at most
+    /// `mpc.accel_max` + `L2C_EGO_LIMIT_RELATIVE` (accel_max - accel_min)
+    /// (`L2C_ERR_EGO_ACCEL` above). Braking harder than `mpc.accel_min` is
+    /// planned: the plan releases the brake at the jerk limit and stands
+    /// still at v = 0 rather than reverse.
     pub a: Real,
-    /// Steering angle [rad].
+    /// Steering angle [rad], |steer| <= 1.5 and at most
+    /// `mpc.steer_max` (1 + `L2C_EGO_LIMIT_RELATIVE`) (`L2C_ERR_EGO_STEER`
+    /// above), with a lateral acceleration v^2 tan|steer| / wheelbase of at
+    /// most `mpc.lateral_accel_max` (1 + `L2C_EGO_LIMIT_RELATIVE`)
+    /// (`L2C_ERR_EGO_LATERAL_ACCEL` above). Within these bands an ego
+    /// beyond a limit is planned back inside it at the steering-rate limit.
     pub steer: Real,
 }
 
@@ -73,6 +82,44 @@ impl EgoState {
         }
         if self.heading.abs() > 1e3 {
             return Status::ErrOutOfRange;
+        }
+        Status::Ok
+    }
+
+    /// [`EgoState::validate`], then the state against the vehicle's limits
+    /// in `params`: an ego the plan cannot return from within physics is
+    /// refused, each with a status naming the field. An acceleration above
+    /// `accel_max` is released at the jerk limit, which keeps accelerating
+    /// the car by a^2 / (2 |jerk_min|) (+20 m/s^2 at the default -6 m/s^3:
+    /// 33 m/s more, far beyond any speed limit), so beyond the band
+    /// `L2C_EGO_LIMIT_RELATIVE` of the acceleration range it is
+    /// `ErrEgoAccel`; a steering angle beyond `steer_max` by more than the
+    /// band is `ErrEgoSteer` (beyond the steering's travel); a lateral
+    /// acceleration v^2 tan|steer| / L beyond the band of its limit is
+    /// `ErrEgoLateralAccel` (the bicycle model no longer describes the car:
+    /// at 10 m/s and 1 rad it is 55 m/s^2, and the model's car turns a
+    /// loop). The band is the one the admissibility gate allows the plan's
+    /// own points, so an accepted ego is a state the library could plan.
+    /// Braking below `accel_min` and a speed above the input's speed limit
+    /// are planned (the plan brakes back; neither reverses nor gains speed
+    /// beyond what releasing the ego's acceleration at the jerk limit
+    /// gives).
+    pub fn validate_for(&self, params: &Params) -> Status {
+        let st = self.validate();
+        if st != Status::Ok {
+            return st;
+        }
+        let m = &params.mpc;
+        let band = L2C_EGO_LIMIT_RELATIVE;
+        if self.a > m.accel_max + band * (m.accel_max - m.accel_min) {
+            return Status::ErrEgoAccel;
+        }
+        if self.steer.abs() > m.steer_max * (1.0 + band) {
+            return Status::ErrEgoSteer;
+        }
+        let lateral = self.v * self.v * libm::tan(self.steer.abs()) / params.vehicle.wheelbase;
+        if !(lateral <= m.lateral_accel_max * (1.0 + band)) {
+            return Status::ErrEgoLateralAccel;
         }
         Status::Ok
     }
@@ -573,7 +620,7 @@ pub fn validate_input(params: &Params, input: &ManeuverInput) -> Status {
     if st != Status::Ok {
         return st;
     }
-    let st = input.ego.validate();
+    let st = input.ego.validate_for(params);
     if st != Status::Ok {
         return st;
     }

@@ -301,7 +301,7 @@ pub fn solve_maneuver(
     if maneuver.valid != 1 || !baseline.is_valid() || !(maneuver.dt > 0.0) {
         return Status::ErrInvalidArgument;
     }
-    let st = ego.validate();
+    let st = ego.validate_for(params);
     if st != Status::Ok {
         return st;
     }

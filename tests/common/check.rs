@@ -1,80 +1,13 @@
-//! Adapter from lab2car's types to the independent output checker
-//! (`lab2car-check`, issues 11 and 16), and the assertion every plan of
-//! the integration tests goes through.
+//! The independent output checker (`lab2car-check`, issues 11 and 16) in
+//! the integration tests: its one adapter (`lab2car_check::lab2car`) and the
+//! assertion every plan of the integration tests goes through.
 
 use lab2car::maneuver::EgoState;
 use lab2car::mpc::output::{Output, L2C_OUTCOME_CONSTRAINT_VIOLATED, L2C_OUTCOME_FALLBACK};
 use lab2car::obstacles::ObstacleSet;
-use lab2car::Params;
+use lab2car::{Params, Sketch};
 use lab2car_check as chk;
-
-/// The checker's vehicle geometry from lab2car's parameters.
-pub fn vehicle(p: &Params) -> chk::Vehicle {
-    chk::Vehicle {
-        front_length: p.vehicle.front_length,
-        rear_length: p.vehicle.rear_length,
-        width: p.vehicle.width,
-        wheelbase: p.vehicle.wheelbase,
-    }
-}
-
-/// The checker's limits from lab2car's MPC parameters (the speed limit of
-/// the input is a cost term in lab2car, not a hard limit: not checked).
-pub fn limits(p: &Params) -> chk::Limits {
-    let m = &p.mpc;
-    chk::Limits {
-        accel_min: m.accel_min,
-        accel_max: m.accel_max,
-        jerk_min: m.jerk_min,
-        jerk_max: m.jerk_max,
-        steer_max: m.steer_max,
-        steer_rate_max: m.steer_rate_max,
-        lateral_accel_max: m.lateral_accel_max,
-        speed_max: f64::INFINITY,
-    }
-}
-
-/// The checker's ego state.
-pub fn ego(e: &EgoState) -> chk::EgoState {
-    chk::EgoState {
-        x: e.x,
-        y: e.y,
-        heading: e.heading,
-        v: e.v,
-        a: e.a,
-        steer: e.steer,
-    }
-}
-
-/// The plan's points (`count` of them).
-pub fn plan_points(out: &Output) -> Vec<chk::PlanPoint> {
-    let n = (out.count as usize).min(out.points.len());
-    out.points[..n]
-        .iter()
-        .map(|q| chk::PlanPoint {
-            t: q.t,
-            x: q.x,
-            y: q.y,
-            yaw: q.yaw,
-            v: q.v,
-            a: q.a,
-            steer: q.steer,
-            jerk: q.jerk,
-            steer_rate: q.steer_rate,
-        })
-        .collect()
-}
-
-/// The obstacle predictions: lab2car's step k is at the time of plan point k.
-pub fn obstacles(set: &ObstacleSet) -> Vec<chk::Obstacle> {
-    set.valid()
-        .iter()
-        .map(|ob| chk::Obstacle {
-            id: ob.id,
-            steps: ob.steps.iter().map(|s| s.valid_points().to_vec()).collect(),
-        })
-        .collect()
-}
+use lab2car_check::lab2car::{sketch_points, Checked};
 
 /// A raster (lab2car's cell convention, which the checker shares).
 pub fn raster(
@@ -95,23 +28,22 @@ pub fn raster(
     }
 }
 
-/// Runs the checker on one lab2car output.
+/// Runs the checker on one lab2car output through the one adapter
+/// (`lab2car_check::lab2car`), with the loop bound of the plan's sketch
+/// (`Tolerances::following`).
 pub fn check_output(
     params: &Params,
     e: &EgoState,
+    sketch: &Sketch,
     set: &ObstacleSet,
     map: Option<chk::Raster<'_>>,
     out: &Output,
 ) -> chk::Report {
-    let obs = obstacles(set);
-    let scene = chk::Scene {
-        ego: ego(e),
-        vehicle: vehicle(params),
-        limits: limits(params),
-        obstacles: &obs,
-        raster: map,
-    };
-    chk::check(&scene, &plan_points(out), &chk::Tolerances::default())
+    let xy = sketch_points(sketch);
+    let mut c = Checked::new(params, e, &xy);
+    c.obstacles = Some(set);
+    c.raster = map;
+    c.check(out)
 }
 
 /// The contract every returned plan (`out.valid == 1`) is held to: point 0
