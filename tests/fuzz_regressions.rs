@@ -32,12 +32,29 @@ fn fit_baseline_seeds_keep_the_contract() {
     }
 }
 
+/// Seeds of the placement target: the sketch ahead of, behind, beside,
+/// reversed against, rotated about or far from the ego.
+#[test]
+fn placement_seeds_keep_the_contract() {
+    for seed in [
+        &include_bytes!("../fuzz/seeds/placement/seed-00")[..],
+        &include_bytes!("../fuzz/seeds/placement/seed-01")[..],
+        &include_bytes!("../fuzz/seeds/placement/seed-02")[..],
+        &include_bytes!("../fuzz/seeds/placement/seed-03")[..],
+        &include_bytes!("../fuzz/seeds/placement/seed-04")[..],
+        &include_bytes!("../fuzz/seeds/placement/seed-05")[..],
+    ] {
+        harness::run_placement(seed);
+    }
+}
+
 /// Edge inputs: empty, all zeros, all 0xFF (specials everywhere).
 #[test]
 fn degenerate_byte_strings_keep_the_contract() {
     for data in [&[][..], &[0u8; 64][..], &[0xFFu8; 512][..]] {
         harness::run_plan(data);
         harness::run_fit_baseline(data);
+        harness::run_placement(data);
     }
 }
 
@@ -47,10 +64,30 @@ fn degenerate_byte_strings_keep_the_contract() {
 /// promises the actuator limits on every success code). The same plan has
 /// a lateral acceleration of 79 m/s^2, turns by 6.8 rad and jumps 3.3 m
 /// between points 7 and 8 against the kinematic bicycle (issue 11 item 4).
-/// Found on main at 7d48cce; passes since the physical-limits gate.
+/// Found on main at 7d48cce; passes since the physical-limits gate. Since
+/// the ego's limits are checked (`L2C_ERR_EGO_LATERAL_ACCEL`) the harness
+/// scales the decoded steering into the band, so this input now replays
+/// the same scene from an ego steering within its limits (a `FALLBACK`
+/// whose checks all hold).
 #[test]
 fn checker_accel_beyond_its_limit_on_a_violated_plan() {
     harness::run_plan(include_bytes!(
         "../fuzz/regressions/plan-checker-accel-a525fcaf"
+    ));
+}
+
+/// Found by the `plan` target (strict checker, first 2.5 minutes of the
+/// issue-16 run; minimised to 133 bytes): an `L2C_OK` plan (outcome
+/// MAX_ITERATIONS) whose step 18 has v = 0.0124 m/s, a = -0.462 m/s^2,
+/// jerk = 4 m/s^3: its chain dips to 0.0124 - 0.462^2 / 8 = -0.0143 m/s
+/// inside the step and ends at about 0 (point 19: v = 0), while the
+/// checker's bicycle stands at the dip and restarts when a turns positive
+/// (0.0142 m/s at point 19). The known standstill dither (the OCP bounds v
+/// only at the grid points), here 14 mm/s: counted by
+/// `standstill_dither`, not a panic; it panics with `L2C_FUZZ_STRICT`.
+#[test]
+fn standstill_dither_is_counted_not_a_failure() {
+    harness::run_plan(include_bytes!(
+        "../fuzz/regressions/plan-standstill-dither-f9978c36"
     ));
 }

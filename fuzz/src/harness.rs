@@ -30,6 +30,7 @@ use lab2car::mpc::output::Output;
 use lab2car::obstacles::ObstacleSet;
 use lab2car::{Baseline, FrenetPoint, Params, Sketch, SplinePoint, Status, Waypoint};
 use lab2car_check as chk;
+use lab2car_check::lab2car::{sketch_points, Checked};
 
 /// Tolerance of the actuator-limit checks.
 pub const LIMIT_TOLERANCE: f64 = 1e-9;
@@ -194,8 +195,12 @@ fn default_params() -> Params {
 // Statistics (printed every 2^k runs when L2C_FUZZ_STATS is set)
 // ---------------------------------------------------------------------------
 
-static PLAN_STATUS: [AtomicU64; 16] = [const { AtomicU64::new(0) }; 16];
-static FIT_STATUS: [AtomicU64; 16] = [const { AtomicU64::new(0) }; 16];
+/// Number of status slots: the outcomes 0..=3, then the errors 100.. from 4 on.
+const STATUS_SLOTS: usize = 24;
+static PLAN_STATUS: [AtomicU64; STATUS_SLOTS] = [const { AtomicU64::new(0) }; STATUS_SLOTS];
+static FIT_STATUS: [AtomicU64; STATUS_SLOTS] = [const { AtomicU64::new(0) }; STATUS_SLOTS];
+/// Plans whose only kinematic failure is the standstill dither (counted).
+static DITHER: AtomicU64 = AtomicU64::new(0);
 static RUNS: AtomicU64 = AtomicU64::new(0);
 /// Plans the independent checker ran on (every success code).
 static CHECKED: AtomicU64 = AtomicU64::new(0);
@@ -208,11 +213,11 @@ fn status_index(st: Status) -> usize {
     if v < 100 {
         v as usize
     } else {
-        (v - 100 + 4).min(15) as usize
+        (v - 100 + 4).min(STATUS_SLOTS as u32 - 1) as usize
     }
 }
 
-fn record(table: &[AtomicU64; 16], st: Status) {
+fn record(table: &[AtomicU64; STATUS_SLOTS], st: Status) {
     table[status_index(st)].fetch_add(1, Ordering::Relaxed);
 }
 
@@ -236,8 +241,16 @@ fn maybe_print_stats() {
             "INV_ARG",
             "OUT_OF_RANGE",
             "NOT_INIT",
+            "NOT_CONNECTED",
+            "ABI",
+            "EGO_ACCEL",
+            "EGO_STEER",
+            "EGO_LATERAL",
+            "OTHER",
+            "OTHER",
+            "OTHER",
         ];
-        let fmt = |t: &[AtomicU64; 16]| {
+        let fmt = |t: &[AtomicU64; STATUS_SLOTS]| {
             let mut s = String::new();
             for (name, c) in names.iter().zip(t.iter()) {
                 let c = c.load(Ordering::Relaxed);
@@ -261,8 +274,9 @@ fn maybe_print_stats() {
             }
         }
         eprintln!(
-            "l2c-check checked={} failed:{checks}",
-            CHECKED.load(Ordering::Relaxed)
+            "l2c-check checked={} failed:{checks} standstill_dither={}",
+            CHECKED.load(Ordering::Relaxed),
+            DITHER.load(Ordering::Relaxed)
         );
     }
 }
@@ -657,7 +671,15 @@ fn decode_plan_input(
     ego.heading = b.real(-3.5, 3.5);
     ego.v = b.real(0.0, 35.0);
     ego.a = b.real(-6.0, 4.0);
-    ego.steer = b.real(-0.7, 0.7);
+    // Mostly within the ego's bands (L2C_EGO_LIMIT_RELATIVE): the decoded
+    // angle in [-0.7, 0.7] is scaled so that 0.7 is 1.15 times the largest
+    // angle the steering and the lateral-acceleration limits allow at the
+    // ego's speed (about 4 % of the egos are beyond a band and refused).
+    let allowed = (params.mpc.lateral_accel_max * params.vehicle.wheelbase
+        / (ego.v * ego.v).max(1e-9))
+    .atan()
+    .min(params.mpc.steer_max);
+    ego.steer = b.real(-0.7, 0.7) * (1.15 * allowed / 0.7);
     let ego = input.ego;
     input.speed_limit = b.real(0.0, 40.0);
     input.time = b.real(-100.0, 100.0);
@@ -744,122 +766,137 @@ fn check_plan_output(st: Status, params: &Params, before: &Output, out: &Output)
     }
 }
 
-/// The independent checker (`lab2car-check`) on one output: point 0 vs
-/// `ego` and the vehicle limits of `params` (no obstacles, no map).
-fn checker_report(params: &Params, ego: &lab2car::maneuver::EgoState, out: &Output) -> chk::Report {
-    let n = (out.count as usize).min(out.points.len());
-    let plan: Vec<chk::PlanPoint> = out.points[..n]
-        .iter()
-        .map(|q| chk::PlanPoint {
-            t: q.t,
-            x: q.x,
-            y: q.y,
-            yaw: q.yaw,
-            v: q.v,
-            a: q.a,
-            steer: q.steer,
-            jerk: q.jerk,
-            steer_rate: q.steer_rate,
-        })
-        .collect();
-    let (v, m) = (&params.vehicle, &params.mpc);
-    let scene = chk::Scene {
-        ego: chk::EgoState {
-            x: ego.x,
-            y: ego.y,
-            heading: ego.heading,
-            v: ego.v,
-            a: ego.a,
-            steer: ego.steer,
-        },
-        vehicle: chk::Vehicle {
-            front_length: v.front_length,
-            rear_length: v.rear_length,
-            width: v.width,
-            wheelbase: v.wheelbase,
-        },
-        limits: chk::Limits {
-            accel_min: m.accel_min,
-            accel_max: m.accel_max,
-            jerk_min: m.jerk_min,
-            jerk_max: m.jerk_max,
-            steer_max: m.steer_max,
-            steer_rate_max: m.steer_rate_max,
-            lateral_accel_max: m.lateral_accel_max,
-            speed_max: f64::INFINITY,
-        },
-        obstacles: &[],
-        raster: None,
+/// The independent checker (`lab2car-check`, through its one lab2car
+/// adapter) on one output: point 0 vs `ego`, the vehicle limits of
+/// `params`, the loop bound of the sketch (`Tolerances::following`); no
+/// obstacles, no map.
+fn checker_report(
+    params: &Params,
+    ego: &lab2car::maneuver::EgoState,
+    sketch: &Sketch,
+    out: &Output,
+) -> chk::Report {
+    let xy = sketch_points(sketch);
+    Checked::new(params, ego, &xy).check(out)
+}
+
+/// The standstill dither (a known defect, counted only): the ADMM's and
+/// the IPM's plans dither a around 0 at a standstill, and a step's own
+/// chain v_k + a_k tau + jerk_k tau^2 / 2 then dips below 0 between two
+/// grid points that both keep v >= 0 (the OCP bounds v only at the grid
+/// points). The checker's bicycle stops the car at the dip (its
+/// standstill) and restarts it when a turns positive, the plan does not:
+/// the speeds differ by up to the dip's depth (1-3 mm/s in the closed
+/// loops, 14 mm/s in the fuzzer's `regressions/plan-standstill-dither-*`).
+/// True when the worst `kinematic_speed` step is such a step: v_k >= 0,
+/// a_k < 0 < jerk_k with the chain's minimum v_k - a_k^2 / (2 jerk_k) < 0
+/// inside the step, and point k+1's speed equal to the chain's end (or 0
+/// for an end below 0) within the check's tolerance.
+fn standstill_dither(r: &chk::Report, out: &Output) -> bool {
+    let c = &r.kinematic_speed;
+    let Some(k) = c.at else { return false };
+    let (Some(p), Some(q)) = (out.points.get(k), out.points.get(k + 1)) else {
+        return false;
     };
-    chk::check(&scene, &plan, &chk::Tolerances::default())
+    let dt = q.t - p.t;
+    if !(dt > 0.0 && p.v >= 0.0 && p.a < 0.0 && p.jerk > 0.0) {
+        return false;
+    }
+    let tau = -p.a / p.jerk;
+    let v_min = p.v - p.a * p.a / (2.0 * p.jerk);
+    let chain_end = p.v + p.a * dt + 0.5 * p.jerk * dt * dt;
+    tau < dt && v_min < 0.0 && (q.v - chain_end.max(0.0)).abs() <= c.tolerance
 }
 
 /// Checks a successful plan with the independent checker and counts its
-/// failures (printed with `L2C_FUZZ_STATS`). Panics (a finding) only on
-/// what the header promises today:
-/// - every success code: "obeys the dynamics and actuator limits": the
-///   acceleration, jerk, steering and steering-rate limits; and point 0's
-///   v, a and steer are the ego's ("its v, a and steer start the plan");
-/// - `L2C_OK` ("satisfies every constraint") also v >= 0 and the lateral
-///   acceleration v^2 tan(steer) / L, up to `violation_tolerance`.
+/// failures (printed with `L2C_FUZZ_STATS`). Panics (a finding) on every
+/// check the library guarantees on every success code: a finite plan,
+/// point 0 equal to the ego (position, heading, v, a, steer), the
+/// acceleration, jerk, steering and steering-rate limits (an ego beyond a
+/// limit may return at the rate limits), the lateral acceleration of the
+/// model and of the path, the loop bound of the sketch, and each point
+/// following from the one before under the kinematic bicycle; v >= 0 on
+/// `L2C_OK`. The speed and the lateral acceleration of the model get
+/// `violation_tolerance` of slack (the QP meets its rows to it).
 ///
-/// Point 0's position and heading, the geometric lateral acceleration, the
-/// no-loop bound and the step-by-step kinematic consistency are counted
-/// only (known defects, issues 11 and 16; the kinematics depend on the
-/// library's discretisation at extreme parameters); with `L2C_FUZZ_STRICT`
-/// set they panic too. With `L2C_FUZZ_CHECK_COUNT_ONLY` set nothing of the
-/// checker panics: its failures are only counted (to measure them).
+/// Counted only: the standstill dither (`standstill_dither`, a known
+/// defect), v < 0 on other success codes than `L2C_OK`. With
+/// `L2C_FUZZ_STRICT` set these panic too; with `L2C_FUZZ_CHECK_COUNT_ONLY`
+/// set nothing of the checker panics (to measure).
 fn check_plan_invariants(
     st: Status,
     params: &Params,
     ego: &lab2car::maneuver::EgoState,
+    sketch: &Sketch,
     out: &Output,
 ) {
-    let r = checker_report(params, ego, out);
+    let r = checker_report(params, ego, sketch, out);
     CHECKED.fetch_add(1, Ordering::Relaxed);
     for ((_, c), count) in r.checks().iter().zip(CHECK_FAILED.iter()) {
         if !c.pass {
             count.fetch_add(1, Ordering::Relaxed);
         }
     }
+    let dither = !r.kinematic_speed.pass && standstill_dither(&r, out);
+    if dither {
+        DITHER.fetch_add(1, Ordering::Relaxed);
+    }
     if std::env::var_os("L2C_FUZZ_CHECK_COUNT_ONLY").is_some() {
         return;
     }
+    let strict = std::env::var_os("L2C_FUZZ_STRICT").is_some();
     let slack = params.mpc.violation_tolerance;
     // `excess` is never NaN (the checker reports a NaN as +infinity).
     let beyond = |c: &chk::Check, tol: f64| c.excess > c.tolerance.max(tol);
     let mut promised = vec![
-        ("accel", &r.accel),
-        ("jerk", &r.jerk),
-        ("steer", &r.steer),
-        ("steer_rate", &r.steer_rate),
-        ("start_speed", &r.start_speed),
-        ("start_accel", &r.start_accel),
-        ("start_steer", &r.start_steer),
+        ("finite", &r.finite, 0.0),
+        ("start_position", &r.start_position, 0.0),
+        ("start_heading", &r.start_heading, 0.0),
+        ("start_speed", &r.start_speed, 0.0),
+        ("start_accel", &r.start_accel, 0.0),
+        ("start_steer", &r.start_steer, 0.0),
+        ("accel", &r.accel, 0.0),
+        ("jerk", &r.jerk, 0.0),
+        ("steer", &r.steer, 0.0),
+        ("steer_rate", &r.steer_rate, 0.0),
+        ("lateral_accel", &r.lateral_accel, slack),
+        ("lateral_accel_path", &r.lateral_accel_path, 0.0),
+        ("heading_range", &r.heading_range, 0.0),
+        ("kinematic_position", &r.kinematic_position, 0.0),
+        ("kinematic_heading", &r.kinematic_heading, 0.0),
+        ("kinematic_actuator", &r.kinematic_actuator, 0.0),
     ];
-    if st == Status::Ok {
-        promised.push(("speed_min", &r.speed_min));
-        promised.push(("lateral_accel", &r.lateral_accel));
+    if st == Status::Ok || strict {
+        promised.push(("speed_min", &r.speed_min, slack));
     }
-    for (name, c) in &promised {
-        let tol = if matches!(*name, "speed_min" | "lateral_accel") {
-            slack
-        } else {
-            0.0
-        };
-        assert!(
-            !beyond(c, tol),
-            "status {st:?}: checker `{name}` fails (excess {:e} at point {:?}):\n{r}",
-            c.excess,
-            c.at
-        );
+    if !dither || strict {
+        promised.push(("kinematic_speed", &r.kinematic_speed, 0.0));
     }
-    if std::env::var_os("L2C_FUZZ_STRICT").is_some() {
-        assert!(
-            r.starts_at_ego() && r.within_limits() && r.kinematically_consistent(),
-            "status {st:?}: checker (strict) fails {:?}:\n{r}",
-            r.failures()
-        );
+    for (name, c, tol) in &promised {
+        if beyond(c, *tol) {
+            let k = c.at.unwrap_or(0);
+            let around: Vec<String> = out
+                .points
+                .iter()
+                .enumerate()
+                .skip(k.saturating_sub(2))
+                .take(5)
+                .map(|(i, p)| {
+                    format!(
+                        "  {i}: t {:.3} x {:.4} y {:.4} yaw {:.5} v {:.6} a {:.6} steer {:.5} jerk {:.6} steer_rate {:.5}",
+                        p.t, p.x, p.y, p.yaw, p.v, p.a, p.steer, p.jerk, p.steer_rate
+                    )
+                })
+                .collect();
+            panic!(
+                "status {st:?} (outcome {}, fallback {}): checker `{name}` fails (excess {:e} at point {:?}):\n{r}\nplan around it:\n{}",
+                out.outcome,
+                out.fallback_reason,
+                c.excess,
+                c.at,
+                around.join("\n")
+            );
+        }
     }
 }
 
@@ -932,7 +969,7 @@ fn plan_cycles(
             record(&PLAN_STATUS, st);
             check_plan_output(st, params, before, out);
             if st.is_success() {
-                check_plan_invariants(st, params, &input.ego, out);
+                check_plan_invariants(st, params, &input.ego, &input.sketch, out);
             }
         }
         statuses[cycle] = Some(st);
@@ -1245,6 +1282,183 @@ pub fn run_fit_baseline(data: &[u8]) {
                 fit_fingerprint(&state.baseline, &probes),
                 fit_fingerprint(&state.baseline2, &probes),
                 "determinism: fits differ"
+            );
+        }
+        maybe_print_stats();
+    });
+}
+
+// ---------------------------------------------------------------------------
+// l2c_plan: the sketch's placement relative to the ego
+// ---------------------------------------------------------------------------
+
+/// Where `run_placement` puts the sketch relative to the ego, in the ego's
+/// frame (x ahead, y to the left); `PLACEMENTS` of them.
+const PLACEMENTS: u8 = 8;
+
+struct PlacementState {
+    ws: Box<Workspace>,
+    input: Box<PlanInput>,
+    out: Box<Output>,
+    before: Box<Output>,
+}
+
+thread_local! {
+    static PLACEMENT: RefCell<Option<PlacementState>> = const { RefCell::new(None) };
+}
+
+/// Decodes an `l2c_input` whose sketch is a road-like polyline placed
+/// relative to the ego: its first waypoint ahead of the ego, behind it,
+/// beside it, the sketch reversed against the ego's heading, rotated by
+/// any angle, far away (1 km to 30,000 km), starting behind and running
+/// through the ego, or starting within the lateral threshold; with
+/// timestamps (consistent with a speed, or arbitrary increasing steps) or
+/// without. No obstacles, no map; the parameters are the defaults with up
+/// to 2 tweaks, the ego's state mostly within the limits' bands.
+fn decode_placement(data: &[u8], params: &mut Params, input: &mut PlanInput) {
+    let mut b = Bytes::new(data);
+    let header = b.u8();
+    *params = default_params();
+    if header & 0x80 != 0 {
+        params.mpc.sqp_max_iterations = 3;
+        params.mpc.admm_max_iterations = 60;
+    }
+    let n = b.u8() % 8;
+    tweak_params(&mut b, params, n.saturating_sub(5), false);
+    // SAFETY: all-zero bytes are a valid `l2c_input` (numbers and NULL pointers).
+    *input = unsafe { core::mem::zeroed() };
+    let ego = &mut input.ego;
+    ego.x = b.real(-1e4, 1e4);
+    ego.y = b.real(-1e4, 1e4);
+    ego.heading = b.real(-7.0, 7.0);
+    ego.v = b.real(0.0, 35.0);
+    ego.a = b.real(-6.0, 3.5);
+    // Steering within the lateral limit at the ego's speed, mostly.
+    let lat = params.vehicle.wheelbase * params.mpc.lateral_accel_max / ego.v.max(1.0).powi(2);
+    ego.steer = b.real(-1.0, 1.0) * lat.atan().min(params.mpc.steer_max);
+    let ego = input.ego;
+    input.speed_limit = b.real(0.0, 40.0);
+    input.time = b.real(-100.0, 100.0);
+
+    // The sketch's origin and direction in the ego's frame.
+    let mode = b.u8() % PLACEMENTS;
+    let (along, beside, turn) = match mode {
+        0 => (b.real(0.0, 150.0), b.real(-2.0, 2.0), b.real(-0.3, 0.3)),
+        1 => (b.real(-150.0, 0.0), b.real(-2.0, 2.0), b.real(-0.3, 0.3)),
+        2 => (b.real(-20.0, 20.0), b.real(-60.0, 60.0), b.real(-0.3, 0.3)),
+        3 => (
+            b.real(-50.0, 50.0),
+            b.real(-5.0, 5.0),
+            core::f64::consts::PI + b.real(-0.5, 0.5),
+        ),
+        4 => (b.real(-30.0, 30.0), b.real(-30.0, 30.0), b.real(-3.5, 3.5)),
+        5 => {
+            let r = 10f64.powf(b.real(3.0, 7.5));
+            let dir = b.real(-3.5, 3.5);
+            (r * dir.cos(), r * dir.sin(), b.real(-3.5, 3.5))
+        }
+        6 => (b.real(-60.0, -1.0), b.real(-1.0, 1.0), b.real(-0.2, 0.2)),
+        _ => (b.real(-10.0, 30.0), b.real(-5.0, 5.0), b.real(-0.6, 0.6)),
+    };
+    let (c, s) = (ego.heading.cos(), ego.heading.sin());
+    let mut x = ego.x + along * c - beside * s;
+    let mut y = ego.y + along * s + beside * c;
+    let mut h = ego.heading + turn;
+
+    let sketch = &mut input.sketch;
+    sketch.count = match b.u8() {
+        0..=7 => 1,
+        8..=15 => L2C_MAX_WAYPOINTS as u32,
+        k => 2 + u32::from(k) % 48,
+    };
+    sketch.has_timestamps = u32::from(header & 1);
+    let timing = (header >> 1) & 3;
+    let speed = b.real(0.5, 35.0);
+    let mut t = b.real(-1.0, 2.0);
+    let spacing = b.real(0.5, 12.0);
+    let bend = b.real(-0.25, 0.25);
+    for w in sketch.points.iter_mut() {
+        *w = Waypoint {
+            x: f64::NAN,
+            y: f64::NAN,
+            t: f64::NAN,
+        };
+    }
+    for w in sketch.points.iter_mut().take(sketch.count as usize) {
+        *w = Waypoint { x, y, t };
+        let step = spacing * (1.0 + b.real(-0.5, 0.5));
+        h += bend + b.real(-0.05, 0.05);
+        x += step * h.cos();
+        y += step * h.sin();
+        t += if timing == 0 {
+            b.real(0.05, 2.0)
+        } else {
+            step / speed
+        };
+    }
+    input.obstacles = core::ptr::null();
+    input.obstacle_count = 0;
+}
+
+/// One fuzz iteration of the placement target: decode, plan one cycle,
+/// check. The status must be a success code, `L2C_ERR_SKETCH_NOT_CONNECTED`
+/// or a documented input error the decoded input can have (a coordinate
+/// out of range, a NaN or unsorted timestamps from the specials of
+/// `Bytes::real`, an ego beyond a limit's band);
+/// on an error the output is untouched; on every success code the
+/// contract checks of `l2c_plan` and the independent checker
+/// (`check_plan_invariants`: point 0 is the ego) hold.
+pub fn run_placement(data: &[u8]) {
+    PLACEMENT.with(|cell| {
+        let mut guard = cell.borrow_mut();
+        let state = guard.get_or_insert_with(|| PlacementState {
+            // SAFETY: all-zero bytes are valid for these plain-data structs.
+            ws: unsafe { boxed_zeroed() },
+            // SAFETY: as above.
+            input: unsafe { boxed_zeroed() },
+            // SAFETY: as above.
+            out: unsafe { boxed_zeroed() },
+            // SAFETY: as above.
+            before: unsafe { boxed_zeroed() },
+        });
+        let mut params = default_params();
+        decode_placement(data, &mut params, &mut state.input);
+        // SAFETY: `ws` is a valid, exclusive, aligned workspace; `params` a local.
+        let st = unsafe { l2c_init(&mut *state.ws, &params) };
+        if st != Status::Ok {
+            assert!(
+                matches!(st, Status::ErrInvalidParams | Status::ErrNonFinite),
+                "l2c_init returned {st:?}"
+            );
+            return;
+        }
+        fill(&mut *state.out, data.first().copied().unwrap_or(0) & 0x40);
+        *state.before = *state.out;
+        // SAFETY: valid, aligned, exclusive boxes; no obstacles, no map.
+        let st = unsafe { l2c_plan(&mut *state.ws, &*state.input, &mut *state.out) };
+        record(&PLAN_STATUS, st);
+        assert!(
+            st.is_success()
+                || matches!(
+                    st,
+                    Status::ErrSketchNotConnected
+                        | Status::ErrOutOfRange
+                        | Status::ErrNonFinite
+                        | Status::ErrUnsortedTimestamps
+                        | Status::ErrEgoAccel
+                        | Status::ErrEgoSteer
+                        | Status::ErrEgoLateralAccel
+                ),
+            "placement: unexpected status {st:?}"
+        );
+        check_plan_output(st, &params, &state.before, &state.out);
+        if st.is_success() {
+            check_plan_invariants(
+                st,
+                &params,
+                &state.input.ego,
+                &state.input.sketch,
+                &state.out,
             );
         }
         maybe_print_stats();
