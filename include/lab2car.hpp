@@ -46,6 +46,9 @@ enum class Status : std::uint32_t {
     ErrSketchNotConnected = L2C_ERR_SKETCH_NOT_CONNECTED,
     ErrAbiMismatch = L2C_ERR_ABI_MISMATCH,
     ErrStaleManeuver = L2C_ERR_STALE_MANEUVER,
+    ErrEgoAccel = L2C_ERR_EGO_ACCEL,
+    ErrEgoSteer = L2C_ERR_EGO_STEER,
+    ErrEgoLateralAccel = L2C_ERR_EGO_LATERAL_ACCEL,
 };
 
 /* The C value of a status and back. */

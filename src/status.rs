@@ -65,6 +65,20 @@ pub enum Status {
     /// workspace's baseline was refitted or its parameters changed since
     /// (`l2c_maneuver.workspace_stamp`). Nothing was written.
     ErrStaleManeuver = 114,
+    /// The ego's acceleration `ego.a` is above `mpc.accel_max` by more
+    /// than `L2C_EGO_LIMIT_RELATIVE` of the acceleration range: releasing
+    /// it at the jerk limit would accelerate the car far beyond any speed
+    /// limit. Nothing is written.
+    ErrEgoAccel = 115,
+    /// The ego's steering angle `|ego.steer|` is above
+    /// `mpc.steer_max` (1 + `L2C_EGO_LIMIT_RELATIVE`): beyond the
+    /// steering's travel. Nothing is written.
+    ErrEgoSteer = 116,
+    /// The ego's lateral acceleration `ego.v`^2 tan|`ego.steer`| /
+    /// `vehicle.wheelbase` is above `mpc.lateral_accel_max` (1 +
+    /// `L2C_EGO_LIMIT_RELATIVE`): the kinematic bicycle does not describe
+    /// a car in that state (it would turn a loop). Nothing is written.
+    ErrEgoLateralAccel = 117,
 }
 
 impl Status {
@@ -112,6 +126,11 @@ impl Status {
             Status::ErrStaleManeuver => {
                 c"the maneuver was not made by this workspace in its current state (another workspace, a refit or new parameters since)"
             }
+            Status::ErrEgoAccel => c"ego.a is above mpc.accel_max beyond L2C_EGO_LIMIT_RELATIVE",
+            Status::ErrEgoSteer => c"|ego.steer| is above mpc.steer_max beyond L2C_EGO_LIMIT_RELATIVE",
+            Status::ErrEgoLateralAccel => {
+                c"the ego's lateral acceleration ego.v^2 tan|ego.steer| / wheelbase is above mpc.lateral_accel_max beyond L2C_EGO_LIMIT_RELATIVE"
+            }
         }
     }
 
@@ -137,6 +156,9 @@ impl Status {
             112 => Status::ErrSketchNotConnected,
             113 => Status::ErrAbiMismatch,
             114 => Status::ErrStaleManeuver,
+            115 => Status::ErrEgoAccel,
+            116 => Status::ErrEgoSteer,
+            117 => Status::ErrEgoLateralAccel,
             _ => return None,
         })
     }
@@ -161,6 +183,6 @@ mod tests {
                 seen += 1;
             }
         }
-        assert_eq!(seen, 19);
+        assert_eq!(seen, 22);
     }
 }
