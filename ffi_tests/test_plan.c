@@ -1011,7 +1011,8 @@ static void test_raster_resolution(void)
 
 /* An ego state beyond the vehicle's limits (defaults: accel [-6, 3],
  * steer_max 0.6, lateral 4, wheelbase 2.85; band L2C_EGO_LIMIT_RELATIVE =
- * 0.1: a <= 3.9, |steer| <= 0.66, v^2 tan|steer| / L <= 4.4). Beyond a
+ * 0.1: a <= 3.9, |steer| <= 0.66; L2C_EGO_LATERAL_RELATIVE = 1.0: v^2 tan|steer| / L
+ * <= 8). Beyond a
  * band it is refused, the status naming the field, nothing written (before:
  * L2C_FALLBACK, with a = +20 reaching 43 m/s against a 13.9 m/s limit and
  * steer 1.0 at 10 m/s a loop at 55 m/s^2). Within it (braking at -50,

@@ -930,7 +930,7 @@ enum l2c_status
   /*
    The ego's lateral acceleration `ego.v`^2 tan|`ego.steer`| /
    `vehicle.wheelbase` is above `mpc.lateral_accel_max` (1 +
-   `L2C_EGO_LIMIT_RELATIVE`): the kinematic bicycle does not describe
+   `L2C_EGO_LATERAL_RELATIVE`): the kinematic bicycle does not describe
    a car in that state (it would turn a loop). Nothing is written.
    */
   L2C_ERR_EGO_LATERAL_ACCEL = 117,
@@ -2310,14 +2310,25 @@ typedef struct l2c_baseline {
 /*
  Band beyond the vehicle's limits within which an ego state is accepted
  and planned back inside them at the rate limits (a fraction: of the
- acceleration range above `accel_max`, of `steer_max`, of
- `lateral_accel_max`). Beyond it `l2c_plan`, `l2c_extract_maneuver` and
- `l2c_solve_mpc` return `L2C_ERR_EGO_ACCEL`, `L2C_ERR_EGO_STEER` or
- `L2C_ERR_EGO_LATERAL_ACCEL`. It equals `L2C_ADMISSIBLE_RELATIVE`, the
- band a plan's own points may use: an accepted ego is a state the library
- would itself return as a plan point.
+ acceleration range above `accel_max`, of `steer_max`). Beyond it
+ `l2c_plan`, `l2c_extract_maneuver` and `l2c_solve_mpc` return
+ `L2C_ERR_EGO_ACCEL` or `L2C_ERR_EGO_STEER`. It equals
+ `L2C_ADMISSIBLE_RELATIVE`, the band a plan's own points may use.
  */
 #define L2C_EGO_LIMIT_RELATIVE 0.1
+
+/*
+ Band of the ego's lateral acceleration v^2 tan|steer| / wheelbase
+ above `lateral_accel_max` (a fraction of it) within which the ego is
+ accepted and planned back inside the limit; beyond it the calls return
+ `L2C_ERR_EGO_LATERAL_ACCEL`. Wider than `L2C_EGO_LIMIT_RELATIVE`:
+ `lateral_accel_max` is a comfort limit (4 m/s^2 by default), and
+ recorded drivers turn above it (4.4-5.3 m/s^2 on 55 cycles of one
+ real-traffic file, refused with the narrower band); up to twice the
+ default, about 0.8 g, the tyres still hold and the kinematic bicycle
+ describes the car.
+ */
+#define L2C_EGO_LATERAL_RELATIVE 1.0
 
 /*
  Relative tolerance of the admissibility gate on each limit (the QP

@@ -155,13 +155,21 @@ pub const DEFAULT_FALLBACK_ACCEL: Real = -4.0;
 pub const L2C_MIN_FALLBACK_DECEL: Real = 0.5;
 /// Band beyond the vehicle's limits within which an ego state is accepted
 /// and planned back inside them at the rate limits (a fraction: of the
-/// acceleration range above `accel_max`, of `steer_max`, of
-/// `lateral_accel_max`). Beyond it `l2c_plan`, `l2c_extract_maneuver` and
-/// `l2c_solve_mpc` return `L2C_ERR_EGO_ACCEL`, `L2C_ERR_EGO_STEER` or
-/// `L2C_ERR_EGO_LATERAL_ACCEL`. It equals `L2C_ADMISSIBLE_RELATIVE`, the
-/// band a plan's own points may use: an accepted ego is a state the library
-/// would itself return as a plan point.
+/// acceleration range above `accel_max`, of `steer_max`). Beyond it
+/// `l2c_plan`, `l2c_extract_maneuver` and `l2c_solve_mpc` return
+/// `L2C_ERR_EGO_ACCEL` or `L2C_ERR_EGO_STEER`. It equals
+/// `L2C_ADMISSIBLE_RELATIVE`, the band a plan's own points may use.
 pub const L2C_EGO_LIMIT_RELATIVE: Real = 0.1;
+/// Band of the ego's lateral acceleration v^2 tan|steer| / wheelbase
+/// above `lateral_accel_max` (a fraction of it) within which the ego is
+/// accepted and planned back inside the limit; beyond it the calls return
+/// `L2C_ERR_EGO_LATERAL_ACCEL`. Wider than `L2C_EGO_LIMIT_RELATIVE`:
+/// `lateral_accel_max` is a comfort limit (4 m/s^2 by default), and
+/// recorded drivers turn above it (4.4-5.3 m/s^2 on 55 cycles of one
+/// real-traffic file, refused with the narrower band); up to twice the
+/// default, about 0.8 g, the tyres still hold and the kinematic bicycle
+/// describes the car.
+pub const L2C_EGO_LATERAL_RELATIVE: Real = 1.0;
 const _: () = assert!(L2C_EGO_LIMIT_RELATIVE == crate::mpc::admissible::L2C_ADMISSIBLE_RELATIVE);
 /// Default SQP iteration cap: real-time iterations. Each cycle starts from
 /// the previous plan, so a few SQP iterations per 10 Hz cycle track the

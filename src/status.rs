@@ -76,7 +76,7 @@ pub enum Status {
     ErrEgoSteer = 116,
     /// The ego's lateral acceleration `ego.v`^2 tan|`ego.steer`| /
     /// `vehicle.wheelbase` is above `mpc.lateral_accel_max` (1 +
-    /// `L2C_EGO_LIMIT_RELATIVE`): the kinematic bicycle does not describe
+    /// `L2C_EGO_LATERAL_RELATIVE`): the kinematic bicycle does not describe
     /// a car in that state (it would turn a loop). Nothing is written.
     ErrEgoLateralAccel = 117,
 }
@@ -129,7 +129,7 @@ impl Status {
             Status::ErrEgoAccel => c"ego.a is above mpc.accel_max beyond L2C_EGO_LIMIT_RELATIVE",
             Status::ErrEgoSteer => c"|ego.steer| is above mpc.steer_max beyond L2C_EGO_LIMIT_RELATIVE",
             Status::ErrEgoLateralAccel => {
-                c"the ego's lateral acceleration ego.v^2 tan|ego.steer| / wheelbase is above mpc.lateral_accel_max beyond L2C_EGO_LIMIT_RELATIVE"
+                c"the ego's lateral acceleration ego.v^2 tan|ego.steer| / wheelbase is above mpc.lateral_accel_max beyond L2C_EGO_LATERAL_RELATIVE"
             }
         }
     }

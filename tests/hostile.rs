@@ -512,8 +512,8 @@ fn a_fallback_that_does_not_brake_is_refused() {
 // Item "ranges that mean what they say": an ego state beyond the vehicle's
 // limits. The bands, by hand from the defaults (accel [-6, 3] m/s^2,
 // steer_max 0.6 rad, lateral 4 m/s^2, wheelbase 2.85 m) and
-// L2C_EGO_LIMIT_RELATIVE = 0.1: a <= 3 + 0.1 (9) = 3.9, |steer| <= 0.66,
-// v^2 tan|steer| / 2.85 <= 4.4.
+// L2C_EGO_LIMIT_RELATIVE = 0.1: a <= 3 + 0.1 (9) = 3.9, |steer| <= 0.66;
+// L2C_EGO_LATERAL_RELATIVE = 1.0: v^2 tan|steer| / 2.85 <= 8.
 
 /// Bytes of a value, to show that an error wrote nothing.
 fn raw<T>(v: &T) -> Vec<u8> {
@@ -568,7 +568,7 @@ fn an_ego_beyond_the_limits_is_refused_naming_the_field() {
         ),
         (
             ("lateral just above the band at 10 m/s", |i| {
-                i.ego.steer = (4.4f64 * 2.85 / 100.0).atan() + 1e-9;
+                i.ego.steer = (8.0f64 * 2.85 / 100.0).atan() + 1e-9;
             }),
             Status::ErrEgoLateralAccel,
             "lateral acceleration",
@@ -673,6 +673,49 @@ fn an_ego_beyond_a_limit_within_the_band_is_planned_back() {
         for w in pts.windows(2) {
             let rate = (w[1].steer - w[0].steer).abs() / (w[1].t - w[0].t);
             assert!(rate <= 0.5 + 1e-9, "{what}: steering at {rate} rad/s");
+        }
+    }
+}
+
+/// An ego turning above the comfort limit, as recorded drivers do: v 7.96
+/// m/s, steer 0.2343 rad, by hand 7.96^2 tan(0.2343) / 2.85 = 5.31 m/s^2
+/// against `lateral_accel_max` 4 (a state of the inD file
+/// DEU_AAH-1_13008_T-1 in closed loop, where a band of 0.1 refused 55
+/// cycles). It is planned: the plan starts at the ego, its lateral
+/// acceleration v^2 tan|steer| / L never exceeds the ego's (the steering
+/// returns, the speed does not rise into the turn), and it is back within
+/// 1.1 x the limit once the steering rate limit can have removed the excess
+/// steering: (0.2343 - atan(4.4 x 2.85 / 7.96^2)) / 0.5 rad/s = 0.08 s, so
+/// from the first plan step after 0.5 s at the latest.
+#[test]
+fn an_ego_turning_above_the_comfort_limit_is_planned_back() {
+    let params = Params::default();
+    let mut input = straight_input(0.5);
+    input.ego.v = 7.96;
+    input.ego.steer = 0.2343;
+    let wheelbase = params.vehicle.wheelbase;
+    let lateral = |v: f64, steer: f64| v * v * steer.abs().tan() / wheelbase;
+    let ego_lateral = lateral(input.ego.v, input.ego.steer);
+    assert!((ego_lateral - 5.307).abs() < 1e-3, "{ego_lateral}");
+    let mut ws = Ws::new(&params);
+    let mut out = Box::new(Output::ZEROED);
+    let st = ws.plan(&input, &mut out);
+    assert!(st.is_success(), "{st:?}");
+    assert_eq!(out.points[0].steer, input.ego.steer);
+    assert_eq!(out.points[0].v, input.ego.v);
+    let limit = 1.1 * params.mpc.lateral_accel_max;
+    for (k, p) in out.points.iter().enumerate() {
+        let lat = lateral(p.v, p.steer);
+        assert!(
+            lat <= ego_lateral + 1e-9,
+            "k={k}: {lat} above the ego's {ego_lateral}"
+        );
+        if p.t - out.points[0].t >= 0.5 {
+            assert!(
+                lat <= limit + 1e-9,
+                "k={k}: {lat} above {limit} at t={}",
+                p.t
+            );
         }
     }
 }

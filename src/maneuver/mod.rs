@@ -13,8 +13,8 @@ pub mod references;
 pub mod tubes;
 
 use crate::config::{
-    coordinate_in_range, Configuration, Params, L2C_EGO_LIMIT_RELATIVE, L2C_MAX_OBSTACLES,
-    L2C_MAX_TUBE_KNOTS, L2C_TIME_POINTS,
+    coordinate_in_range, Configuration, Params, L2C_EGO_LATERAL_RELATIVE, L2C_EGO_LIMIT_RELATIVE,
+    L2C_MAX_OBSTACLES, L2C_MAX_TUBE_KNOTS, L2C_TIME_POINTS,
 };
 use crate::frenet::FrenetPoint;
 use crate::obstacles::{
@@ -95,11 +95,15 @@ impl EgoState {
     /// `L2C_EGO_LIMIT_RELATIVE` of the acceleration range it is
     /// `ErrEgoAccel`; a steering angle beyond `steer_max` by more than the
     /// band is `ErrEgoSteer` (beyond the steering's travel); a lateral
-    /// acceleration v^2 tan|steer| / L beyond the band of its limit is
-    /// `ErrEgoLateralAccel` (the bicycle model no longer describes the car:
-    /// at 10 m/s and 1 rad it is 55 m/s^2, and the model's car turns a
-    /// loop). The band is the one the admissibility gate allows the plan's
-    /// own points, so an accepted ego is a state the library could plan.
+    /// acceleration v^2 tan|steer| / L above (1 + `L2C_EGO_LATERAL_RELATIVE`)
+    /// times its limit is `ErrEgoLateralAccel` (the bicycle model no longer
+    /// describes the car: at 10 m/s and 1 rad it is 55 m/s^2, and the
+    /// model's car turns a loop). The acceleration and steering bands are
+    /// the ones the admissibility gate allows the plan's own points; the
+    /// lateral one is wider, because `lateral_accel_max` is a comfort limit,
+    /// not the tyres': recorded drivers turn above it (4.4-5.3 m/s^2 in one
+    /// of the real-traffic files), and such an ego is planned back within
+    /// the limit at the steering rate.
     /// Braking below `accel_min` and a speed above the input's speed limit
     /// are planned (the plan brakes back; neither reverses nor gains speed
     /// beyond what releasing the ego's acceleration at the jerk limit
@@ -118,7 +122,7 @@ impl EgoState {
             return Status::ErrEgoSteer;
         }
         let lateral = self.v * self.v * libm::tan(self.steer.abs()) / params.vehicle.wheelbase;
-        if !(lateral <= m.lateral_accel_max * (1.0 + band)) {
+        if !(lateral <= m.lateral_accel_max * (1.0 + L2C_EGO_LATERAL_RELATIVE)) {
             return Status::ErrEgoLateralAccel;
         }
         Status::Ok
