@@ -171,9 +171,11 @@ fn sqp_matches_ipopt_on_the_reference_problems() {
             "{name}: the SQP leaves IPOPT's optimum ({from_ref_rel:+.2e})"
         );
 
-        // The library's SQP on the stored OCP, from u = 0.
+        // The library's SQP on the stored OCP, from u = 0 and as a cold
+        // start (no multiplier estimate, the cold caps), exactly as
+        // `solve_maneuver` runs it without a warm start.
         let mut sq = Box::new(SqpScratch::new());
-        let info = sqp::solve(&ctx, &mut sq, false);
+        let info = sqp::solve(&ctx, &mut sq, true);
         let (cost, penalty, worst, _) = sqp::merit(&ctx, &sq.x, &sq.u);
         if info.outcome != sqp::SqpOutcome::Failed {
             assert_eq!(info.merit, cost + penalty, "{name}");
@@ -317,18 +319,20 @@ fn sqp_matches_ipopt_on_the_reference_problems() {
         );
     }
     // The issue asks for at least 20 reference problems within 1e-3 of the
-    // reference optimum. Known exceptions (see the issue note): on 3 of the
-    // 29 the SQP from u = 0 stops where its QP predicts no decrease (or no
-    // step passes the line search) although IPOPT, warm-started from that
+    // reference optimum (its item 4: all 29). Known exceptions: on 2 of the
+    // 29 the SQP from u = 0 stops where its QP predicts no decrease
+    // (pedestrian_crossing_v8, after 2 iterations) or no step passes the
+    // line search (lead_on_arc_v8) although IPOPT, warm-started from that
     // very point (`solve_ipopt.py`'s "warm" run), finds a lower merit: a
-    // non-stationary stop, all with the soft tubes active, whose piecewise-
-    // linear gamma(s) has kinks at the tube knots (the linearisation takes
-    // one side's slope). Started at IPOPT's optimum the SQP stays there on
-    // all 29 (checked above). The exceptions are bounded here so that a
-    // regression in any problem fails the test.
+    // non-stationary stop. Until the C1 tubes (`OcpContext::tube`) there
+    // were 3, all with the soft tubes active, stalled at the kinks of the
+    // piecewise-linear tubes; map_narrowing_v10 now converges. Started at
+    // IPOPT's optimum the SQP stays there on all 29 (checked above). The
+    // exceptions are bounded here so that a regression in any problem
+    // fails the test.
     let within = results.len() - bad.len();
     println!("{within} of {} problems within {REL_TOL:e}", results.len());
-    assert!(within >= 24, "only {within} problems within tolerance");
+    assert!(within >= 27, "only {within} problems within tolerance");
     for r in &bad {
         assert!(
             r.rel.abs() <= 0.03,

@@ -58,8 +58,26 @@
 //! d_j = -RL + j (FL + RL) / (m - 1), j < m, with m = `body_points`: both
 //! bumpers and at most 1 m apart for vehicles up to 5 m long
 //! (`MAX_BODY_POINTS` = 6; longer bodies get proportionally wider spacing).
-//! gamma are the maneuver's piecewise-linear hard tubes of step k; an
+//! gamma are the maneuver's hard tubes of step k, rounded to C1 (below); an
 //! infinite tube value makes its row free.
+//!
+//! # C1 tubes
+//!
+//! The maneuver's tubes are piecewise linear in s (knots s_j = j h, h =
+//! `knot_spacing`, the end values held beyond the knot range). Their kinks
+//! made the tube rows' gradients jump, so that the SQP stalled where a body
+//! point sat on a knot: the linearisation takes one side's slope and the
+//! QP's step is rejected on the other (three of the 29 IPOPT reference
+//! problems stopped 1-2.5 % above the optimum). `OcpContext::tube` rounds
+//! every knot (the held ends included) within w = `TUBE_ROUNDING` h of it,
+//! never towards the unsafe side: the C1 left tube is <= the piecewise-
+//! linear one (an upper bound on n), the right tube >= it, equal to it
+//! outside the windows and matching its value and slope at the window
+//! ends (`round_corner`). The largest deviation is |dm| w / 4, dm the slope
+//! change at the knot, and only at a corner where the free space peaks (a
+//! left tube's local maximum): at a corner that narrows the space (an
+//! obstacle's knot) the curve passes through the knot itself and deviates
+//! by at most 2 |dm| w / 27 between it and the window's end.
 //!
 //! Acceleration and steering limits are linear in u under the exact
 //! integrator chain a_{k+1} = a_k + dt jerk_k (RK4 is exact on it), so
@@ -556,10 +574,13 @@ impl<'a> OcpContext<'a> {
         }
     }
 
-    /// Hard tube `side` (0 left, 1 right) of step k at arc length s: the
-    /// piecewise-linear interpolant of the knots and its slope (0 beyond
-    /// the knot range, where the end value is held). Infinite when either
-    /// knot of the segment is infinite (unconstrained).
+    /// Hard tube `side` (0 left, 1 right) of step k at arc length s and its
+    /// slope d gamma / ds: the C1 rounding of the piecewise-linear
+    /// interpolant of the knots (the value held beyond the knot range) by
+    /// [`round_corner`] within `TUBE_ROUNDING` knot spacings of every knot,
+    /// on the safe side of the piecewise-linear tube (module documentation,
+    /// "C1 tubes"). Infinite when a knot of the segment at s is infinite
+    /// (unconstrained); next to an infinite knot the corner is not rounded.
     pub fn tube(&self, k: usize, side: usize, s: Real) -> (Real, Real) {
         let m = self.maneuver;
         let count = (m.knot_count as usize).min(L2C_MAX_TUBE_KNOTS);
@@ -573,23 +594,99 @@ impl<'a> OcpContext<'a> {
         if count == 1 {
             return (row.first().copied().unwrap_or(Real::INFINITY), 0.0);
         }
+        let knot = |j: usize| row.get(j).copied().unwrap_or(Real::INFINITY);
         let pos = s / h;
-        let last = (count - 1) as Real;
+        let last = count - 1;
+        // The nearest knot j and the offset r = s - s_j [m].
+        let near = libm::floor(pos + 0.5);
+        let j = if near <= 0.0 {
+            0
+        } else {
+            (near as usize).min(last)
+        };
+        let r = s - j as Real * h;
+        let w = TUBE_ROUNDING * h;
+        if r.abs() < w {
+            // Segment slopes on either side of knot j; 0 outside the knot
+            // range, where the end value is held.
+            let g = knot(j);
+            let left = if j == 0 { g } else { knot(j - 1) };
+            let right = if j == last { g } else { knot(j + 1) };
+            if g.is_finite() && left.is_finite() && right.is_finite() {
+                let upper = side == 0;
+                return round_corner(g, (g - left) / h, (right - g) / h, w, r, upper);
+            }
+        }
+        // Piecewise linear.
         let (j, t, inside) = if pos <= 0.0 {
             (0usize, 0.0, false)
-        } else if pos >= last {
+        } else if pos >= last as Real {
             (count - 2, 1.0, false)
         } else {
             let j = (pos as usize).min(count - 2);
             (j, pos - j as Real, true)
         };
-        let a = row.get(j).copied().unwrap_or(Real::INFINITY);
-        let b = row.get(j + 1).copied().unwrap_or(Real::INFINITY);
+        let (a, b) = (knot(j), knot(j + 1));
         if !a.is_finite() || !b.is_finite() {
             return (Real::INFINITY, 0.0);
         }
         let slope = if inside { (b - a) / h } else { 0.0 };
         (a + (b - a) * t, slope)
+    }
+}
+
+/// Half-width of the corner rounding of the tubes at each knot, as a
+/// fraction of the knot spacing (at most 1/2, so windows never overlap).
+///
+/// cbindgen:ignore
+pub const TUBE_ROUNDING: Real = 0.25;
+
+/// The C1 corner of a tube at a knot (module documentation, "C1 tubes"):
+/// value and slope at offset `r` in (-w, w) from the knot, where the
+/// piecewise-linear tube is g + m_l r (r <= 0) and g + m_r r (r > 0).
+/// `upper`: the tube is an upper bound (left tube; the curve stays at or
+/// below the lines), else a lower bound (right tube; at or above). Both
+/// ends match the lines' values and slopes.
+///
+/// * A corner that the rounding cuts on the safe side (upper bound with
+///   m_r <= m_l, lower bound with m_r >= m_l): the parabola tangent to both
+///   lines at r = -w and r = w, q(t) = g - m_l w + m_l t + (m_r - m_l)
+///   t^2 / (4 w), t = r + w; at most |m_r - m_l| w / 4 from the lines (at
+///   the knot).
+/// * The other corner: the curve through (0, g) with slope (m_l + m_r) / 2
+///   there, a cubic Hermite piece on each side that meets the line of its
+///   side with value and slope at r = -w (r = w): g + m_l r + w (m - m_l)
+///   (t^3 - t^2), t = (r + w) / w on the left, g + m_r r + w (m - m_r)
+///   t (1 - t)^2, t = r / w on the right, m = (m_l + m_r) / 2; at most
+///   2 |m_r - m_l| w / 27 from the lines (at t = 2/3, resp. 1/3), on the
+///   safe side.
+fn round_corner(g: Real, m_l: Real, m_r: Real, w: Real, r: Real, upper: bool) -> (Real, Real) {
+    let dm = m_r - m_l;
+    let cuts = if upper { dm <= 0.0 } else { dm >= 0.0 };
+    if cuts {
+        let t = r + w;
+        (
+            g - m_l * w + m_l * t + dm * t * t / (4.0 * w),
+            m_l + dm * t / (2.0 * w),
+        )
+    } else {
+        let mid = 0.5 * (m_l + m_r);
+        if r <= 0.0 {
+            let t = (r + w) / w;
+            let e = mid - m_l;
+            (
+                g + m_l * r + w * e * (t * t * t - t * t),
+                m_l + e * (3.0 * t * t - 2.0 * t),
+            )
+        } else {
+            let t = r / w;
+            let e = mid - m_r;
+            let u = 1.0 - t;
+            (
+                g + m_r * r + w * e * t * u * u,
+                m_r + e * u * (1.0 - 3.0 * t),
+            )
+        }
     }
 }
 
@@ -619,4 +716,99 @@ pub const CORNER_SMOOTHING: Real = 0.01;
 fn smooth_abs(x: Real) -> (Real, Real) {
     let r = libm::sqrt(x * x + CORNER_SMOOTHING * CORNER_SMOOTHING);
     (r, x / r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Left knots 2, 2, 1, 1, 2 (h = 1 m, w = 0.25 m), right knots their
+    /// negatives, at every step.
+    fn maneuver() -> Maneuver {
+        let mut m = Maneuver::ZEROED;
+        m.knot_count = 5;
+        m.knot_spacing = 1.0;
+        for k in 0..m.tubes.len() {
+            for (j, g) in [2.0, 2.0, 1.0, 1.0, 2.0].iter().enumerate() {
+                m.tubes[k][0][j] = *g;
+                m.tubes[k][1][j] = -*g;
+            }
+        }
+        m
+    }
+
+    /// The piecewise-linear tube of `maneuver`'s left side, held at the ends.
+    fn linear(s: Real) -> Real {
+        let g = [2.0, 2.0, 1.0, 1.0, 2.0];
+        let p = s.clamp(0.0, 4.0);
+        let j = (p as usize).min(3);
+        g[j] + (g[j + 1] - g[j]) * (p - j as Real)
+    }
+
+    #[test]
+    fn c1_tube_by_hand() {
+        assert_eq!(TUBE_ROUNDING, 0.25, "the values below are for w = h / 4");
+        let m = maneuver();
+        let table = CurvatureTable::zeroed();
+        let params = Params::defaults();
+        let ctx = OcpContext::new(&m, &table, &params, [0.0; L2C_MPC_STATES]);
+        let left = |s: Real| ctx.tube(3, 0, s);
+        let right = |s: Real| ctx.tube(3, 1, s);
+        let close = |a: (Real, Real), b: (Real, Real)| {
+            (a.0 - b.0).abs() <= 1e-12 && (a.1 - b.1).abs() <= 1e-12
+        };
+        // Outside the windows: the piecewise-linear tube.
+        assert!(close(left(0.5), (2.0, 0.0)));
+        assert!(close(left(1.5), (1.5, -1.0)));
+        assert!(close(left(3.5), (1.5, 1.0)));
+        assert!(close(left(7.0), (2.0, 0.0)));
+        assert!(close(left(-3.0), (2.0, 0.0)));
+        // Knot 1, slopes 0 -> -1, a corner of the free space: the parabola
+        // 2 - (s - 0.75)^2 / 1, at the knot 2 - 1/16 with slope -1/2.
+        assert!(close(left(1.0), (1.9375, -0.5)));
+        assert!(close(left(1.125), (2.0 - 0.140625, -0.75)));
+        // Knot 2, slopes -1 -> 0, an obstacle's corner: through the knot
+        // with slope -1/2; at t = 2/3 of the left piece (s = 2 - 1/12) the
+        // Hermite deviation w (1/2) (8/27 - 12/27) = -1/54 below the line.
+        assert!(close(left(2.0), (1.0, -0.5)));
+        let (v, d) = left(2.0 - 1.0 / 12.0);
+        assert!((v - (1.0 + 1.0 / 12.0 - 1.0 / 54.0)).abs() <= 1e-12, "{v}");
+        assert!((d - (-1.0 + 0.5 * (3.0 * 4.0 / 9.0 - 4.0 / 3.0))).abs() <= 1e-12);
+        // The held end at knot 4 (slopes 1 -> 0) is rounded like knot 1.
+        assert!(close(left(4.0), (1.9375, 0.5)));
+        // The right tube (a lower bound) is the mirror image: its knot 1 is
+        // the obstacle-free corner, rounded by the parabola, above the line.
+        for i in 0..=600 {
+            let s = -1.0 + 0.01 * i as Real;
+            let (l, r) = (left(s), right(s));
+            assert!(close((l.0, l.1), (-r.0, -r.1)), "s {s}");
+            // Safe side, within |dm| w / 4 = 1/16 of the linear tube.
+            let gap = linear(s) - l.0;
+            assert!((-1e-15..=0.0625 + 1e-15).contains(&gap), "s {s}: {gap}");
+            // The slope is the derivative (central differences; where the
+            // curvature jumps by c, at a window end or the knot, their
+            // error is e c / 4 <= 1e-7 for |c| <= 4 here).
+            let e = 1e-7;
+            let fd = (left(s + e).0 - left(s - e).0) / (2.0 * e);
+            assert!((fd - l.1).abs() <= 1e-6, "s {s}: slope {} vs {fd}", l.1);
+        }
+        // C1 at every window end: value and slope from both sides.
+        for knot in 0..5 {
+            for end in [-0.25, 0.25] {
+                let s = knot as Real + end;
+                let (a, b) = (left(s - 1e-9), left(s + 1e-9));
+                assert!((a.0 - b.0).abs() <= 1e-8, "s {s}");
+                assert!((a.1 - b.1).abs() <= 1e-7, "s {s}: {} {}", a.1, b.1);
+                assert!((a.0 - linear(s)).abs() <= 1e-8, "s {s}");
+            }
+        }
+        // An infinite knot frees its segments and leaves the neighbouring
+        // corner unrounded (the tube is not continuous there anyway).
+        let mut m = maneuver();
+        m.tubes[3][0][3] = Real::INFINITY;
+        let ctx = OcpContext::new(&m, &table, &params, [0.0; L2C_MPC_STATES]);
+        assert_eq!(ctx.tube(3, 0, 3.5).0, Real::INFINITY);
+        assert_eq!(ctx.tube(3, 0, 2.5).0, Real::INFINITY);
+        assert!(close(ctx.tube(3, 0, 1.9), (1.1, -1.0)));
+    }
 }

@@ -43,9 +43,16 @@ library's code, from the specification in ``src/mpc/ocp.rs``,
   a slack e (g - soft_hi <= e, soft_lo - g <= e, cost w2/2 e^2). The
   smooth NLP's optimum is min over u of cost + sum psi(g), the library's
   merit (``sqp::merit``).
-* tubes: the piecewise-linear interpolant of the hard tube knots (CasADi
+* tubes: the C1 tubes of ``OcpContext::tube`` (src/mpc/ocp.rs, "C1
+  tubes"): the piecewise-linear interpolant of the hard tube knots (CasADi
   linear interpolant, argument clamped to the knot range, so the end value
-  is held as in ``OcpContext::tube``).
+  is held), with every knot's corner rounded within TUBE_ROUNDING knot
+  spacings of it, on the safe side (``round_corner``): a parabola tangent
+  to both lines where rounding cuts into the free space, two cubic Hermite
+  pieces through the knot where it would bulge out of it. The nearest
+  knot's index comes from floor() (derivative zero) and its neighbours'
+  values from a linear interpolant evaluated at that integer, so the
+  expression and its derivatives are exactly those of the C1 curve.
 
 Each problem is solved twice: warm-started from the library's solution and
 cold-started from u = 0 (its rollout as the states); the better optimum is
@@ -71,6 +78,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 MIN_FRENET_FACTOR = 0.1
 L2C_SOURCE_DOMAIN = 2
 CORNER_SMOOTHING = 0.01  # src/mpc/ocp.rs CORNER_SMOOTHING
+TUBE_ROUNDING = 0.25  # src/mpc/ocp.rs TUBE_ROUNDING
 SPEED_SLACK_FACTOR = 1.0  # src/mpc/ocp.rs SPEED_SLACK_FACTOR
 DOMAIN_SLACK_FACTOR = 0.1  # src/mpc/ocp.rs DOMAIN_SLACK_FACTOR
 ROW_NAMES = ["speed", "lateral_accel", "frenet", "front", "rear", "tube"]
@@ -123,6 +131,11 @@ class Ocp:
         if self.kn >= 2:
             grid = [j * self.kh for j in range(self.kn)]
             self.t_interp = ca.interpolant("tube", "linear", [grid], 1)
+            # Knot j -> (g_{j-1}, g_j, g_{j+1}) (the end knot's own value
+            # beyond the range: slope 0 there), on the grid 0..kn with one
+            # extra point, so that every knot index is a segment's start and
+            # the interpolant returns its samples exactly.
+            self.n_interp = ca.interpolant("tube_knots", "linear", [list(range(self.kn + 1))], 3)
         self.build_step()
 
     # ---- model -------------------------------------------------------------
@@ -235,7 +248,33 @@ class Ocp:
             # the row on segments with an infinite knot.
             raise ValueError("infinite tube knot")
         sc = ca.fmin(ca.fmax(s, 0.0), (self.kn - 1) * self.kh)
-        return self.t_interp(sc, ca.DM(row[: self.kn]))
+        pl = self.t_interp(sc, ca.DM(row[: self.kn]))
+        # The C1 corner at the nearest knot j (src/mpc/ocp.rs round_corner).
+        g = row[: self.kn]
+        nb = np.stack([np.concatenate([g[:1], g[:-1]]), g, np.concatenate([g[1:], g[-1:]])], axis=1)
+        nb = np.vstack([nb, nb[-1:]])
+        h = self.kh
+        w = TUBE_ROUNDING * h
+        j = ca.fmin(ca.fmax(ca.floor(s / h + 0.5), 0), self.kn - 1)
+        r = s - j * h
+        v = self.n_interp(j, ca.DM(nb.flatten().tolist()))
+        gl, gj, gr = v[0], v[1], v[2]
+        ml = (gj - gl) / h
+        mr = (gr - gj) / h
+        dm = mr - ml
+        t = r + w
+        parabola = gj - ml * w + ml * t + dm * t * t / (4 * w)
+        mid = 0.5 * (ml + mr)
+        tl = (r + w) / w
+        tr = r / w
+        hermite = ca.if_else(
+            r <= 0,
+            gj + ml * r + w * (mid - ml) * (tl * tl * tl - tl * tl),
+            gj + mr * r + w * (mid - mr) * tr * (1 - tr) * (1 - tr),
+        )
+        cuts = dm <= 0 if side == 0 else dm >= 0
+        corner = ca.if_else(cuts, parabola, hermite)
+        return ca.if_else(ca.fabs(r) < w, corner, pl)
 
     def rows(self, k, x):
         """Exact-penalty rows of stage k >= 1: (name, g, lo, hi, soft_lo, soft_hi, w1, w2)."""
