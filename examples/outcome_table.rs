@@ -56,8 +56,19 @@ fn main() {
         "| loop | QP solver | cycles | within 1 mm of the converged reference | > 1 cm above it | worst excess [m] | outcomes (conv/cap/viol/fallback/stop) | reference outcomes |"
     );
     println!("|---|---|---|---|---|---|---|---|");
+    // OUTCOME_ONLY=reference|lead and OUTCOME_SOLVER=ipm|admm pick one run;
+    // PLAN_TRACE=all traces every cycle (else those above 1 mm).
+    let only = std::env::var("OUTCOME_ONLY").unwrap_or_default();
+    let only_solver = std::env::var("OUTCOME_SOLVER").unwrap_or_default();
+    let all = std::env::var("PLAN_TRACE").as_deref() == Ok("all");
     for lead in [false, true] {
+        if (only == "lead" && !lead) || (only == "reference" && lead) {
+            continue;
+        }
         for (name, solver) in [("IPM", L2C_QP_SOLVER_IPM), ("ADMM", L2C_QP_SOLVER_ADMM)] {
+            if !only_solver.is_empty() && !name.eq_ignore_ascii_case(&only_solver) {
+                continue;
+            }
             let mut params = loop_params(r.params, lead.then_some(Configuration::StayBehind));
             params.mpc.qp_solver = solver;
             let reference = reference_params(&params);
@@ -83,10 +94,17 @@ fn main() {
                 worst = worst.max(excess);
                 outcomes[(b.out.outcome as usize).min(4)] += 1;
                 ref_outcomes[(c.out.outcome as usize).min(4)] += 1;
-                if std::env::var_os("PLAN_TRACE").is_some() && excess > 1e-3 {
+                if std::env::var_os("PLAN_TRACE").is_some() && (excess > 1e-3 || all) {
                     println!(
-                        "  cycle {cycle}: violation {got:.4} reference {best:.4} outcome {} / {}",
-                        b.out.outcome, c.out.outcome
+                        "  cycle {cycle}: violation {got:.4} reference {best:.4} outcome {} / {} \
+                         SQP {} / {} merit {:.6e} / {:.6e} v {:.3}",
+                        b.out.outcome,
+                        c.out.outcome,
+                        b.out.stats.sqp_iterations,
+                        c.out.stats.sqp_iterations,
+                        b.out.stats.merit,
+                        c.out.stats.merit,
+                        ego.v
                     );
                 }
                 ego = advance(&b.out, 0.1);
