@@ -43,7 +43,8 @@ const VIOLATION_TOL: f64 = 1e-4;
 /// Solver settings of this check (the OCP itself is the stored one): more
 /// SQP iterations and tighter ADMM and SQP tolerances than the real-time
 /// defaults (8 iterations, 1e-4, 1e-3), so that the check measures the
-/// SQP's fixed point, not its iteration budget.
+/// SQP's fixed point, not its iteration budget. The QP solver is the
+/// scenes' (the default ADMM); `OPT_QP=ipm` runs the interior-point method.
 fn solver_settings(p: &mut Params) {
     p.mpc.sqp_max_iterations = 50;
     p.mpc.admm_max_iterations = 4000;
@@ -51,6 +52,9 @@ fn solver_settings(p: &mut Params) {
     p.mpc.ipm_max_iterations = 100;
     p.mpc.ipm_tolerance = 1e-9;
     p.mpc.sqp_tolerance = 1e-9;
+    if std::env::var("OPT_QP").as_deref() == Ok("ipm") {
+        p.mpc.qp_solver = lab2car::config::L2C_QP_SOLVER_IPM;
+    }
 }
 
 fn load(name: &str) -> Json {
@@ -100,6 +104,7 @@ struct Result {
     iterations: u32,
     outcome: sqp::SqpOutcome,
     stop: u32,
+    last_qp: String,
     status: String,
     active: Vec<String>,
 }
@@ -227,6 +232,7 @@ fn sqp_matches_ipopt_on_the_reference_problems() {
             iterations: info.iterations,
             outcome: info.outcome,
             stop: info.stop,
+            last_qp: format!("{:?}/{}", info.last_qp, info.admm_iterations),
             status: sol.get("status").s().to_string(),
             active,
         });
@@ -307,7 +313,7 @@ fn sqp_matches_ipopt_on_the_reference_problems() {
     for r in &bad {
         println!(
             "NOT OPTIMAL: {} IPOPT {:.10e} SQP {:.10e} rel {:+.3e} viol {:.2e} (ref {:.2e}) \
-             after {} SQP iterations ({:?})",
+             after {} SQP iterations ({:?}/{}, last QP {})",
             r.name,
             r.reference,
             r.library,
@@ -315,24 +321,28 @@ fn sqp_matches_ipopt_on_the_reference_problems() {
             r.violation,
             r.ref_violation,
             r.iterations,
-            r.outcome
+            r.outcome,
+            r.stop,
+            r.last_qp
         );
     }
     // The issue asks for at least 20 reference problems within 1e-3 of the
-    // reference optimum (its item 4: all 29). Known exceptions: on 2 of the
-    // 29 the SQP from u = 0 stops where its QP predicts no decrease
-    // (pedestrian_crossing_v8, after 2 iterations) or no step passes the
-    // line search (lead_on_arc_v8) although IPOPT, warm-started from that
-    // very point (`solve_ipopt.py`'s "warm" run), finds a lower merit: a
-    // non-stationary stop. Until the C1 tubes (`OcpContext::tube`) there
-    // were 3, all with the soft tubes active, stalled at the kinks of the
-    // piecewise-linear tubes; map_narrowing_v10 now converges. Started at
+    // reference optimum (its item 4: all 29). The known exception:
+    // pedestrian_crossing_v8, where the SQP from u = 0 stops after 2
+    // iterations because its QP predicts no decrease (with either QP
+    // solver) although IPOPT, warm-started from that very point
+    // (`solve_ipopt.py`'s "warm" run), finds a 1.1 % lower merit: a
+    // stationary point of the Gauss-Newton model that is not IPOPT's
+    // minimum. Until the C1 tubes (`OcpContext::tube`) 3 problems stalled
+    // at the kinks of the piecewise-linear soft tubes (map_narrowing_v10
+    // among them); lead_on_arc_v8 stopped in the line search until the
+    // corner rows' curvature entered the QP (`sqp`, "Hessian"). Started at
     // IPOPT's optimum the SQP stays there on all 29 (checked above). The
     // exceptions are bounded here so that a regression in any problem
     // fails the test.
     let within = results.len() - bad.len();
     println!("{within} of {} problems within {REL_TOL:e}", results.len());
-    assert!(within >= 27, "only {within} problems within tolerance");
+    assert!(within >= 28, "only {within} problems within tolerance");
     for r in &bad {
         assert!(
             r.rel.abs() <= 0.03,

@@ -574,6 +574,38 @@ impl<'a> OcpContext<'a> {
         }
     }
 
+    /// d^2 g / d omega^2 of the bumper-corner rows of stage k at x: (front,
+    /// rear), 0 where the row is free or bounds the rear axle (the domain's
+    /// end). g_front = s + FL cos(omega) + W/2 |sin(omega)|~ gives -FL
+    /// cos(omega) + W/2 f''(omega), g_rear = s - RL cos(omega) - W/2
+    /// |sin(omega)|~ gives RL cos(omega) - W/2 f''(omega), f =
+    /// sqrt(sin^2 + eps^2) (`smooth_abs_curvature`). The SQP weights them by
+    /// the rows' multipliers in its Hessian (`sqp`, "Hessian").
+    pub fn corner_curvature(&self, k: usize, x: &State) -> (Real, Real) {
+        if k == 0 {
+            return (0.0, 0.0);
+        }
+        let kk = k.min(L2C_HORIZON);
+        let veh = &self.params.vehicle;
+        let omega = x[IDX_OMEGA];
+        let (sin_o, cos_o) = (libm::sin(omega), libm::cos(omega));
+        let f2 = 0.5 * veh.width * smooth_abs_curvature(sin_o, cos_o);
+        let upper = self.maneuver.s_upper.get(kk).copied();
+        let source = self.maneuver.upper_source.get(kk).copied().unwrap_or(0);
+        let front = match upper {
+            Some(u) if u.is_finite() && source != L2C_SOURCE_DOMAIN => {
+                -veh.front_length * cos_o + f2
+            }
+            _ => 0.0,
+        };
+        let lower = self.maneuver.s_lower.get(kk).copied();
+        let rear = match lower {
+            Some(l) if l.is_finite() => veh.rear_length * cos_o - f2,
+            _ => 0.0,
+        };
+        (front, rear)
+    }
+
     /// Hard tube `side` (0 left, 1 right) of step k at arc length s and its
     /// slope d gamma / ds: the C1 rounding of the piecewise-linear
     /// interpolant of the knots (the value held beyond the knot range) by
@@ -701,6 +733,16 @@ pub fn body_points(params: &Params) -> usize {
         2
     };
     m.clamp(2, MAX_BODY_POINTS)
+}
+
+/// d^2/domega^2 of f = sqrt(sin^2(omega) + eps^2), eps = `CORNER_SMOOTHING`:
+/// f' = sin cos / f, f'' = (cos^2 - sin^2) / f - (sin cos)^2 / f^3; 1 / eps
+/// = 100 at omega = 0, about cos^2 / |sin| - |sin| beyond a few eps.
+#[inline]
+fn smooth_abs_curvature(sin_o: Real, cos_o: Real) -> Real {
+    let f = libm::sqrt(sin_o * sin_o + CORNER_SMOOTHING * CORNER_SMOOTHING);
+    let sc = sin_o * cos_o;
+    (cos_o * cos_o - sin_o * sin_o) / f - sc * sc / (f * f * f)
 }
 
 /// Smoothing of |sin(omega)| in the bumper-corner rows.
