@@ -97,9 +97,11 @@ fn main() {
                 if std::env::var_os("PLAN_TRACE").is_some() && (excess > 1e-3 || all) {
                     println!(
                         "  cycle {cycle}: violation {got:.4} reference {best:.4} outcome {} / {} \
-                         SQP {} / {} merit {:.6e} / {:.6e} v {:.3}",
+                         (fallback reason {} / {}) SQP {} / {} merit {:.6e} / {:.6e} v {:.3}",
                         b.out.outcome,
                         c.out.outcome,
+                        b.out.fallback_reason,
+                        c.out.fallback_reason,
                         b.out.stats.sqp_iterations,
                         c.out.stats.sqp_iterations,
                         b.out.stats.merit,
