@@ -153,6 +153,16 @@ pub const DEFAULT_FALLBACK_ACCEL: Real = -4.0;
 /// stopping distance v^2 / (2 b) is unbounded (5e13 m at -1e-12; NaN and
 /// infinite statistics below), so weaker values are refused.
 pub const L2C_MIN_FALLBACK_DECEL: Real = 0.5;
+/// Band beyond the vehicle's limits within which an ego state is accepted
+/// and planned back inside them at the rate limits (a fraction: of the
+/// acceleration range above `accel_max`, of `steer_max`, of
+/// `lateral_accel_max`). Beyond it `l2c_plan`, `l2c_extract_maneuver` and
+/// `l2c_solve_mpc` return `L2C_ERR_EGO_ACCEL`, `L2C_ERR_EGO_STEER` or
+/// `L2C_ERR_EGO_LATERAL_ACCEL`. It equals `L2C_ADMISSIBLE_RELATIVE`, the
+/// band a plan's own points may use: an accepted ego is a state the library
+/// would itself return as a plan point.
+pub const L2C_EGO_LIMIT_RELATIVE: Real = 0.1;
+const _: () = assert!(L2C_EGO_LIMIT_RELATIVE == crate::mpc::admissible::L2C_ADMISSIBLE_RELATIVE);
 /// Default SQP iteration cap: real-time iterations. Each cycle starts from
 /// the previous plan, so a few SQP iterations per 10 Hz cycle track the
 /// optimum (the closed-loop tables of the README were measured with these
@@ -370,7 +380,26 @@ pub struct MpcWeights {
     pub soft_tube: Real,
 }
 
-/// MPC limits, weights and solver settings (Sec. IV; issue "MPC and the whole plan").
+/// MPC limits, weights and solver settings (Sec. IV).
+///
+/// Worst-case cost, for budgeting a cycle. A plan runs at most S SQP
+/// iterations (`sqp_max_iterations`, times `L2C_COLD_START_SQP_FACTOR` = 3
+/// on a cold start) of at most Q QP iterations each (`ipm_max_iterations`;
+/// or `admm_max_iterations`, times `L2C_COLD_START_ADMM_FACTOR` = 8 cold).
+/// With `fixed_iterations` = 1 every cap runs in full (constant work) and
+/// a plan costs about E + S (L + Q C) instructions, measured on x86-64
+/// (callgrind, the reference problem: 16 obstacles, an 800 x 160 raster):
+/// interior-point QP E = 11 M, L = 4.8 M + 0.71 M per `rk4_substeps` above
+/// 2, C = 1.18 M; ADMM E = 13 M, L = 9.7 M + 0.71 M per substep above 2,
+/// C = 0.25 M. So the defaults' worst case (a cold start) is about 367 M
+/// instructions with the interior-point QP and 963 M with the ADMM, and the
+/// largest accepted caps (50 x 3 SQP iterations, 200 interior-point or
+/// 10,000 x 8 ADMM iterations, 16 substeps) about 38 G and 3,050 G. E is
+/// the reference problem's fit and extraction (6.6 M of it); an extraction
+/// at full capacity (64 obstacles, the largest raster) costs more and is
+/// not part of these figures. Convert to time with a measurement on the
+/// target core; the instruction mix is the same code, but cycles per
+/// instruction differ.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MpcParams {

@@ -60,6 +60,25 @@ pub enum Status {
     /// ABI version or the size of a public struct differs from the
     /// library's (`l2c_init`). Nothing was read or written.
     ErrAbiMismatch = 113,
+    /// The maneuver given to `l2c_solve_mpc` was not made by this workspace
+    /// in its current state: it comes from another workspace, or the
+    /// workspace's baseline was refitted or its parameters changed since
+    /// (`l2c_maneuver.workspace_stamp`). Nothing was written.
+    ErrStaleManeuver = 114,
+    /// The ego's acceleration `ego.a` is above `mpc.accel_max` by more
+    /// than `L2C_EGO_LIMIT_RELATIVE` of the acceleration range: releasing
+    /// it at the jerk limit would accelerate the car far beyond any speed
+    /// limit. Nothing is written.
+    ErrEgoAccel = 115,
+    /// The ego's steering angle `|ego.steer|` is above
+    /// `mpc.steer_max` (1 + `L2C_EGO_LIMIT_RELATIVE`): beyond the
+    /// steering's travel. Nothing is written.
+    ErrEgoSteer = 116,
+    /// The ego's lateral acceleration `ego.v`^2 tan|`ego.steer`| /
+    /// `vehicle.wheelbase` is above `mpc.lateral_accel_max` (1 +
+    /// `L2C_EGO_LIMIT_RELATIVE`): the kinematic bicycle does not describe
+    /// a car in that state (it would turn a loop). Nothing is written.
+    ErrEgoLateralAccel = 117,
 }
 
 impl Status {
@@ -104,6 +123,14 @@ impl Status {
             Status::ErrAbiMismatch => {
                 c"the header the caller was compiled with does not match the library (ABI version or struct size)"
             }
+            Status::ErrStaleManeuver => {
+                c"the maneuver was not made by this workspace in its current state (another workspace, a refit or new parameters since)"
+            }
+            Status::ErrEgoAccel => c"ego.a is above mpc.accel_max beyond L2C_EGO_LIMIT_RELATIVE",
+            Status::ErrEgoSteer => c"|ego.steer| is above mpc.steer_max beyond L2C_EGO_LIMIT_RELATIVE",
+            Status::ErrEgoLateralAccel => {
+                c"the ego's lateral acceleration ego.v^2 tan|ego.steer| / wheelbase is above mpc.lateral_accel_max beyond L2C_EGO_LIMIT_RELATIVE"
+            }
         }
     }
 
@@ -128,6 +155,10 @@ impl Status {
             111 => Status::ErrNotInitialised,
             112 => Status::ErrSketchNotConnected,
             113 => Status::ErrAbiMismatch,
+            114 => Status::ErrStaleManeuver,
+            115 => Status::ErrEgoAccel,
+            116 => Status::ErrEgoSteer,
+            117 => Status::ErrEgoLateralAccel,
             _ => return None,
         })
     }
@@ -152,6 +183,6 @@ mod tests {
                 seen += 1;
             }
         }
-        assert_eq!(seen, 18);
+        assert_eq!(seen, 22);
     }
 }
