@@ -91,3 +91,23 @@ fn standstill_dither_is_counted_not_a_failure() {
         "../fuzz/regressions/plan-standstill-dither-f9978c36"
     ));
 }
+
+/// Found by the `plan` target (strict checker, after 24 minutes and 7,591
+/// executions of the issue-16 run): a `CONSTRAINT_VIOLATED` plan that
+/// accelerates at 3 m/s^2 from 3.8 to 5.0 m/s while its steering returns
+/// from the limit 0.6 rad at the rate limit 0.5 rad/s: at point 38 (v =
+/// 4.958, steer -0.4392) v^2 tan|steer| / L = 4.053 m/s^2 against the
+/// limit 4 (1.3 % over; the largest steering the limit allows there is
+/// atan(4 (2.85) / 4.958^2) = 0.4341 rad, which the rate limit cannot
+/// reach in time). The SQP's lateral projection widens the steering box
+/// for the rate limit but does not bound the speed that makes the turn too
+/// fast: an open defect of `src/mpc` (its fix couples the speed into the
+/// projection). Counted, not a panic, up to the admissibility gate's band
+/// (`L2C_ADMISSIBLE_RELATIVE`, 10 %, which every returned plan holds) on
+/// success codes other than `L2C_OK`; it panics with `L2C_FUZZ_STRICT`.
+#[test]
+fn lateral_limit_with_the_steering_at_its_rate_is_counted_up_to_the_gate() {
+    harness::run_plan(include_bytes!(
+        "../fuzz/regressions/plan-lateral-rate-8d495264"
+    ));
+}
