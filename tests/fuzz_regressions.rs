@@ -111,3 +111,33 @@ fn lateral_limit_with_the_steering_at_its_rate_is_counted_up_to_the_gate() {
         "../fuzz/regressions/plan-lateral-rate-8d495264"
     ));
 }
+
+/// Open (found at the end of the issue-16 runs, not yet fixed): the
+/// `placement` target after 55 minutes: a `FALLBACK` from v = 0.0005 m/s
+/// at a = -6 m/s^2, steer -0.6, dt 0.77 s; the checker's bicycle puts the
+/// stop only to one of its 20 RK4 substeps (0.0385 s) and integrates the
+/// negative speeds of that substep (4.4 mm back), turning the heading by
+/// 1.05e-3 rad against the plan's standstill (tolerance 1e-3): a defect of
+/// the checker's standstill, not of the plan.
+#[test]
+#[ignore = "open: the checker's standstill is located to one substep"]
+fn open_checker_standstill_substep_turns_the_heading() {
+    harness::run_placement(include_bytes!(
+        "../fuzz/regressions/open/placement-standstill-heading-ce9cc0dd"
+    ));
+}
+
+/// Open (found at the end of the issue-16 runs, not yet fixed): the `plan`
+/// target after 46 minutes of its second run: a `CONSTRAINT_VIOLATED` plan
+/// at rest (v = 0, a = -0.04, jerk 4 m/s^3, steer 0.6) whose speed chain
+/// restarts within the step (v = 0.072 m/s at its end, 4.5 mm travelled)
+/// while its map-frame pose stays put: heading 1.09e-3 rad off the
+/// bicycle (tolerance 1e-3). The library's standstill poses and its speed
+/// chain disagree on a step that starts at rest braking and ends moving.
+#[test]
+#[ignore = "open: standstill pose vs a speed chain that restarts within the step"]
+fn open_restart_from_rest_keeps_the_pose() {
+    harness::run_plan(include_bytes!(
+        "../fuzz/regressions/open/plan-restart-heading-56e2a0e3"
+    ));
+}
