@@ -407,6 +407,22 @@ void test_lead_car()
     CHECK_VALID(*out2, p, kTime);
     CHECK_ALL(L2C_TIME_POINTS, front_ok(*out2));
 
+    // The maneuver is tied to the workspace state that made it: refused,
+    // nothing written, on a workspace without that baseline and after new
+    // parameters.
+    auto snap = std::make_unique<l2c_output>(*out2);
+    Planner other(p);
+    CHECK(other.ok());
+    CHECK_STATUS(l2c_solve_mpc(other.ws(), man.get(), &in->ego, kTime, out2.get()),
+                 L2C_ERR_STALE_MANEUVER);
+    CHECK(same_bytes(*out2, *snap));
+    CHECK_STATUS(l2c_update_params(planner.ws(), &p, nullptr), L2C_OK);
+    CHECK_STATUS(l2c_solve_mpc(planner.ws(), man.get(), &in->ego, kTime, out2.get()),
+                 L2C_ERR_STALE_MANEUVER);
+    CHECK(same_bytes(*out2, *snap));
+    CHECK_STATUS(l2c_extract_maneuver(planner.ws(), in.get(), man.get()), L2C_OK);
+    CHECK_STATUS(l2c_solve_mpc(planner.ws(), man.get(), &in->ego, kTime, out2.get()), L2C_OK);
+
     // Default configuration (stay-ahead), the sketch driving through the car.
     const l2c_params pd = defaults();
     Planner ahead(pd);
