@@ -68,7 +68,8 @@ impl Buffers {
 }
 
 /// `base` in `configuration` (when given), with the SQP, ADMM and IPM caps
-/// from `PLAN_SQP_CAP`, `PLAN_ADMM_CAP` and `PLAN_IPM_CAP` and the IPM
+/// from `PLAN_SQP_CAP`, `PLAN_ADMM_CAP` and `PLAN_IPM_CAP`, the RK4 substeps
+/// from `PLAN_RK4` and the IPM
 /// tolerance from `PLAN_IPM_TOL` when set, and
 /// the ADMM (the IPM) as the QP solver when `PLAN_QP_SOLVER=admm` (`ipm`).
 pub fn loop_params(base: Params, configuration: Option<Configuration>) -> Params {
@@ -85,6 +86,9 @@ pub fn loop_params(base: Params, configuration: Option<Configuration>) -> Params
     }
     if let Some(v) = cap("PLAN_IPM_CAP") {
         params.mpc.ipm_max_iterations = v;
+    }
+    if let Some(v) = cap("PLAN_RK4") {
+        params.mpc.rk4_substeps = v;
     }
     if let Some(v) = std::env::var("PLAN_IPM_TOL")
         .ok()

@@ -12,6 +12,8 @@
 //! method) for the plans (default: the library's default). `PLAN_SQP_CAP`,
 //! `PLAN_ADMM_CAP`, `PLAN_IPM_CAP` and `PLAN_RK4` set the caps and the RK4
 //! substeps (the worst-case model of `benches/instructions.sh`).
+#[path = "../benches/closed_loop.rs"]
+mod closed_loop;
 #[path = "../benches/reference_scene.rs"]
 mod reference_scene;
 
@@ -33,25 +35,10 @@ fn main() {
     if std::env::var_os("PLAN_FIXED").is_some() {
         params.mpc.fixed_iterations = 1;
     }
-    // Caps for the worst-case model of `benches/instructions.sh`.
-    let cap = |name: &str| std::env::var(name).ok().and_then(|v| v.parse::<u32>().ok());
-    if let Some(v) = cap("PLAN_SQP_CAP") {
-        params.mpc.sqp_max_iterations = v;
-    }
-    if let Some(v) = cap("PLAN_ADMM_CAP") {
-        params.mpc.admm_max_iterations = v;
-    }
-    if let Some(v) = cap("PLAN_IPM_CAP") {
-        params.mpc.ipm_max_iterations = v;
-    }
-    if let Some(v) = cap("PLAN_RK4") {
-        params.mpc.rk4_substeps = v;
-    }
-    match std::env::var("PLAN_QP_SOLVER").as_deref() {
-        Ok("admm") => params.mpc.qp_solver = lab2car::config::L2C_QP_SOLVER_ADMM,
-        Ok("ipm") => params.mpc.qp_solver = lab2car::config::L2C_QP_SOLVER_IPM,
-        _ => {}
-    }
+    // Caps, tolerance, QP solver and RK4 substeps from the environment, as
+    // the closed loops read them (the worst-case model of
+    // `benches/instructions.sh`).
+    let params = closed_loop::loop_params(params, None);
     let map = RasterView::new(&r.cells, 800, 160, 0.25, -50.0, -20.0).unwrap();
     let mut baseline = Box::new(Baseline::zeroed());
     let mut scratch = Box::new(ManeuverScratch::ZEROED);
