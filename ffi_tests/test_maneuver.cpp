@@ -41,7 +41,7 @@ static_assert(L2C_MAX_HULL_POINTS == 8);
 static_assert(L2C_MAX_TUBE_KNOTS == 128);
 static_assert(L2C_MAX_RAY_SAMPLES == 1024);
 static_assert(L2C_MAX_OBSTACLE_SAMPLES == 256);
-static_assert(L2C_WORKSPACE_SIZE == 512 * 1024 && L2C_ABI_VERSION == 3);
+static_assert(L2C_WORKSPACE_SIZE == 512 * 1024 && L2C_ABI_VERSION == 4);
 
 // Source codes and tube indices.
 static_assert(L2C_SOURCE_NONE == 0 && L2C_SOURCE_MAP == 1 && L2C_SOURCE_DOMAIN == 2 &&

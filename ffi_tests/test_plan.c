@@ -208,6 +208,28 @@ static int is_success(l2c_status st) { return st < L2C_ERR_NULL_POINTER; }
 
 /* The documented shape of a valid output for `time`, and the limits of
  * params.mpc at every point. `line` is the caller's line. */
+
+/* The speed after one step of dt from speed v and acceleration a under a
+ * constant jerk, for a vehicle that stands rather than reverse: the chain
+ * v + a t + jerk t^2 / 2 until it reaches 0, then at rest while the
+ * acceleration a + jerk t is <= 0, moving again once it is positive.
+ * Integrated here on its own (10,000 exact chain sub-steps, each stopped
+ * at 0), independently of the library's closed-form standstill. */
+static double speed_after_step(double v, double a, double jerk, double dt) {
+    const int n = 10000;
+    const double h = dt / (double)n;
+    for (int i = 0; i < n; i++) {
+        const double ai = a + jerk * h * (double)i;
+        if (v <= 0.0 && (ai < 0.0 || (ai == 0.0 && jerk <= 0.0))) {
+            v = 0.0; /* at rest, brake applied */
+            continue;
+        }
+        const double next = v + ai * h + 0.5 * jerk * h * h;
+        v = next < 0.0 ? 0.0 : next;
+    }
+    return v;
+}
+
 static void check_valid_output(const l2c_output *o, const l2c_params *p, double time, int line)
 {
     const l2c_mpc_params *m = &p->mpc;
@@ -264,9 +286,9 @@ static void check_valid_output(const l2c_output *o, const l2c_params *p, double 
                     fabs(o->points[k + 1].steer - (q->steer + q->steer_rate * o->dt)) <= 1e-6,
                 "steer_{k+1} == steer_k + steer_rate_k dt");
     EVERY_POINT(k == L2C_HORIZON ||
-                    fabs(o->points[k + 1].v -
-                         (q->v + q->a * o->dt + 0.5 * q->jerk * o->dt * o->dt)) <= 1e-6,
-                "v_{k+1} == v_k + a_k dt + jerk_k dt^2 / 2");
+                    fabs(o->points[k + 1].v - speed_after_step(q->v, q->a, q->jerk, o->dt)) <=
+                        1e-6,
+                "v_{k+1} == v_k + a_k t + jerk_k t^2 / 2 at t = dt, standing where it reaches 0");
     EVERY_POINT(o->deviation[k].cause <= L2C_CAUSE_TUBE_RIGHT, "cause is an L2C_CAUSE_*");
 #undef EVERY_POINT
     /* A stop or a fallback may be written without any SQP iteration; a cold
@@ -498,25 +520,16 @@ static void test_straight(void)
     }
     const l2c_status st = l2c_plan(&g_ws2, &g_in, &g_out2);
     CHECK(is_success(st));
-    /* Known defect: here the ADMM does not converge within its cap, and the
-     * brake release overshoots to v ~ -0.06 m/s (see the issue note); every
-     * other limit is checked. */
+    /* Once an open defect (the ADMM's brake release overshot to v ~ -0.06
+     * m/s, past the hard v >= 0 row): the speed rows bound v within every
+     * step and the returned states stand at rest, so the whole contract
+     * holds. */
     double v_min = 0.0;
     for (int k = 0; k < L2C_TIME_POINTS; k++) {
         v_min = g_out2.points[k].v < v_min ? g_out2.points[k].v : v_min;
     }
-    CHECK(v_min >= -0.1);
-    OPEN_DEFECT(v_min >= -p.mpc.violation_tolerance,
-                "harsh stop: v below 0 by more than violation_tolerance (ADMM cap reached)");
-    if (v_min >= -p.mpc.violation_tolerance) {
-        CHECK_VALID_OUTPUT(&g_out2, &p, PLAN_TIME);
-    } else {
-        CHECK_ALL(k, L2C_HORIZON,
-                  g_out2.points[k].jerk >= p.mpc.jerk_min - 1e-9 &&
-                      g_out2.points[k].jerk <= p.mpc.jerk_max + 1e-9 &&
-                      fabs(g_out2.points[k].steer_rate) <= p.mpc.steer_rate_max + 1e-9 &&
-                      isfinite(g_out2.points[k].x) && isfinite(g_out2.points[k].y));
-    }
+    CHECK(v_min >= -p.mpc.violation_tolerance);
+    CHECK_VALID_OUTPUT(&g_out2, &p, PLAN_TIME);
     CHECK(g_out2.points[L2C_HORIZON].v < g_in.ego.v);
 }
 

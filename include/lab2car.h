@@ -514,11 +514,11 @@ const char *l2c_version(void);
 #define L2C_MAX_RAY_SAMPLES 1024
 
 /*
- QP rows per MPC stage (actuator, state and lateral-acceleration limits,
- Frenet factor, bumper bounds, 12 tube rows): the second dimension of
- `l2c_warm_start.multipliers`.
+ QP rows per MPC stage (actuator limits, the speed within the step,
+ state and lateral-acceleration limits, Frenet factor, bumper bounds, 12
+ tube rows): the second dimension of `l2c_warm_start.multipliers`.
  */
-#define L2C_MPC_ROWS 21
+#define L2C_MPC_ROWS 22
 
 /*
  Factor on `sqp_max_iterations` for a cold start: a plan without a
@@ -544,7 +544,8 @@ const char *l2c_version(void);
 
 /*
  `qp_solver`: ADMM with a Riccati primal step on the horizon's stage
- structure, the default until the IPM's per-cycle cost is within the real-time budget.
+ structure (OSQP's splitting; first-order: its QPs stop at the cap
+ before they converge far more often than the IPM's).
  */
 #define L2C_QP_SOLVER_ADMM 1
 
@@ -792,7 +793,7 @@ const char *l2c_version(void);
  struct's layout, a function's signature or a constant's meaning changes.
  `l2c_init` passes the header's value; the library refuses another one.
  */
-#define L2C_ABI_VERSION 3
+#define L2C_ABI_VERSION 4
 
 /*
  Library version, major part (the header's; `l2c_version()` is the library's).

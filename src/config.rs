@@ -181,10 +181,10 @@ pub const DEFAULT_SQP_MAX_ITERATIONS: u32 = 3;
 /// likewise), so the real-time default caps each QP and lets the SQP's line
 /// search and the next cycles refine the plan.
 pub const DEFAULT_ADMM_MAX_ITERATIONS: u32 = 50;
-/// QP rows per MPC stage (actuator, state and lateral-acceleration limits,
-/// Frenet factor, bumper bounds, 12 tube rows): the second dimension of
-/// `l2c_warm_start.multipliers`.
-pub const L2C_MPC_ROWS: usize = 21;
+/// QP rows per MPC stage (actuator limits, the speed within the step,
+/// state and lateral-acceleration limits, Frenet factor, bumper bounds, 12
+/// tube rows): the second dimension of `l2c_warm_start.multipliers`.
+pub const L2C_MPC_ROWS: usize = 22;
 /// Factor on `sqp_max_iterations` for a cold start: a plan without a
 /// previous plan to refine (the first after `l2c_init`, or after a stop or
 /// a fallback) runs up to this many times the SQP cap (its QPs up to
@@ -199,11 +199,13 @@ pub const L2C_COLD_START_ADMM_FACTOR: u32 = 8;
 /// iterations; a warm cycle costs 0.8-1.4 times the ADMM's instructions.
 pub const L2C_QP_SOLVER_IPM: u32 = 0;
 /// `qp_solver`: ADMM with a Riccati primal step on the horizon's stage
-/// structure, the default until the IPM's per-cycle cost is within the real-time budget.
+/// structure (OSQP's splitting; first-order: its QPs stop at the cap
+/// before they converge far more often than the IPM's).
 pub const L2C_QP_SOLVER_ADMM: u32 = 1;
-/// Default QP solver of the SQP (the ADMM at the real-time caps; every
-/// closed-loop figure of the README was measured with it).
-pub const DEFAULT_QP_SOLVER: u32 = L2C_QP_SOLVER_ADMM;
+/// Default QP solver of the SQP: the interior-point method (issue 12: it
+/// converges where the ADMM stops at its cap, and its worst case is the
+/// smaller; the ADMM stays selectable).
+pub const DEFAULT_QP_SOLVER: u32 = L2C_QP_SOLVER_IPM;
 /// Default interior-point iteration cap per QP (one Riccati factorisation
 /// each). The MPC's QPs converge in 10-30 iterations to 1e-8 (tests/lqp.rs
 /// against clarabel); a cold start uses this cap too (its multipliers

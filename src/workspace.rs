@@ -56,7 +56,7 @@ impl Workspace {
 }
 
 /// 8-byte words reserved for the MPC's memory inside `l2c_workspace`.
-pub const L2C_MPC_STORAGE_WORDS: usize = 29_477;
+pub const L2C_MPC_STORAGE_WORDS: usize = 28_805;
 
 /// Total size budget of `l2c_workspace` (issue: at most 512 KiB).
 ///

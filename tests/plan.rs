@@ -1333,3 +1333,91 @@ fn sketches_starting_behind_or_far_ahead_of_the_ego_are_planned_from_it() {
         assert_eq!(out.valid, 0, "no output written");
     }
 }
+
+/// The braking lead car of `lead_car_braking_hard_stays_behind`, planned
+/// by the given QP solver: (status, output, checker report).
+fn stop_behind_braking_car(qp_solver: u32) -> (Status, Box<Output>, chk::Report) {
+    let mut sc = scene(timed_sketch(|t| (12.0 * t, 0.0)), 12.0, 0.0);
+    add_obstacle(&mut sc, |k| {
+        let t = (0.2 * k as f64).min(2.0);
+        Some(rect(
+            30.0 + 12.0 * t - 3.0 * t * t + 2.5,
+            0.0,
+            0.0,
+            4.5,
+            1.9,
+        ))
+    });
+    let mut params = Params::default();
+    params.maneuver.configuration = Configuration::StayBehind as u32;
+    params.mpc.qp_solver = qp_solver;
+    let mut pl = Planner::new(params);
+    let (st, out) = pl.plan(&sc, 0.0);
+    let report =
+        common::check::check_output(&pl.params, &sc.ego, &sc.sketch, &sc.obstacles, None, &out);
+    (st, out, report)
+}
+
+/// A stop follows the vehicle to rest: inside every step the speed is the
+/// chain v + a t + jerk t^2 / 2, which the OCP now bounds within the step
+/// (the speed-dip row, src/mpc/ocp.rs "Speed within a step"), and a step
+/// that still reaches 0 stands (the standstill rollout). The independent
+/// checker integrates the bicycle with its own standstill; its speed must
+/// agree with the plan's to 1e-7 m/s (the ADMM: 3e-9), with either QP solver.
+/// Before (main at be7574e) the plan's speed chain dipped below 0 inside
+/// steps where both grid speeds were >= 0: the checker's speed differed by
+/// 1.3 mm/s with the IPM (tolerance 1 mm/s: the plan failed the checker),
+/// and the ADMM's plan dithered the acceleration at rest.
+#[test]
+fn a_stop_behind_a_braking_car_follows_the_vehicle_to_rest() {
+    use lab2car::config::{L2C_QP_SOLVER_ADMM, L2C_QP_SOLVER_IPM};
+    for solver in [L2C_QP_SOLVER_IPM, L2C_QP_SOLVER_ADMM] {
+        let (st, out, report) = stop_behind_braking_car(solver);
+        println!("solver {solver}: {st:?} {:?}\n{report}", out.stats);
+        assert_eq!(st, Status::Ok, "solver {solver}");
+        assert!(
+            report.kinematic_speed.value.abs() <= 1e-7,
+            "solver {solver}: plan speed vs the checker's bicycle {:.3e} m/s",
+            report.kinematic_speed.value
+        );
+        let last = out.points[L2C_HORIZON];
+        assert!(last.v < 0.1, "solver {solver}: still moving at {}", last.v);
+    }
+}
+
+/// Braking hard just above rest (v = 0.3 m/s, a = -4 m/s^2): no jerk within
+/// the limit (4 m/s^3) releases the brake before the speed reaches 0 (that
+/// needs v >= a^2 / (2 jerk_max) = 2 m/s), so a hard v >= 0 row made the
+/// first QP infeasible. The speed rows are exact penalties now (issue 12
+/// item 2): the QP is solved, the plan stands at the crossing (the
+/// standstill rollout) and is not a solver failure. Before (main at
+/// be7574e) this was `FALLBACK` with `L2C_FALLBACK_SOLVER_FAILED` from the
+/// IPM (its first QP certified infeasible).
+#[test]
+fn braking_hard_just_above_rest_is_planned_not_a_solver_failure() {
+    use lab2car::config::{L2C_QP_SOLVER_ADMM, L2C_QP_SOLVER_IPM};
+    use lab2car::mpc::admissible::{L2C_FALLBACK_QP_INFEASIBLE, L2C_FALLBACK_SOLVER_FAILED};
+    for solver in [L2C_QP_SOLVER_IPM, L2C_QP_SOLVER_ADMM] {
+        let mut sc = scene(timed_sketch(|t| (0.3 * t, 0.0)), 0.3, 0.0);
+        sc.ego.a = -4.0;
+        let mut params = Params::default();
+        params.mpc.qp_solver = solver;
+        let mut pl = Planner::new(params);
+        let (st, out) = pl.plan(&sc, 0.0);
+        println!(
+            "solver {solver}: {st:?} outcome {} reason {} {:?}",
+            out.outcome, out.fallback_reason, out.stats
+        );
+        assert!(st.is_success(), "solver {solver}: {st:?}");
+        assert!(
+            out.fallback_reason != L2C_FALLBACK_SOLVER_FAILED
+                && out.fallback_reason != L2C_FALLBACK_QP_INFEASIBLE,
+            "solver {solver}: fallback {}",
+            out.fallback_reason
+        );
+        assert!(
+            out.points.iter().all(|q| q.v >= 0.0),
+            "solver {solver}: reverses"
+        );
+    }
+}

@@ -544,7 +544,7 @@ fn parts(ws: *mut WorkspaceStorage) -> *mut Workspace {
 /// ABI version of the header and the library: changes whenever a public
 /// struct's layout, a function's signature or a constant's meaning changes.
 /// `l2c_init` passes the header's value; the library refuses another one.
-pub const L2C_ABI_VERSION: u32 = 3;
+pub const L2C_ABI_VERSION: u32 = 4;
 /// Library version, major part (the header's; `l2c_version()` is the library's).
 pub const L2C_VERSION_MAJOR: u32 = 0;
 /// Library version, minor part.

@@ -297,7 +297,7 @@ pub(crate) fn row_kinds(p: &LqpProblem, kinds: &mut RowKinds) {
             kinds[k][i] = if i >= rows {
                 PROX_FREE | CLASS_ZERO << CLASS_SHIFT
             } else {
-                let d = if k < N { st.row_u[i] } else { [0.0; NU] };
+                let d = if k < N { st.du(i) } else { [0.0; NU] };
                 prox_shape(&RowCost::of(st, i)) | sparsity_class(&st.row_x[i], &d) << CLASS_SHIFT
             };
         }
@@ -404,13 +404,7 @@ pub(crate) fn row_value(
     let st = &p.stages[k.min(N)];
     let i = i.min(NC - 1);
     let class = kinds[k.min(N)][i] >> CLASS_SHIFT;
-    sparse_dot(
-        class,
-        &st.row_x[i],
-        &st.row_u[i],
-        x,
-        u.unwrap_or(&NO_CONTROLS),
-    )
+    sparse_dot(class, &st.row_x[i], &st.du(i), x, u.unwrap_or(&NO_CONTROLS))
 }
 
 /// Per-row penalties for rho (module documentation).
@@ -521,11 +515,11 @@ pub(crate) fn add_dt_y(
         let class = kinds[i] >> CLASS_SHIFT;
         if class == CLASS_DENSE {
             for j in 0..NU {
-                out[j] += st.row_u[i][j] * y[i];
+                out[j] += st.du(i)[j] * y[i];
             }
         } else if class == CLASS_U0 || class == CLASS_U1 {
             let mut unused = [0.0; NX];
-            sparse_add(class, &[0.0; NX], &st.row_u[i], y[i], &mut unused, out);
+            sparse_add(class, &[0.0; NX], &st.du(i), y[i], &mut unused, out);
         }
     }
 }
@@ -671,7 +665,7 @@ pub(crate) fn linear_terms(
             }
             let w = y[k][i] - rho_row[k][i] * z[k][i];
             let class = kinds[k][i] >> CLASS_SHIFT;
-            sparse_add(class, &st.row_x[i], &st.row_u[i], w, &mut g, &mut h);
+            sparse_add(class, &st.row_x[i], &st.du(i), w, &mut g, &mut h);
         }
         gx[k] = g;
         if let Some(guk) = gu.get_mut(k) {
@@ -712,7 +706,7 @@ fn admm_row<const CLASS: u8>(
     pass: &mut RowPass,
 ) {
     let i = i.min(NC - 1);
-    let (cx, du) = (&st.row_x[i], &st.row_u[i]);
+    let (cx, du) = (&st.row_x[i], &st.du(i));
     let zt = sparse_dot(CLASS, cx, du, xt, ut);
     let vn = alpha * zt + (1.0 - alpha) * *rv;
     *rv = vn;

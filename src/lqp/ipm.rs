@@ -764,12 +764,12 @@ fn current(p: &LqpProblem, ws: &mut LqpWorkspace, s: &IpmSettings) -> Measures {
             });
             ws.rho_row[k][i] = sigma_row;
             let class = ws.kinds[k][i] >> CLASS_SHIFT;
-            sparse_add(class, &st.row_x[i], &st.row_u[i], w, &mut g, &mut h);
-            sparse_add(class, &st.row_x[i], &st.row_u[i], y, &mut cy, &mut dy);
+            sparse_add(class, &st.row_x[i], &st.du(i), w, &mut g, &mut h);
+            sparse_add(class, &st.row_x[i], &st.du(i), y, &mut cy, &mut dy);
             if yh != 0.0 {
                 m.hard_norm = max(m.hard_norm, libm::fabs(yh));
                 m.hard_support += if yh > 0.0 { st.hi[i] } else { st.lo[i] } * yh;
-                sparse_add(class, &st.row_x[i], &st.row_u[i], yh, &mut cyh, &mut dyh);
+                sparse_add(class, &st.row_x[i], &st.du(i), yh, &mut cyh, &mut dyh);
             }
         }
         ws.gx[k] = g;
@@ -878,8 +878,8 @@ fn predictor_pass(p: &LqpProblem, ws: &mut LqpWorkspace, pairs: usize) -> (Real,
                 w2 += sd.s * (a2 * l.inv_d);
             });
             let class = ws.kinds[k][i] >> CLASS_SHIFT;
-            sparse_add(class, &st.row_x[i], &st.row_u[i], w1, &mut g, &mut h);
-            sparse_add(class, &st.row_x[i], &st.row_u[i], w2, &mut g2, &mut h2);
+            sparse_add(class, &st.row_x[i], &st.du(i), w1, &mut g, &mut h);
+            sparse_add(class, &st.row_x[i], &st.du(i), w2, &mut g2, &mut h2);
         }
         ws.gx[k] = g;
         ws.xt[k] = g2;
@@ -950,7 +950,7 @@ fn corrector_pass(
                 norm = max(norm, libm::fabs(dyh));
                 support += if dyh > 0.0 { st.hi[i] } else { st.lo[i] } * dyh;
                 let class = ws.kinds[k][i] >> CLASS_SHIFT;
-                sparse_add(class, &st.row_x[i], &st.row_u[i], dyh, &mut g, &mut h);
+                sparse_add(class, &st.row_x[i], &st.du(i), dyh, &mut g, &mut h);
             }
         }
         if apply.is_some() {

@@ -68,8 +68,14 @@ pub use riccati::{solve_lq, RiccatiFactor};
 pub const LQP_NX: usize = 6;
 /// Number of controls n_u.
 pub const LQP_NU: usize = 2;
-/// Capacity of rows per stage (the MPC uses 9 + 12 tube rows).
+/// Capacity of rows per stage (the MPC uses 10 + 12 tube rows).
 pub const LQP_NC: usize = crate::config::L2C_MPC_ROWS;
+/// Rows 0..`LQP_NCU` of a stage may have control coefficients (a row of
+/// D_k); rows from `LQP_NCU` on are state rows (d = 0). The MPC's control
+/// rows (jerk, steering rate and the speed dip of a step) come first, so
+/// that D_k is stored for 3 of its 22 rows (5.3 KB of the QP instead of
+/// 14.8 KB).
+pub const LQP_NCU: usize = 3;
 /// Largest accepted `weight_l2` of a row.
 pub const LQP_WEIGHT_L2_MAX: Real = 1e12;
 /// Horizon N (stages 0..N-1 have (x_k, u_k), x_N is terminal).
@@ -78,6 +84,7 @@ pub const LQP_N: usize = L2C_HORIZON;
 pub(crate) const NX: usize = LQP_NX;
 pub(crate) const NU: usize = LQP_NU;
 pub(crate) const NC: usize = LQP_NC;
+pub(crate) const NCU: usize = LQP_NCU;
 pub(crate) const N: usize = LQP_N;
 
 /// Smallest accepted ADMM penalty rho (OSQP's `RHO_MIN`); adaptive rho stays
@@ -144,8 +151,9 @@ pub struct LqpStage {
     pub rows: u32,
     /// C_k, one row per inequality.
     pub row_x: [[Real; NX]; NC],
-    /// D_k, one row per inequality (ignored for the terminal stage).
-    pub row_u: [[Real; NU]; NC],
+    /// D_k: rows 0..[`LQP_NCU`] (the rows from `LQP_NCU` on have d = 0;
+    /// ignored for the terminal stage). Read it through [`LqpStage::du`].
+    pub row_u: [[Real; NU]; NCU],
     /// Lower bounds lo_k (may be -inf).
     pub lo: [Real; NC],
     /// Upper bounds hi_k (may be +inf).
@@ -164,6 +172,12 @@ pub struct LqpStage {
 }
 
 impl LqpStage {
+    /// Row i of D_k (zero for a state row, i >= [`LQP_NCU`]).
+    #[inline(always)]
+    pub fn du(&self, i: usize) -> [Real; NU] {
+        self.row_u.get(i).copied().unwrap_or([0.0; NU])
+    }
+
     /// All zero, no rows; every row hard (`weight_l1` = +inf) without
     /// quadratic penalty (soft box (-inf, +inf), `weight_l2` = 0).
     pub const fn zeroed() -> LqpStage {
@@ -178,7 +192,7 @@ impl LqpStage {
             c: [0.0; NX],
             rows: 0,
             row_x: [[0.0; NX]; NC],
-            row_u: [[0.0; NU]; NC],
+            row_u: [[0.0; NU]; NCU],
             lo: [0.0; NC],
             hi: [0.0; NC],
             soft_lo: [Real::NEG_INFINITY; NC],
@@ -512,8 +526,9 @@ pub(crate) fn objective_parts(
                 v += st.row_x[i][j] * xk[j];
             }
             if let Some(uk) = u.get(k) {
+                let du = st.du(i);
                 for j in 0..NU {
-                    v += st.row_u[i][j] * uk[j];
+                    v += du[j] * uk[j];
                 }
             }
             penalty += c.penalty(v);

@@ -118,7 +118,7 @@ fn stage_hessian(p: &LqpProblem, k: usize, sigma: Real, rho: &[Real; NC]) -> Sta
             }
         }
         if !terminal {
-            let du = &st.row_u[row];
+            let du = &st.du(row);
             for i in 0..NU {
                 if du[i] == 0.0 {
                     continue;

@@ -41,6 +41,13 @@ pub const L2C_FALLBACK_LIMITS: u32 = 5;
 /// region where the baseline maps them one-to-one onto the map (a sharp
 /// bend of the baseline with the plan on its inner side).
 pub const L2C_FALLBACK_FRAME: u32 = 6;
+/// `fallback_reason`: the first QP of the SQP was certified primal
+/// infeasible by the QP solver (the interior-point method's or the ADMM's
+/// infeasibility test). By construction no QP can be: every row that the
+/// step cannot satisfy is an exact penalty, and the hard limit rows' boxes
+/// hold the zero step; the event therefore reports the solver's numerics
+/// failing (data far out of scale), distinct from other solver failures.
+pub const L2C_FALLBACK_QP_INFEASIBLE: u32 = 7;
 
 /// Relative tolerance of the admissibility gate on each limit (the QP
 /// meets its rows to its own tolerance; beyond this the plan is not one

@@ -18,10 +18,13 @@
 //! ```
 //!
 //! At k = N every state weight is multiplied by `terminal` (the terminal
-//! cost l_f). The lateral-acceleration term is nonlinear; the SQP uses its
+//! cost l_f), and so is every exact-penalty weight w1 of that stage's rows
+//! (its multipliers scale with its cost: with the weights of the other
+//! stages the penalty was no longer exact there, and a stop 1 cm before a
+//! stay-behind bound crept into it at the horizon's end). The lateral-acceleration term is nonlinear; the SQP uses its
 //! Gauss-Newton Hessian.
 //!
-//! # Constraint rows (`ROWS` = 21 per stage, order fixed by `Row*` indices)
+//! # Constraint rows (`ROWS` = 22 per stage, order fixed by `Row*` indices)
 //!
 //! Each row i is a scalar g_i(x_k, u_k) with a hard box [lo, hi], a soft box
 //! [soft_lo, soft_hi] and the penalty (the LQP's row cost)
@@ -35,6 +38,8 @@
 //! steer rate     (k < N)  |steer rate| <= steer_rate_max                     w1 = inf
 //! accel          (k >= 1) a in [A_lo(k), A_hi(k)]                            w1 = inf
 //! steer          (k >= 1) beta in [B_lo(k), B_hi(k)]                         w1 = inf
+//! speed dip      (k < N)  v_k + a_k t* + jerk_k t*^2 / 2 >= 0                slack
+//!                         (t* = -a_k / jerk_k, the step's speed minimum; below)
 //! speed          (k >= 1) v >= 0 (slack), v <= v_limit (soft, w2 = speed_limit)
 //! lateral accel  (k >= 1) |v^2 tan(beta) / L| <= lateral_accel_max           slack
 //! frenet factor  (k >= 1) kappa(s) n <= 1 - MIN_FRENET_FACTOR                slack
@@ -79,6 +84,26 @@
 //! obstacle's knot) the curve passes through the knot itself and deviates
 //! by at most 2 |dm| w / 27 between it and the window's end.
 //!
+//! # Speed within a step
+//!
+//! Within step k the jerk is constant, so the speed is the quadratic
+//! v(t) = v_k + a_k t + jerk_k t^2 / 2, t in [0, dt] (the integrator chain;
+//! RK4 is exact on it). Bounding v at the grid points only let a plan that
+//! brakes to rest and releases the brake (a_k < 0 < jerk_k) dip below 0
+//! inside the step while v_k and v_{k+1} stay >= 0: a reversal the car
+//! does not make (it stands until the acceleration turns positive), so the
+//! plan's speeds left the vehicle's own motion by the dip's depth (1-14
+//! mm/s, the "standstill dither" of the output checker). The set
+//! {v(t) >= 0 for all t in [0, dt]} is convex in (v_k, a_k, jerk_k) (an
+//! intersection of half-spaces), and its boundary at an interior minimum
+//! t* = -a_k / jerk_k is the half-space v_k + t* a_k + t*^2 / 2 jerk_k >= 0
+//! (the minimum's value is concave: its tangent plane at t* is that
+//! half-space): the speed-dip row, with t* taken at the point of
+//! evaluation, so the SQP's linearisation is the supporting half-space at
+//! its iterate and the merit prices the true minimum. At a minimum on a
+//! grid point (or within `DIP_MARGIN` dt of one) the row is free and the
+//! grid's speed row holds it.
+//!
 //! Acceleration and steering limits are linear in u under the exact
 //! integrator chain a_{k+1} = a_k + dt jerk_k (RK4 is exact on it), so
 //! they stay hard. Their boxes are widened only as far as the initial state
@@ -103,10 +128,21 @@ use crate::Real;
 /// cbindgen:ignore
 pub const MAX_BODY_POINTS: usize = 6;
 
-/// Factor on `hard_slack` for the v >= 0 row.
+/// Factor on `hard_slack` for the v >= 0 rows (at the grid points and
+/// within the steps): reversing costs ten times any other slack, so no
+/// other row's slack is bought by reversing.
 ///
 /// cbindgen:ignore
-pub const SPEED_SLACK_FACTOR: Real = 1.0;
+pub const SPEED_SLACK_FACTOR: Real = 10.0;
+
+/// The speed-dip row of a step is on only while its minimum lies in
+/// [`DIP_MARGIN` dt, (1 - `DIP_MARGIN`) dt]: nearer a grid point the
+/// grid's own speed row holds the minimum to within jerk (`DIP_MARGIN`
+/// dt)^2 / 2 (0.25 mm/s at jerk 5 m/s^3 and dt = 0.2 s), and the two rows
+/// would be nearly parallel (a degenerate active set for the QP).
+///
+/// cbindgen:ignore
+pub const DIP_MARGIN: Real = 0.05;
 
 /// Factor on `hard_slack` for the end of the baseline's domain (an upper
 /// bound on the rear axle, not on anything physical): overrunning it is
@@ -123,43 +159,57 @@ pub const ROW_JERK: usize = 0;
 ///
 /// cbindgen:ignore
 pub const ROW_STEER_RATE: usize = 1;
+/// Row index: the speed's minimum within step k, v(t) >= 0 for t in
+/// (0, dt) (module documentation, "Speed within a step").
+///
+/// cbindgen:ignore
+pub const ROW_SPEED_DIP: usize = 2;
 /// Row index: acceleration bounds.
 ///
 /// cbindgen:ignore
-pub const ROW_ACCEL: usize = 2;
+pub const ROW_ACCEL: usize = 3;
 /// Row index: steering-angle bounds.
 ///
 /// cbindgen:ignore
-pub const ROW_STEER: usize = 3;
-/// Row index: speed (v >= 0 hard, v <= limit soft).
+pub const ROW_STEER: usize = 4;
+/// Row index: speed at the grid point (v >= 0 slack, v <= limit soft).
 ///
 /// cbindgen:ignore
-pub const ROW_SPEED: usize = 4;
+pub const ROW_SPEED: usize = 5;
 /// Row index: lateral acceleration.
 ///
 /// cbindgen:ignore
-pub const ROW_LATERAL_ACCEL: usize = 5;
+pub const ROW_LATERAL_ACCEL: usize = 6;
 /// Row index: Frenet factor 1 - kappa n >= 0.1.
 ///
 /// cbindgen:ignore
-pub const ROW_FRENET: usize = 6;
+pub const ROW_FRENET: usize = 7;
 /// Row index: front bumper <= s_upper.
 ///
 /// cbindgen:ignore
-pub const ROW_FRONT: usize = 7;
+pub const ROW_FRONT: usize = 8;
 /// Row index: rear bumper >= s_lower.
 ///
 /// cbindgen:ignore
-pub const ROW_REAR: usize = 8;
+pub const ROW_REAR: usize = 9;
 /// Row index of the first tube row: left tube at body point j is
 /// `ROW_TUBE + 2 j`, right tube `ROW_TUBE + 2 j + 1`.
 ///
 /// cbindgen:ignore
-pub const ROW_TUBE: usize = 9;
+pub const ROW_TUBE: usize = 10;
 /// Rows per stage.
 ///
 /// cbindgen:ignore
 pub const ROWS: usize = ROW_TUBE + 2 * MAX_BODY_POINTS;
+
+// The rows with control coefficients come first: the LQP stores D_k for
+// its first `LQP_NCU` rows only.
+const _: () = assert!(
+    ROW_JERK < crate::lqp::LQP_NCU
+        && ROW_STEER_RATE < crate::lqp::LQP_NCU
+        && ROW_SPEED_DIP < crate::lqp::LQP_NCU
+        && ROW_ACCEL >= crate::lqp::LQP_NCU
+);
 
 /// One linearised constraint row: value g at the evaluation point, its
 /// gradient, boxes and weights (module documentation).
@@ -447,6 +497,17 @@ impl<'a> OcpContext<'a> {
             r.lo = -p.steer_rate_max;
             r.hi = p.steer_rate_max;
         }
+        if k < L2C_HORIZON {
+            if let Some(t) = dip_time(x[IDX_A], u[IDX_JERK], self.maneuver.dt) {
+                let r = &mut rows[ROW_SPEED_DIP];
+                r.value = x[IDX_V] + x[IDX_A] * t + 0.5 * u[IDX_JERK] * t * t;
+                r.dx[IDX_V] = 1.0;
+                r.dx[IDX_A] = t;
+                r.du[IDX_JERK] = 0.5 * t * t;
+                r.lo = 0.0;
+                r.w1 = SPEED_SLACK_FACTOR * w.hard_slack;
+            }
+        }
         if k == 0 {
             return;
         }
@@ -569,6 +630,17 @@ impl<'a> OcpContext<'a> {
                 } else {
                     r.lo = half_w;
                     r.soft_lo = half_w + clearance;
+                }
+            }
+        }
+        if k >= L2C_HORIZON {
+            // The terminal stage's cost weights are `terminal` times the
+            // others', and so are its multipliers: its exact-penalty weights
+            // follow, so that they stay above them (an exact penalty).
+            let f = max(w.terminal, 1.0);
+            for r in rows.iter_mut() {
+                if r.w1 < Real::INFINITY {
+                    r.w1 *= f;
                 }
             }
         }
@@ -733,6 +805,19 @@ pub fn body_points(params: &Params) -> usize {
         2
     };
     m.clamp(2, MAX_BODY_POINTS)
+}
+
+/// The time t* [s] of the speed's minimum within a step of `dt` from
+/// acceleration `a` under `jerk`, when it lies inside the step by at least
+/// `DIP_MARGIN` dt (module documentation, "Speed within a step"): a < 0 <
+/// jerk and t* = -a / jerk in [`DIP_MARGIN` dt, (1 - `DIP_MARGIN`) dt];
+/// otherwise None (the minimum is at, or next to, a grid point).
+pub fn dip_time(a: Real, jerk: Real, dt: Real) -> Option<Real> {
+    if !(a < 0.0 && jerk > 0.0 && dt > 0.0) {
+        return None;
+    }
+    let t = -a / jerk;
+    (t >= DIP_MARGIN * dt && t <= (1.0 - DIP_MARGIN) * dt).then_some(t)
 }
 
 /// d^2/domega^2 of f = sqrt(sin^2(omega) + eps^2), eps = `CORNER_SMOOTHING`:

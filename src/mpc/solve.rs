@@ -20,7 +20,7 @@ use super::model::{
 };
 use super::ocp::{
     OcpContext, ROWS, ROW_ACCEL, ROW_FRENET, ROW_FRONT, ROW_JERK, ROW_LATERAL_ACCEL, ROW_REAR,
-    ROW_SPEED, ROW_STEER, ROW_STEER_RATE, ROW_TUBE,
+    ROW_SPEED, ROW_SPEED_DIP, ROW_STEER, ROW_STEER_RATE, ROW_TUBE,
 };
 use super::output::*;
 use super::scalar::min;
@@ -28,7 +28,7 @@ use super::sqp::{self, rollout, SqpOutcome, SqpScratch};
 use crate::config::{
     Params, L2C_HORIZON, L2C_MAX_ABS_TIME, L2C_MAX_WAYPOINTS, L2C_MPC_ROWS, L2C_TIME_POINTS,
 };
-use crate::lqp::{LQP_NC, LQP_RHO_MAX, LQP_RHO_MIN};
+use crate::lqp::{LqpStatus, LQP_NC, LQP_RHO_MAX, LQP_RHO_MIN};
 use crate::maneuver::{EgoState, Maneuver};
 use crate::mpc::model::FrenetBicycle;
 use crate::sketch::Sketch;
@@ -351,6 +351,18 @@ pub fn solve_maneuver(
             info.max_violation = w;
             info.slack = t;
         }
+        // The returned states follow the vehicle's standstill: a step whose
+        // speed crosses 0 stands at the crossing rather than reverse. The
+        // speed rows keep v >= 0 within every step where the jerk limits
+        // allow it, so this is the SQP's own rollout bit for bit except
+        // where they cannot (braking hard just above rest: the slack they
+        // pay) and within the rows' `DIP_MARGIN` windows (dips below 0.3
+        // mm/s). The merit and violation stay the SQP's (its reversal is
+        // the reported speed slack; the states at rest would price a brake
+        // held at rest as a dip).
+        if info.outcome != SqpOutcome::Failed {
+            rollout_standstill(&ctx, &model, &sq.u, &mut sq.x);
+        }
         let finite = sq.x.iter().all(|x| x.iter().all(|v| v.is_finite()))
             && sq.u.iter().all(|u| u.iter().all(|v| v.is_finite()));
         if info.outcome == SqpOutcome::Failed || !finite || !info.merit.is_finite() {
@@ -367,7 +379,12 @@ pub fn solve_maneuver(
     // The physical-limits gate (`admissible`): an SQP plan the vehicle
     // cannot drive is replaced by the braking fallback.
     let (outcome, fallback_reason) = match outcome {
-        L2C_OUTCOME_FALLBACK => (outcome, L2C_FALLBACK_SOLVER_FAILED),
+        L2C_OUTCOME_FALLBACK => match info {
+            Some(i) if i.last_qp == LqpStatus::PrimalInfeasible => {
+                (outcome, admissible::L2C_FALLBACK_QP_INFEASIBLE)
+            }
+            _ => (outcome, L2C_FALLBACK_SOLVER_FAILED),
+        },
         L2C_OUTCOME_STOP => (outcome, L2C_FALLBACK_NONE),
         _ => match admissible::check(params, &sq.x, &sq.u) {
             L2C_FALLBACK_NONE => {
@@ -614,7 +631,7 @@ fn cause_of(
         ROW_STEER_RATE => (L2C_CAUSE_STEER_RATE_LIMIT, 0),
         ROW_ACCEL => (L2C_CAUSE_ACCEL_LIMIT, 0),
         ROW_STEER => (L2C_CAUSE_STEER_LIMIT, 0),
-        ROW_SPEED => (L2C_CAUSE_SPEED, 0),
+        ROW_SPEED | ROW_SPEED_DIP => (L2C_CAUSE_SPEED, 0),
         ROW_LATERAL_ACCEL => (L2C_CAUSE_LATERAL_ACCEL_LIMIT, 0),
         ROW_FRENET => (L2C_CAUSE_FRENET, 0),
         ROW_FRONT => (

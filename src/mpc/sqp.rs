@@ -16,9 +16,10 @@
 //!    Gauss-Newton cost blocks and the constraint rows of every stage.
 //! 2. Solve the QP in the deltas (dx_0 = 0, dx_{k+1} = A_k dx_k + B_k du_k,
 //!    rows g + G d within their boxes, row penalties psi): the LQP with the
-//!    slack rows as exact penalties (always feasible; the speed row v >= 0
-//!    and the limit rows hard), warm-started from the previous iteration's
-//!    multipliers (the first QP of a solve starts from zero).
+//!    slack rows and the speed rows as exact penalties (always feasible:
+//!    the hard limit rows' boxes contain the zero step), warm-started from
+//!    the previous iteration's multipliers (the first QP of a solve starts
+//!    from zero).
 //! 3. Line search: u(alpha) = P(u + alpha du), alpha = 1, 1/2, ...
 //!    (`LINE_SEARCH_STEPS`), P the limit projection below; accept the first
 //!    alpha with phi(u(alpha)) <= phi(u) + `ARMIJO` alpha (m(du) - m(0)),
@@ -38,6 +39,8 @@
 //!
 //! * the terminal safe-set row (s_front + v^2 / (2 b) <= s_upper):
 //!   y / b on Q[v][v];
+//! * the speed-dip row (`ROW_SPEED_DIP`, v - a^2 / (2 jerk) >= 0 at an
+//!   interior minimum): -y / jerk (1, t*)(1, t*)' on the (a, jerk) block;
 //! * the bumper-corner rows (`ROW_FRONT`, `ROW_REAR`), whose smoothed
 //!   |sin(omega)| has the curvature 1 / eps = 100 at omega = 0
 //!   (`OcpContext::corner_curvature`): y d2g/domega2 on Q[omega][omega].
@@ -67,8 +70,8 @@ use super::model::{
     L2C_MPC_CONTROLS, L2C_MPC_STATES,
 };
 use super::ocp::{
-    OcpContext, Row, ROWS, ROW_ACCEL, ROW_FRONT, ROW_JERK, ROW_REAR, ROW_SPEED, ROW_STEER,
-    ROW_STEER_RATE, SPEED_SLACK_FACTOR,
+    dip_time, OcpContext, Row, ROWS, ROW_ACCEL, ROW_FRONT, ROW_JERK, ROW_REAR, ROW_SPEED_DIP,
+    ROW_STEER, ROW_STEER_RATE,
 };
 use super::scalar::{clip, max, min};
 use crate::config::{
@@ -406,6 +409,22 @@ fn linearise(ctx: &OcpContext, model: &FrenetBicycle, scratch: &mut SqpScratch) 
         st.r = c.ruu;
         st.r_lin = c.gu;
         st.s = c.sxu;
+        // The speed-dip row's curvature (module documentation, "Hessian"):
+        // g = v - a^2 / (2 jerk) at an interior minimum has d2g = -(1 /
+        // jerk) w w' in (a, jerk), w = (1, t*); with the previous QP's
+        // multiplier y <= 0 (a lower bound) y d2g = (-y / jerk) w w' is PSD.
+        if k < N {
+            let dt = ctx.maneuver.dt;
+            if let Some(t) = dip_time(xk[IDX_A], uk[IDX_JERK], dt) {
+                let y = scratch.lqp.y[k][ROW_SPEED_DIP];
+                let h = -y / uk[IDX_JERK];
+                if h > 0.0 && h.is_finite() {
+                    st.q[IDX_A][IDX_A] += h;
+                    st.s[IDX_A][IDX_JERK] += h * t;
+                    st.r[IDX_JERK][IDX_JERK] += h * t * t;
+                }
+            }
+        }
         if k < N {
             let (_, a, b) = model.step_substeps_with_jacobians(&xk, &uk, dt, sub, ctx.curvature);
             st.a = a;
@@ -419,20 +438,25 @@ fn linearise(ctx: &OcpContext, model: &FrenetBicycle, scratch: &mut SqpScratch) 
         for (i, r) in rows.iter().enumerate() {
             let active = r.is_active();
             st.row_x[i] = if active { r.dx } else { [0.0; NX] };
-            st.row_u[i] = if active && k < N { r.du } else { [0.0; NU] };
+            // D_k is stored for the control rows only (`LQP_NCU`, the
+            // first rows of `ocp`); the others have du = 0 by construction.
+            if let Some(d) = st.row_u.get_mut(i) {
+                *d = if active && k < N { r.du } else { [0.0; NU] };
+            }
             // Bounds on the delta: box - g (infinities stay infinite).
             st.lo[i] = r.lo - r.value;
             st.hi[i] = r.hi - r.value;
             st.soft_lo[i] = r.soft_lo - r.value;
             st.soft_hi[i] = r.soft_hi - r.value;
-            // The slack rows keep their exact-penalty weights (the QP is
-            // always feasible), but v >= 0 is linear in u (exact integrator
-            // chain) and stays hard, so that slack elsewhere (an overrun
-            // baseline end, a tracking reference that the car cannot follow)
-            // is never paid for by reversing. Infeasible only when no jerk
-            // within the limits stops the car in time: then the QP fails and
-            // the plan falls back to braking.
-            st.weight_l1[i] = if i == ROW_SPEED { Real::INFINITY } else { r.w1 };
+            // The slack rows keep their exact-penalty weights, the speed
+            // rows (v >= 0 at the grid points and within the steps) theirs
+            // too (`SPEED_SLACK_FACTOR` times the others', so no slack
+            // elsewhere is bought by reversing): a state the car cannot stop
+            // from without reversing (braking hard just above rest, when no
+            // jerk within the limits releases the brake in time) makes the
+            // QP pay slack, never infeasible. The hard rows left are the
+            // limit rows, whose shifted boxes contain 0: every QP is feasible.
+            st.weight_l1[i] = r.w1;
             st.weight_l2[i] = r.w2;
             if !active {
                 st.lo[i] = Real::NEG_INFINITY;
@@ -454,7 +478,7 @@ fn linearise(ctx: &OcpContext, model: &FrenetBicycle, scratch: &mut SqpScratch) 
 
 /// The QP model's predicted merit change m(d) - m(0) for the solution in
 /// `scratch.lqp` (rows enforced by the projection left out, as in the merit).
-fn predicted_change(ctx: &OcpContext, scratch: &SqpScratch) -> Real {
+fn predicted_change(scratch: &SqpScratch) -> Real {
     let p = &scratch.problem;
     let w = &scratch.lqp;
     let mut change = lqp::objective(p, &w.x, &w.u);
@@ -470,20 +494,16 @@ fn predicted_change(ctx: &OcpContext, scratch: &SqpScratch) -> Real {
             for j in 0..NX {
                 g += st.row_x[i][j] * dx[j];
             }
+            let d = st.du(i);
             for j in 0..NU {
-                g += st.row_u[i][j] * du[j];
+                g += d[j] * du[j];
             }
             let row = lqp::RowCost {
                 lo: st.lo[i],
                 hi: st.hi[i],
                 soft_lo: st.soft_lo[i],
                 soft_hi: st.soft_hi[i],
-                // The merit's weight of the speed row, hard in the QP.
-                weight_l1: if i == ROW_SPEED {
-                    SPEED_SLACK_FACTOR * ctx.params.mpc.weights.hard_slack
-                } else {
-                    st.weight_l1[i]
-                },
+                weight_l1: st.weight_l1[i],
                 weight_l2: st.weight_l2[i],
             };
             if !row.is_free() {
@@ -621,7 +641,7 @@ pub fn solve(ctx: &OcpContext, scratch: &mut SqpScratch, cold: bool) -> SqpInfo 
             }
             break;
         }
-        let predicted = predicted_change(ctx, scratch);
+        let predicted = predicted_change(scratch);
         if !predicted.is_finite() {
             info.stop = STOP_QP_FAILED;
             break;

@@ -42,7 +42,12 @@ library's code, from the specification in ``src/mpc/ocp.rs``,
   gets a slack t >= 0 (g - hi <= t, lo - g <= t, cost w1 t), every soft box
   a slack e (g - soft_hi <= e, soft_lo - g <= e, cost w2/2 e^2). The
   smooth NLP's optimum is min over u of cost + sum psi(g), the library's
-  merit (``sqp::merit``).
+  merit (``sqp::merit``). The terminal stage's exact-penalty weights are
+  times the terminal factor, the speed rows' times SPEED_SLACK_FACTOR.
+* the speed within each step (the library's speed-dip row, the exact
+  minimum of v_k + a_k t + jerk_k t^2 / 2 inside the step): in the NLP at
+  DIP_SAMPLES - 1 interior samples sharing one L1 slack (smooth); the
+  re-evaluation below prices the exact minimum as the library does.
 * tubes: the C1 tubes of ``OcpContext::tube`` (src/mpc/ocp.rs, "C1
   tubes"): the piecewise-linear interpolant of the hard tube knots (CasADi
   linear interpolant, argument clamped to the knot range, so the end value
@@ -79,9 +84,13 @@ MIN_FRENET_FACTOR = 0.1
 L2C_SOURCE_DOMAIN = 2
 CORNER_SMOOTHING = 0.01  # src/mpc/ocp.rs CORNER_SMOOTHING
 TUBE_ROUNDING = 0.25  # src/mpc/ocp.rs TUBE_ROUNDING
-SPEED_SLACK_FACTOR = 1.0  # src/mpc/ocp.rs SPEED_SLACK_FACTOR
+SPEED_SLACK_FACTOR = 10.0  # src/mpc/ocp.rs SPEED_SLACK_FACTOR
+DIP_MARGIN = 0.05  # src/mpc/ocp.rs DIP_MARGIN
+# Interior samples of each step at which the NLP bounds the speed (the
+# library's speed-dip row is the exact minimum; see Ocp.dip_row).
+DIP_SAMPLES = 64
 DOMAIN_SLACK_FACTOR = 0.1  # src/mpc/ocp.rs DOMAIN_SLACK_FACTOR
-ROW_NAMES = ["speed", "lateral_accel", "frenet", "front", "rear", "tube"]
+ROW_NAMES = ["speed_dip", "speed", "lateral_accel", "frenet", "front", "rear", "tube"]
 
 
 class Ocp:
@@ -320,7 +329,26 @@ class Ocp:
                     out.append(("tube", g, -inf, -half, -inf, -half - cl, w["hard_slack"], w["soft_tube"]))
                 else:
                     out.append(("tube", g, half, inf, half + cl, inf, w["hard_slack"], w["soft_tube"]))
+        if k >= N:
+            # Terminal stage: the exact-penalty weights times the terminal
+            # factor, like its cost weights (src/mpc/ocp.rs stage_rows).
+            f = max(w["terminal"], 1.0)
+            out = [(nm, g, lo, hi, slo, shi, w1 * f, w2) for (nm, g, lo, hi, slo, shi, w1, w2) in out]
         return out
+
+    def dip_row(self, k, x, u):
+        """The library's speed-dip row of step k < N at a numeric (x_k, u_k)
+        (src/mpc/ocp.rs, "Speed within a step"): the speed's minimum
+        v + a t + jerk t^2 / 2 at t = -a / jerk when a < 0 < jerk and t lies
+        in [DIP_MARGIN dt, (1 - DIP_MARGIN) dt]; otherwise None."""
+        a, j = float(x[4]), float(u[0])
+        if not (a < 0.0 < j and self.dt > 0.0):
+            return None
+        t = -a / j
+        if not (DIP_MARGIN * self.dt <= t <= (1.0 - DIP_MARGIN) * self.dt):
+            return None
+        w1 = SPEED_SLACK_FACTOR * self.w["hard_slack"]
+        return ("speed_dip", float(x[3]) + a * t + 0.5 * j * t * t, 0.0, math.inf, -math.inf, math.inf, w1, 0.0)
 
     # ---- evaluation of a control sequence (single shooting) ------------------
 
@@ -338,6 +366,14 @@ class Ocp:
             u = U[k] if k < self.N else np.zeros(2)
             cost += float(self.stage_cost(k, x, u))
             tol = 1e-4
+            dip = self.dip_row(k, x, u) if k < self.N else None
+            if dip is not None:
+                g, w1 = dip[1], dip[6]
+                hard = max(-g, 0.0)
+                pen += w1 * hard
+                worst = max(worst, hard)
+                if g <= tol:
+                    active.add("speed_dip")
             if k < self.N:
                 limit_viol = max(limit_viol, u[0] - pr["jerk_max"], pr["jerk_min"] - u[0])
                 limit_viol = max(limit_viol, abs(u[1]) - pr["steer_rate_max"])
@@ -402,6 +438,18 @@ class Ocp:
             x = Xs[k]
             u = U[k] if k < N else ca.DM.zeros(2)
             J += self.stage_cost(k, x, u)
+            if k < N:
+                # The speed within step k, v_k + a_k t + jerk_k t^2 / 2 >= 0,
+                # at DIP_SAMPLES - 1 interior samples with one L1 slack (the
+                # library prices the exact minimum; between samples the NLP
+                # may dip by at most jerk (dt / DIP_SAMPLES)^2 / 8).
+                t = var(1, [0.0], [math.inf], [1e-3])
+                J += SPEED_SLACK_FACTOR * self.w["hard_slack"] * t
+                for i in range(1, DIP_SAMPLES):
+                    tau = self.dt * i / DIP_SAMPLES
+                    g_list.append(-(x[3] + x[4] * tau + 0.5 * u[0] * tau * tau) - t)
+                    lbg.append(-math.inf)
+                    ubg.append(0.0)
             if k == 0:
                 continue
             # Start values of the slacks: the row distances at X0.
