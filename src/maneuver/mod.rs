@@ -322,7 +322,8 @@ pub struct ManeuverScratch {
     pub problem: TubeProblem,
     /// Its solution.
     pub solution: TubeSolution,
-    /// Working set of each of the four tubes at the previous step (warm start).
+    /// Initial working set of each tube QP (`tubes::fit_step_tubes`); rows
+    /// 0 and 1 are used, the hard tubes'.
     pub warm: [[u8; L2C_MAX_TUBE_KNOTS]; 4],
 }
 

@@ -172,9 +172,6 @@ pub fn fit_step_tubes(
             // Nothing below the cap: the minimiser is gamma = cap at every
             // knot (zero fit and smoothing terms), no QP needed.
             *previous = *bounds;
-            if let Some(w) = scratch.warm.get_mut(tube) {
-                *w = [0; L2C_MAX_TUBE_KNOTS];
-            }
             if let Some(row) = out.tubes.get_mut(k).and_then(|t| t.get_mut(tube)) {
                 for (j, v) in row.iter_mut().enumerate() {
                     *v = if j < knots { sign * cap } else { 0.0 };
@@ -186,20 +183,35 @@ pub fn fit_step_tubes(
             // `extract_maneuver` sets them once (see `prepare_problem`).
             problem.bound = *bounds;
             // Right tubes are fitted as distances to the right (upper bounds
-            // on -n), so both sides share one formulation. Warm start from
-            // the same tube one step earlier (neighbouring steps see nearly
-            // the same obstacles; a wrong entry costs iterations only).
-            let warm = scratch.warm.get(tube);
+            // on -n), so both sides share one formulation.
+            //
+            // Initial working set: every knot bounded below the target. Every
+            // target is the cap and every weight 1, so the unconstrained
+            // minimiser is gamma = cap exactly (see `tube_qp`, "Linear
+            // solves"), and a cold start's first fixing step holds exactly
+            // these knots: starting from them skips that first solve and
+            // takes the same path from there, bit for bit (phase 2 then
+            // releases what the optimum leaves free). The step before's
+            // working set is no better a start: obstacles move by metres
+            // per step, and on the reference problem it takes 3 solves
+            // per QP like a cold start, against 2 from this set.
+            let warm = match scratch.warm.get_mut(tube) {
+                Some(w) => w,
+                None => continue,
+            };
+            for (w, &b) in warm.iter_mut().zip(bounds.iter()) {
+                *w = u8::from(b < cap);
+            }
+            for w in warm.iter_mut().skip(knots) {
+                *w = 0;
+            }
             let status = solve_tube_unreported(
                 problem,
                 BoundSide::Upper,
-                if k == 0 { None } else { warm },
+                Some(&*warm),
                 mp.tube_qp_max_iterations,
                 &mut scratch.solution,
             );
-            if let Some(w) = scratch.warm.get_mut(tube) {
-                *w = scratch.solution.active;
-            }
             out.stats.tube_qp_iterations += scratch.solution.iterations;
             if status != TubeStatus::Solved {
                 out.stats.tube_qp_failures += 1;
