@@ -371,7 +371,15 @@ impl Baseline {
             } else if dp < -max_step {
                 dp = -max_step;
             }
-            p = self.clamp_p(p + dp);
+            let next = self.clamp_p(p + dp);
+            if next.to_bits() == p.to_bits() {
+                // The step left p where it was (clamped at an end of the
+                // domain, or below p's rounding): `at` is still the frame at
+                // p, so every step left would repeat this one exactly. The
+                // same bits as running them all.
+                break;
+            }
+            p = next;
             fresh = false;
             if ds.abs() <= stop {
                 break;

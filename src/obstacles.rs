@@ -10,6 +10,7 @@
 
 use crate::config::{coordinate_in_range, L2C_MAX_HULL_POINTS, L2C_MAX_OBSTACLES, L2C_TIME_POINTS};
 use crate::frenet::{DomainFlag, LocalFrame};
+use crate::spline::segments::{slope, value};
 use crate::spline::Baseline;
 use crate::status::Status;
 use crate::Real;
@@ -268,6 +269,47 @@ fn hull_side(vn: &[Real], m: usize) -> Option<bool> {
     }
 }
 
+/// The baseline's position, unit tangent and arc length at an end of its
+/// valid domain, where samples beyond the end are continued along the
+/// tangent (see `project_hull`).
+#[derive(Clone, Copy, Debug)]
+struct EndFrame {
+    /// C(p), x [m].
+    x: Real,
+    /// C(p), y [m].
+    y: Real,
+    /// Unit tangent, x.
+    tx: Real,
+    /// Unit tangent, y.
+    ty: Real,
+    /// s(p) [m].
+    s: Real,
+}
+
+impl EndFrame {
+    /// The values `Baseline::point_at_p` gives at p, bit for bit (the same
+    /// polynomial forms and normalisation), without its heading and
+    /// curvature terms, which the samples do not need.
+    fn at(baseline: &Baseline, p: Real) -> EndFrame {
+        let p = baseline.clamp_p(p);
+        let (sx, sy, u) = baseline.segment_at(p);
+        let (dx, dy) = (slope(sx, u), slope(sy, u));
+        let speed = libm::sqrt(dx * dx + dy * dy);
+        let (tx, ty) = if speed > 0.0 {
+            (dx / speed, dy / speed)
+        } else {
+            (1.0, 0.0)
+        };
+        EndFrame {
+            x: value(sx, u),
+            y: value(sy, u),
+            tx,
+            ty,
+            s: baseline.s_of_p(p),
+        }
+    }
+}
+
 /// Projects one hull into spline space (Sec. III-B).
 ///
 /// The vertices are projected first, each warm-started from the previous
@@ -311,8 +353,8 @@ pub fn project_hull(
         if f.domain != DomainFlag::Inside as u32 {
             out.clamped = 1;
             // f.p is the end's progress.
-            let end = baseline.point_at_p(f.p);
-            let along = (q[0] - end.x) * end.tangent_x + (q[1] - end.y) * end.tangent_y;
+            let end = EndFrame::at(baseline, f.p);
+            let along = (q[0] - end.x) * end.tx + (q[1] - end.y) * end.ty;
             if along.is_finite() {
                 s_sample = end.s + along;
             }
