@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Deterministic instruction counts (callgrind) for the foundation workload:
 # instructions per baseline fit (64 waypoints, 64 control points) and per
-# projection, and per maneuver extraction of the reference problem
-# (benches/reference_scene.rs). Repeatable for the same binary and inputs,
-# unlike wall time.
+# projection, and per maneuver extraction of the reference problem and of
+# the full-capacity input (benches/reference_scene.rs). Repeatable for the
+# same binary and inputs, unlike wall time.
 # Usage: bash benches/instructions.sh
 # `bash benches/instructions.sh --update-doc` runs the same and writes the
 # output into docs/performance.md (between its `instructions` markers), with
@@ -50,6 +50,12 @@ man=target/release/examples/profile_maneuver
 man10=$(count "$man" 10)
 man20=$(count "$man" 20)
 echo "instructions per extract_maneuver (reference problem): $(( (man20 - man10) / 10 ))"
+# The full-capacity input (benches/reference_scene.rs, full_capacity): 64
+# obstacles x 41 steps x 8 hull points, all lateral, 30 m long (the most
+# samples per hull), 124 control points, 128 knots, 1024 ray stations.
+full1=$(PROFILE_SCENE=full count "$man" 1)
+full2=$(PROFILE_SCENE=full count "$man" 2)
+echo "instructions per extract_maneuver (full capacity, worst case): $(( full2 - full1 ))"
 
 # Whole plan on the reference problem: default settings (early exits) and
 # fixed_iterations (every cap in full: the worst case, constant time), with

@@ -1,7 +1,8 @@
 //! Maneuver extraction benchmark on the reference problem: a
 //! 16-waypoint trajectory sketch (8 s at 2 Hz), 16 obstacles x 41 steps x 8
 //! hull points, an 800 x 160 raster at 0.25 m. Prints medians for the whole
-//! extraction and a breakdown by stage.
+//! extraction and a breakdown by stage, and the whole extraction of the
+//! full-capacity input (`reference_scene::full_capacity`).
 //!
 //! Run: `cargo bench --bench maneuver`.
 
@@ -17,7 +18,7 @@ use std::hint::black_box;
 
 #[path = "reference_scene.rs"]
 mod reference_scene;
-use reference_scene::reference;
+use reference_scene::{full_capacity, reference};
 
 fn benches(c: &mut Criterion) {
     let r = reference();
@@ -156,6 +157,57 @@ fn benches(c: &mut Criterion) {
         },
     );
     println!("tube QPs per extraction: {qps}");
+    g.finish();
+
+    // The full-capacity input (`reference_scene::full_capacity`): what the
+    // extraction's worst case is bounded by.
+    let f = full_capacity();
+    let (w, h, res, x0, y0) = f.map;
+    let full_map = RasterView::new(&f.cells, w, h, res, x0, y0).unwrap();
+    let mut full_baseline = Box::new(Baseline::zeroed());
+    fit_baseline(
+        &mut full_baseline,
+        &f.params,
+        &f.sketch,
+        Some(f.ego.heading),
+    );
+    let full_input = ManeuverInput {
+        ego: f.ego,
+        speed_limit: 15.0,
+        obstacles: f.obstacles.valid(),
+        map: Some(full_map),
+    };
+    let st = extract_maneuver(
+        &full_baseline,
+        &f.params,
+        &full_input,
+        &mut scratch,
+        &mut out,
+    );
+    assert_eq!(st, lab2car::Status::Ok);
+    println!(
+        "full capacity: N = {} control points, {} knots, {} ray stations, stats {:?}",
+        full_baseline.n_ctrl,
+        out.knot_count,
+        scratch.rays.len(),
+        out.stats
+    );
+    let mut g = c.benchmark_group("extraction_full_capacity");
+    g.sample_size(10);
+    g.bench_function(
+        "full_64_obstacles_x_41_steps_x_8_points_all_lateral_1024_stations",
+        |b| {
+            b.iter(|| {
+                extract_maneuver(
+                    black_box(&full_baseline),
+                    &f.params,
+                    &full_input,
+                    &mut scratch,
+                    &mut out,
+                )
+            })
+        },
+    );
     g.finish();
 }
 

@@ -1,5 +1,7 @@
 //! Runs the maneuver extraction of the reference problem `reps` times, for
 //! profilers (`valgrind --tool=callgrind target/release/examples/profile_maneuver 10`).
+//! `PROFILE_SCENE=full` runs the full-capacity input instead
+//! (`reference_scene::full_capacity`).
 #[path = "../benches/reference_scene.rs"]
 mod reference_scene;
 
@@ -13,26 +15,36 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(10);
-    let r = reference_scene::reference();
-    let map = RasterView::new(&r.cells, 800, 160, 0.25, -50.0, -20.0).unwrap();
+    let full = std::env::var("PROFILE_SCENE").is_ok_and(|v| v == "full");
+    let (params, sketch, obstacles, cells, geometry, ego) = if full {
+        let f = reference_scene::full_capacity();
+        (f.params, f.sketch, f.obstacles, f.cells, f.map, f.ego)
+    } else {
+        let r = reference_scene::reference();
+        let geometry = (800, 160, 0.25, -50.0, -20.0);
+        (r.params, r.sketch, r.obstacles, r.cells, geometry, r.ego)
+    };
+    let (w, h, res, x0, y0) = geometry;
+    let map = RasterView::new(&cells, w, h, res, x0, y0).unwrap();
     let mut baseline = Box::new(Baseline::zeroed());
-    fit_baseline(&mut baseline, &r.params, &r.sketch, Some(r.ego.heading));
+    fit_baseline(&mut baseline, &params, &sketch, Some(ego.heading));
     let mut scratch = Box::new(ManeuverScratch::ZEROED);
     let mut out = Box::new(Maneuver::ZEROED);
     let input = ManeuverInput {
-        ego: r.ego,
+        ego,
         speed_limit: 15.0,
-        obstacles: r.obstacles.valid(),
+        obstacles: obstacles.valid(),
         map: Some(map),
     };
     for _ in 0..reps {
-        extract_maneuver(
+        let st = extract_maneuver(
             black_box(&baseline),
-            &r.params,
+            &params,
             &input,
             &mut scratch,
             &mut out,
         );
+        assert_eq!(st, lab2car::Status::Ok);
     }
     // A digest of the result (bounds and tubes, bit for bit), to check that
     // a speed-up changes nothing.
@@ -52,7 +64,13 @@ fn main() {
             }
         }
     }
-    println!("{:?}\ndigest {h:016x}", out.stats);
+    println!(
+        "N = {} control points, {} knots, {} ray stations\n{:?}\ndigest {h:016x}",
+        baseline.n_ctrl,
+        out.knot_count,
+        scratch.rays.len(),
+        out.stats
+    );
     if let Ok(path) = std::env::var("DUMP") {
         let mut text = String::new();
         for k in 0..out.s_lower.len() {
