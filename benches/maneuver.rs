@@ -101,8 +101,8 @@ fn benches(c: &mut Criterion) {
     });
     // Stages on their own (the full extraction's breakdown): the map rays
     // as the extraction casts them, and the tube QPs of the full reference
-    // maneuver re-solved exactly as the extraction solves them (warm start
-    // from the step before, both sides, every step).
+    // maneuver re-solved exactly as the extraction solves them (from the
+    // knots bounded below the cap, both sides, every step).
     let mut rays = Box::new(RaySamples::zeroed());
     let cap = r.params.maneuver.lateral_threshold;
     let res = map.resolution();
@@ -140,15 +140,15 @@ fn benches(c: &mut Criterion) {
                         let sign = if side == 0 { 1.0 } else { -1.0 };
                         for j in 0..knots as usize {
                             problem.bound[j] = sign * out.tube_bound[k][side][j];
+                            warm[side][j] = u8::from(problem.bound[j] < cap);
                         }
                         solve_tube(
                             &problem,
                             BoundSide::Upper,
-                            if k == 0 { None } else { Some(&warm[side]) },
+                            Some(&warm[side]),
                             r.params.maneuver.tube_qp_max_iterations,
                             &mut solution,
                         );
-                        warm[side] = solution.active;
                         qps += 1;
                     }
                 }
