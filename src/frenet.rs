@@ -342,6 +342,14 @@ impl Baseline {
         let iterations = iterations.min(crate::config::L2C_MAX_PROJECTION_ITERATIONS);
         for _ in 0..iterations {
             if !fresh {
+                if p.to_bits() == at.p.to_bits() {
+                    // The last step left p where it was (clamped at an end
+                    // of the domain, or below p's rounding): `at` is still
+                    // the frame at p, and every step left would repeat that
+                    // one exactly. The same bits as running them all.
+                    fresh = true;
+                    break;
+                }
                 *at = self.local_frame(p);
                 fresh = true;
             }
@@ -371,15 +379,7 @@ impl Baseline {
             } else if dp < -max_step {
                 dp = -max_step;
             }
-            let next = self.clamp_p(p + dp);
-            if next.to_bits() == p.to_bits() {
-                // The step left p where it was (clamped at an end of the
-                // domain, or below p's rounding): `at` is still the frame at
-                // p, so every step left would repeat this one exactly. The
-                // same bits as running them all.
-                break;
-            }
-            p = next;
+            p = self.clamp_p(p + dp);
             fresh = false;
             if ds.abs() <= stop {
                 break;
