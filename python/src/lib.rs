@@ -12,9 +12,11 @@
 //!
 //! Units are the library's: SI (m, s, rad), map frame, angles counter-clockwise.
 
+#![warn(missing_docs)]
+
 use lab2car::config::{
-    Configuration, L2C_HORIZON, L2C_MAX_ABS_COORDINATE, L2C_MAX_HULL_POINTS, L2C_MAX_OBSTACLES,
-    L2C_MAX_TUBE_KNOTS, L2C_MAX_WAYPOINTS, L2C_MPC_ROWS, L2C_TIME_POINTS,
+    coordinate_in_range, Configuration, L2C_HORIZON, L2C_MAX_ABS_COORDINATE, L2C_MAX_HULL_POINTS,
+    L2C_MAX_OBSTACLES, L2C_MAX_TUBE_KNOTS, L2C_MAX_WAYPOINTS, L2C_MPC_ROWS, L2C_TIME_POINTS,
 };
 use lab2car::ffi::L2C_ABI_VERSION;
 use lab2car::maneuver::ManeuverScratch;
@@ -357,7 +359,12 @@ impl From<PyErr> for InputError {
 fn sketch_of(points: &PyReadonlyArray2<'_, f64>, timed: bool) -> Result<Sketch, InputError> {
     let a = points.as_array();
     let (n, cols) = a.dim();
-    if !(cols == 2 || cols == 3) || (timed && cols != 3) {
+    let shape_ok = if timed {
+        cols == 3
+    } else {
+        cols == 2 || cols == 3
+    };
+    if !shape_ok {
         return Err(PyValueError::new_err(
             "sketch: an (n, 2) array of x, y [m], or (n, 3) of x, y [m], t [s] (timed needs 3 columns)",
         )
@@ -712,7 +719,7 @@ impl NativeBaseline {
         if !x.is_finite() || !y.is_finite() {
             return (Status::ErrNonFinite as u32, 0.0, 0.0, 0);
         }
-        if !(x.abs() <= L2C_MAX_ABS_COORDINATE && y.abs() <= L2C_MAX_ABS_COORDINATE) {
+        if !coordinate_in_range(x) || !coordinate_in_range(y) {
             return (Status::ErrOutOfRange as u32, 0.0, 0.0, 0);
         }
         let (s, n, dom) = frenet_tuple(&self.b.project(x, y, self.b.projection_iterations));
@@ -731,6 +738,9 @@ impl NativeBaseline {
         if !(s >= 0.0 && s <= self.b.length) {
             return (Status::ErrOutOfDomain as u32, 0.0, 0.0);
         }
+        if !coordinate_in_range(n) {
+            return (Status::ErrOutOfRange as u32, 0.0, 0.0);
+        }
         let (x, y) = self.b.to_cartesian(s, n);
         (Status::Ok as u32, x, y)
     }
@@ -738,7 +748,7 @@ impl NativeBaseline {
     /// The baseline sampled every `step` [m] of arc length (and at its
     /// end): an (m, 4) array of s [m], x [m], y [m], heading [rad].
     fn sample<'py>(&self, py: Python<'py>, step: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        if !(step > 0.0) || !self.b.is_valid() {
+        if step.is_nan() || step <= 0.0 || !self.b.is_valid() {
             return Err(PyValueError::new_err(
                 "sample: a valid baseline and step > 0 [m]",
             ));
