@@ -218,6 +218,75 @@ pub fn planner_seed(scenario: &str, kind: PlannerKind) -> u64 {
     h
 }
 
+/// Environment variable giving the shard count to a Kubernetes Indexed Job
+/// (whose pods know only their `JOB_COMPLETION_INDEX`); it also overrides
+/// `SLURM_ARRAY_TASK_COUNT`.
+pub const SHARDS_VAR: &str = "L2C_SHARDS";
+
+/// The shard `(index, count)` a batch engine assigns through the environment
+/// (`var` reads one variable), for a run given no `--shard`:
+///
+/// * a Kubernetes Indexed Job: `JOB_COMPLETION_INDEX`, with the count in
+///   [`SHARDS_VAR`] (the Job's `completions`; the manifest sets it);
+/// * a Slurm job array: `SLURM_ARRAY_TASK_ID` minus `SLURM_ARRAY_TASK_MIN`
+///   (0 when unset), with the count in [`SHARDS_VAR`] or else
+///   `SLURM_ARRAY_TASK_COUNT` (a contiguous array, `--array=0-7`: a stepped
+///   one's ids would leave shards out, and is refused);
+/// * neither: `None` (the whole run).
+///
+/// Returns `Err` naming the variable when one is set but unusable.
+pub fn shard_from_env(
+    var: impl Fn(&str) -> Option<String>,
+) -> Result<Option<(usize, usize, &'static str)>, String> {
+    let number = |name: &str| -> Result<Option<usize>, String> {
+        match var(name) {
+            None => Ok(None),
+            Some(v) => v
+                .trim()
+                .parse()
+                .map(Some)
+                .map_err(|_| format!("{name}={v:?}: not a non-negative integer")),
+        }
+    };
+    let (index, count, source) = if let Some(i) = number("JOB_COMPLETION_INDEX")? {
+        let n = number(SHARDS_VAR)?.ok_or(format!(
+            "JOB_COMPLETION_INDEX is set but {SHARDS_VAR} (the Job's completions) is not"
+        ))?;
+        (i, n, "JOB_COMPLETION_INDEX")
+    } else if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {
+        let min = number("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+        let n = match number(SHARDS_VAR)? {
+            Some(n) => n,
+            None => number("SLURM_ARRAY_TASK_COUNT")?.ok_or(format!(
+                "SLURM_ARRAY_TASK_ID is set but neither {SHARDS_VAR} nor SLURM_ARRAY_TASK_COUNT"
+            ))?,
+        };
+        if let (Some(max), Some(step)) = (
+            number("SLURM_ARRAY_TASK_MAX")?,
+            number("SLURM_ARRAY_TASK_STEP")?,
+        ) {
+            if step != 1 || max + 1 != min + n {
+                return Err(format!(
+                    "the Slurm array {min}-{max}:{step} is not the contiguous {min}-{} of {n} shards",
+                    min + n - 1
+                ));
+            }
+        }
+        let i = id
+            .checked_sub(min)
+            .ok_or("SLURM_ARRAY_TASK_ID below SLURM_ARRAY_TASK_MIN")?;
+        (i, n, "SLURM_ARRAY_TASK_ID")
+    } else {
+        return Ok(None);
+    };
+    if count == 0 || index >= count {
+        return Err(format!(
+            "{source}: shard {index} of {count} (needs 0 <= index < count)"
+        ));
+    }
+    Ok(Some((index, count, source)))
+}
+
 /// Keeps the jobs of shard `index` of `count` (every count-th job).
 pub fn shard(jobs: Vec<Job>, index: usize, count: usize) -> Vec<Job> {
     jobs.into_iter()
@@ -360,6 +429,48 @@ fn draw_progress(done: usize, total: usize, elapsed: f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn env<'a>(pairs: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
+        move |k| {
+            pairs
+                .iter()
+                .find(|(n, _)| *n == k)
+                .map(|(_, v)| v.to_string())
+        }
+    }
+
+    #[test]
+    fn shard_from_the_batch_engines_variables() {
+        assert_eq!(shard_from_env(env(&[])), Ok(None));
+        assert_eq!(
+            shard_from_env(env(&[("JOB_COMPLETION_INDEX", "2"), ("L2C_SHARDS", "3")])),
+            Ok(Some((2, 3, "JOB_COMPLETION_INDEX")))
+        );
+        assert!(shard_from_env(env(&[("JOB_COMPLETION_INDEX", "2")])).is_err());
+        assert!(
+            shard_from_env(env(&[("JOB_COMPLETION_INDEX", "3"), ("L2C_SHARDS", "3")])).is_err()
+        );
+        assert_eq!(
+            shard_from_env(env(&[
+                ("SLURM_ARRAY_TASK_ID", "5"),
+                ("SLURM_ARRAY_TASK_MIN", "4"),
+                ("SLURM_ARRAY_TASK_MAX", "7"),
+                ("SLURM_ARRAY_TASK_STEP", "1"),
+                ("SLURM_ARRAY_TASK_COUNT", "4"),
+            ])),
+            Ok(Some((1, 4, "SLURM_ARRAY_TASK_ID")))
+        );
+        // A stepped array would leave shards out.
+        assert!(shard_from_env(env(&[
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_MIN", "0"),
+            ("SLURM_ARRAY_TASK_MAX", "6"),
+            ("SLURM_ARRAY_TASK_STEP", "2"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ]))
+        .is_err());
+        assert!(shard_from_env(env(&[("SLURM_ARRAY_TASK_ID", "x"), ("L2C_SHARDS", "2")])).is_err());
+    }
     use crate::scenarios::generate;
 
     #[test]

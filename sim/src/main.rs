@@ -8,6 +8,10 @@
 //! lab2car-sim record --family F --seed S --planner P --mode M --time T --out FILE
 //! lab2car-sim replay FILE
 //! ```
+//!
+//! Without `--shard`, a run inside a Slurm job array or a Kubernetes
+//! Indexed Job takes its shard from the engine's variables
+//! (`eval::shard_from_env`; the batch script and manifest are in deploy/).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -15,7 +19,7 @@ use std::time::Instant;
 
 use lab2car_sim::closed_loop::{run, RunOptions};
 use lab2car_sim::commonroad::{read_dir, read_file, DirRead, ReadOptions, Skipped};
-use lab2car_sim::eval::{jobs, planner_seed, run_jobs, shard, Entry};
+use lab2car_sim::eval::{jobs, planner_seed, run_jobs, shard, shard_from_env, Entry};
 use lab2car_sim::planners::{make, PlannerKind};
 use lab2car_sim::record::{parse_record, replay, write_record};
 use lab2car_sim::report::tables::{
@@ -295,7 +299,14 @@ network_x,network_y,raster_x,raster_y,status,reason\n",
 }
 
 fn cmd_run(args: &[String]) -> Result<(), String> {
-    let a = parse_run(args)?;
+    let mut a = parse_run(args)?;
+    if a.shard.is_none() {
+        // A Slurm job array or a Kubernetes Indexed Job (deploy/).
+        if let Some((i, n, source)) = shard_from_env(|k| std::env::var(k).ok())? {
+            eprintln!("shard {i}/{n} from {source}");
+            a.shard = Some((i, n));
+        }
+    }
     std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
     let mut scenarios = if !a.families.is_empty() {
         // The count spread evenly over the families named.
