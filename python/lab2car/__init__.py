@@ -576,7 +576,7 @@ class Planner:
             code = CONFIGURATIONS[configuration] if isinstance(configuration, str) else int(configuration)
             p.setdefault("maneuver", {})["configuration"] = code
         resolved = validate_params(p)
-        self._native = _native.NativePlanner(p)
+        self._native: Any = _native.NativePlanner(p)
         self._params = resolved
 
     @property

@@ -149,8 +149,9 @@ def _states(obstacle: Any) -> List[Tuple[int, float, float, float]]:
         ts = getattr(ts, "start", ts)
         pos = st.position
         p = pos.center if hasattr(pos, "center") else pos
-        yaw = getattr(st, "orientation", 0.0)
-        yaw = float(getattr(yaw, "start", yaw) if not hasattr(yaw, "end") else 0.5 * (yaw.start + yaw.end))
+        raw: Any = getattr(st, "orientation", 0.0)
+        # An interval's midpoint, as the simulator reads it.
+        yaw = 0.5 * (float(raw.start) + float(raw.end)) if hasattr(raw, "end") else float(raw)
         out.append((int(ts), float(p[0]), float(p[1]), _wrap(yaw)))
     out.sort()
     return out
@@ -201,6 +202,7 @@ def predictions(
         for o in obstacles:
             length, width, (cx, cy) = _footprint(o.obstacle_shape)
             track = _states(o)
+            poses: List[Optional[Tuple[float, float, float]]]
             if static:
                 x, y, yaw = track[0][1:]
                 poses = [(x, y, yaw)] * TIME_POINTS
@@ -208,7 +210,7 @@ def predictions(
                 poses = [_pose_at(track, step_of(time + k * dt)) for k in range(TIME_POINTS)]
             if poses[0] is None:
                 continue
-            hulls = []
+            hulls: List[Optional[np.ndarray]] = []
             for p in poses:
                 if p is None:
                     hulls.append(None)
@@ -328,7 +330,8 @@ def speed_limit(scenario: Any, ego: EgoState) -> float:
 def _route_lanelets(scenario: Any, ego: EgoState, max_lanelets: int) -> List[Any]:
     lane = _lanelet_at(scenario, ego.x, ego.y, ego.heading)
     net = scenario.lanelet_network
-    chain, seen = [], set()
+    chain: List[Any] = []
+    seen: set = set()
     while lane is not None and lane.lanelet_id not in seen and len(seen) < max_lanelets:
         seen.add(lane.lanelet_id)
         chain.append(lane)
@@ -342,7 +345,7 @@ def route_centreline(
     """The centreline (m, 2) [m] of the ego's lanelet and its first successors,
     continued straight along its last segment by ``extension`` [m] (a point
     every 5 m). Empty when the ego is on no lanelet."""
-    pts = []
+    pts: List[np.ndarray] = []
     for lane in _route_lanelets(scenario, ego, max_lanelets):
         c = np.asarray(lane.center_vertices, dtype=np.float64)
         pts.append(c if not pts else c[1:])

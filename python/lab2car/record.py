@@ -204,13 +204,14 @@ def parse_record(text: str) -> CycleRecord:
     classes: List[int] = []
     for _ in range(n_obs):
         oid, ocls = line("obstacle")
-        hulls = []
+        hulls: List[Optional[np.ndarray]] = []
         for _k in range(TIME_POINTS):
             h = line("hull")
-            n = int(h[0])
-            if n > MAX_HULL_POINTS:
+            count_h = int(h[0])
+            if count_h > MAX_HULL_POINTS:
                 raise ValueError("hull: more than MAX_HULL_POINTS")
-            hulls.append(np.array([_real(t) for t in h[1 : 1 + 2 * n]], dtype=np.float64).reshape(n, 2))
+            flat = [_real(tok) for tok in h[1 : 1 + 2 * count_h]]
+            hulls.append(np.array(flat, dtype=np.float64).reshape(count_h, 2))
         obstacles.append(Obstacle(int(oid), hulls, int(ocls)))
         classes.append(int(ocls))
     m = line("map")
@@ -220,9 +221,9 @@ def parse_record(text: str) -> CycleRecord:
         res, ox, oy = (_real(t) for t in m[2:5])
         values, runs = [], []
         for run in line("cells"):
-            v, n = run.split(":")
-            values.append(int(v))
-            runs.append(int(n))
+            value, length = run.split(":")
+            values.append(int(value))
+            runs.append(int(length))
         cells = np.repeat(np.array(values, dtype=np.uint8), np.array(runs, dtype=np.int64))
         if cells.size != width * height:
             raise ValueError("cells: not width x height")
@@ -288,8 +289,8 @@ def format_record(rec: CycleRecord) -> str:
     else:
         m = rec.drivable_map
         cells = np.ascontiguousarray(m.cells, dtype=np.uint8)
-        h, w = cells.shape
-        out.append(f"map {w} {h} {_hx(m.resolution)} {_hx(m.origin_x)} {_hx(m.origin_y)}")
+        rows, cols = cells.shape
+        out.append(f"map {cols} {rows} {_hx(m.resolution)} {_hx(m.origin_x)} {_hx(m.origin_y)}")
         flat = cells.ravel()
         edges = np.flatnonzero(np.diff(flat)) + 1
         starts = np.concatenate([[0], edges])
