@@ -112,18 +112,18 @@ fn lateral_limit_with_the_steering_at_its_rate_is_counted_up_to_the_gate() {
     ));
 }
 
-/// Open (found at the end of the issue-16 runs, not yet fixed): the
-/// `placement` target after 55 minutes: a `FALLBACK` from v = 0.0005 m/s
-/// at a = -6 m/s^2, steer -0.6, dt 0.77 s; the checker's bicycle puts the
-/// stop only to one of its 20 RK4 substeps (0.0385 s) and integrates the
-/// negative speeds of that substep (4.4 mm back), turning the heading by
-/// 1.05e-3 rad against the plan's standstill (tolerance 1e-3): a defect of
-/// the checker's standstill, not of the plan.
+/// Found by the `placement` target after 55 minutes of the issue-16 run:
+/// a `FALLBACK` from v = 0.0005 m/s at a = -6 m/s^2, steer -0.6, dt 0.77
+/// s. The checker's bicycle put the stop only to one of its 20 RK4
+/// substeps (0.0385 s) and integrated the negative speeds of that substep
+/// (4.4 mm back), turning the heading by 1.05e-3 rad against the plan's
+/// standstill (tolerance 1e-3): a defect of the checker, which now locates
+/// the stop at the chain's first zero crossing in closed form
+/// (`a_stop_within_a_long_step_is_located_exactly` in `checker/tests`).
 #[test]
-#[ignore = "open: the checker's standstill is located to one substep"]
-fn open_checker_standstill_substep_turns_the_heading() {
+fn checker_standstill_within_a_long_step() {
     harness::run_placement(include_bytes!(
-        "../fuzz/regressions/open/placement-standstill-heading-ce9cc0dd"
+        "../fuzz/regressions/placement-standstill-heading-ce9cc0dd"
     ));
 }
 

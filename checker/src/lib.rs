@@ -644,15 +644,57 @@ fn bicycle(s: [f64; 6], jerk: f64, steer_rate: f64, wheelbase: f64) -> [f64; 6] 
 }
 
 /// Integrates the bicycle from `p` over `dt` with `p`'s controls (RK4,
-/// `KINEMATIC_SUBSTEPS` substeps), with the standstill of a braking car:
-/// in a step from v >= 0 whose integrator chain would end below 0, the
-/// speed stops at 0 (the brakes hold the car) and stays there while the
-/// acceleration is <= 0. (Locating the stop to one substep moves the stop
-/// by at most v h, under 1 mm for the plans' steps.) A plan whose own
-/// speed is below 0 is not made one that stands: `speed_min` reports it.
+/// `KINEMATIC_SUBSTEPS` substeps per moving phase), with the standstill of
+/// a braking car: in a step from v >= 0 whose integrator chain would end
+/// below 0, the car moves on the chain up to the chain's first zero
+/// crossing (`first_stop`, in closed form), stands there (the brakes hold
+/// it; only the acceleration and the steering follow their controls) while
+/// the acceleration a + jerk t is <= 0, and, when the acceleration turns
+/// positive within the step, moves again from rest. A plan whose own speed
+/// is below 0 is not made one that stands: `speed_min` reports it.
 fn integrate(p: &PlanPoint, dt: f64, wheelbase: f64) -> [f64; 6] {
-    let mut s = [p.x, p.y, p.yaw, p.v, p.a, p.steer];
-    let h = dt / KINEMATIC_SUBSTEPS as f64;
+    let s = [p.x, p.y, p.yaw, p.v, p.a, p.steer];
+    // The standstill applies to a step whose chain ends below 0 (a brake
+    // that would reverse the car by the end of the step); a dip below 0
+    // between two grid points that both keep v >= 0 (an iterative
+    // solution's dither at rest, sub-millimetre) is integrated on the
+    // plain chain, as the plan was computed.
+    let chain_end = p.v + p.a * dt + 0.5 * p.jerk * dt * dt;
+    if !(p.v >= 0.0 && chain_end < 0.0) {
+        return rk4(s, p.jerk, p.steer_rate, dt, wheelbase);
+    }
+    // Phase 1: moving on the chain until it reaches 0 at t_stop.
+    let t_stop = first_stop(p.v, p.a, p.jerk, dt);
+    let mut s = rk4(s, p.jerk, p.steer_rate, t_stop, wheelbase);
+    s[3] = 0.0;
+    s[4] = p.a + p.jerk * t_stop;
+    s[5] = p.steer + p.steer_rate * t_stop;
+    // Phase 2: standing until the acceleration turns positive, at
+    // -a / jerk (a jerk > 0 releasing the brake), or to the step's end.
+    let t_go = if p.jerk > 0.0 {
+        (-p.a / p.jerk).clamp(t_stop, dt)
+    } else {
+        dt
+    };
+    s[4] = p.a + p.jerk * t_go;
+    s[5] = p.steer + p.steer_rate * t_go;
+    if !(t_go < dt) {
+        return s;
+    }
+    // Phase 3: moving again from rest (a = 0 at t_go) to the step's end.
+    let mut s = rk4(s, p.jerk, p.steer_rate, dt - t_go, wheelbase);
+    s[4] = p.a + p.jerk * dt;
+    s[5] = p.steer + p.steer_rate * dt;
+    s
+}
+
+/// RK4 of the bicycle from `s` over `span` [s] in `KINEMATIC_SUBSTEPS`
+/// substeps (nothing for `span` <= 0).
+fn rk4(mut s: [f64; 6], jerk: f64, steer_rate: f64, span: f64, wheelbase: f64) -> [f64; 6] {
+    if !(span > 0.0) {
+        return s;
+    }
+    let h = span / KINEMATIC_SUBSTEPS as f64;
     let add = |s: [f64; 6], d: [f64; 6], c: f64| -> [f64; 6] {
         let mut o = s;
         for i in 0..6 {
@@ -660,24 +702,8 @@ fn integrate(p: &PlanPoint, dt: f64, wheelbase: f64) -> [f64; 6] {
         }
         o
     };
-    let f = |s| bicycle(s, p.jerk, p.steer_rate, wheelbase);
-    // The standstill applies to a step whose chain ends below 0 (a brake
-    // that would reverse the car by the end of the step); a dip below 0
-    // between two grid points that both keep v >= 0 (an iterative
-    // solution's dither at rest, sub-millimetre) is integrated on the
-    // plain chain, as the plan was computed.
-    let chain_end = p.v + p.a * dt + 0.5 * p.jerk * dt * dt;
-    let forward = p.v >= 0.0 && chain_end < 0.0;
-    // Standing (decided between substeps, so that RK4 only ever sees the
-    // smooth chain): at v = 0 with a <= 0 only the actuators move.
-    let mut standing = forward && p.v <= 0.0 && p.a <= 0.0;
+    let f = |s| bicycle(s, jerk, steer_rate, wheelbase);
     for _ in 0..KINEMATIC_SUBSTEPS {
-        if standing && s[4] <= 0.0 {
-            s[4] += h * p.jerk;
-            s[5] += h * p.steer_rate;
-            continue;
-        }
-        standing = false;
         let k1 = f(s);
         let k2 = f(add(s, k1, h / 2.0));
         let k3 = f(add(s, k2, h / 2.0));
@@ -685,12 +711,52 @@ fn integrate(p: &PlanPoint, dt: f64, wheelbase: f64) -> [f64; 6] {
         for i in 0..6 {
             s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
-        if forward && s[3] < 0.0 {
-            s[3] = 0.0;
-            standing = true;
-        }
     }
     s
+}
+
+/// The first time t in [0, dt] at which the speed chain
+/// v + a t + jerk t^2 / 2 (v >= 0, its value at dt below 0) falls from at
+/// least 0 to below 0: a root of the quadratic, in closed form. For jerk > 0
+/// the chain is negative between its two roots (the smaller one); for
+/// jerk < 0 it is positive between them (the larger one); for jerk = 0 it
+/// is the line's root -v / a. The roots come from q = -(a + sign(a)
+/// sqrt(a^2 - 2 jerk v)) / 2 as q / (jerk / 2) and v / q, which avoids the
+/// cancellation of the textbook formula at a small v.
+fn first_stop(v: f64, a: f64, jerk: f64, dt: f64) -> f64 {
+    if !(v > 0.0) {
+        // At rest: a brake (a < 0, or a = 0 with jerk < 0) stops at once;
+        // a = 0 with jerk = 0 cannot end below 0; from a > 0 (so jerk < 0)
+        // the chain returns through 0 at -2 a / jerk.
+        return if a > 0.0 && jerk < 0.0 {
+            (-2.0 * a / jerk).clamp(0.0, dt)
+        } else {
+            0.0
+        };
+    }
+    let t = if jerk == 0.0 {
+        -v / a
+    } else {
+        let disc = (a * a - 2.0 * jerk * v).max(0.0);
+        let q = -0.5 * (a + a.signum() * disc.sqrt());
+        if q == 0.0 {
+            // a = 0 with a^2 - 2 jerk v <= 0, so jerk > 0: the chain
+            // v + jerk t^2 / 2 stays above 0 (no crossing in the step).
+            return dt;
+        }
+        let (x, y) = (q / (0.5 * jerk), v / q);
+        let (r1, r2) = (x.min(y), x.max(y));
+        if jerk > 0.0 {
+            r1
+        } else {
+            r2
+        }
+    };
+    if t.is_nan() {
+        dt
+    } else {
+        t.clamp(0.0, dt)
+    }
 }
 
 fn point_finite(p: &PlanPoint) -> usize {

@@ -466,8 +466,8 @@ fn a_braking_car_stands_rather_than_reverses() {
     let plan = braking_to_standstill();
     let r = check(&scene(ego, &[], None), &plan, &Tolerances::default());
     assert!(r.passed(), "{r}");
-    // The stop is located to one substep (h = 0.01 s, v <= 0.05 m/s there).
-    assert!(r.kinematic_position.excess < 1e-3, "{r}");
+    // The stop is located exactly (closed form), RK4 of a cubic path.
+    assert!(r.kinematic_position.excess < 1e-12, "{r}");
     // The same brake on the pure integrator chain reverses to
     // 0.5 - 5 (0.2) + 2 (0.04) = -0.42 m/s: speed_min fails.
     let mut reversing = plan.clone();
@@ -633,4 +633,103 @@ fn an_ego_beyond_the_lateral_limit_may_steer_back_at_the_rate_limit() {
     let want = 100.0 * (0.3f64.tan() - 0.2f64.tan()) / L;
     assert!((r.lateral_accel.excess - want).abs() < 1e-9, "{r}");
     assert_eq!(r.lateral_accel.at, Some(1));
+}
+
+/// The `placement` fuzz finding `placement-standstill-heading-ce9cc0dd`: a
+/// stop from v = 0.0005 m/s at a = -6 m/s^2, jerk 4 m/s^3, steering -0.6
+/// held, over one step of 0.77 s. The chain 0.0005 - 6 t + 2 t^2 reaches 0
+/// at tau = (6 - sqrt(36 - 0.004)) / 4 = 8.3345e-5 s (the smaller root),
+/// after d = 0.0005 tau - 3 tau^2 + (2/3) tau^3 = 2.08e-8 m; on the arc of
+/// curvature tan(-0.6) / L the heading turns by d tan(-0.6) / L, then the
+/// car stands (a = -6 + 4 t stays below 0 to t = 1.5 s). The checker's
+/// bicycle puts the stop within the step exactly: its pose after the step
+/// is the closed form's to 1e-12 (locating the stop to one of its 20 RK4
+/// substeps instead integrated 4.4 mm of reversing and turned the heading
+/// by 1.05e-3 rad, failing `kinematic_heading`).
+#[test]
+fn a_stop_within_a_long_step_is_located_exactly() {
+    let (v0, a0, jerk, steer, dt) = (0.0005, -6.0, 4.0, -0.6f64, 0.77);
+    let tau = (6.0 - (36.0f64 - 8.0 * v0).sqrt()) / 4.0;
+    let d = v0 * tau - 3.0 * tau * tau + 2.0 / 3.0 * tau.powi(3);
+    let kappa = steer.tan() / L;
+    let (yaw0, x0, y0) = (-0.25, 100.0, -20.0);
+    let yaw1 = yaw0 + d * kappa;
+    // The arc's chord: x = x0 + (sin yaw1 - sin yaw0) / kappa, y likewise.
+    let x1 = x0 + (yaw1.sin() - yaw0.sin()) / kappa;
+    let y1 = y0 - (yaw1.cos() - yaw0.cos()) / kappa;
+    let ego = EgoState {
+        x: x0,
+        y: y0,
+        heading: yaw0,
+        v: v0,
+        a: a0,
+        steer,
+    };
+    let plan = [
+        PlanPoint {
+            t: 0.0,
+            x: x0,
+            y: y0,
+            yaw: yaw0,
+            v: v0,
+            a: a0,
+            steer,
+            jerk,
+            steer_rate: 0.0,
+        },
+        PlanPoint {
+            t: dt,
+            x: x1,
+            y: y1,
+            yaw: yaw1,
+            v: 0.0,
+            a: a0 + jerk * dt,
+            steer,
+            ..PlanPoint::default()
+        },
+    ];
+    let r = check(&scene(ego, &[], None), &plan, &Tolerances::default());
+    assert!(r.passed(), "{r}");
+    assert!(r.kinematic_position.excess < 1e-12, "{r}");
+    assert!(r.kinematic_heading.excess < 1e-12, "{r}");
+    assert!(r.kinematic_speed.excess == 0.0, "{r}");
+    assert!(r.kinematic_actuator.excess < 1e-12, "{r}");
+}
+
+/// A stop, a stand and a restart within one step, straight: v = 0.1 m/s,
+/// a = -3 m/s^2, jerk 2.5 m/s^3 over 1.5 s. The chain ends at 0.1 - 4.5 +
+/// 2.8125 < 0, so the car stops at tau = (3 - sqrt(9 - 0.5)) / 2.5 (the
+/// smaller root), stands until a = -3 + 2.5 t turns positive at 1.2 s, and
+/// then moves 2.5 (0.3)^3 / 6 = 0.01125 m from rest, ending at v = 2.5
+/// (0.3)^2 / 2 = 0.1125 m/s.
+#[test]
+fn a_stop_and_a_restart_within_one_step() {
+    let (v0, a0, jerk, dt) = (0.1, -3.0, 2.5, 1.5);
+    let tau = (3.0 - (9.0f64 - 0.5).sqrt()) / 2.5;
+    let d1 = v0 * tau + 0.5 * a0 * tau * tau + jerk * tau.powi(3) / 6.0;
+    let d2 = jerk * 0.3f64.powi(3) / 6.0;
+    let ego = EgoState {
+        v: v0,
+        a: a0,
+        ..EgoState::default()
+    };
+    let plan = [
+        PlanPoint {
+            v: v0,
+            a: a0,
+            jerk,
+            ..PlanPoint::default()
+        },
+        PlanPoint {
+            t: dt,
+            x: d1 + d2,
+            v: 0.5 * jerk * 0.09,
+            a: a0 + jerk * dt,
+            ..PlanPoint::default()
+        },
+    ];
+    let r = check(&scene(ego, &[], None), &plan, &Tolerances::default());
+    assert!(r.kinematic_position.excess < 1e-12, "{r}");
+    assert!(r.kinematic_speed.excess < 1e-12, "{r}");
+    assert!(r.kinematic_actuator.excess < 1e-12, "{r}");
 }
