@@ -127,17 +127,19 @@ fn checker_standstill_within_a_long_step() {
     ));
 }
 
-/// Open (found at the end of the issue-16 runs, not yet fixed): the `plan`
-/// target after 46 minutes of its second run: a `CONSTRAINT_VIOLATED` plan
-/// at rest (v = 0, a = -0.04, jerk 4 m/s^3, steer 0.6) whose speed chain
-/// restarts within the step (v = 0.072 m/s at its end, 4.5 mm travelled)
-/// while its map-frame pose stays put: heading 1.09e-3 rad off the
-/// bicycle (tolerance 1e-3). The library's standstill poses and its speed
-/// chain disagree on a step that starts at rest braking and ends moving.
+/// Found by the `plan` target after 46 minutes of its second issue-16
+/// run: a `CONSTRAINT_VIOLATED` plan at rest (v = 0, a = -0.04, jerk 4
+/// m/s^3, steer 0.6) whose speed chain restarts within the step (v = 0.072
+/// m/s at its end, 4.5 mm travelled) while its map-frame pose stayed put:
+/// heading 1.09e-3 rad off the bicycle (tolerance 1e-3). A defect of the
+/// library: `MapPose::advance` stood for the whole step from rest braking
+/// ("a stop's acceleration stays <= 0 once at rest"), while the states'
+/// speed restarts when the jerk turns the acceleration positive; it now
+/// integrates the phases of `standstill_step` (move, stand, move), unit
+/// test `a_restart_from_rest_within_the_step_moves_the_pose`.
 #[test]
-#[ignore = "open: standstill pose vs a speed chain that restarts within the step"]
-fn open_restart_from_rest_keeps_the_pose() {
+fn restart_from_rest_within_a_step_moves_the_pose() {
     harness::run_plan(include_bytes!(
-        "../fuzz/regressions/open/plan-restart-heading-56e2a0e3"
+        "../fuzz/regressions/plan-restart-heading-56e2a0e3"
     ));
 }

@@ -313,7 +313,9 @@ pub fn rollout_standstill(
 /// sin(yaw), yaw' = v tan(beta) / L has no such limit. Within step k the
 /// speed is the chain's, v(t) = v_k + a_k t + jerk_k t^2 / 2, up to its
 /// first zero crossing (the standstill of `rollout_standstill`), the car
-/// at rest after it, and beta(t) = beta_k + rate_k t.
+/// at rest after it while the acceleration is <= 0 and moving again from
+/// rest when the jerk turns it positive within the step (the phases of
+/// `standstill_step`), and beta(t) = beta_k + rate_k t.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MapPose {
     /// Rear axle x [m].
@@ -326,18 +328,59 @@ pub struct MapPose {
 
 impl MapPose {
     /// One step of `dt` from state `xk` under `uk` (RK4 in `substeps`
-    /// pieces; wheelbase `wheelbase` [m]).
+    /// pieces per moving phase; wheelbase `wheelbase` [m]), in the phases
+    /// of `standstill_step` (at most `STEP_PHASES`): moving on the chain
+    /// until its first zero crossing (exact), standing while the
+    /// acceleration a + jerk t is <= 0, and moving again from rest when it
+    /// turns positive within the step (a brake released at a positive
+    /// jerk), so that the pose moves whenever the step's speed does.
     pub fn advance(&mut self, xk: &State, uk: &Control, dt: Real, wheelbase: Real, substeps: u32) {
-        let (v0, a0, b0) = (xk[IDX_V], xk[IDX_A], xk[IDX_BETA]);
         let (jerk, rate) = (uk[IDX_JERK], uk[IDX_STEER_RATE]);
-        // Moving until the chain's first zero crossing (exact), standing
-        // from there (a stop's acceleration stays <= 0 once at rest).
-        let standing = at_rest_braking(v0, a0, jerk);
-        let moving = if standing {
-            0.0
-        } else {
-            crossing(v0, a0, jerk, dt).unwrap_or(dt)
-        };
+        let (mut v, mut a, mut t0) = (xk[IDX_V], xk[IDX_A], 0.0);
+        let b0 = xk[IDX_BETA];
+        for _ in 0..STEP_PHASES {
+            let left = dt - t0;
+            if !(left > 0.0) {
+                break;
+            }
+            if at_rest_braking(v, a, jerk) {
+                // Standing: only the actuators move, until the
+                // acceleration turns positive (at -a / jerk) or to the end.
+                let tau = if jerk > 0.0 && -a < jerk * left {
+                    -a / jerk
+                } else {
+                    left
+                };
+                v = 0.0;
+                a = if tau < left { 0.0 } else { a + jerk * tau };
+                t0 += tau;
+            } else {
+                let tau = crossing(v, a, jerk, left).unwrap_or(left);
+                self.arc(v, a, jerk, b0 + rate * t0, rate, tau, wheelbase, substeps);
+                (v, a) = (0.0, a + jerk * tau);
+                t0 += tau;
+            }
+        }
+    }
+
+    /// Moves the pose over `span` [s] on the speed v + a t + jerk t^2 / 2
+    /// and the steering beta + rate t (t from the phase's start), RK4 in
+    /// `substeps` pieces (clamped to 1..=64).
+    #[allow(clippy::too_many_arguments)]
+    fn arc(
+        &mut self,
+        v0: Real,
+        a0: Real,
+        jerk: Real,
+        b0: Real,
+        rate: Real,
+        span: Real,
+        wheelbase: Real,
+        substeps: u32,
+    ) {
+        if !(span > 0.0) {
+            return;
+        }
         let speed = |t: Real| v0 + a0 * t + 0.5 * jerk * t * t;
         let deriv = |t: Real, yaw: Real| {
             let v = speed(t);
@@ -347,11 +390,8 @@ impl MapPose {
                 v * libm::tan(b0 + rate * t) / wheelbase,
             )
         };
-        if !(moving > 0.0) {
-            return;
-        }
         let m = substeps.clamp(1, 64);
-        let h = moving / m as Real;
+        let h = span / m as Real;
         for i in 0..m {
             let t = i as Real * h;
             let (x1, y1, w1) = deriv(t, self.yaw);
@@ -362,5 +402,53 @@ impl MapPose {
             self.y += h / 6.0 * (y1 + 2.0 * y2 + 2.0 * y3 + y4);
             self.yaw += h / 6.0 * (w1 + 2.0 * w2 + 2.0 * w3 + w4);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The pose of a plan step from rest braking gently (v = 0, a = -0.04
+    /// m/s^2) whose jerk 4 m/s^3 releases the brake within the step (the
+    /// `plan` fuzz finding `plan-restart-heading-56e2a0e3`, dt 0.2 s,
+    /// steering 0.6 held): the car stands until a turns positive at tau =
+    /// 0.01 s and then moves from rest, d = 4 (0.19)^3 / 6 = 4.573 mm, on
+    /// the arc of curvature tan(0.6) / L. Closed form of that arc against
+    /// `MapPose` to 1e-10 m (RK4, 8 pieces) and 1e-12 rad (it stood for the whole step, 4.5 mm and
+    /// 1.09e-3 rad short of the speed chain's restart to 0.072 m/s).
+    #[test]
+    fn a_restart_from_rest_within_the_step_moves_the_pose() {
+        let (a0, jerk, beta, dt, wheelbase) = (-0.04, 4.0, 0.6, 0.2, 2.85);
+        let mut xk: State = [0.0; 6];
+        xk[IDX_A] = a0;
+        xk[IDX_BETA] = beta;
+        let mut uk: Control = [0.0; L2C_MPC_CONTROLS];
+        uk[IDX_JERK] = jerk;
+        let (x0, y0, yaw0) = (-40.44, -39.12, -2.956);
+        let mut p = MapPose {
+            x: x0,
+            y: y0,
+            yaw: yaw0,
+        };
+        p.advance(&xk, &uk, dt, wheelbase, 8);
+        let tau: Real = -a0 / jerk;
+        let d = jerk * libm::pow(dt - tau, 3.0) / 6.0;
+        let kappa = libm::tan(beta) / wheelbase;
+        let yaw1 = yaw0 + d * kappa;
+        let x1 = x0 + (libm::sin(yaw1) - libm::sin(yaw0)) / kappa;
+        let y1 = y0 - (libm::cos(yaw1) - libm::cos(yaw0)) / kappa;
+        assert!((p.yaw - yaw1).abs() < 1e-12, "yaw {} vs {yaw1}", p.yaw);
+        assert!((p.x - x1).abs() < 1e-10, "x {} vs {x1}", p.x);
+        assert!((p.y - y1).abs() < 1e-10, "y {} vs {y1}", p.y);
+        // The same step without the release (jerk 0) stands.
+        uk[IDX_JERK] = 0.0;
+        let mut q = MapPose {
+            x: x0,
+            y: y0,
+            yaw: yaw0,
+        };
+        q.advance(&xk, &uk, dt, wheelbase, 8);
+        assert_eq!((q.x, q.y, q.yaw), (x0, y0, yaw0));
     }
 }
