@@ -99,14 +99,16 @@ fn standstill_dither_is_counted_not_a_failure() {
 /// 4.958, steer -0.4392) v^2 tan|steer| / L = 4.053 m/s^2 against the
 /// limit 4 (1.3 % over; the largest steering the limit allows there is
 /// atan(4 (2.85) / 4.958^2) = 0.4341 rad, which the rate limit cannot
-/// reach in time). The SQP's lateral projection widens the steering box
-/// for the rate limit but does not bound the speed that makes the turn too
-/// fast: an open defect of `src/mpc` (its fix couples the speed into the
-/// projection). Counted, not a panic, up to the admissibility gate's band
-/// (`L2C_ADMISSIBLE_RELATIVE`, 10 %, which every returned plan holds) on
-/// success codes other than `L2C_OK`; it panics with `L2C_FUZZ_STRICT`.
+/// reach in time). The SQP's limit projection bounded the steering but not
+/// the speed; it now bounds the jerk where the steering cannot return fast
+/// enough (`project_limits`, test `accelerating_at_full_lock_slows_to_the_
+/// speed_the_steering_can_follow` in `tests/limits.rs`), and the harness
+/// again panics on the model's lateral acceleration beyond
+/// `violation_tolerance` on every success code. (On the code since the
+/// SQP's corner-curvature term this input's plan no longer reaches the
+/// excess: 4.000 m/s^2 at the limit before the fix too.)
 #[test]
-fn lateral_limit_with_the_steering_at_its_rate_is_counted_up_to_the_gate() {
+fn lateral_limit_with_the_steering_at_its_rate() {
     harness::run_plan(include_bytes!(
         "../fuzz/regressions/plan-lateral-rate-8d495264"
     ));

@@ -26,7 +26,6 @@ use lab2car::ffi::{
     l2c_fit_baseline, l2c_init, l2c_params_default, l2c_plan, l2c_spline_eval, l2c_spline_project,
     MapInput, PlanInput,
 };
-use lab2car::mpc::admissible::L2C_ADMISSIBLE_RELATIVE;
 use lab2car::mpc::output::Output;
 use lab2car::obstacles::ObstacleSet;
 use lab2car::{Baseline, FrenetPoint, Params, Sketch, SplinePoint, Status, Waypoint};
@@ -821,9 +820,7 @@ fn standstill_dither(r: &chk::Report, out: &Output) -> bool {
 /// `violation_tolerance` of slack (the QP meets its rows to it).
 ///
 /// Counted only: the standstill dither (`standstill_dither`, a known
-/// defect), v < 0 on other success codes than `L2C_OK`, and on those the
-/// model's lateral acceleration within `L2C_ADMISSIBLE_RELATIVE` of its
-/// limit (a known defect: `regressions/plan-lateral-rate-8d495264`). With
+/// defect) and v < 0 on other success codes than `L2C_OK`. With
 /// `L2C_FUZZ_STRICT` set these panic too; with `L2C_FUZZ_CHECK_COUNT_ONLY`
 /// set nothing of the checker panics (to measure).
 fn check_plan_invariants(
@@ -868,17 +865,9 @@ fn check_plan_invariants(
         ("kinematic_heading", &r.kinematic_heading, 0.0),
         ("kinematic_actuator", &r.kinematic_actuator, 0.0),
     ];
+    promised.push(("lateral_accel", &r.lateral_accel, slack));
     if st == Status::Ok || strict {
         promised.push(("speed_min", &r.speed_min, slack));
-        promised.push(("lateral_accel", &r.lateral_accel, slack));
-    } else {
-        // A known defect (regressions/plan-lateral-rate-8d495264): a plan
-        // accelerating while its steering returns at the rate limit exceeds
-        // the lateral limit at the grid points (4.05 against 4 m/s^2 on a
-        // CONSTRAINT_VIOLATED plan); counted up to the admissibility gate's
-        // band, which every returned plan holds.
-        let band = L2C_ADMISSIBLE_RELATIVE * params.mpc.lateral_accel_max;
-        promised.push(("lateral_accel", &r.lateral_accel, slack.max(band)));
     }
     if !dither || strict {
         promised.push(("kinematic_speed", &r.kinematic_speed, 0.0));

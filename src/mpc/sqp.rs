@@ -58,7 +58,12 @@
 //! the speed v_{k+1} the clipped jerks give on the exact chain (v_{k+1} =
 //! v_k + dt a_k + dt^2 jerk_k / 2): |beta| <= atan(a_lat,max L / v^2), so
 //! no plan buys its other rows with an acceleration the tyres cannot give
-//! (issue 11, item 4). Every trial point is projected, so every iterate
+//! (issue 11, item 4). The speed is coupled in: the steering returns at
+//! most at its rate limit, so the bound at k+1 is the smallest over the
+//! speeds that follow while the car brakes as hard as it may (the speed
+//! keeps rising while a > 0), widened by the rate limit's return, and a
+//! jerk whose speeds the steering cannot follow is lowered (bisection) to
+//! one it can. Every trial point is projected, so every iterate
 //! satisfies these rows exactly and the merit leaves the linear ones out
 //! (the lateral row stays in it, and is zero at the grid points).
 
@@ -260,29 +265,120 @@ pub fn project_limits(ctx: &OcpContext, u: &mut [Control; N]) {
     let mut a = ctx.x0[IDX_A];
     let mut beta = ctx.x0[IDX_BETA];
     for (k, uk) in u.iter_mut().enumerate() {
-        let (a_lo, a_hi) = ctx.accel_box(k + 1);
-        let j_lo = max(p.jerk_min, (a_lo - a) / dt);
-        let j_hi = min(p.jerk_max, (a_hi - a) / dt);
-        uk[IDX_JERK] = clip(uk[IDX_JERK], j_lo, j_hi);
+        let (j_lo, j_hi) = jerk_box(ctx, k, a);
+        let jerk = clip(uk[IDX_JERK], j_lo, j_hi);
+        // The jerk also keeps the steering within reach of the lateral
+        // limit: the closest |beta_{k+1}| the rate limit allows must be
+        // within the bound of the speeds that follow (`lateral_reach`).
+        let reach = max(libm::fabs(beta) - dt * p.steer_rate_max, 0.0);
+        uk[IDX_JERK] = speed_bounded_jerk(ctx, k, v, a, reach, jerk, j_lo);
         // The speed the step ends at, on the exact chain v' = a, a' = jerk.
         v += dt * a + 0.5 * dt * dt * uk[IDX_JERK];
         a += dt * uk[IDX_JERK];
         let (b_lo, b_hi) = ctx.steer_box(k + 1);
-        let lateral = lateral_steer_bound(ctx, k + 1, v);
+        let lateral = lateral_reach(ctx, k + 1, v, a);
         let (b_lo, b_hi) = (max(b_lo, -lateral), min(b_hi, lateral));
         let r_lo = max(-p.steer_rate_max, (b_lo - beta) / dt);
         let r_hi = min(p.steer_rate_max, (b_hi - beta) / dt);
         uk[IDX_STEER_RATE] = if r_lo <= r_hi {
             clip(uk[IDX_STEER_RATE], r_lo, r_hi)
         } else if beta > b_hi {
-            // Out of reach within one step (the speed rose faster than the
-            // steering can follow): turn back at the rate limit.
+            // Out of reach within one step (the ego starts beyond the
+            // limits, or even the hardest braking cannot slow the car
+            // enough): turn back at the rate limit.
             -p.steer_rate_max
         } else {
             p.steer_rate_max
         };
         beta += dt * uk[IDX_STEER_RATE];
     }
+}
+
+/// Bisections of [`speed_bounded_jerk`] (a fixed count: the interval
+/// shrinks to 2^-32 of the jerk range, below 1e-9 m/s^3).
+const JERK_BISECTIONS: usize = 32;
+
+/// The jerk interval of step k from acceleration `a`: the jerk limits
+/// narrowed so that a_{k+1} stays in the (widened) acceleration box.
+fn jerk_box(ctx: &OcpContext, k: usize, a: Real) -> (Real, Real) {
+    let p = &ctx.params.mpc;
+    let dt = ctx.maneuver.dt;
+    let (a_lo, a_hi) = ctx.accel_box(k + 1);
+    (
+        max(p.jerk_min, (a_lo - a) / dt),
+        min(p.jerk_max, (a_hi - a) / dt),
+    )
+}
+
+/// The jerk of step k (from v, a): `jerk` when the steering can reach the
+/// lateral bound of the speeds it leads to, |beta_{k+1}| >= `reach` within
+/// [`lateral_reach`] of (v_{k+1}, a_{k+1}); otherwise the largest jerk in
+/// [`j_lo`, `jerk`] that keeps it reachable (bisection; the bound falls
+/// with the speed, which rises with the jerk), or `j_lo` (the hardest
+/// braking the boxes allow) when none does. A plan accelerating while its
+/// steering returns from the limit at the rate limit so slows down to the
+/// speed the steering can follow, rather than exceed the lateral limit
+/// (fuzz finding `plan-lateral-rate-8d495264`).
+fn speed_bounded_jerk(
+    ctx: &OcpContext,
+    k: usize,
+    v: Real,
+    a: Real,
+    reach: Real,
+    jerk: Real,
+    j_lo: Real,
+) -> Real {
+    let dt = ctx.maneuver.dt;
+    let reachable = |j: Real| {
+        let v1 = v + dt * a + 0.5 * dt * dt * j;
+        let a1 = a + dt * j;
+        reach <= lateral_reach(ctx, k + 1, v1, a1)
+    };
+    if !(jerk > j_lo) || reachable(jerk) {
+        return jerk;
+    }
+    if !reachable(j_lo) {
+        return j_lo;
+    }
+    let (mut lo, mut hi) = (j_lo, jerk);
+    for _ in 0..JERK_BISECTIONS {
+        let mid = 0.5 * (lo + hi);
+        if reachable(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// The largest |beta_k| at grid point k (state v, a) from which the
+/// steering, turning back at the rate limit, keeps the lateral limit at
+/// every later grid point while the car brakes as hard as the jerk and
+/// acceleration boxes allow: the minimum over i >= k of
+/// `lateral_steer_bound(i, v_i) + (i - k) dt steer_rate_max` on that
+/// braking chain. The chain is followed while a > 0 (the speed still
+/// rising); from a <= 0 on the speed falls and the bound only widens.
+/// At most N - k steps.
+fn lateral_reach(ctx: &OcpContext, k: usize, v: Real, a: Real) -> Real {
+    let p = &ctx.params.mpc;
+    let dt = ctx.maneuver.dt;
+    let turn = dt * p.steer_rate_max;
+    let mut bound = lateral_steer_bound(ctx, k, v);
+    let (mut v, mut a) = (v, a);
+    let mut back = 0.0;
+    for i in k..N {
+        if !(a > 0.0) {
+            break;
+        }
+        let (j_lo, j_hi) = jerk_box(ctx, i, a);
+        let j = clip(p.jerk_min, j_lo, j_hi);
+        v += dt * a + 0.5 * dt * dt * j;
+        a += dt * j;
+        back += turn;
+        bound = min(bound, lateral_steer_bound(ctx, i + 1, v) + back);
+    }
+    bound
 }
 
 /// The largest |beta| at step k whose lateral acceleration v^2 tan|beta| /
