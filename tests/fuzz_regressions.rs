@@ -145,3 +145,17 @@ fn restart_from_rest_within_a_step_moves_the_pose() {
         "../fuzz/regressions/plan-restart-heading-56e2a0e3"
     ));
 }
+
+/// Open (found by the `placement` target 70 s into its issue-16 run on
+/// 6726d6c): an `L2C_OK` plan from v = 12.8 m/s braking at -4.35 m/s^2,
+/// at the lateral limit (3.94 m/s^2, steering -0.595), whose heading turns
+/// by 4.279 rad against the sketch's loop bound `Tolerances::following`
+/// (its path's turn + pi / 2 = 4.248 rad). Not from this issue's changes:
+/// main at be7574e gives the same plan (4.278 rad).
+#[test]
+#[ignore = "open: a plan turning 0.031 rad beyond the sketch's loop bound"]
+fn open_placement_heading_range_beyond_the_sketch() {
+    harness::run_placement(include_bytes!(
+        "../fuzz/regressions/open/placement-heading-range-257ac279"
+    ));
+}
