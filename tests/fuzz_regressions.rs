@@ -151,9 +151,17 @@ fn restart_from_rest_within_a_step_moves_the_pose() {
 /// at the lateral limit (3.94 m/s^2, steering -0.595), whose heading turns
 /// by 4.279 rad against the sketch's loop bound `Tolerances::following`
 /// (its path's turn + pi / 2 = 4.248 rad). Not from this changes:
-/// main at be7574e gives the same plan (4.278 rad).
+/// main at be7574e gives the same plan (4.278 rad). Diagnosis: the ego
+/// stands 27 m from the sketch's start heading -2.81 rad (towards it), the
+/// sketch leaves northwards (1.96 rad) and turns right by 2.68 rad to
+/// -0.66; the plan joins it (a turn of 1.52 rad from the ego's heading to
+/// the sketch's) and follows it, 4.28 rad in all. The loop bound counts
+/// the sketch's own turn only, not the ego's connection to it: a defect of
+/// the bound (`Tolerances::following` as the harness calls it), whose fix
+/// is to measure the turn of the polyline from the ego (its position
+/// along its heading) through the sketch.
 #[test]
-#[ignore = "open: a plan turning 0.031 rad beyond the sketch's loop bound"]
+#[ignore = "open: the loop bound leaves out the ego's turn onto the sketch"]
 fn open_placement_heading_range_beyond_the_sketch() {
     harness::run_placement(include_bytes!(
         "../fuzz/regressions/open/placement-heading-range-257ac279"
