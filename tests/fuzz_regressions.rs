@@ -99,45 +99,71 @@ fn standstill_dither_is_counted_not_a_failure() {
 /// 4.958, steer -0.4392) v^2 tan|steer| / L = 4.053 m/s^2 against the
 /// limit 4 (1.3 % over; the largest steering the limit allows there is
 /// atan(4 (2.85) / 4.958^2) = 0.4341 rad, which the rate limit cannot
-/// reach in time). The SQP's lateral projection widens the steering box
-/// for the rate limit but does not bound the speed that makes the turn too
-/// fast: an open defect of `src/mpc` (its fix couples the speed into the
-/// projection). Counted, not a panic, up to the admissibility gate's band
-/// (`L2C_ADMISSIBLE_RELATIVE`, 10 %, which every returned plan holds) on
-/// success codes other than `L2C_OK`; it panics with `L2C_FUZZ_STRICT`.
+/// reach in time). The SQP's limit projection bounded the steering but not
+/// the speed; it now bounds the jerk where the steering cannot return fast
+/// enough (`project_limits`, test `accelerating_at_full_lock_slows_to_the_
+/// speed_the_steering_can_follow` in `tests/limits.rs`), and the harness
+/// again panics on the model's lateral acceleration beyond
+/// `violation_tolerance` on every success code. (On the code since the
+/// SQP's corner-curvature term this input's plan no longer reaches the
+/// excess: 4.000 m/s^2 at the limit before the fix too.)
 #[test]
-fn lateral_limit_with_the_steering_at_its_rate_is_counted_up_to_the_gate() {
+fn lateral_limit_with_the_steering_at_its_rate() {
     harness::run_plan(include_bytes!(
         "../fuzz/regressions/plan-lateral-rate-8d495264"
     ));
 }
 
-/// Open (found at the end of the issue-16 runs, not yet fixed): the
-/// `placement` target after 55 minutes: a `FALLBACK` from v = 0.0005 m/s
-/// at a = -6 m/s^2, steer -0.6, dt 0.77 s; the checker's bicycle puts the
-/// stop only to one of its 20 RK4 substeps (0.0385 s) and integrates the
-/// negative speeds of that substep (4.4 mm back), turning the heading by
-/// 1.05e-3 rad against the plan's standstill (tolerance 1e-3): a defect of
-/// the checker's standstill, not of the plan.
+/// Found by the `placement` target after 55 minutes of the issue-16 run:
+/// a `FALLBACK` from v = 0.0005 m/s at a = -6 m/s^2, steer -0.6, dt 0.77
+/// s. The checker's bicycle put the stop only to one of its 20 RK4
+/// substeps (0.0385 s) and integrated the negative speeds of that substep
+/// (4.4 mm back), turning the heading by 1.05e-3 rad against the plan's
+/// standstill (tolerance 1e-3): a defect of the checker, which now locates
+/// the stop at the chain's first zero crossing in closed form
+/// (`a_stop_within_a_long_step_is_located_exactly` in `checker/tests`).
 #[test]
-#[ignore = "open: the checker's standstill is located to one substep"]
-fn open_checker_standstill_substep_turns_the_heading() {
+fn checker_standstill_within_a_long_step() {
     harness::run_placement(include_bytes!(
-        "../fuzz/regressions/open/placement-standstill-heading-ce9cc0dd"
+        "../fuzz/regressions/placement-standstill-heading-ce9cc0dd"
     ));
 }
 
-/// Open (found at the end of the issue-16 runs, not yet fixed): the `plan`
-/// target after 46 minutes of its second run: a `CONSTRAINT_VIOLATED` plan
-/// at rest (v = 0, a = -0.04, jerk 4 m/s^3, steer 0.6) whose speed chain
-/// restarts within the step (v = 0.072 m/s at its end, 4.5 mm travelled)
-/// while its map-frame pose stays put: heading 1.09e-3 rad off the
-/// bicycle (tolerance 1e-3). The library's standstill poses and its speed
-/// chain disagree on a step that starts at rest braking and ends moving.
+/// Found by the `plan` target after 46 minutes of its second issue-16
+/// run: a `CONSTRAINT_VIOLATED` plan at rest (v = 0, a = -0.04, jerk 4
+/// m/s^3, steer 0.6) whose speed chain restarts within the step (v = 0.072
+/// m/s at its end, 4.5 mm travelled) while its map-frame pose stayed put:
+/// heading 1.09e-3 rad off the bicycle (tolerance 1e-3). A defect of the
+/// library: `MapPose::advance` stood for the whole step from rest braking
+/// ("a stop's acceleration stays <= 0 once at rest"), while the states'
+/// speed restarts when the jerk turns the acceleration positive; it now
+/// integrates the phases of `standstill_step` (move, stand, move), unit
+/// test `a_restart_from_rest_within_the_step_moves_the_pose`.
 #[test]
-#[ignore = "open: standstill pose vs a speed chain that restarts within the step"]
-fn open_restart_from_rest_keeps_the_pose() {
+fn restart_from_rest_within_a_step_moves_the_pose() {
     harness::run_plan(include_bytes!(
-        "../fuzz/regressions/open/plan-restart-heading-56e2a0e3"
+        "../fuzz/regressions/plan-restart-heading-56e2a0e3"
+    ));
+}
+
+/// Open (found by the `placement` target 70 s into its issue-16 run on
+/// 6726d6c): an `L2C_OK` plan from v = 12.8 m/s braking at -4.35 m/s^2,
+/// at the lateral limit (3.94 m/s^2, steering -0.595), whose heading turns
+/// by 4.279 rad against the sketch's loop bound `Tolerances::following`
+/// (its path's turn + pi / 2 = 4.248 rad). Not from this issue's changes:
+/// main at be7574e gives the same plan (4.278 rad). Diagnosis: the ego
+/// stands 27 m from the sketch's start heading -2.81 rad (towards it), the
+/// sketch leaves northwards (1.96 rad) and turns right by 2.68 rad to
+/// -0.66; the plan joins it (a turn of 1.52 rad from the ego's heading to
+/// the sketch's) and follows it, 4.28 rad in all. The loop bound counts
+/// the sketch's own turn only, not the ego's connection to it: a defect of
+/// the bound (`Tolerances::following` as the harness calls it), whose fix
+/// is to measure the turn of the polyline from the ego (its position
+/// along its heading) through the sketch.
+#[test]
+#[ignore = "open: the loop bound leaves out the ego's turn onto the sketch"]
+fn open_placement_heading_range_beyond_the_sketch() {
+    harness::run_placement(include_bytes!(
+        "../fuzz/regressions/open/placement-heading-range-257ac279"
     ));
 }
