@@ -399,13 +399,15 @@ pub struct MpcWeights {
 /// With `fixed_iterations` = 1 every cap runs in full (constant work) and
 /// a plan costs about E + S (L + Q C) instructions, measured on x86-64
 /// (callgrind, the reference problem: 16 obstacles, an 800 x 160 raster):
-/// interior-point QP E = 11 M, L = 5.1 M + 0.71 M per `rk4_substeps` above
-/// 2, C = 1.19 M; ADMM E = 12 M, L = 10.6 M + 0.72 M per substep above 2,
-/// C = 0.25 M. So the defaults' worst case (a cold start) is about 367 M
-/// instructions with the interior-point QP and 967 M with the ADMM, and the
-/// largest accepted caps (50 x 3 SQP iterations, 200 interior-point or
-/// 10,000 x 8 ADMM iterations, 16 substeps) about 38 G and 3,020 G. E is
-/// the reference problem's fit and extraction (6.6 M of it); an extraction
+/// interior-point QP E = 10.5 M, L = 5.2 M + 0.73 M per `rk4_substeps`
+/// above 2, C = 1.25 M; ADMM E = 11.4 M, L = 11.0 M + 0.75 M per substep
+/// above 2, C = 0.27 M (at 57ee3fd). So the defaults' worst case (a cold
+/// start) is about 381 M instructions with the interior-point QP and
+/// 1,036 M with the ADMM, and the largest accepted caps (50 x 3 SQP
+/// iterations, 200 interior-point or 10,000 x 8 ADMM iterations, 16
+/// substeps) about 40 G and 3,250 G. E is
+/// the reference problem's fit and extraction (6.0 M of it; the exact arc
+/// length merged after 57ee3fd adds about 3 M); an extraction
 /// at full capacity (64 obstacles, the largest raster) costs more and is
 /// not part of these figures. Convert to time with a measurement on the
 /// target core; the instruction mix is the same code, but cycles per

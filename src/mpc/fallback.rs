@@ -233,6 +233,41 @@ fn at_rest_braking(v: Real, a: Real, jerk: Real) -> bool {
 /// Most phases (moving, standing) within one step: move, stand, move.
 const STEP_PHASES: usize = 3;
 
+/// The speed [m/s] after `dt` from speed `v` and acceleration `a` under a
+/// constant `jerk`, with the vehicle's standstill: the speed part of
+/// `standstill_step` in closed form (the chain to its first zero crossing,
+/// at rest while braking, moving again once the acceleration turns
+/// positive). Without a crossing it is the plain chain v + dt a + dt^2
+/// jerk / 2, bit for bit. The SQP's limit projection follows the speeds
+/// of the returned states with it.
+pub fn standstill_speed(v: Real, a: Real, jerk: Real, dt: Real) -> Real {
+    let (mut v, mut a) = (v, a);
+    let mut left = dt;
+    for _ in 0..STEP_PHASES {
+        if !(left > 0.0) {
+            break;
+        }
+        if at_rest_braking(v, a, jerk) && v >= -STANDSTILL_TOLERANCE {
+            let tau = if jerk > 0.0 && -a < jerk * left {
+                -a / jerk
+            } else {
+                left
+            };
+            v = 0.0;
+            a = if tau < left { 0.0 } else { a + jerk * tau };
+            left -= tau;
+        } else if let Some(tau) = crossing(v, a, jerk, left) {
+            v = 0.0;
+            a += jerk * tau;
+            left -= tau;
+        } else {
+            v += left * a + 0.5 * left * left * jerk;
+            left = 0.0;
+        }
+    }
+    v
+}
+
 /// One step of `dt` from `x` under `u` with the standstill (module
 /// documentation), in at most `STEP_PHASES` phases; also whether the
 /// standstill changed anything against the plain model step.

@@ -70,6 +70,7 @@
 //! satisfies these rows exactly and the merit leaves the linear ones out
 //! (the lateral row stays in it, and is zero at the grid points).
 
+use super::fallback::standstill_speed;
 use super::model::{
     Control, FrenetBicycle, State, IDX_A, IDX_BETA, IDX_JERK, IDX_OMEGA, IDX_STEER_RATE, IDX_V,
     L2C_MPC_CONTROLS, L2C_MPC_STATES,
@@ -275,8 +276,9 @@ pub fn project_limits(ctx: &OcpContext, u: &mut [Control; N]) {
         // within the bound of the speeds that follow (`lateral_reach`).
         let reach = max(libm::fabs(beta) - dt * p.steer_rate_max, 0.0);
         uk[IDX_JERK] = speed_bounded_jerk(ctx, k, v, a, reach, jerk, j_lo);
-        // The speed the step ends at, on the exact chain v' = a, a' = jerk.
-        v += dt * a + 0.5 * dt * dt * uk[IDX_JERK];
+        // The speed the step ends at, on the exact chain v' = a, a' = jerk,
+        // standing where it reaches 0 (the returned states' standstill).
+        v = standstill_speed(v, a, uk[IDX_JERK], dt);
         a += dt * uk[IDX_JERK];
         let (b_lo, b_hi) = ctx.steer_box(k + 1);
         let lateral = lateral_reach(ctx, k + 1, v, a);
@@ -333,7 +335,7 @@ fn speed_bounded_jerk(
 ) -> Real {
     let dt = ctx.maneuver.dt;
     let reachable = |j: Real| {
-        let v1 = v + dt * a + 0.5 * dt * dt * j;
+        let v1 = standstill_speed(v, a, j, dt);
         let a1 = a + dt * j;
         reach <= lateral_reach(ctx, k + 1, v1, a1)
     };
