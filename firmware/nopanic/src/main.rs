@@ -237,8 +237,8 @@ fn main() -> ! {
             time: 0.0,
             dt: 0.0,
             rho: 0.0,
-            controls: [[0.0; 2]; 40],
-            multipliers: [[0.0; 21]; 41],
+            controls: [[0.0; 2]; lab2car::config::L2C_HORIZON],
+            multipliers: [[0.0; lab2car::config::L2C_MPC_ROWS]; lab2car::config::L2C_TIME_POINTS],
         }) {
             Some(w) => w,
             None => fail(),
