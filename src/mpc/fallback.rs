@@ -233,6 +233,33 @@ fn at_rest_braking(v: Real, a: Real, jerk: Real) -> bool {
 /// Most phases (moving, standing) within one step: move, stand, move.
 const STEP_PHASES: usize = 3;
 
+/// The next phase of a step from speed `v` and acceleration `a` under
+/// `jerk` with `left` seconds of the step to go (`standstill_step`,
+/// `standstill_speed`).
+enum Phase {
+    /// At rest with the brake applied for this long (until the acceleration
+    /// turns positive, or the step's end).
+    Rest(Real),
+    /// Moving for this long, to the speed's zero crossing.
+    ToStop(Real),
+    /// Moving to the step's end.
+    Move,
+}
+
+fn next_phase(v: Real, a: Real, jerk: Real, left: Real) -> Phase {
+    if at_rest_braking(v, a, jerk) && v >= -STANDSTILL_TOLERANCE {
+        if jerk > 0.0 && -a < jerk * left {
+            Phase::Rest(-a / jerk)
+        } else {
+            Phase::Rest(left)
+        }
+    } else if let Some(tau) = crossing(v, a, jerk, left) {
+        Phase::ToStop(tau)
+    } else {
+        Phase::Move
+    }
+}
+
 /// The speed [m/s] after `dt` from speed `v` and acceleration `a` under a
 /// constant `jerk`, with the vehicle's standstill: the speed part of
 /// `standstill_step` in closed form (the chain to its first zero crossing,
@@ -247,22 +274,21 @@ pub fn standstill_speed(v: Real, a: Real, jerk: Real, dt: Real) -> Real {
         if !(left > 0.0) {
             break;
         }
-        if at_rest_braking(v, a, jerk) && v >= -STANDSTILL_TOLERANCE {
-            let tau = if jerk > 0.0 && -a < jerk * left {
-                -a / jerk
-            } else {
-                left
-            };
-            v = 0.0;
-            a = if tau < left { 0.0 } else { a + jerk * tau };
-            left -= tau;
-        } else if let Some(tau) = crossing(v, a, jerk, left) {
-            v = 0.0;
-            a += jerk * tau;
-            left -= tau;
-        } else {
-            v += left * a + 0.5 * left * left * jerk;
-            left = 0.0;
+        match next_phase(v, a, jerk, left) {
+            Phase::Rest(tau) => {
+                v = 0.0;
+                a = if tau < left { 0.0 } else { a + jerk * tau };
+                left -= tau;
+            }
+            Phase::ToStop(tau) => {
+                v = 0.0;
+                a += jerk * tau;
+                left -= tau;
+            }
+            Phase::Move => {
+                v += left * a + 0.5 * left * left * jerk;
+                left = 0.0;
+            }
         }
     }
     v
@@ -288,27 +314,26 @@ fn standstill_step(
             break;
         }
         let (v, a) = (x[IDX_V], x[IDX_A]);
-        if at_rest_braking(v, a, jerk) && v >= -STANDSTILL_TOLERANCE {
-            // At rest with the brake applied: only the actuators move,
-            // until the acceleration turns positive (at -a / jerk).
-            let tau = if jerk > 0.0 && -a < jerk * left {
-                -a / jerk
-            } else {
-                left
-            };
-            x[IDX_V] = 0.0;
-            x[IDX_A] = if tau < left { 0.0 } else { a + jerk * tau };
-            x[IDX_BETA] += rate * tau;
-            left -= tau;
-            changed = true;
-        } else if let Some(tau) = crossing(v, a, jerk, left) {
-            x = model.step_substeps(&x, u, tau, sub, ctx.curvature);
-            x[IDX_V] = 0.0;
-            left -= tau;
-            changed = true;
-        } else {
-            x = model.step_substeps(&x, u, left, sub, ctx.curvature);
-            left = 0.0;
+        match next_phase(v, a, jerk, left) {
+            Phase::Rest(tau) => {
+                // At rest with the brake applied: only the actuators move,
+                // until the acceleration turns positive (at -a / jerk).
+                x[IDX_V] = 0.0;
+                x[IDX_A] = if tau < left { 0.0 } else { a + jerk * tau };
+                x[IDX_BETA] += rate * tau;
+                left -= tau;
+                changed = true;
+            }
+            Phase::ToStop(tau) => {
+                x = model.step_substeps(&x, u, tau, sub, ctx.curvature);
+                x[IDX_V] = 0.0;
+                left -= tau;
+                changed = true;
+            }
+            Phase::Move => {
+                x = model.step_substeps(&x, u, left, sub, ctx.curvature);
+                left = 0.0;
+            }
         }
     }
     (x, changed)
